@@ -1,0 +1,223 @@
+/* raypick: batches of screen-space mouse picks answered with Intel Embree.
+ *
+ * One header, C99, usable from C and C++. No Embree, GLM or tinygltf type appears here.
+ *
+ * Typical use:
+ *   rp_context ctx; rp_context_create(NULL, &ctx);
+ *   rp_scene scene; rp_scene_create(ctx, &scene);
+ *   rp_scene_add_spheres(scene, spheres, n); rp_scene_commit(scene);
+ *   rp_pick(scene, &camera, xy, clicks, hits, NULL);   (every frame)
+ *   rp_scene_destroy(scene); rp_context_destroy(ctx);
+ *
+ * Conventions:
+ * - Matrices are 16 floats, column-major (OpenGL and GLM memory layout): element (row r, column c)
+ *   is m[c * 4 + r]; points are column vectors, clip = projection * view * world.
+ * - Ids are the caller's 64-bit values, unique within a scene; RP_INVALID_ID is never an id.
+ * - Every fallible call returns rp_result and writes its outputs only on RP_OK. On failure,
+ *   rp_last_error() holds a message that names what was wrong ("spheres[17].radius is -1").
+ * - No call ever lets a C++ exception escape, and no call aborts the process on bad input.
+ *
+ * Threads: every function may be called from any thread. Calls that change one scene (add, commit)
+ * are serialised internally, and picks may run concurrently with them and with each other: a pick
+ * sees the state of the last commit that finished before it started. The only calls that must not
+ * overlap any other call on the same handle are the destroy functions.
+ */
+#ifndef RAYPICK_RAYPICK_H
+#define RAYPICK_RAYPICK_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#if defined(_WIN32) && defined(RAYPICK_BUILDING_LIBRARY)
+#define RP_API __declspec(dllexport)
+#elif defined(_WIN32) && !defined(RAYPICK_STATIC)
+#define RP_API __declspec(dllimport)
+#elif defined(__GNUC__)
+#define RP_API __attribute__((visibility("default")))
+#else
+#define RP_API
+#endif
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- Version ------------------------------------------------------------------------------ */
+
+#define RAYPICK_VERSION_MAJOR 0
+#define RAYPICK_VERSION_MINOR 1
+#define RAYPICK_VERSION_PATCH 0
+
+/* The version of the library actually linked: MAJOR*10000 + MINOR*100 + PATCH. Compare it with
+   the macros above to detect a header/library mismatch. */
+RP_API uint32_t rp_version(void);
+
+/* ---- Results and errors ------------------------------------------------------------------- */
+
+typedef enum rp_result {
+  RP_OK = 0,
+  RP_ERROR_INVALID_ARGUMENT,   /* NULL pointer or handle, NaN/Inf, negative radius, min>max, bad index... */
+  RP_ERROR_INVALID_OPERATION,  /* duplicate or unknown id, RP_INVALID_ID used as an id... */
+  RP_ERROR_OUT_OF_MEMORY,
+  RP_ERROR_IO,                 /* file missing or unreadable */
+  RP_ERROR_PARSE,              /* malformed file */
+  RP_ERROR_UNSUPPORTED,        /* e.g. a required glTF extension that is not implemented */
+  RP_ERROR_INTERNAL            /* a bug in raypick or an Embree failure; the message has the details */
+} rp_result;
+
+/* A short English name for a result code ("invalid argument"). Static string, never NULL; an
+   unknown value gives "unknown result". */
+RP_API const char* rp_result_string(rp_result result);
+
+/* This thread's message for its last failed call, never NULL ("" before any failure). Successful
+   calls leave it unchanged. Valid until this thread's next failing raypick call. */
+RP_API const char* rp_last_error(void);
+
+/* Called on the failing thread, after rp_last_error() is set, for every failed call. NULL removes
+   the callback. Process-wide; may be set from any thread at any time. The callback must not throw
+   (C++) or longjmp out; it may call any raypick function. */
+typedef void (*rp_error_callback)(void* user_data, rp_result result, const char* message);
+RP_API void rp_set_error_callback(rp_error_callback callback, void* user_data);
+
+/* ---- Handles and ids ---------------------------------------------------------------------- */
+
+typedef struct rp_context_s* rp_context;        /* owns the Embree device and the worker threads */
+typedef struct rp_scene_s*   rp_scene;
+typedef uint64_t rp_id;                         /* the caller's object id, unique within a scene */
+#define RP_INVALID_ID UINT64_MAX                /* reported on a miss; never a valid id */
+
+/* ---- Context ------------------------------------------------------------------------------ */
+
+typedef struct rp_context_desc {
+  uint32_t thread_count;                        /* 0 = all hardware threads */
+} rp_context_desc;
+
+/* Creates a context: an Embree device plus the worker threads that batches and commits run on.
+   desc may be NULL (defaults; a zero-initialised desc is the same). *out is written on RP_OK. */
+RP_API rp_result rp_context_create(const rp_context_desc* desc /* NULL = defaults */, rp_context* out);
+
+/* Destroys the context. NULL is a no-op. Scenes should be destroyed first; a scene still alive
+   keeps what it needs of the context alive and stays usable until it is destroyed. */
+RP_API void rp_context_destroy(rp_context context);
+
+/* ---- Scene -------------------------------------------------------------------------------- */
+
+/* Creates an empty scene on context. A scene never committed answers every query with a miss. */
+RP_API rp_result rp_scene_create(rp_context context, rp_scene* out);
+
+/* Destroys the scene and everything added to it. NULL is a no-op. Must not overlap other calls on
+   this scene. */
+RP_API void rp_scene_destroy(rp_scene scene);
+
+typedef struct rp_sphere { float center[3]; float radius; /* > 0 */ rp_id id; } rp_sphere;
+typedef struct rp_aabb   { float min[3]; float max[3]; /* min <= max; a flat box is allowed */ rp_id id; } rp_aabb;
+typedef struct rp_obb    { float center[3]; float half_extents[3]; /* >= 0 */
+                           float rotation[4];           /* quaternion x, y, z, w (world from box); normalised
+                                                           on add; a zero quaternion is invalid */
+                           rp_id id; } rp_obb;
+typedef struct rp_mesh   { const float* vertices;       /* xyz per vertex, world space */
+                           size_t vertex_count;
+                           size_t vertex_stride;        /* bytes between vertices; 0 = 12; else >= 12, multiple of 4 */
+                           const uint32_t* indices;     /* 3 per triangle */
+                           size_t triangle_count;
+                           rp_id id; } rp_mesh;
+
+/* Adding objects.
+   Each add is atomic: on any error nothing of that call is added, and ids of a failed add stay free.
+   Data is copied; the caller's arrays may be freed when the call returns. Every value must be
+   finite, unreferenced vertices included. Ids are unique across all object kinds in a scene,
+   counting objects added but not yet committed. count 0 is RP_OK and does nothing (the pointer may
+   then be NULL); a mesh with 0 triangles is RP_OK and takes its id. Added objects are seen by
+   queries from the next rp_scene_commit on.
+   Errors: RP_ERROR_INVALID_ARGUMENT for a NULL scene or array, a non-finite value, a radius <= 0,
+   min > max, negative half extents, a zero quaternion, a bad stride or an index >= vertex_count;
+   RP_ERROR_INVALID_OPERATION for an id already in the scene, repeated within the call, or equal to
+   RP_INVALID_ID. The message names the element and the field. */
+RP_API rp_result rp_scene_add_spheres(rp_scene scene, const rp_sphere* spheres, size_t count);
+RP_API rp_result rp_scene_add_aabbs(rp_scene scene, const rp_aabb* boxes, size_t count);
+RP_API rp_result rp_scene_add_obbs(rp_scene scene, const rp_obb* boxes, size_t count);
+/* Triangles are two-sided. vertices must hold vertex_count vertices at vertex_stride bytes apart
+   (the last one needs only 12 bytes); indices holds 3 * triangle_count values. */
+RP_API rp_result rp_scene_add_mesh(rp_scene scene, const rp_mesh* mesh);
+
+/* Builds the acceleration structures of everything added so far and publishes them to queries:
+   queries see the state of the last commit; a scene never committed answers every query with a
+   miss. Runs on the context's threads. Queries already running go on with the previous state. */
+RP_API rp_result rp_scene_commit(rp_scene scene);
+
+/* ---- Camera ------------------------------------------------------------------------------- */
+
+typedef struct rp_camera {
+  float view[16];        /* world -> eye, column-major (OpenGL / GLM memory layout) */
+  float projection[16];  /* eye -> clip, column-major; perspective, orthographic, off-axis, reversed-Z, infinite far */
+  float viewport[4];     /* x, y, width, height in pixels, in the same pixel coordinates as the clicks */
+  uint32_t flags;        /* RP_CAMERA_* */
+} rp_camera;
+/* Pixel coordinates are continuous: x = viewport[0] is the viewport's left edge and
+   x = viewport[0] + viewport[2] its right edge; by default y = viewport[1] is its top edge and y grows
+   downward; with RP_CAMERA_Y_UP, y = viewport[1] is its bottom edge and y grows upward. No half-pixel
+   offset is added: the centre of pixel (i, j) is (i + 0.5, j + 0.5). */
+#define RP_CAMERA_DEPTH_ZERO_TO_ONE 1u  /* clip depth is [0,1] (D3D, Vulkan, reversed-Z) rather than [-1,1] */
+#define RP_CAMERA_Y_UP              2u  /* pixel y grows upward from the viewport's bottom edge;
+                                           default: downward from its top edge, as mouse coordinates */
+
+typedef struct rp_ray { float origin[3]; float direction[3]; float tmin; float tmax; } rp_ray;
+
+/* The ray through pixel position (x, y): origin on the near plane, unit direction, tmin = 0,
+   tmax = distance from the origin to the far plane (INFINITY for an infinite far plane). Near and
+   far are found from the projection matrix itself, so reversed-Z needs no flag. Works for
+   orthographic cameras (origin differs per pixel) and for positions outside the viewport. Non-finite
+   x/y, a camera with non-finite or non-invertible matrices, or a viewport with width or height <= 0:
+   RP_ERROR_INVALID_ARGUMENT.
+   How near is told from far: the two depth ends (clip depth -1 and 1, or 0 and 1) are unprojected
+   into eye space; near is the one closer to the eye (the centre of projection of a perspective
+   camera), and on an exact tie (an orthographic camera with near = -far) the smaller depth. All
+   unprojection is done in double precision, and a point at w = 0 (an infinite far plane) is never
+   divided by its w. Flags other than RP_CAMERA_* are RP_ERROR_INVALID_ARGUMENT. */
+RP_API rp_result rp_camera_ray(const rp_camera* camera, float x, float y, rp_ray* out);
+
+/* ---- Queries ------------------------------------------------------------------------------ */
+
+typedef struct rp_hit {
+  rp_id    id;           /* RP_INVALID_ID on a miss */
+  uint32_t primitive;    /* triangle index within the mesh; 0 for spheres and boxes */
+  uint32_t flags;        /* RP_HIT_* */
+  float    distance;     /* along the unit ray from its origin; INFINITY on a miss */
+  float    position[3];  /* world-space hit point */
+  float    normal[3];    /* unit geometric normal, facing the ray origin */
+  float    uv[2];        /* barycentric u, v on triangles: point = (1-u-v) v0 + u v1 + v v2 (Embree's
+                            convention); 0 otherwise */
+  uint32_t part;         /* which part of a composite object was hit (e.g. a glTF mesh primitive); 0 otherwise */
+} rp_hit;                /* 56 bytes */
+/* On a miss: id = RP_INVALID_ID, distance = INFINITY, every other field 0 except flags. */
+#define RP_HIT_INVALID_INPUT 1u  /* this click or ray was not finite: reported as a miss, the batch goes on */
+
+typedef struct rp_query {
+  float    max_distance; /* 0 = no limit; otherwise hits beyond it are misses (measured like distance) */
+  uint32_t flags;        /* reserved, 0 */
+} rp_query;
+/* A negative or NaN max_distance, or non-zero flags: RP_ERROR_INVALID_ARGUMENT. */
+
+/* Nearest hit for each of `count` clicks; xy holds 2*count floats (x0, y0, x1, y1, ...) in the camera's
+   pixel coordinates; hits[i] answers click i, along rp_camera_ray's ray for it: distance is measured
+   from the origin on the near plane, and a hit counts only within min(tmax, max_distance). An invalid
+   camera fails the whole call with RP_ERROR_INVALID_ARGUMENT and leaves hits untouched. Runs on the
+   context's threads; many rp_pick/rp_intersect calls may run concurrently on one committed scene.
+   count 0 is RP_OK (xy and hits may then be NULL); there is no cap on count. The same batch on the
+   same committed scene gives bit-identical hits on every run, whatever the thread count or timing.
+   xy and hits must not overlap. */
+RP_API rp_result rp_pick(rp_scene scene, const rp_camera* camera, const float* xy, size_t count,
+                         rp_hit* hits, const rp_query* query /* NULL = defaults */);
+
+/* The same for world-space rays. direction need not be unit length; tmin, tmax and the reported
+   distance are world units along the normalised direction; tmax may be INFINITY. A ray with a NaN or
+   infinite origin or direction, a zero direction, a NaN or negative tmin, or a NaN tmax is a miss
+   flagged RP_HIT_INVALID_INPUT; tmin > tmax is a plain miss. */
+RP_API rp_result rp_intersect(rp_scene scene, const rp_ray* rays, size_t count,
+                              rp_hit* hits, const rp_query* query /* NULL = defaults */);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* RAYPICK_RAYPICK_H */

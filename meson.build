@@ -1,0 +1,64 @@
+project('raypick', 'cpp', 'c',
+  version: '0.1.0',
+  license: 'MIT',
+  meson_version: '>=1.0',
+  default_options: [
+    'cpp_std=c++17',
+    'c_std=c99',
+    'warning_level=2',
+    'buildtype=release',
+    'b_ndebug=if-release',
+  ])
+
+# Bumped only when the ABI breaks (see the header's rules for extending structs).
+soversion = '0'
+
+embree_dep = dependency('embree', version: '>=3.13', method: 'cmake', modules: ['embree'])
+tbb_dep = dependency('tbb')
+glm_dep = dependency('glm')
+thread_dep = dependency('threads')
+
+inc = include_directories('include')
+
+raypick_sources = files(
+  'src/api.cpp',
+  'src/camera.cpp',
+  'src/context.cpp',
+  'src/error.cpp',
+  'src/mesh.cpp',
+  'src/pick.cpp',
+  'src/scene.cpp',
+  'src/shapes/box.cpp',
+  'src/shapes/sphere.cpp',
+  'src/shapes/user_geometry.cpp',
+)
+
+symbol_map = meson.current_source_dir() / 'src' / 'raypick.map'
+raypick_lib = shared_library('raypick', raypick_sources,
+  include_directories: inc,
+  dependencies: [embree_dep, tbb_dep, glm_dep, thread_dep],
+  cpp_args: ['-DRAYPICK_BUILDING_LIBRARY'],
+  gnu_symbol_visibility: 'hidden',
+  link_args: ['-Wl,--version-script=' + symbol_map],
+  link_depends: symbol_map,
+  version: meson.project_version(),
+  soversion: soversion,
+  install: true)
+
+install_headers('include/raypick/raypick.h', subdir: 'raypick')
+
+pkg = import('pkgconfig')
+pkg.generate(raypick_lib,
+  name: 'raypick',
+  description: 'Batches of screen-space mouse picks answered with Intel Embree',
+  subdirs: [])
+
+raypick_dep = declare_dependency(link_with: raypick_lib, include_directories: inc)
+meson.override_dependency('raypick', raypick_dep)
+
+if get_option('tests')
+  subdir('tests')
+endif
+if get_option('bench')
+  subdir('bench')
+endif

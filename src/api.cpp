@@ -1,0 +1,214 @@
+// The C entry points: the only place that knows about rp_result, NULL checks and exceptions.
+// Every function validates its arguments, calls into rp::, and turns whatever is thrown into a
+// result code and a thread-local message. No exception crosses this boundary.
+#include <raypick/raypick.h>
+
+#include "camera.hpp"
+#include "context.hpp"
+#include "error.hpp"
+#include "pick.hpp"
+#include "scene.hpp"
+
+#include <cmath>
+#include <exception>
+#include <new>
+#include <string>
+
+struct rp_context_s {
+  std::shared_ptr<rp::Context> context;
+};
+
+struct rp_scene_s {
+  rp::Scene scene;
+};
+
+namespace {
+
+// Runs body; on any exception, reports it prefixed with the function's name.
+template <class Body>
+rp_result guarded(const char* function, Body&& body) noexcept {
+  try {
+    body();
+    return RP_OK;
+  } catch (const rp::Error& error) {
+    try {
+      rp::report_error(error.code, std::string(function) + ": " + error.message);
+    } catch (...) {
+    }
+    return error.code;
+  } catch (const std::bad_alloc&) {
+    try {
+      rp::report_error(RP_ERROR_OUT_OF_MEMORY, std::string(function) + ": out of memory");
+    } catch (...) {
+    }
+    return RP_ERROR_OUT_OF_MEMORY;
+  } catch (const std::exception& error) {
+    try {
+      rp::report_error(RP_ERROR_INTERNAL, std::string(function) + ": internal error: " + error.what());
+    } catch (...) {
+    }
+    return RP_ERROR_INTERNAL;
+  } catch (...) {
+    try {
+      rp::report_error(RP_ERROR_INTERNAL, std::string(function) + ": internal error");
+    } catch (...) {
+    }
+    return RP_ERROR_INTERNAL;
+  }
+}
+
+void require(const void* pointer, const char* name) {
+  if (!pointer) rp::fail(RP_ERROR_INVALID_ARGUMENT, std::string(name) + " is NULL");
+}
+
+// An array may be NULL only when it is empty.
+void require_array(const void* pointer, size_t count, const char* name) {
+  if (!pointer && count > 0)
+    rp::fail(RP_ERROR_INVALID_ARGUMENT, std::string(name) + " is NULL but count is " + std::to_string(count));
+}
+
+float max_distance_of(const rp_query* query) {
+  if (!query) return 0.0f;
+  if (query->flags != 0)
+    rp::fail(RP_ERROR_INVALID_ARGUMENT,
+             "query->flags is " + std::to_string(query->flags) + "; it is reserved and must be 0");
+  if (std::isnan(query->max_distance) || query->max_distance < 0.0f)
+    rp::fail(RP_ERROR_INVALID_ARGUMENT, "query->max_distance is " + rp::show(query->max_distance) +
+                                            "; it must be >= 0 (0 = no limit)");
+  return query->max_distance;
+}
+
+}  // namespace
+
+extern "C" {
+
+uint32_t rp_version(void) {
+  return RAYPICK_VERSION_MAJOR * 10000 + RAYPICK_VERSION_MINOR * 100 + RAYPICK_VERSION_PATCH;
+}
+
+const char* rp_result_string(rp_result result) {
+  switch (result) {
+    case RP_OK: return "ok";
+    case RP_ERROR_INVALID_ARGUMENT: return "invalid argument";
+    case RP_ERROR_INVALID_OPERATION: return "invalid operation";
+    case RP_ERROR_OUT_OF_MEMORY: return "out of memory";
+    case RP_ERROR_IO: return "input/output error";
+    case RP_ERROR_PARSE: return "parse error";
+    case RP_ERROR_UNSUPPORTED: return "unsupported";
+    case RP_ERROR_INTERNAL: return "internal error";
+  }
+  return "unknown result";
+}
+
+const char* rp_last_error(void) { return rp::last_error(); }
+
+void rp_set_error_callback(rp_error_callback callback, void* user_data) {
+  rp::set_error_callback(callback, user_data);
+}
+
+rp_result rp_context_create(const rp_context_desc* desc, rp_context* out) {
+  return guarded(__func__, [&] {
+    require(out, "out");
+    const uint32_t threads = desc ? desc->thread_count : 0;
+    auto handle = std::make_unique<rp_context_s>();
+    handle->context = std::make_shared<rp::Context>(threads);
+    *out = handle.release();
+  });
+}
+
+void rp_context_destroy(rp_context context) { delete context; }
+
+rp_result rp_scene_create(rp_context context, rp_scene* out) {
+  return guarded(__func__, [&] {
+    require(context, "context");
+    require(out, "out");
+    *out = new rp_scene_s{rp::Scene(context->context)};
+  });
+}
+
+void rp_scene_destroy(rp_scene scene) { delete scene; }
+
+rp_result rp_scene_add_spheres(rp_scene scene, const rp_sphere* spheres, size_t count) {
+  return guarded(__func__, [&] {
+    require(scene, "scene");
+    require_array(spheres, count, "spheres");
+    scene->scene.add_spheres(spheres, count);
+  });
+}
+
+rp_result rp_scene_add_aabbs(rp_scene scene, const rp_aabb* boxes, size_t count) {
+  return guarded(__func__, [&] {
+    require(scene, "scene");
+    require_array(boxes, count, "boxes");
+    scene->scene.add_aabbs(boxes, count);
+  });
+}
+
+rp_result rp_scene_add_obbs(rp_scene scene, const rp_obb* boxes, size_t count) {
+  return guarded(__func__, [&] {
+    require(scene, "scene");
+    require_array(boxes, count, "boxes");
+    scene->scene.add_obbs(boxes, count);
+  });
+}
+
+rp_result rp_scene_add_mesh(rp_scene scene, const rp_mesh* mesh) {
+  return guarded(__func__, [&] {
+    require(scene, "scene");
+    require(mesh, "mesh");
+    scene->scene.add_mesh(*mesh);
+  });
+}
+
+rp_result rp_scene_commit(rp_scene scene) {
+  return guarded(__func__, [&] {
+    require(scene, "scene");
+    scene->scene.commit();
+  });
+}
+
+rp_result rp_camera_ray(const rp_camera* camera, float x, float y, rp_ray* out) {
+  return guarded(__func__, [&] {
+    require(camera, "camera");
+    require(out, "out");
+    if (!std::isfinite(x) || !std::isfinite(y))
+      rp::fail(RP_ERROR_INVALID_ARGUMENT,
+               "the pixel position (" + rp::show(x) + ", " + rp::show(y) + ") is not finite");
+    const rp::Camera rays(*camera);
+    rp::Ray ray;
+    if (!rays.ray(x, y, ray))
+      rp::fail(RP_ERROR_INVALID_ARGUMENT, "the camera maps pixel position (" + rp::show(x) + ", " + rp::show(y) +
+                                              ") to no finite point on the near plane");
+    for (int k = 0; k < 3; ++k) {
+      out->origin[k] = ray.origin[k];
+      out->direction[k] = ray.direction[k];
+    }
+    out->tmin = ray.tnear;
+    out->tmax = ray.tfar;
+  });
+}
+
+rp_result rp_pick(rp_scene scene, const rp_camera* camera, const float* xy, size_t count, rp_hit* hits,
+                  const rp_query* query) {
+  return guarded(__func__, [&] {
+    require(scene, "scene");
+    require(camera, "camera");
+    require_array(xy, count, "xy");
+    require_array(hits, count, "hits");
+    const float max_distance = max_distance_of(query);
+    const rp::Camera rays(*camera);
+    rp::pick(scene->scene, rays, xy, count, hits, max_distance);
+  });
+}
+
+rp_result rp_intersect(rp_scene scene, const rp_ray* rays, size_t count, rp_hit* hits, const rp_query* query) {
+  return guarded(__func__, [&] {
+    require(scene, "scene");
+    require_array(rays, count, "rays");
+    require_array(hits, count, "hits");
+    const float max_distance = max_distance_of(query);
+    rp::intersect(scene->scene, rays, count, hits, max_distance);
+  });
+}
+
+}  // extern "C"

@@ -1,0 +1,54 @@
+// The Embree device and the worker threads that batches and commits run on.
+#pragma once
+
+#include <embree3/rtcore.h>
+#include <tbb/task_arena.h>
+
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <vector>
+
+namespace rp {
+
+// Memory a batch needs beyond its inputs and outputs, kept between batches so that a warm
+// context allocates nothing per batch.
+struct Scratch {
+  std::vector<uint32_t> tile;           // each click's tile
+  std::vector<uint32_t> order;          // click indices in tile order
+  std::vector<uint32_t> bucket_start;   // counting-sort offsets, one per tile (+1)
+};
+
+class Context {
+ public:
+  explicit Context(uint32_t thread_count);
+  ~Context();
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  RTCDevice device() const { return device_; }
+  unsigned thread_count() const { return thread_count_; }
+
+  // Runs f on this context's threads (the calling thread joins them).
+  template <class F>
+  void run(F&& f) {
+    arena_.execute(std::forward<F>(f));
+  }
+
+  // A scratch block for one batch; give it back with release_scratch.
+  std::unique_ptr<Scratch> acquire_scratch();
+  void release_scratch(std::unique_ptr<Scratch> scratch);
+
+ private:
+  RTCDevice device_ = nullptr;
+  unsigned thread_count_;
+  tbb::task_arena arena_;
+  std::mutex scratch_mutex_;
+  std::vector<std::unique_ptr<Scratch>> free_scratch_;
+};
+
+// Throws rp::Error if an Embree call made on this thread since the last check reported an error.
+// `what` says what was being done ("building the scene").
+void check_embree(const char* what);
+
+}  // namespace rp

@@ -1,0 +1,76 @@
+#include "mesh.hpp"
+
+#include "context.hpp"
+#include "validate.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace rp {
+
+MeshData make_mesh_data(const rp_mesh& mesh) {
+  const size_t stride = mesh.vertex_stride ? mesh.vertex_stride : 3 * sizeof(float);
+  if (stride < 3 * sizeof(float) || stride % 4 != 0)
+    fail(RP_ERROR_INVALID_ARGUMENT, "mesh.vertex_stride is " + show(static_cast<unsigned long long>(stride)) +
+                                        "; it must be 0 (packed) or a multiple of 4 that is >= 12");
+  if (mesh.vertex_count > 0 && !mesh.vertices)
+    fail(RP_ERROR_INVALID_ARGUMENT,
+         "mesh.vertices is NULL but vertex_count is " + show(static_cast<unsigned long long>(mesh.vertex_count)));
+  if (mesh.triangle_count > 0 && !mesh.indices)
+    fail(RP_ERROR_INVALID_ARGUMENT,
+         "mesh.indices is NULL but triangle_count is " + show(static_cast<unsigned long long>(mesh.triangle_count)));
+  // Embree numbers triangles and indexes vertices with 32 bits.
+  if (mesh.triangle_count > std::numeric_limits<uint32_t>::max())
+    fail(RP_ERROR_INVALID_ARGUMENT, "mesh.triangle_count is " +
+                                        show(static_cast<unsigned long long>(mesh.triangle_count)) +
+                                        "; at most 4294967295 triangles fit in one mesh");
+  if (mesh.vertex_count > (std::numeric_limits<size_t>::max() / 4) / sizeof(float) ||
+      (mesh.vertex_count > 0 && (mesh.vertex_count - 1) > (std::numeric_limits<size_t>::max() - 12) / stride))
+    fail(RP_ERROR_INVALID_ARGUMENT,
+         "mesh.vertex_count is " + show(static_cast<unsigned long long>(mesh.vertex_count)) + "; that is too large");
+
+  MeshData data;
+  data.vertex_count = mesh.vertex_count;
+  data.triangle_count = mesh.triangle_count;
+  data.vertices.resize(3 * mesh.vertex_count + 1, 0.0f);
+  const unsigned char* source = reinterpret_cast<const unsigned char*>(mesh.vertices);
+  for (size_t v = 0; v < mesh.vertex_count; ++v) {
+    float xyz[3];
+    std::memcpy(xyz, source + v * stride, sizeof xyz);  // the caller's stride may leave vertices unaligned
+    for (int k = 0; k < 3; ++k) {
+      if (!std::isfinite(xyz[k]))
+        fail(RP_ERROR_INVALID_ARGUMENT, "mesh.vertices[" + std::to_string(v) + "][" + std::to_string(k) +
+                                            "] is " + show(xyz[k]) + "; every vertex must be finite");
+      data.vertices[3 * v + k] = xyz[k];
+    }
+  }
+  data.indices.assign(mesh.indices, mesh.indices + 3 * mesh.triangle_count);
+  for (size_t i = 0; i < data.indices.size(); ++i) {
+    if (data.indices[i] < mesh.vertex_count) continue;
+    fail(RP_ERROR_INVALID_ARGUMENT, "mesh.indices[" + std::to_string(i) + "] (triangle " + std::to_string(i / 3) +
+                                        ") is " + std::to_string(data.indices[i]) + " but vertex_count is " +
+                                        std::to_string(mesh.vertex_count));
+  }
+  return data;
+}
+
+RTCGeometry new_mesh_geometry(RTCDevice device, const MeshData& data) {
+  if (data.triangle_count == 0) return nullptr;
+  RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  check_embree("creating a triangle geometry");
+  rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, data.vertices.data(), 0,
+                             3 * sizeof(float), data.vertex_count);
+  rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, data.indices.data(), 0,
+                             3 * sizeof(uint32_t), data.triangle_count);
+  rtcCommitGeometry(geometry);
+  try {
+    check_embree("setting up a triangle geometry");
+  } catch (...) {
+    rtcReleaseGeometry(geometry);
+    throw;
+  }
+  return geometry;
+}
+
+}  // namespace rp

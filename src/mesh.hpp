@@ -1,0 +1,29 @@
+// Triangle meshes: the caller's vertices and indices, validated and copied into the layout
+// Embree's triangle geometry reads.
+#pragma once
+
+#include <raypick/raypick.h>
+
+#include <embree3/rtcore.h>
+
+#include <cstdint>
+#include <vector>
+
+namespace rp {
+
+struct MeshData {
+  std::vector<float> vertices;    // xyz per vertex, plus 4 bytes of padding Embree may read past the end
+  std::vector<uint32_t> indices;  // 3 per triangle
+  size_t vertex_count = 0;
+  size_t triangle_count = 0;
+};
+
+// Validates the caller's mesh (stride, finiteness of every vertex, index range) and copies it;
+// throws rp::Error naming the field ("mesh.indices[7] is 12 but vertex_count is 8").
+MeshData make_mesh_data(const rp_mesh& mesh);
+
+// A committed two-sided triangle geometry sharing data's buffers; nullptr for a mesh with no
+// triangles. data must outlive the geometry.
+RTCGeometry new_mesh_geometry(RTCDevice device, const MeshData& data);
+
+}  // namespace rp
