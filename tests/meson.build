@@ -1,1 +1,7 @@
+gtest_dep = dependency('gtest', main: true)
 
+unit_tests = executable('raypick_tests',
+  'hand_worked_test.cpp',
+  dependencies: [raypick_dep, gtest_dep, glm_dep, thread_dep],
+  override_options: ['warning_level=1'])
+test('unit', unit_tests, timeout: 600)

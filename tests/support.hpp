@@ -1,0 +1,73 @@
+// Shared helpers for the C++ tests: RAII owners for raypick handles and camera builders.
+#pragma once
+
+#include <raypick/raypick.h>
+
+#include <glm/glm.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+namespace rptest {
+
+struct Context {
+  rp_context handle = nullptr;
+  explicit Context(uint32_t threads = 0) {
+    rp_context_desc desc = {threads};
+    EXPECT_EQ(rp_context_create(&desc, &handle), RP_OK) << rp_last_error();
+  }
+  ~Context() { rp_context_destroy(handle); }
+  operator rp_context() const { return handle; }
+};
+
+struct Scene {
+  rp_scene handle = nullptr;
+  explicit Scene(rp_context context) { EXPECT_EQ(rp_scene_create(context, &handle), RP_OK) << rp_last_error(); }
+  ~Scene() { rp_scene_destroy(handle); }
+  operator rp_scene() const { return handle; }
+};
+
+inline rp_camera make_camera(const glm::mat4& view, const glm::mat4& projection, float width, float height,
+                             uint32_t flags = 0, float x = 0.0f, float y = 0.0f) {
+  rp_camera camera;
+  std::memcpy(camera.view, glm::value_ptr(view), sizeof camera.view);
+  std::memcpy(camera.projection, glm::value_ptr(projection), sizeof camera.projection);
+  camera.viewport[0] = x;
+  camera.viewport[1] = y;
+  camera.viewport[2] = width;
+  camera.viewport[3] = height;
+  camera.flags = flags;
+  return camera;
+}
+
+// A camera at `eye` looking at `target`, 60 degrees vertical field of view, OpenGL depth.
+inline rp_camera look_at_camera(glm::vec3 eye, glm::vec3 target, float width = 800.0f, float height = 600.0f) {
+  return make_camera(glm::lookAt(eye, target, glm::vec3(0, 1, 0)),
+                     glm::perspective(glm::radians(60.0f), width / height, 0.1f, 1000.0f), width, height);
+}
+
+inline rp_hit pick_one(rp_scene scene, const rp_camera& camera, float x, float y, const rp_query* query = nullptr) {
+  rp_hit hit;
+  const float xy[2] = {x, y};
+  EXPECT_EQ(rp_pick(scene, &camera, xy, 1, &hit, query), RP_OK) << rp_last_error();
+  return hit;
+}
+
+inline rp_hit intersect_one(rp_scene scene, glm::vec3 origin, glm::vec3 direction, float tmin = 0.0f,
+                            float tmax = INFINITY, const rp_query* query = nullptr) {
+  rp_ray ray = {{origin.x, origin.y, origin.z}, {direction.x, direction.y, direction.z}, tmin, tmax};
+  rp_hit hit;
+  EXPECT_EQ(rp_intersect(scene, &ray, 1, &hit, query), RP_OK) << rp_last_error();
+  return hit;
+}
+
+inline glm::vec3 vec(const float* v) { return glm::vec3(v[0], v[1], v[2]); }
+
+inline bool same_hit_bits(const rp_hit& a, const rp_hit& b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+}  // namespace rptest
