@@ -1,0 +1,377 @@
+// Every kind of bad input gets the contract's error and a message naming what was wrong, and
+// changes nothing: the scene answers exactly as before, and the ids of a failed add stay free.
+#include "support.hpp"
+
+#include <gmock/gmock.h>
+
+#include <limits>
+#include <string>
+
+using namespace rptest;
+using ::testing::HasSubstr;
+
+namespace {
+
+const float kNaN = std::numeric_limits<float>::quiet_NaN();
+const float kInf = std::numeric_limits<float>::infinity();
+
+// A scene with one object of every kind, and a fixed fan of rays over it.
+class BadInput : public ::testing::Test {
+ protected:
+  Context context;
+  Scene scene{context};
+  std::vector<rp_ray> probes;
+
+  void SetUp() override {
+    const rp_sphere sphere = {{-3, 0, -10}, 1, 1};
+    const rp_aabb aabb = {{-1, -1, -11}, {1, 1, -9}, 2};
+    const rp_obb obb = {{3, 0, -10}, {1, 1, 1}, {0, 0, 0.38268343f, 0.92387953f}, 3};
+    const float vertices[] = {-5, -3, -12, 5, -3, -12, 0, 3, -12};
+    const uint32_t indices[] = {0, 1, 2};
+    const rp_mesh mesh = {vertices, 3, 0, indices, 1, 4};
+    ASSERT_EQ(rp_scene_add_spheres(scene, &sphere, 1), RP_OK);
+    ASSERT_EQ(rp_scene_add_aabbs(scene, &aabb, 1), RP_OK);
+    ASSERT_EQ(rp_scene_add_obbs(scene, &obb, 1), RP_OK);
+    ASSERT_EQ(rp_scene_add_mesh(scene, &mesh), RP_OK);
+    ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+    for (int i = 0; i <= 40; ++i)
+      for (int j = 0; j <= 10; ++j)
+        probes.push_back(rp_ray{{0, 0, 0}, {-0.6f + 0.03f * i, -0.3f + 0.06f * j, -1}, 0, kInf});
+    before_ = answers();
+  }
+
+  std::vector<rp_hit> answers() {
+    std::vector<rp_hit> hits(probes.size());
+    EXPECT_EQ(rp_intersect(scene, probes.data(), probes.size(), hits.data(), nullptr), RP_OK);
+    return hits;
+  }
+
+  // The failed call changed nothing: after a commit the scene answers bit for bit as before.
+  void expect_unchanged() {
+    ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+    const std::vector<rp_hit> after = answers();
+    size_t hits = 0;
+    for (size_t i = 0; i < probes.size(); ++i) {
+      EXPECT_TRUE(same_hit_bits(before_[i], after[i])) << "probe " << i;
+      hits += before_[i].id != RP_INVALID_ID;
+    }
+    EXPECT_GT(hits, probes.size() / 4);  // the probes do see the objects
+  }
+
+  void expect_error(rp_result actual, rp_result expected, const std::string& words) {
+    EXPECT_EQ(actual, expected) << rp_last_error();
+    EXPECT_THAT(rp_last_error(), HasSubstr(words));
+  }
+
+  std::vector<rp_hit> before_;
+};
+
+std::vector<rp_sphere> good_spheres(size_t n, rp_id first_id) {
+  std::vector<rp_sphere> spheres(n);
+  for (size_t i = 0; i < n; ++i)
+    spheres[i] = rp_sphere{{float(i % 100), 50.0f + float(i / 100), -20}, 0.4f, first_id + i};
+  return spheres;
+}
+
+}  // namespace
+
+TEST_F(BadInput, NullHandlesAndArrays) {
+  const rp_sphere sphere = {{0, 0, 0}, 1, 100};
+  expect_error(rp_scene_add_spheres(nullptr, &sphere, 1), RP_ERROR_INVALID_ARGUMENT, "scene is NULL");
+  expect_error(rp_scene_add_spheres(scene, nullptr, 3), RP_ERROR_INVALID_ARGUMENT, "spheres is NULL but count is 3");
+  expect_error(rp_scene_add_aabbs(scene, nullptr, 1), RP_ERROR_INVALID_ARGUMENT, "boxes is NULL");
+  expect_error(rp_scene_add_obbs(scene, nullptr, 1), RP_ERROR_INVALID_ARGUMENT, "boxes is NULL");
+  expect_error(rp_scene_add_mesh(scene, nullptr), RP_ERROR_INVALID_ARGUMENT, "mesh is NULL");
+  expect_error(rp_scene_commit(nullptr), RP_ERROR_INVALID_ARGUMENT, "scene is NULL");
+  rp_scene out = nullptr;
+  expect_error(rp_scene_create(nullptr, &out), RP_ERROR_INVALID_ARGUMENT, "context is NULL");
+  EXPECT_EQ(out, nullptr);
+  expect_error(rp_scene_create(context, nullptr), RP_ERROR_INVALID_ARGUMENT, "out is NULL");
+  expect_error(rp_context_create(nullptr, nullptr), RP_ERROR_INVALID_ARGUMENT, "out is NULL");
+  rp_hit hit;
+  rp_camera camera = look_at_camera({0, 0, 0}, {0, 0, -1});
+  const float xy[2] = {1, 1};
+  expect_error(rp_pick(nullptr, &camera, xy, 1, &hit, nullptr), RP_ERROR_INVALID_ARGUMENT, "scene is NULL");
+  expect_error(rp_pick(scene, nullptr, xy, 1, &hit, nullptr), RP_ERROR_INVALID_ARGUMENT, "camera is NULL");
+  expect_error(rp_pick(scene, &camera, nullptr, 1, &hit, nullptr), RP_ERROR_INVALID_ARGUMENT, "xy is NULL");
+  expect_error(rp_pick(scene, &camera, xy, 1, nullptr, nullptr), RP_ERROR_INVALID_ARGUMENT, "hits is NULL");
+  expect_error(rp_intersect(scene, nullptr, 2, &hit, nullptr), RP_ERROR_INVALID_ARGUMENT, "rays is NULL");
+  rp_ray ray;
+  expect_error(rp_camera_ray(nullptr, 0, 0, &ray), RP_ERROR_INVALID_ARGUMENT, "camera is NULL");
+  expect_error(rp_camera_ray(&camera, 0, 0, nullptr), RP_ERROR_INVALID_ARGUMENT, "out is NULL");
+  // Empty arrays may be NULL.
+  EXPECT_EQ(rp_scene_add_spheres(scene, nullptr, 0), RP_OK);
+  EXPECT_EQ(rp_scene_add_aabbs(scene, nullptr, 0), RP_OK);
+  EXPECT_EQ(rp_scene_add_obbs(scene, nullptr, 0), RP_OK);
+  EXPECT_EQ(rp_pick(scene, &camera, nullptr, 0, nullptr, nullptr), RP_OK);
+  EXPECT_EQ(rp_intersect(scene, nullptr, 0, nullptr, nullptr), RP_OK);
+  rp_scene_destroy(nullptr);
+  rp_context_destroy(nullptr);
+  expect_unchanged();
+}
+
+TEST_F(BadInput, SphereValues) {
+  std::vector<rp_sphere> spheres = good_spheres(20, 100);
+  spheres[17].radius = -1;
+  expect_error(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), RP_ERROR_INVALID_ARGUMENT,
+               "rp_scene_add_spheres: spheres[17].radius is -1");
+  spheres[17].radius = 0;
+  expect_error(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), RP_ERROR_INVALID_ARGUMENT,
+               "spheres[17].radius is 0");
+  spheres[17].radius = kInf;
+  expect_error(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), RP_ERROR_INVALID_ARGUMENT,
+               "spheres[17].radius is inf");
+  spheres[17].radius = 1;
+  spheres[3].center[1] = kNaN;
+  expect_error(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), RP_ERROR_INVALID_ARGUMENT,
+               "spheres[3].center[1] is nan");
+  expect_unchanged();
+}
+
+TEST_F(BadInput, FailureOnTheLastOfTenThousandAddsNothing) {
+  std::vector<rp_sphere> spheres = good_spheres(10000, 1000);
+  spheres[9999].center[2] = -kInf;
+  expect_error(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), RP_ERROR_INVALID_ARGUMENT,
+               "spheres[9999].center[2] is -inf");
+  expect_unchanged();
+  // Every id of the failed call is still free.
+  spheres[9999].center[2] = -20;
+  EXPECT_EQ(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), RP_OK) << rp_last_error();
+}
+
+TEST_F(BadInput, BoxValues) {
+  rp_aabb aabbs[2] = {{{0, 0, 0}, {1, 1, 1}, 100}, {{0, 2, 0}, {1, 1, 1}, 101}};
+  expect_error(rp_scene_add_aabbs(scene, aabbs, 2), RP_ERROR_INVALID_ARGUMENT,
+               "boxes[1].min[1] is 2, greater than max[1] 1");
+  aabbs[1].min[1] = 0;
+  aabbs[1].max[0] = kNaN;
+  expect_error(rp_scene_add_aabbs(scene, aabbs, 2), RP_ERROR_INVALID_ARGUMENT, "boxes[1].max[0] is nan");
+
+  rp_obb obbs[2] = {{{0, 0, 0}, {1, 1, 1}, {0, 0, 0, 1}, 100}, {{0, 0, 0}, {1, 1, 1}, {0, 0, 0, 0}, 101}};
+  expect_error(rp_scene_add_obbs(scene, obbs, 2), RP_ERROR_INVALID_ARGUMENT, "boxes[1].rotation is a zero quaternion");
+  obbs[1].rotation[3] = 1;
+  obbs[0].half_extents[2] = -0.5f;
+  expect_error(rp_scene_add_obbs(scene, obbs, 2), RP_ERROR_INVALID_ARGUMENT, "boxes[0].half_extents[2] is -0.5");
+  obbs[0].half_extents[2] = 1;
+  obbs[1].rotation[0] = kInf;
+  expect_error(rp_scene_add_obbs(scene, obbs, 2), RP_ERROR_INVALID_ARGUMENT, "boxes[1].rotation[0] is inf");
+  obbs[1].rotation[0] = 0;
+  obbs[1].center[0] = kNaN;
+  expect_error(rp_scene_add_obbs(scene, obbs, 2), RP_ERROR_INVALID_ARGUMENT, "boxes[1].center[0] is nan");
+  expect_unchanged();
+}
+
+TEST_F(BadInput, MeshValues) {
+  float vertices[] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 5, 5, 5};
+  uint32_t indices[] = {0, 1, 2, 0, 2, 4};
+  rp_mesh mesh = {vertices, 4, 0, indices, 2, 100};
+  expect_error(rp_scene_add_mesh(scene, &mesh), RP_ERROR_INVALID_ARGUMENT,
+               "mesh.indices[5] (triangle 1) is 4 but vertex_count is 4");
+  indices[5] = 1;  // vertex 3 is now unreferenced, but it must still be finite
+  vertices[10] = kNaN;
+  expect_error(rp_scene_add_mesh(scene, &mesh), RP_ERROR_INVALID_ARGUMENT, "mesh.vertices[3][1] is nan");
+  vertices[10] = 5;
+  mesh.vertex_stride = 10;
+  expect_error(rp_scene_add_mesh(scene, &mesh), RP_ERROR_INVALID_ARGUMENT, "mesh.vertex_stride is 10");
+  mesh.vertex_stride = 14;
+  expect_error(rp_scene_add_mesh(scene, &mesh), RP_ERROR_INVALID_ARGUMENT, "mesh.vertex_stride is 14");
+  mesh.vertex_stride = 0;
+  mesh.vertices = nullptr;
+  expect_error(rp_scene_add_mesh(scene, &mesh), RP_ERROR_INVALID_ARGUMENT, "mesh.vertices is NULL but vertex_count is 4");
+  mesh.vertices = vertices;
+  mesh.indices = nullptr;
+  expect_error(rp_scene_add_mesh(scene, &mesh), RP_ERROR_INVALID_ARGUMENT, "mesh.indices is NULL but triangle_count is 2");
+  mesh.indices = indices;
+  mesh.vertex_count = 0;
+  expect_error(rp_scene_add_mesh(scene, &mesh), RP_ERROR_INVALID_ARGUMENT, "but vertex_count is 0");
+  expect_unchanged();
+  mesh.vertex_count = 4;
+  EXPECT_EQ(rp_scene_add_mesh(scene, &mesh), RP_OK) << rp_last_error();  // id 100 stayed free
+}
+
+TEST_F(BadInput, Ids) {
+  std::vector<rp_sphere> spheres = good_spheres(5, 100);
+  spheres[2].id = 3;  // the OBB's id
+  expect_error(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), RP_ERROR_INVALID_OPERATION,
+               "spheres[2].id 3 is already used in this scene");
+  spheres[2].id = 101;  // repeats spheres[1]
+  expect_error(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), RP_ERROR_INVALID_OPERATION,
+               "spheres[2].id 101 repeats spheres[1].id");
+  spheres[2].id = RP_INVALID_ID;
+  expect_error(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), RP_ERROR_INVALID_OPERATION,
+               "spheres[2].id is RP_INVALID_ID");
+  const rp_aabb aabb = {{0, 0, 0}, {1, 1, 1}, 1};  // the sphere's id, on another kind
+  expect_error(rp_scene_add_aabbs(scene, &aabb, 1), RP_ERROR_INVALID_OPERATION, "boxes[0].id 1 is already used");
+  const float vertices[] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const uint32_t indices[] = {0, 1, 2};
+  const rp_mesh mesh = {vertices, 3, 0, indices, 1, 2};
+  expect_error(rp_scene_add_mesh(scene, &mesh), RP_ERROR_INVALID_OPERATION, "mesh.id 2 is already used");
+  // Ids added but not yet committed count too.
+  const rp_sphere pending = {{0, 0, 50}, 1, 500};
+  ASSERT_EQ(rp_scene_add_spheres(scene, &pending, 1), RP_OK);
+  const rp_obb clash = {{0, 0, 0}, {1, 1, 1}, {0, 0, 0, 1}, 500};
+  expect_error(rp_scene_add_obbs(scene, &clash, 1), RP_ERROR_INVALID_OPERATION, "boxes[0].id 500 is already used");
+  expect_unchanged();  // the pending sphere is behind the probes
+}
+
+TEST_F(BadInput, Cameras) {
+  const rp_camera good = look_at_camera({0, 0, 0}, {0, 0, -1});
+  const float xy[4] = {400, 300, 10, 10};
+  rp_hit hits[2];
+  std::memset(hits, 0xAB, sizeof hits);
+  rp_hit untouched[2];
+  std::memcpy(untouched, hits, sizeof hits);
+  auto expect_rejected = [&](const rp_camera& camera, const std::string& words) {
+    expect_error(rp_pick(scene, &camera, xy, 2, hits, nullptr), RP_ERROR_INVALID_ARGUMENT, words);
+    EXPECT_EQ(std::memcmp(hits, untouched, sizeof hits), 0) << "hits must be left untouched";
+    rp_ray ray;
+    expect_error(rp_camera_ray(&camera, 400, 300, &ray), RP_ERROR_INVALID_ARGUMENT, words);
+  };
+  rp_camera camera = good;
+  camera.view[13] = kNaN;
+  expect_rejected(camera, "camera.view[13] is nan");
+  camera = good;
+  camera.projection[0] = kInf;
+  expect_rejected(camera, "camera.projection[0] is inf");
+  camera = good;
+  std::memset(camera.projection, 0, sizeof camera.projection);
+  expect_rejected(camera, "camera.projection is not invertible");
+  camera = good;
+  for (int c = 0; c < 4; ++c) camera.view[c * 4 + 1] = camera.view[c * 4 + 0];  // two equal rows
+  expect_rejected(camera, "camera.view is not invertible");
+  camera = good;
+  camera.viewport[2] = 0;
+  expect_rejected(camera, "width and height must be > 0");
+  camera = good;
+  camera.viewport[3] = -600;
+  expect_rejected(camera, "width and height must be > 0");
+  camera = good;
+  camera.viewport[0] = kNaN;
+  expect_rejected(camera, "camera.viewport[0] is nan");
+  camera = good;
+  camera.flags = 8;
+  expect_rejected(camera, "camera.flags has unknown bits 0x8");
+  rp_ray ray;
+  expect_error(rp_camera_ray(&good, kNaN, 3, &ray), RP_ERROR_INVALID_ARGUMENT, "(nan, 3) is not finite");
+  expect_unchanged();
+}
+
+TEST_F(BadInput, Queries) {
+  const rp_camera camera = look_at_camera({0, 0, 0}, {0, 0, -1});
+  const float xy[2] = {400, 300};
+  rp_hit hit;
+  rp_query query = {-1, 0};
+  expect_error(rp_pick(scene, &camera, xy, 1, &hit, &query), RP_ERROR_INVALID_ARGUMENT,
+               "query->max_distance is -1");
+  query.max_distance = kNaN;
+  expect_error(rp_intersect(scene, probes.data(), 1, &hit, &query), RP_ERROR_INVALID_ARGUMENT,
+               "query->max_distance is nan");
+  query = rp_query{0, 4};
+  expect_error(rp_pick(scene, &camera, xy, 1, &hit, &query), RP_ERROR_INVALID_ARGUMENT, "query->flags is 4");
+  expect_unchanged();
+}
+
+// A non-finite click is a flagged miss; the rest of the batch is answered, on both the short
+// path (small batches) and the sorted parallel path.
+TEST_F(BadInput, NonFiniteClicksAreFlaggedMisses) {
+  const rp_camera camera = look_at_camera({0, 0, 0}, {0, 0, -1});
+  for (size_t count : {size_t(3), size_t(5000)}) {
+    std::vector<float> xy;
+    for (size_t i = 0; i < count; ++i) {
+      xy.push_back(400);
+      xy.push_back(300);
+    }
+    xy[0] = kNaN;
+    xy[2 * (count - 1) + 1] = kInf;
+    std::vector<rp_hit> hits(count);
+    ASSERT_EQ(rp_pick(scene, &camera, xy.data(), count, hits.data(), nullptr), RP_OK);
+    EXPECT_EQ(hits[0].id, RP_INVALID_ID);
+    EXPECT_EQ(hits[0].flags, RP_HIT_INVALID_INPUT);
+    EXPECT_EQ(hits[0].distance, INFINITY);
+    EXPECT_EQ(hits[count - 1].flags, RP_HIT_INVALID_INPUT);
+    for (size_t i = 1; i + 1 < count; ++i) {
+      ASSERT_EQ(hits[i].id, 2u) << "click " << i;  // the AABB in the middle
+      ASSERT_EQ(hits[i].flags, 0u);
+    }
+  }
+}
+
+TEST_F(BadInput, InvalidRaysAreFlaggedMisses) {
+  const rp_ray good = {{0, 0, 0}, {0, 0, -1}, 0, kInf};
+  std::vector<rp_ray> rays;
+  auto with = [&](auto change) {
+    rp_ray ray = good;
+    change(ray);
+    rays.push_back(ray);
+  };
+  with([](rp_ray& r) { r.origin[0] = kNaN; });
+  with([](rp_ray& r) { r.origin[2] = kInf; });
+  with([](rp_ray& r) { r.direction[1] = -kInf; });
+  with([](rp_ray& r) { r.direction[2] = 0; });  // zero direction
+  with([](rp_ray& r) { r.tmin = -1; });
+  with([](rp_ray& r) { r.tmin = kNaN; });
+  with([](rp_ray& r) { r.tmax = kNaN; });
+  const size_t invalid = rays.size();
+  with([](rp_ray& r) { r.tmin = 5; r.tmax = 4; });  // empty interval: a plain miss
+  with([](rp_ray& r) { r.direction[2] = -1e-30f; });  // tiny but not zero: a hit
+  for (size_t copies : {size_t(1), size_t(100)}) {  // short path and parallel path
+    std::vector<rp_ray> batch;
+    for (size_t c = 0; c < copies; ++c) batch.insert(batch.end(), rays.begin(), rays.end());
+    std::vector<rp_hit> hits(batch.size());
+    ASSERT_EQ(rp_intersect(scene, batch.data(), batch.size(), hits.data(), nullptr), RP_OK);
+    for (size_t i = 0; i < batch.size(); ++i) {
+      const size_t k = i % rays.size();
+      if (k < invalid) {
+        EXPECT_EQ(hits[i].id, RP_INVALID_ID) << k;
+        EXPECT_EQ(hits[i].flags, RP_HIT_INVALID_INPUT) << k;
+      } else if (k == invalid) {
+        EXPECT_EQ(hits[i].id, RP_INVALID_ID);
+        EXPECT_EQ(hits[i].flags, 0u);
+      } else {
+        EXPECT_EQ(hits[i].id, 2u);
+        EXPECT_FLOAT_EQ(hits[i].distance, 9.0f);
+      }
+    }
+  }
+}
+
+namespace {
+struct CallbackLog {
+  int calls = 0;
+  rp_result last = RP_OK;
+  std::string message;
+};
+void log_error(void* user, rp_result result, const char* message) {
+  auto* log = static_cast<CallbackLog*>(user);
+  ++log->calls;
+  log->last = result;
+  log->message = message;
+}
+}  // namespace
+
+TEST_F(BadInput, ErrorCallbackSeesEveryFailure) {
+  CallbackLog log;
+  rp_set_error_callback(log_error, &log);
+  const rp_sphere sphere = {{0, 0, 0}, -2, 100};
+  EXPECT_EQ(rp_scene_add_spheres(scene, &sphere, 1), RP_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(rp_scene_add_spheres(scene, nullptr, 0), RP_OK);
+  rp_set_error_callback(nullptr, nullptr);
+  EXPECT_EQ(log.calls, 1);
+  EXPECT_EQ(log.last, RP_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(log.message, "rp_scene_add_spheres: spheres[0].radius is -2; a radius must be > 0");
+  EXPECT_STREQ(rp_last_error(), log.message.c_str());  // success left the message alone
+  expect_unchanged();
+}
+
+TEST(Lifetime, SceneOutlivesItsContext) {
+  rp_context context;
+  ASSERT_EQ(rp_context_create(nullptr, &context), RP_OK);
+  rp_scene scene;
+  ASSERT_EQ(rp_scene_create(context, &scene), RP_OK);
+  rp_context_destroy(context);  // out of order: the scene keeps what it needs alive
+  const rp_sphere sphere = {{0, 0, -5}, 1, 1};
+  ASSERT_EQ(rp_scene_add_spheres(scene, &sphere, 1), RP_OK);
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  EXPECT_EQ(intersect_one(scene, {0, 0, 0}, {0, 0, -1}).id, 1u);
+  rp_scene_destroy(scene);
+}
