@@ -4,6 +4,7 @@ gmock_dep = dependency('gmock')
 unit_tests = executable('raypick_tests',
   'hand_worked_test.cpp',
   'bad_input_test.cpp',
+  'differential_test.cpp',
   dependencies: [raypick_dep, gtest_dep, gmock_dep, glm_dep, thread_dep],
   override_options: ['warning_level=1'])
 test('unit', unit_tests, timeout: 600)
