@@ -5,6 +5,11 @@ unit_tests = executable('raypick_tests',
   'hand_worked_test.cpp',
   'bad_input_test.cpp',
   'differential_test.cpp',
+  'batch_test.cpp',
   dependencies: [raypick_dep, gtest_dep, gmock_dep, glm_dep, thread_dep],
   override_options: ['warning_level=1'])
 test('unit', unit_tests, timeout: 600)
+
+test('symbols', find_program('check_symbols.sh'),
+  args: [raypick_lib.full_path(), meson.project_source_root() / 'include' / 'raypick' / 'raypick.h'],
+  depends: raypick_lib)

@@ -1,0 +1,19 @@
+# Sourced by tests/run and bench/run: installs the Debian packages raypick builds with, if any
+# is missing. Nothing is installed by hand anywhere else.
+raypick_packages="build-essential meson ninja-build pkg-config cmake libembree-dev libtbb-dev libglm-dev
+  libtinygltf-dev nlohmann-json3-dev libstb-dev libgtest-dev libgmock-dev binutils gnuplot-nox python3"
+
+raypick_install_deps() {
+  local missing="" package
+  for package in $raypick_packages; do
+    if ! dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed"; then
+      missing="$missing $package"
+    fi
+  done
+  [ -z "$missing" ] && return 0
+  echo "installing Debian packages:$missing" >&2
+  local sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo apt-get update -qq >&2 && $sudo apt-get install -y -qq --no-install-recommends $missing >&2
+}

@@ -1,0 +1,58 @@
+/* What an engine does: include the installed header, link through raypick.pc, pick. Built with
+   -std=c99 -Wall -Wextra -pedantic -Werror by tests/run. Exit code 0 means every check passed. */
+#include <raypick/raypick.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+static int failures = 0;
+
+static void check(int ok, const char* what) {
+  if (!ok) {
+    fprintf(stderr, "c99 consumer: FAILED: %s (%s)\n", what, rp_last_error());
+    ++failures;
+  }
+}
+
+int main(void) {
+  rp_context context = NULL;
+  rp_scene scene = NULL;
+  rp_context_desc desc = {0};
+  rp_sphere spheres[2] = {{{0.0f, 0.0f, -5.0f}, 1.0f, 11}, {{3.0f, 0.0f, -5.0f}, 1.0f, 12}};
+  rp_camera camera;
+  rp_query query = {0};
+  float xy[4] = {50.0f, 50.0f, 0.0f, 0.0f};
+  rp_hit hits[2];
+  rp_sphere bad = {{0.0f, 0.0f, 0.0f}, -1.0f, 13};
+  /* Camera at the origin looking down -Z, 90 degrees, near 0.1, far 100 (column-major). */
+  const float n = 0.1f, f = 100.0f;
+  memset(&camera, 0, sizeof camera);
+  camera.view[0] = camera.view[5] = camera.view[10] = camera.view[15] = 1.0f;
+  camera.projection[0] = 1.0f;
+  camera.projection[5] = 1.0f;
+  camera.projection[10] = -(f + n) / (f - n);
+  camera.projection[11] = -1.0f;
+  camera.projection[14] = -2.0f * f * n / (f - n);
+  camera.viewport[2] = 100.0f;
+  camera.viewport[3] = 100.0f;
+
+  check(rp_version() == RAYPICK_VERSION_MAJOR * 10000u + RAYPICK_VERSION_MINOR * 100u + RAYPICK_VERSION_PATCH,
+        "rp_version matches the header");
+  check(rp_context_create(&desc, &context) == RP_OK, "rp_context_create");
+  check(rp_scene_create(context, &scene) == RP_OK, "rp_scene_create");
+  check(rp_scene_add_spheres(scene, spheres, 2) == RP_OK, "rp_scene_add_spheres");
+  check(rp_scene_add_spheres(scene, &bad, 1) == RP_ERROR_INVALID_ARGUMENT, "a negative radius is rejected");
+  check(strstr(rp_last_error(), "spheres[0].radius is -1") != NULL, "the message names the field");
+  check(rp_scene_commit(scene) == RP_OK, "rp_scene_commit");
+  check(rp_pick(scene, &camera, xy, 2, hits, &query) == RP_OK, "rp_pick");
+  check(hits[0].id == 11, "the centre click hits sphere 11");
+  check(fabsf(hits[0].distance - 3.9f) < 1e-5f, "distance from the near plane");
+  check(fabsf(hits[0].normal[2] - 1.0f) < 1e-5f, "normal faces the camera");
+  check(hits[1].id == RP_INVALID_ID && isinf(hits[1].distance), "the corner click misses");
+  printf("c99 consumer: %s (raypick %u, %s)\n", failures ? "FAILED" : "ok", (unsigned)rp_version(),
+         rp_result_string(RP_OK));
+  rp_scene_destroy(scene);
+  rp_context_destroy(context);
+  return failures ? 1 : 0;
+}
