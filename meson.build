@@ -33,12 +33,24 @@ raypick_sources = files(
   'src/shapes/user_geometry.cpp',
 )
 
-symbol_map = meson.current_source_dir() / 'src' / 'raypick.map'
-raypick_lib = shared_library('raypick', raypick_sources,
+raypick_deps = [embree_dep, tbb_dep, glm_dep, thread_dep]
+
+# Everything but the export rules, so that the benchmark can reach inside (it times the naive
+# loop on the very Embree scene raypick built).
+raypick_core = static_library('raypick_core', raypick_sources,
   include_directories: inc,
-  dependencies: [embree_dep, tbb_dep, glm_dep, thread_dep],
+  dependencies: raypick_deps,
   cpp_args: ['-DRAYPICK_BUILDING_LIBRARY'],
   gnu_symbol_visibility: 'hidden',
+  pic: true,
+  install: false)
+raypick_core_dep = declare_dependency(link_with: raypick_core, include_directories: [inc, include_directories('src')],
+  dependencies: raypick_deps)
+
+symbol_map = meson.current_source_dir() / 'src' / 'raypick.map'
+raypick_lib = shared_library('raypick',
+  link_whole: raypick_core,
+  dependencies: raypick_deps,
   link_args: ['-Wl,--version-script=' + symbol_map],
   link_depends: symbol_map,
   version: meson.project_version(),

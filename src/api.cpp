@@ -4,23 +4,14 @@
 #include <raypick/raypick.h>
 
 #include "camera.hpp"
-#include "context.hpp"
 #include "error.hpp"
+#include "handles.hpp"
 #include "pick.hpp"
-#include "scene.hpp"
 
 #include <cmath>
 #include <exception>
 #include <new>
 #include <string>
-
-struct rp_context_s {
-  std::shared_ptr<rp::Context> context;
-};
-
-struct rp_scene_s {
-  rp::Scene scene;
-};
 
 namespace {
 

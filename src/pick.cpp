@@ -3,7 +3,11 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <x86intrin.h>
+
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -122,10 +126,28 @@ void trace_single(const Snapshot* snapshot, const Source& source, size_t begin, 
   }
 }
 
+// Time-stamp-counter phases of packets, summed; only when the benchmark asks for a breakdown.
+struct PhaseTicks {
+  uint64_t setup = 0, trace = 0, write = 0;
+};
+
+double seconds_per_tick() {
+  static const double value = [] {
+    const auto start = std::chrono::steady_clock::now();
+    const uint64_t ticks = __rdtsc();
+    while (std::chrono::steady_clock::now() - start < std::chrono::milliseconds(20)) {
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return seconds / double(__rdtsc() - ticks);
+  }();
+  return value;
+}
+
 // Up to 16 queries as one coherent packet: the queries order[begin..end) of a tile-sorted chunk.
 template <class Source>
 void trace_packet(const Snapshot& snapshot, const Source& source, const uint32_t* order, size_t base,
-                  size_t begin, size_t end, rp_hit* hits) {
+                  size_t begin, size_t end, rp_hit* hits, PhaseTicks* ticks) {
+  const uint64_t t0 = ticks ? __rdtsc() : 0;
   alignas(64) int valid[kPacket];
   alignas(64) RTCRayHit16 rh;
   Ray rays[kPacket];
@@ -167,7 +189,9 @@ void trace_packet(const Snapshot& snapshot, const Source& source, const uint32_t
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  const uint64_t t1 = ticks ? __rdtsc() : 0;
   rtcIntersect16(valid, snapshot.scene, &context, &rh);
+  const uint64_t t2 = ticks ? __rdtsc() : 0;
   for (size_t lane = 0; lane < kPacket; ++lane) {
     if (!valid[lane]) continue;
     rp_hit& hit = hits[input[lane]];
@@ -176,6 +200,12 @@ void trace_packet(const Snapshot& snapshot, const Source& source, const uint32_t
     else
       write_hit(snapshot, rays[lane], rh.ray.tfar[lane], rh.hit.Ng_x[lane], rh.hit.Ng_y[lane], rh.hit.Ng_z[lane],
                 rh.hit.u[lane], rh.hit.v[lane], rh.hit.geomID[lane], rh.hit.primID[lane], hit);
+  }
+  if (ticks) {
+    const uint64_t t3 = __rdtsc();
+    ticks->setup += t1 - t0;
+    ticks->trace += t2 - t1;
+    ticks->write += t3 - t2;
   }
 }
 
@@ -243,14 +273,28 @@ class ScratchLease {
 
 template <class Source>
 void trace_packets_parallel(Context& context, const Snapshot& snapshot, const Source& source,
-                            const uint32_t* order, size_t base, size_t n, rp_hit* hits) {
+                            const uint32_t* order, size_t base, size_t n, rp_hit* hits, PickStats* stats) {
   const size_t packets = (n + kPacket - 1) / kPacket;
+  std::atomic<uint64_t> setup{0}, trace{0}, write{0};
   context.run([&] {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, packets, kPacketsPerTask), [&](const tbb::blocked_range<size_t>& r) {
+      PhaseTicks ticks;
       for (size_t p = r.begin(); p < r.end(); ++p)
-        trace_packet(snapshot, source, order, base, p * kPacket, std::min(n, (p + 1) * kPacket), hits);
+        trace_packet(snapshot, source, order, base, p * kPacket, std::min(n, (p + 1) * kPacket), hits,
+                     stats ? &ticks : nullptr);
+      if (stats) {
+        setup += ticks.setup;
+        trace += ticks.trace;
+        write += ticks.write;
+      }
     });
   });
+  if (stats) {
+    const double tick = seconds_per_tick();
+    stats->setup += tick * double(setup.load());
+    stats->trace += tick * double(trace.load());
+    stats->write += tick * double(write.load());
+  }
 }
 
 float limit_of(float max_distance) { return max_distance > 0.0f ? max_distance : INFINITY; }
@@ -258,19 +302,22 @@ float limit_of(float max_distance) { return max_distance > 0.0f ? max_distance :
 }  // namespace
 
 void pick(const Scene& scene, const Camera& camera, const float* xy, size_t count, rp_hit* hits,
-          float max_distance) {
+          float max_distance, Context* threads, PickStats* stats) {
   const ClickSource source{camera, xy, limit_of(max_distance)};
   const std::shared_ptr<const Snapshot> snapshot = scene.snapshot();
   if (count <= kSmallBatch || !snapshot) {
     trace_single(snapshot.get(), source, 0, count, [](size_t j) { return j; }, hits);
     return;
   }
-  ScratchLease scratch(scene.context());
+  Context& context = threads ? *threads : scene.context();
+  ScratchLease scratch(context);
   const Tiling tiling(camera.viewport());
   for (size_t base = 0; base < count; base += kChunk) {
     const size_t n = std::min(kChunk, count - base);
+    const auto sort_start = std::chrono::steady_clock::now();
     sort_by_tile(tiling, xy + 2 * base, n, *scratch);
-    trace_packets_parallel(scene.context(), *snapshot, source, (*scratch).order.data(), base, n, hits);
+    if (stats) stats->sort += std::chrono::duration<double>(std::chrono::steady_clock::now() - sort_start).count();
+    trace_packets_parallel(context, *snapshot, source, (*scratch).order.data(), base, n, hits, stats);
   }
 }
 

@@ -8,9 +8,16 @@
 
 namespace rp {
 
-// hits beyond max_distance (0 = no limit) are misses. Inputs are already validated by the caller.
+// Where one batch's time went, for the benchmark's breakdown (seconds summed over threads).
+struct PickStats {
+  double setup = 0, sort = 0, trace = 0, write = 0;
+};
+
+// Hits beyond max_distance (0 = no limit) are misses. Inputs are already validated by the caller.
+// The benchmark may pass `threads` to run on another context's threads and `stats` to time the
+// phases (timing perturbs the batch slightly; the C API passes neither).
 void pick(const Scene& scene, const Camera& camera, const float* xy, size_t count, rp_hit* hits,
-          float max_distance);
+          float max_distance, Context* threads = nullptr, PickStats* stats = nullptr);
 void intersect(const Scene& scene, const rp_ray* rays, size_t count, rp_hit* hits, float max_distance);
 
 }  // namespace rp

@@ -1,0 +1,154 @@
+#include "report.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+
+namespace bench {
+
+namespace {
+
+double ratio(double a, double b) { return b > 0 ? a / b : 0; }
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string json_spread(const Spread& s) {
+  char text[160];
+  std::snprintf(text, sizeof text, "{\"median\": %.0f, \"min\": %.0f, \"max\": %.0f}", s.median, s.min, s.max);
+  return text;
+}
+
+}  // namespace
+
+void print_table(const Report& r) {
+  std::printf("\nraypick benchmark: %zu clicks per batch, median of %d batches, %u threads%s\n", r.clicks_per_batch,
+              r.batches, r.threads, r.quick ? " (quick smoke run: small scenes, figures mean little)" : "");
+  std::printf("Ratios are against the naive loop (input order, one rtcIntersect1 per click, one thread), "
+              "measured alternately in this run.\n\n");
+  std::printf("%-16s %-10s %9s | %8s %7s %7s %7s | %8s %7s | %8s %6s | %6s %6s %6s %6s\n", "scene", "clicks",
+              "prims", "Mclick/s", "min", "max", "ns/clk", "naive", "ratio", "1 thread", "scale", "setup", "sort",
+              "trace", "write");
+  for (const Row& row : r.rows) {
+    std::printf("%-16s %-10s %9zu | %8.2f %7.2f %7.2f %7.1f | %8.2f %6.2fx | %8.2f %5.2fx | %5.1f%% %5.1f%% %5.1f%% %5.1f%%\n",
+                row.scene.c_str(), row.distribution.c_str(), row.primitives, row.raypick.median / 1e6,
+                row.raypick.min / 1e6, row.raypick.max / 1e6, 1e9 / row.raypick.median, row.naive.median / 1e6,
+                ratio(row.raypick.median, row.naive.median), row.raypick_one_thread.median / 1e6,
+                ratio(row.raypick.median, row.raypick_one_thread.median), 100 * row.breakdown.setup,
+                100 * row.breakdown.sort, 100 * row.breakdown.trace, 100 * row.breakdown.write);
+  }
+  bool any_brute = false;
+  for (const Row& row : r.rows) any_brute = any_brute || row.brute_force > 0;
+  if (any_brute) {
+    std::printf("\nSphere scaling: ns per click (uniform clicks)\n%10s | %10s %10s %12s\n", "spheres", "raypick",
+                "naive", "brute force");
+    for (const Row& row : r.rows)
+      if (row.scaling)
+        std::printf("%10zu | %10.1f %10.1f %12.1f\n", row.primitives, 1e9 / row.raypick.median, 1e9 / row.naive.median,
+                    row.brute_force > 0 ? 1e9 / row.brute_force : 0.0);
+  }
+  std::printf("\nScenes: %-16s %10s %12s %14s\n", "", "primitives", "commit ms", "bytes/primitive");
+  for (const SceneInfo& s : r.scenes)
+    std::printf("        %-16s %10zu %12.1f %14.1f\n", s.name.c_str(), s.primitives, s.commit_ms, s.bytes_per_primitive);
+  std::printf("\nSingle-click latency (microseconds, median / p99):\n");
+  for (const Latency& l : r.latencies)
+    std::printf("  %-16s rp_pick x1 %6.2f / %6.2f   rp_pick x64 %7.2f / %7.2f   naive x1 %6.2f / %6.2f   "
+                "(x1 ratio %.2f)\n",
+                l.scene.c_str(), l.single_median_us, l.single_p99_us, l.batch64_median_us, l.batch64_p99_us,
+                l.naive_median_us, l.naive_p99_us, ratio(l.single_median_us, l.naive_median_us));
+  std::printf("\nHeap allocations per warm batch: %.1f   Peak RSS: %.0f MiB\n", r.allocations_per_warm_batch,
+              r.peak_rss_mib);
+}
+
+void write_json(const Report& r, const std::string& path) {
+  std::ofstream out(path);
+  out << "{\n  \"quick\": " << (r.quick ? "true" : "false") << ",\n  \"threads\": " << r.threads
+      << ",\n  \"clicks_per_batch\": " << r.clicks_per_batch << ",\n  \"batches\": " << r.batches
+      << ",\n  \"baseline\": \"naive loop: input order, one rtcIntersect1 per click, one thread\",\n  \"rows\": [\n";
+  for (size_t i = 0; i < r.rows.size(); ++i) {
+    const Row& row = r.rows[i];
+    char numbers[512];
+    std::snprintf(numbers, sizeof numbers,
+                  "\"ns_per_click\": %.2f, \"ratio_to_naive\": %.3f, \"thread_scaling\": %.3f, \"brute_force\": %.0f, "
+                  "\"breakdown\": {\"setup\": %.4f, \"sort\": %.4f, \"trace\": %.4f, \"write\": %.4f}",
+                  1e9 / row.raypick.median, ratio(row.raypick.median, row.naive.median),
+                  ratio(row.raypick.median, row.raypick_one_thread.median), row.brute_force, row.breakdown.setup,
+                  row.breakdown.sort, row.breakdown.trace, row.breakdown.write);
+    out << "    {\"scene\": " << json_string(row.scene) << ", \"distribution\": " << json_string(row.distribution)
+        << ", \"primitives\": " << row.primitives << ", \"scaling_series\": " << (row.scaling ? "true" : "false")
+        << ", \"clicks_per_second\": " << json_spread(row.raypick)
+        << ", \"one_thread\": " << json_spread(row.raypick_one_thread) << ", \"naive\": " << json_spread(row.naive)
+        << ", " << numbers << "}" << (i + 1 < r.rows.size() ? "," : "") << "\n";
+  }
+  out << "  ],\n  \"scenes\": [\n";
+  for (size_t i = 0; i < r.scenes.size(); ++i) {
+    const SceneInfo& s = r.scenes[i];
+    out << "    {\"name\": " << json_string(s.name) << ", \"primitives\": " << s.primitives
+        << ", \"commit_ms\": " << s.commit_ms << ", \"bytes_per_primitive\": " << s.bytes_per_primitive << "}"
+        << (i + 1 < r.scenes.size() ? "," : "") << "\n";
+  }
+  out << "  ],\n  \"latency_us\": [\n";
+  for (size_t i = 0; i < r.latencies.size(); ++i) {
+    const Latency& l = r.latencies[i];
+    out << "    {\"scene\": " << json_string(l.scene) << ", \"single\": {\"median\": " << l.single_median_us
+        << ", \"p99\": " << l.single_p99_us << "}, \"batch64\": {\"median\": " << l.batch64_median_us
+        << ", \"p99\": " << l.batch64_p99_us << "}, \"naive_single\": {\"median\": " << l.naive_median_us
+        << ", \"p99\": " << l.naive_p99_us << "}}" << (i + 1 < r.latencies.size() ? "," : "") << "\n";
+  }
+  out << "  ],\n  \"allocations_per_warm_batch\": " << r.allocations_per_warm_batch
+      << ",\n  \"peak_rss_mib\": " << r.peak_rss_mib << "\n}\n";
+}
+
+bool draw_charts(const Report& r, const std::string& dir) {
+  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) {
+    std::fprintf(stderr, "bench: gnuplot not found; charts skipped\n");
+    return false;
+  }
+  {
+    std::ofstream data(dir + "/throughput.dat");
+    data << "# row raypick one_thread naive (Mclicks/s)\n";
+    for (const Row& row : r.rows)
+      if (!row.scaling || row.primitives == 100000)
+        data << '"' << row.scene << "\\n" << row.distribution << "\" " << row.raypick.median / 1e6 << ' '
+             << row.raypick_one_thread.median / 1e6 << ' ' << row.naive.median / 1e6 << "\n";
+  }
+  {
+    std::ofstream data(dir + "/scaling.dat");
+    data << "# spheres raypick naive brute_force (ns per click)\n";
+    for (const Row& row : r.rows)
+      if (row.scaling)
+        data << row.primitives << ' ' << 1e9 / row.raypick.median << ' ' << 1e9 / row.naive.median << ' '
+             << (row.brute_force > 0 ? 1e9 / row.brute_force : 0) << "\n";
+  }
+  std::ofstream script(dir + "/charts.gnuplot");
+  script << "set terminal pngcairo size 1400,700 font 'sans,10'\n"
+            "set output '" << dir << "/throughput.png'\n"
+            "set title 'Clicks per second (millions, median; " << r.clicks_per_batch << " clicks per batch, "
+         << r.threads << " threads)'\n"
+            "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.85 border -1\n"
+            "set boxwidth 0.9\nset xtics rotate by -35 scale 0 font ',8'\nset grid ytics\nset key top right\n"
+            "set ylabel 'million clicks / s'\n"
+            "plot '" << dir << "/throughput.dat' using 2:xtic(1) title 'raypick, all threads', "
+            "'' using 3 title 'raypick, 1 thread', '' using 4 title 'naive loop (rtcIntersect1, input order)'\n"
+            "set output '" << dir << "/scaling.png'\n"
+            "set title 'Cost per click against scene size (spheres, uniform clicks)'\n"
+            "set style data linespoints\nunset xtics\nset xtics auto\nset logscale xy\nset xlabel 'spheres'\n"
+            "set ylabel 'ns per click'\nset key top left\n"
+            "plot '" << dir << "/scaling.dat' using 1:2 title 'raypick' lw 2, '' using 1:3 title 'naive loop' lw 2, "
+            "'' using 1:($4 > 0 ? $4 : 1/0) title 'brute force (tutorial, every sphere)' lw 2\n";
+  script.close();
+  const std::string command = "gnuplot '" + dir + "/charts.gnuplot'";
+  if (std::system(command.c_str()) != 0) {
+    std::fprintf(stderr, "bench: gnuplot failed; charts skipped\n");
+    return false;
+  }
+  return true;
+}
+
+}  // namespace bench

@@ -1,0 +1,17 @@
+// What the C API's opaque handles are. Only api.cpp and the in-tree benchmark look inside.
+#pragma once
+
+#include "context.hpp"
+#include "scene.hpp"
+
+#include <raypick/raypick.h>
+
+#include <memory>
+
+struct rp_context_s {
+  std::shared_ptr<rp::Context> context;
+};
+
+struct rp_scene_s {
+  rp::Scene scene;
+};
