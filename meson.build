@@ -40,7 +40,9 @@ raypick_deps = [embree_dep, tbb_dep, glm_dep, thread_dep]
 raypick_core = static_library('raypick_core', raypick_sources,
   include_directories: inc,
   dependencies: raypick_deps,
-  cpp_args: ['-DRAYPICK_BUILDING_LIBRARY'],
+  # No fused multiply-adds: every code path and every ISA clone rounds alike (bit-identical hits).
+  # errno is never read, so sqrt may vectorise.
+  cpp_args: ['-DRAYPICK_BUILDING_LIBRARY', '-ffp-contract=off', '-fno-math-errno'],
   gnu_symbol_visibility: 'hidden',
   pic: true,
   install: false)

@@ -54,8 +54,20 @@ double percentile(std::vector<double> values, double p) {
 
 struct Options {
   bool quick = false;
+  bool experiment = false;
   std::string out = "bench-report";
 };
+
+// Engine variants measured against each other by --experiment: tile size and sort parallelism,
+// the choices left open (the others were measured and their losers removed; see the closing notes).
+struct Variant {
+  const char* name;
+  unsigned tile, sort_blocks;
+};
+std::vector<Variant> variants() {
+  return {{"8px tiles, serial sort", 8, 1}, {"6px tiles, serial sort", 6, 1}, {"6px tiles, parallel sort (default)", 6, 0},
+          {"12px tiles", 12, 0}};
+}
 
 struct Settings {
   size_t clicks;
@@ -98,6 +110,63 @@ class Bench {
   ~Bench() {
     rp_context_destroy(one_thread_);
     rp_context_destroy(context_);
+  }
+
+  // Every variant on a few scenes, alternating batch by batch so that noise falls on all alike.
+  void experiment() {
+    const std::vector<Variant> vs = variants();
+    const int grid = s_.terrain_grid;
+    const size_t shapes = s_.shapes;
+    struct Case {
+      std::string name;
+      std::function<void(rp_scene)> add;
+    };
+    const std::vector<Case> cases = {
+        {"terrain", [&](rp_scene scene) { add_terrain(scene, grid, 1); }},
+        {"spheres", [&](rp_scene scene) {
+           const auto spheres = make_spheres(shapes, 7, 1);
+           check(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), "adding spheres");
+         }},
+        {"boxes", [&](rp_scene scene) {
+           const auto aabbs = make_aabbs(shapes / 2, 8, 1);
+           const auto obbs = make_obbs(shapes / 2, 9, 1 + shapes / 2);
+           check(rp_scene_add_aabbs(scene, aabbs.data(), aabbs.size()), "adding AABBs");
+           check(rp_scene_add_obbs(scene, obbs.data(), obbs.size()), "adding OBBs");
+         }},
+    };
+    const rp::PickTuning defaults = rp::pick_tuning();
+    std::printf("Engine variants, uniform clicks, %zu per batch, median of %d alternated batches (Mclicks/s; "
+                "ratio to the first line and to the line above)\n",
+                s_.clicks, 2 * s_.batches + 1);
+    for (const Case& c : cases) {
+      std::fprintf(stderr, "\r\033[Kexperiment: %s", c.name.c_str());
+      rp_scene scene;
+      check(rp_scene_create(context_, &scene), "creating a scene");
+      c.add(scene);
+      check(rp_scene_commit(scene), "committing");
+      std::vector<std::vector<double>> rates(vs.size());
+      const rp::Camera rays(camera_);
+      for (int b = 0; b < 2 * s_.batches + 1; ++b)
+        for (size_t v = 0; v < vs.size(); ++v) {
+          rp::pick_tuning().tile = vs[v].tile;
+          rp::pick_tuning().sort_blocks = vs[v].sort_blocks;
+          const Clock::time_point start = Clock::now();
+          rp::pick(scene->scene, rays, clicks_[0].data(), s_.clicks, hits_.data(), 0.0f);
+          rates[v].push_back(double(s_.clicks) / seconds_since(start));
+        }
+      std::fprintf(stderr, "\r\033[K");
+      std::printf("\n%s:\n", c.name.c_str());
+      double first = 0, previous = 0;
+      for (size_t v = 0; v < vs.size(); ++v) {
+        const Spread sp = spread_of(rates[v]);
+        if (v == 0) first = previous = sp.median;
+        std::printf("  %-66s %6.2f  (%.2f..%.2f)  x%.2f  x%.2f\n", vs[v].name, sp.median / 1e6, sp.min / 1e6,
+                    sp.max / 1e6, sp.median / first, sp.median / previous);
+        previous = sp.median;
+      }
+      rp_scene_destroy(scene);
+    }
+    rp::pick_tuning() = defaults;
   }
 
   void run() {
@@ -282,16 +351,23 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--quick")) {
       options.quick = true;
+    } else if (!std::strcmp(argv[i], "--experiment")) {
+      options.experiment = true;
     } else if (!std::strcmp(argv[i], "--out") && i + 1 < argc) {
       options.out = argv[++i];
     } else {
       std::printf("usage: %s [--quick] [--out DIR]\n"
                   "  --quick    small scenes and batches: a smoke run that checks the benchmark still works\n"
+                  "  --experiment  measure the engine's variants against each other instead\n"
                   "  --out DIR  where report.json and the charts go (default: bench-report)\n",
                   argv[0]);
       return std::strcmp(argv[i], "--help") ? 2 : 0;
     }
   }
-  bench::Bench(options).run();
+  bench::Bench bench(options);
+  if (options.experiment)
+    bench.experiment();
+  else
+    bench.run();
   return 0;
 }

@@ -22,15 +22,19 @@ class Camera {
   // camera maps this position to no finite near-plane point.
   bool ray(float x, float y, Ray& out) const;
 
+  // The same for n <= kLanes clicks at once (xy interleaved x0, y0, x1, ...): ok[i] is what
+  // ray() would return and out[i] what it would write, bit for bit. Written so that the compiler
+  // vectorises it across clicks.
+  static constexpr int kLanes = 16;
+  void rays(const float* xy, int n, Ray* out, bool* ok) const;
+
   const float* viewport() const { return viewport_; }
 
  private:
-  glm::dvec4 unproject(double ndc_x, double ndc_y, double depth) const;
-
-  glm::dmat4 clip_to_world_;  // inverse(projection * view), in double
   float viewport_[4];
-  bool y_up_;
-  double near_depth_, far_depth_, mid_depth_;  // clip depths (after division by w)
+  // The homogeneous world point of pixel (x, y) at a clip depth is x * per_x_ + y * per_y_ +
+  // at_depth: inverse(projection * view) applied to the pixel's NDC, folded into three affine maps.
+  double per_x_[4], per_y_[4], at_near_[4], at_mid_[4], at_far_[4];
 };
 
 }  // namespace rp

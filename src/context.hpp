@@ -1,6 +1,8 @@
 // The Embree device and the worker threads that batches and commits run on.
 #pragma once
 
+#include <raypick/raypick.h>
+
 #include <embree3/rtcore.h>
 #include <tbb/task_arena.h>
 
@@ -16,7 +18,9 @@ namespace rp {
 struct Scratch {
   std::vector<uint32_t> tile;           // each click's tile
   std::vector<uint32_t> order;          // click indices in tile order
-  std::vector<uint32_t> bucket_start;   // counting-sort offsets, one per tile (+1)
+  std::vector<uint32_t> bucket_start;   // counting-sort offsets, one per tile and input block
+  std::vector<float> sorted_xy;         // clicks in tile order
+  std::vector<rp_hit> sorted_hits;      // hits in tile order, before they go back to input order
 };
 
 class Context {

@@ -13,6 +13,11 @@
 
 namespace rp {
 
+PickTuning& pick_tuning() {
+  static PickTuning tuning;
+  return tuning;
+}
+
 namespace {
 
 // Batches up to this size run on the calling thread, unsorted, one ray at a time: for a click
@@ -20,23 +25,10 @@ namespace {
 constexpr size_t kSmallBatch = 256;
 // Larger batches are cut into chunks so that sort indices fit 32 bits and scratch stays bounded.
 constexpr size_t kChunk = size_t(1) << 22;
-constexpr size_t kPacket = 16;
-// Packets per parallel task: enough work to amortise scheduling.
-constexpr size_t kPacketsPerTask = 8;
+// Rays per parallel task: enough work to amortise scheduling.
+constexpr size_t kRaysPerTask = 128;
 
 enum class RayStatus { ok, invalid, empty };
-
-struct ClickSource {
-  const Camera& camera;
-  const float* xy;
-  float limit;  // max_distance, or infinity
-
-  RayStatus make(size_t i, Ray& ray) const {
-    if (!camera.ray(xy[2 * i], xy[2 * i + 1], ray)) return RayStatus::invalid;
-    ray.tfar = std::min(ray.tfar, limit);
-    return RayStatus::ok;
-  }
-};
 
 struct WorldRaySource {
   const rp_ray* rays;
@@ -59,6 +51,12 @@ struct WorldRaySource {
     return ray.tnear <= ray.tfar ? RayStatus::ok : RayStatus::empty;
   }
 };
+
+RayStatus click_ray(const Camera& camera, float x, float y, float limit, Ray& ray) {
+  if (!camera.ray(x, y, ray)) return RayStatus::invalid;
+  ray.tfar = std::min(ray.tfar, limit);
+  return RayStatus::ok;
+}
 
 void write_miss(rp_hit& hit, uint32_t flags) {
   hit = rp_hit{};
@@ -88,44 +86,6 @@ void write_hit(const Snapshot& snapshot, const Ray& ray, float t, float nx, floa
 
 uint32_t status_flags(RayStatus status) { return status == RayStatus::invalid ? RP_HIT_INVALID_INPUT : 0u; }
 
-// One query at a time with rtcIntersect1; index(j) maps the j-th traced query to its input index.
-template <class Source, class Index>
-void trace_single(const Snapshot* snapshot, const Source& source, size_t begin, size_t end, Index index,
-                  rp_hit* hits) {
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  for (size_t j = begin; j < end; ++j) {
-    const size_t i = index(j);
-    Ray ray;
-    const RayStatus status = source.make(i, ray);
-    if (status != RayStatus::ok || !snapshot) {
-      write_miss(hits[i], status_flags(status));
-      continue;
-    }
-    RTCRayHit rh;
-    rh.ray.org_x = ray.origin[0];
-    rh.ray.org_y = ray.origin[1];
-    rh.ray.org_z = ray.origin[2];
-    rh.ray.dir_x = ray.direction[0];
-    rh.ray.dir_y = ray.direction[1];
-    rh.ray.dir_z = ray.direction[2];
-    rh.ray.tnear = ray.tnear;
-    rh.ray.tfar = ray.tfar;
-    rh.ray.time = 0.0f;
-    rh.ray.mask = 0xFFFFFFFFu;
-    rh.ray.id = 0;
-    rh.ray.flags = 0;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(snapshot->scene, &context, &rh);
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID)
-      write_miss(hits[i], 0);
-    else
-      write_hit(*snapshot, ray, rh.ray.tfar, rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z, rh.hit.u, rh.hit.v,
-                rh.hit.geomID, rh.hit.primID, hits[i]);
-  }
-}
-
 // Time-stamp-counter phases of packets, summed; only when the benchmark asks for a breakdown.
 struct PhaseTicks {
   uint64_t setup = 0, trace = 0, write = 0;
@@ -143,15 +103,63 @@ double seconds_per_tick() {
   return value;
 }
 
-// Up to 16 queries as one coherent packet: the queries order[begin..end) of a tile-sorted chunk.
-template <class Source>
-void trace_packet(const Snapshot& snapshot, const Source& source, const uint32_t* order, size_t base,
-                  size_t begin, size_t end, rp_hit* hits, PhaseTicks* ticks) {
+void init_single(RTCRayHit& rh, const Ray& ray) {
+  rh.ray.org_x = ray.origin[0];
+  rh.ray.org_y = ray.origin[1];
+  rh.ray.org_z = ray.origin[2];
+  rh.ray.dir_x = ray.direction[0];
+  rh.ray.dir_y = ray.direction[1];
+  rh.ray.dir_z = ray.direction[2];
+  rh.ray.tnear = ray.tnear;
+  rh.ray.tfar = ray.tfar;
+  rh.ray.time = 0.0f;
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.ray.id = 0;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+}
+
+// Queries [begin, end) one at a time with rtcIntersect1. make(j, ray) builds query j's ray and
+// out(j) is where its hit goes.
+template <class Make, class Out>
+void trace_single(const Snapshot* snapshot, size_t begin, size_t end, const Make& make, const Out& out,
+                  bool coherent) {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  if (coherent) context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  for (size_t j = begin; j < end; ++j) {
+    Ray ray;
+    const RayStatus status = make(j, ray);
+    rp_hit& hit = out(j);
+    if (status != RayStatus::ok || !snapshot) {
+      write_miss(hit, status_flags(status));
+      continue;
+    }
+    RTCRayHit rh;
+    init_single(rh, ray);
+    rtcIntersect1(snapshot->scene, &context, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID)
+      write_miss(hit, 0);
+    else
+      write_hit(*snapshot, ray, rh.ray.tfar, rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z, rh.hit.u, rh.hit.v,
+                rh.hit.geomID, rh.hit.primID, hit);
+  }
+}
+
+constexpr size_t kPacket = 16;
+
+// Queries [begin, end), at most 16, as one coherent packet. make(begin, n, rays, status) builds
+// the n rays; out(j) is where query j's hit goes.
+template <class Make, class Out>
+void trace_packet(const Snapshot& snapshot, size_t begin, size_t end, const Make& make, const Out& out,
+                  PhaseTicks* ticks) {
   const uint64_t t0 = ticks ? __rdtsc() : 0;
   alignas(64) int valid[kPacket];
   alignas(64) RTCRayHit16 rh;
   Ray rays[kPacket];
-  size_t input[kPacket];
+  RayStatus status[kPacket];
+  make(begin, end - begin, rays, status);
   for (size_t lane = 0; lane < kPacket; ++lane) {
     valid[lane] = 0;
     rh.ray.org_x[lane] = rh.ray.org_y[lane] = rh.ray.org_z[lane] = 0.0f;
@@ -167,13 +175,9 @@ void trace_packet(const Snapshot& snapshot, const Source& source, const uint32_t
     rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
     const size_t j = begin + lane;
     if (j >= end) continue;
-    const size_t i = base + order[j];
-    input[lane] = i;
-    Ray& ray = rays[lane];
-    const RayStatus status = source.make(i, ray);
-    if (status != RayStatus::ok) {
-      write_miss(hits[i], status_flags(status));
-      input[lane] = std::numeric_limits<size_t>::max();
+    const Ray& ray = rays[lane];
+    if (status[lane] != RayStatus::ok) {
+      write_miss(out(j), status_flags(status[lane]));
       continue;
     }
     valid[lane] = -1;
@@ -194,7 +198,7 @@ void trace_packet(const Snapshot& snapshot, const Source& source, const uint32_t
   const uint64_t t2 = ticks ? __rdtsc() : 0;
   for (size_t lane = 0; lane < kPacket; ++lane) {
     if (!valid[lane]) continue;
-    rp_hit& hit = hits[input[lane]];
+    rp_hit& hit = out(begin + lane);
     if (rh.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID)
       write_miss(hit, 0);
     else
@@ -214,9 +218,8 @@ struct Tiling {
   float x0, y0, inverse_size;
   uint32_t columns, rows;
 
-  explicit Tiling(const float* viewport) {
+  Tiling(const float* viewport, double size) {
     constexpr double kMaxTiles = 1 << 16;
-    double size = 8.0;
     const double area = double(viewport[2]) * viewport[3];
     if (area / (size * size) > kMaxTiles) size = std::ceil(std::sqrt(area / kMaxTiles));
     x0 = viewport[0];
@@ -238,19 +241,49 @@ struct Tiling {
   uint32_t count() const { return columns * rows; }
 };
 
-// Counting sort of clicks[0..n) by tile into scratch.order: O(n), stable, so deterministic.
-void sort_by_tile(const Tiling& tiling, const float* xy, size_t n, Scratch& scratch) {
-  std::vector<uint32_t>& start = scratch.bucket_start;
-  start.assign(tiling.count() + 1, 0);
+// Counting sort of clicks[0..n) by tile: their input indices into scratch.order and the clicks
+// themselves into scratch.sorted_xy, so that tracing reads them in sequence. O(n), in parallel
+// over `blocks` contiguous blocks of the input (each counts, then scatters its own clicks), and
+// stable: the result is the one stable order, however many blocks or threads computed it.
+void sort_by_tile(Context& context, const Tiling& tiling, const float* xy, size_t n, Scratch& scratch) {
+  const size_t tiles = tiling.count();
+  const unsigned wanted = pick_tuning().sort_blocks ? pick_tuning().sort_blocks : context.thread_count();
+  const size_t blocks = std::min<size_t>(std::max<size_t>(wanted, 1), std::max<size_t>(n / 65536, 1));
+  const size_t block_size = (n + blocks - 1) / blocks;
   scratch.tile.resize(n);
-  for (size_t i = 0; i < n; ++i) {
-    const uint32_t tile = tiling.tile(xy[2 * i], xy[2 * i + 1]);
-    scratch.tile[i] = tile;
-    ++start[tile + 1];
-  }
-  for (size_t t = 1; t < start.size(); ++t) start[t] += start[t - 1];
   scratch.order.resize(n);
-  for (size_t i = 0; i < n; ++i) scratch.order[start[scratch.tile[i]]++] = static_cast<uint32_t>(i);
+  scratch.sorted_xy.resize(2 * n);
+  // bucket_start[b * tiles + t]: how many clicks of block b fall in tile t, then where they go.
+  std::vector<uint32_t>& start = scratch.bucket_start;
+  start.assign(blocks * tiles, 0);
+  context.run([&] {
+    tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
+      uint32_t* count = &start[b * tiles];
+      for (size_t i = b * block_size, end = std::min(n, i + block_size); i < end; ++i) {
+        const uint32_t tile = tiling.tile(xy[2 * i], xy[2 * i + 1]);
+        scratch.tile[i] = tile;
+        ++count[tile];
+      }
+    });
+  });
+  uint32_t position = 0;
+  for (size_t t = 0; t < tiles; ++t)
+    for (size_t b = 0; b < blocks; ++b) {
+      const uint32_t count = start[b * tiles + t];
+      start[b * tiles + t] = position;
+      position += count;
+    }
+  context.run([&] {
+    tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
+      uint32_t* next = &start[b * tiles];
+      for (size_t i = b * block_size, end = std::min(n, i + block_size); i < end; ++i) {
+        const uint32_t at = next[scratch.tile[i]]++;
+        scratch.order[at] = static_cast<uint32_t>(i);
+        scratch.sorted_xy[2 * at] = xy[2 * i];
+        scratch.sorted_xy[2 * at + 1] = xy[2 * i + 1];
+      }
+    });
+  });
 }
 
 // Returns scratch to the context however the batch ends.
@@ -265,29 +298,32 @@ class ScratchLease {
     }
   }
   Scratch& operator*() { return *scratch_; }
+  Scratch* operator->() { return scratch_.get(); }
 
  private:
   Context& context_;
   std::unique_ptr<Scratch> scratch_;
 };
 
-template <class Source>
-void trace_packets_parallel(Context& context, const Snapshot& snapshot, const Source& source,
-                            const uint32_t* order, size_t base, size_t n, rp_hit* hits, PickStats* stats) {
-  const size_t packets = (n + kPacket - 1) / kPacket;
+// Traces queries [0, n) in parallel packets of 16, formed from positions in order (so results do
+// not depend on how threads are scheduled).
+template <class Make, class Out>
+void trace_packets_parallel(Context& context, const Snapshot& snapshot, size_t n, const Make& make, const Out& out,
+                            PickStats* stats) {
   std::atomic<uint64_t> setup{0}, trace{0}, write{0};
   context.run([&] {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, packets, kPacketsPerTask), [&](const tbb::blocked_range<size_t>& r) {
-      PhaseTicks ticks;
-      for (size_t p = r.begin(); p < r.end(); ++p)
-        trace_packet(snapshot, source, order, base, p * kPacket, std::min(n, (p + 1) * kPacket), hits,
-                     stats ? &ticks : nullptr);
-      if (stats) {
-        setup += ticks.setup;
-        trace += ticks.trace;
-        write += ticks.write;
-      }
-    });
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, (n + kPacket - 1) / kPacket, kRaysPerTask / kPacket),
+                      [&](const tbb::blocked_range<size_t>& r) {
+                        PhaseTicks ticks;
+                        for (size_t p = r.begin(); p < r.end(); ++p)
+                          trace_packet(snapshot, p * kPacket, std::min(n, (p + 1) * kPacket), make, out,
+                                       stats ? &ticks : nullptr);
+                        if (stats) {
+                          setup += ticks.setup;
+                          trace += ticks.trace;
+                          write += ticks.write;
+                        }
+                      });
   });
   if (stats) {
     const double tick = seconds_per_tick();
@@ -303,38 +339,64 @@ float limit_of(float max_distance) { return max_distance > 0.0f ? max_distance :
 
 void pick(const Scene& scene, const Camera& camera, const float* xy, size_t count, rp_hit* hits,
           float max_distance, Context* threads, PickStats* stats) {
-  const ClickSource source{camera, xy, limit_of(max_distance)};
+  const float limit = limit_of(max_distance);
   const std::shared_ptr<const Snapshot> snapshot = scene.snapshot();
   if (count <= kSmallBatch || !snapshot) {
-    trace_single(snapshot.get(), source, 0, count, [](size_t j) { return j; }, hits);
+    trace_single(
+        snapshot.get(), 0, count, [&](size_t j, Ray& ray) { return click_ray(camera, xy[2 * j], xy[2 * j + 1], limit, ray); },
+        [&](size_t j) -> rp_hit& { return hits[j]; }, false);
     return;
   }
   Context& context = threads ? *threads : scene.context();
   ScratchLease scratch(context);
-  const Tiling tiling(camera.viewport());
+  const Tiling tiling(camera.viewport(), pick_tuning().tile);
   for (size_t base = 0; base < count; base += kChunk) {
     const size_t n = std::min(kChunk, count - base);
-    const auto sort_start = std::chrono::steady_clock::now();
-    sort_by_tile(tiling, xy + 2 * base, n, *scratch);
+    auto sort_start = std::chrono::steady_clock::now();
+    sort_by_tile(context, tiling, xy + 2 * base, n, *scratch);
     if (stats) stats->sort += std::chrono::duration<double>(std::chrono::steady_clock::now() - sort_start).count();
-    trace_packets_parallel(context, *snapshot, source, (*scratch).order.data(), base, n, hits, stats);
+
+    // Rays straight from the sorted clicks, hits in tile order: both in sequence in memory.
+    const float* sorted_xy = scratch->sorted_xy.data();
+    scratch->sorted_hits.resize(n);
+    rp_hit* sorted_hits = scratch->sorted_hits.data();
+    auto make = [&](size_t begin, size_t lanes, Ray* rays, RayStatus* status) {
+      bool ok[Camera::kLanes];
+      camera.rays(sorted_xy + 2 * begin, static_cast<int>(lanes), rays, ok);
+      for (size_t lane = 0; lane < lanes; ++lane) {
+        status[lane] = ok[lane] ? RayStatus::ok : RayStatus::invalid;
+        rays[lane].tfar = std::min(rays[lane].tfar, limit);
+      }
+    };
+    trace_packets_parallel(context, *snapshot, n, make, [&](size_t j) -> rp_hit& { return sorted_hits[j]; }, stats);
+
+    // Back to input order in a pass of its own: a plain scatter the memory system can overlap.
+    const auto write_start = std::chrono::steady_clock::now();
+    const uint32_t* order = scratch->order.data();
+    rp_hit* chunk_hits = hits + base;
+    context.run([&] {
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t j = r.begin(); j < r.end(); ++j) chunk_hits[order[j]] = sorted_hits[j];
+      });
+    });
+    if (stats) stats->write += std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
   }
 }
 
 void intersect(const Scene& scene, const rp_ray* rays, size_t count, rp_hit* hits, float max_distance) {
   const WorldRaySource source{rays, limit_of(max_distance)};
   const std::shared_ptr<const Snapshot> snapshot = scene.snapshot();
-  const auto identity = [](size_t j) { return j; };
+  auto make = [&](size_t j, Ray& ray) { return source.make(j, ray); };
+  auto out = [&](size_t j) -> rp_hit& { return hits[j]; };
   if (count <= kSmallBatch || !snapshot) {
-    trace_single(snapshot.get(), source, 0, count, identity, hits);
+    trace_single(snapshot.get(), 0, count, make, out, false);
     return;
   }
   // World rays come in no known order, so they are traced one by one, in parallel blocks.
   scene.context().run([&] {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, count, kPacket * kPacketsPerTask),
-                      [&](const tbb::blocked_range<size_t>& r) {
-                        trace_single(snapshot.get(), source, r.begin(), r.end(), identity, hits);
-                      });
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, count, kRaysPerTask), [&](const tbb::blocked_range<size_t>& r) {
+      trace_single(snapshot.get(), r.begin(), r.end(), make, out, false);
+    });
   });
 }
 

@@ -13,6 +13,14 @@ struct PickStats {
   double setup = 0, sort = 0, trace = 0, write = 0;
 };
 
+// Switches for measuring one engine variant against another in the same run (the benchmark's
+// --experiment); the defaults are what measured fastest.
+struct PickTuning {
+  unsigned tile = 6;         // tile size in pixels (measured against 4, 8, 12 and 16)
+  unsigned sort_blocks = 0;  // input blocks sorted in parallel; 0 = one per thread
+};
+PickTuning& pick_tuning();  // process-wide; only the benchmark changes it
+
 // Hits beyond max_distance (0 = no limit) are misses. Inputs are already validated by the caller.
 // The benchmark may pass `threads` to run on another context's threads and `stats` to time the
 // phases (timing perturbs the batch slightly; the C API passes neither).
