@@ -11,6 +11,7 @@
 
 #include <raypick/raypick.h>
 
+#include <malloc.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -31,7 +32,10 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
+// Resident memory after handing freed heap back to the system, so that a scene's growth is not
+// hidden by memory an earlier scene freed.
 double resident_mib() {
+  malloc_trim(0);
   std::ifstream statm("/proc/self/statm");
   size_t pages = 0, resident = 0;
   statm >> pages >> resident;
