@@ -123,11 +123,9 @@ void init_single(RTCRayHit& rh, const Ray& ray) {
 // Queries [begin, end) one at a time with rtcIntersect1. make(j, ray) builds query j's ray and
 // out(j) is where its hit goes.
 template <class Make, class Out>
-void trace_single(const Snapshot* snapshot, size_t begin, size_t end, const Make& make, const Out& out,
-                  bool coherent) {
+void trace_single(const Snapshot* snapshot, size_t begin, size_t end, const Make& make, const Out& out) {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  if (coherent) context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   for (size_t j = begin; j < end; ++j) {
     Ray ray;
     const RayStatus status = make(j, ray);
@@ -344,7 +342,7 @@ void pick(const Scene& scene, const Camera& camera, const float* xy, size_t coun
   if (count <= kSmallBatch || !snapshot) {
     trace_single(
         snapshot.get(), 0, count, [&](size_t j, Ray& ray) { return click_ray(camera, xy[2 * j], xy[2 * j + 1], limit, ray); },
-        [&](size_t j) -> rp_hit& { return hits[j]; }, false);
+        [&](size_t j) -> rp_hit& { return hits[j]; });
     return;
   }
   Context& context = threads ? *threads : scene.context();
@@ -354,7 +352,9 @@ void pick(const Scene& scene, const Camera& camera, const float* xy, size_t coun
     const size_t n = std::min(kChunk, count - base);
     auto sort_start = std::chrono::steady_clock::now();
     sort_by_tile(context, tiling, xy + 2 * base, n, *scratch);
-    if (stats) stats->sort += std::chrono::duration<double>(std::chrono::steady_clock::now() - sort_start).count();
+    // Parallel passes are timed on the wall clock; times threads, they compare with summed packet time.
+    const double threads_used = double(context.thread_count());
+    if (stats) stats->sort += threads_used * std::chrono::duration<double>(std::chrono::steady_clock::now() - sort_start).count();
 
     // Rays straight from the sorted clicks, hits in tile order: both in sequence in memory.
     const float* sorted_xy = scratch->sorted_xy.data();
@@ -379,7 +379,7 @@ void pick(const Scene& scene, const Camera& camera, const float* xy, size_t coun
         for (size_t j = r.begin(); j < r.end(); ++j) chunk_hits[order[j]] = sorted_hits[j];
       });
     });
-    if (stats) stats->write += std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
+    if (stats) stats->write += threads_used * std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
   }
 }
 
@@ -389,13 +389,13 @@ void intersect(const Scene& scene, const rp_ray* rays, size_t count, rp_hit* hit
   auto make = [&](size_t j, Ray& ray) { return source.make(j, ray); };
   auto out = [&](size_t j) -> rp_hit& { return hits[j]; };
   if (count <= kSmallBatch || !snapshot) {
-    trace_single(snapshot.get(), 0, count, make, out, false);
+    trace_single(snapshot.get(), 0, count, make, out);
     return;
   }
   // World rays come in no known order, so they are traced one by one, in parallel blocks.
   scene.context().run([&] {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, count, kRaysPerTask), [&](const tbb::blocked_range<size_t>& r) {
-      trace_single(snapshot.get(), r.begin(), r.end(), make, out, false);
+      trace_single(snapshot.get(), r.begin(), r.end(), make, out);
     });
   });
 }

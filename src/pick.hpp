@@ -8,7 +8,8 @@
 
 namespace rp {
 
-// Where one batch's time went, for the benchmark's breakdown (seconds summed over threads).
+// Where one batch's time went, for the benchmark's breakdown: seconds summed over threads (for the
+// parallel sort and un-permute passes, their wall time times the thread count).
 struct PickStats {
   double setup = 0, sort = 0, trace = 0, write = 0;
 };
