@@ -6,9 +6,6 @@
 
 #include <raypick/raypick.h>
 
-#include <glm/mat4x4.hpp>
-#include <glm/vec4.hpp>
-
 namespace rp {
 
 class Camera {
