@@ -25,12 +25,15 @@ raypick_sources = files(
   'src/camera.cpp',
   'src/context.cpp',
   'src/error.cpp',
+  'src/level.cpp',
   'src/mesh.cpp',
   'src/pick.cpp',
+  'src/prototype.cpp',
   'src/scene.cpp',
   'src/shapes/box.cpp',
   'src/shapes/sphere.cpp',
   'src/shapes/user_geometry.cpp',
+  'src/transform.cpp',
 )
 
 raypick_deps = [embree_dep, tbb_dep, glm_dep, thread_dep]

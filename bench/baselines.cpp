@@ -63,11 +63,15 @@ void naive_pick(const NaiveTarget& target, const rp_camera& camera, const float*
       hit.distance = INFINITY;
       continue;
     }
-    hit.id = snapshot.object_id(rh.hit.geomID, rh.hit.primID);
-    hit.primitive = rh.hit.primID;
+    float ng[3] = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
+    rp::ResolvedHit resolved;
+    snapshot.resolve(rh.hit.instID[0], rh.hit.geomID, rh.hit.primID, ng, resolved);
+    hit.id = resolved.id;
+    hit.primitive = resolved.primitive;
+    hit.part = resolved.part;
     hit.distance = rh.ray.tfar;
     const glm::vec3 p = o + rh.ray.tfar * d;
-    glm::vec3 n = glm::normalize(glm::vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z));
+    glm::vec3 n = glm::normalize(glm::vec3(ng[0], ng[1], ng[2]));
     if (glm::dot(n, d) > 0) n = -n;
     for (int k = 0; k < 3; ++k) {
       hit.position[k] = p[k];

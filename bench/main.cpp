@@ -261,7 +261,7 @@ class Bench {
   Row measure(rp_scene scene, const std::string& name, size_t primitives, const std::vector<float>& xy,
               Distribution distribution) {
     const auto snapshot = scene->scene.snapshot();
-    const NaiveTarget naive{snapshot->scene, snapshot.get()};
+    const NaiveTarget naive{snapshot->top, snapshot.get()};
     const rp::Camera rays(camera_);
     const size_t n = xy.size() / 2;
     std::vector<double> fast, one, slow;
@@ -300,7 +300,7 @@ class Bench {
   void latency(rp_scene scene, const std::string& name) {
     progress_.step(name + ", single-click latency");
     const auto snapshot = scene->scene.snapshot();
-    const NaiveTarget naive{snapshot->scene, snapshot.get()};
+    const NaiveTarget naive{snapshot->top, snapshot.get()};
     const std::vector<float>& xy = clicks_[0];
     std::vector<double> single, batch64, hand;
     rp_hit hit[64];

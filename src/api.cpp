@@ -7,6 +7,7 @@
 #include "error.hpp"
 #include "handles.hpp"
 #include "pick.hpp"
+#include "transform.hpp"
 
 #include <cmath>
 #include <exception>
@@ -155,6 +156,116 @@ rp_result rp_scene_commit(rp_scene scene) {
   return guarded(__func__, [&] {
     require(scene, "scene");
     scene->scene.commit();
+  });
+}
+
+rp_result rp_prototype_create(rp_context context, rp_prototype* out) {
+  return guarded(__func__, [&] {
+    require(context, "context");
+    require(out, "out");
+    *out = new rp_prototype_s{rp::Prototype(context->context)};
+  });
+}
+
+void rp_prototype_destroy(rp_prototype p) { delete p; }
+
+rp_result rp_prototype_add_spheres(rp_prototype p, const rp_sphere* spheres, size_t count) {
+  return guarded(__func__, [&] {
+    require(p, "prototype");
+    require_array(spheres, count, "spheres");
+    p->prototype.add_spheres(spheres, count);
+  });
+}
+
+rp_result rp_prototype_add_aabbs(rp_prototype p, const rp_aabb* boxes, size_t count) {
+  return guarded(__func__, [&] {
+    require(p, "prototype");
+    require_array(boxes, count, "boxes");
+    p->prototype.add_aabbs(boxes, count);
+  });
+}
+
+rp_result rp_prototype_add_obbs(rp_prototype p, const rp_obb* boxes, size_t count) {
+  return guarded(__func__, [&] {
+    require(p, "prototype");
+    require_array(boxes, count, "boxes");
+    p->prototype.add_obbs(boxes, count);
+  });
+}
+
+rp_result rp_prototype_add_mesh(rp_prototype p, const rp_mesh* mesh) {
+  return guarded(__func__, [&] {
+    require(p, "prototype");
+    require(mesh, "mesh");
+    p->prototype.add_mesh(*mesh);
+  });
+}
+
+rp_result rp_prototype_commit(rp_prototype p) {
+  return guarded(__func__, [&] {
+    require(p, "prototype");
+    p->prototype.commit();
+  });
+}
+
+rp_result rp_scene_add_instance(rp_scene scene, rp_prototype p, const float transform[16], rp_id id) {
+  return guarded(__func__, [&] {
+    require(scene, "scene");
+    require(p, "prototype");
+    require(transform, "transform");
+    const glm::dmat4 placed = rp::affine_transform(transform, "transform");
+    std::shared_ptr<const rp::Level> level = p->prototype.committed();
+    if (!level)
+      rp::fail(RP_ERROR_INVALID_OPERATION, "the prototype was never committed; call rp_prototype_commit first");
+    if (p->prototype.context() != scene->scene.shared_context())
+      rp::fail(RP_ERROR_INVALID_OPERATION, "the prototype belongs to another context than the scene");
+    scene->scene.add_instances({rp::NewInstance{std::move(level), placed, id}}, "instance");
+  });
+}
+
+rp_result rp_scene_set_transform(rp_scene scene, rp_id id, const float transform[16]) {
+  return guarded(__func__, [&] {
+    require(scene, "scene");
+    require(transform, "transform");
+    scene->scene.set_transform(id, rp::affine_transform(transform, "transform"));
+  });
+}
+
+rp_result rp_scene_update_spheres(rp_scene scene, const rp_sphere* spheres, size_t count) {
+  return guarded(__func__, [&] {
+    require(scene, "scene");
+    require_array(spheres, count, "spheres");
+    scene->scene.update_spheres(spheres, count);
+  });
+}
+
+rp_result rp_scene_update_aabbs(rp_scene scene, const rp_aabb* boxes, size_t count) {
+  return guarded(__func__, [&] {
+    require(scene, "scene");
+    require_array(boxes, count, "boxes");
+    scene->scene.update_aabbs(boxes, count);
+  });
+}
+
+rp_result rp_scene_update_obbs(rp_scene scene, const rp_obb* boxes, size_t count) {
+  return guarded(__func__, [&] {
+    require(scene, "scene");
+    require_array(boxes, count, "boxes");
+    scene->scene.update_obbs(boxes, count);
+  });
+}
+
+rp_result rp_scene_set_enabled(rp_scene scene, rp_id id, int enabled) {
+  return guarded(__func__, [&] {
+    require(scene, "scene");
+    scene->scene.set_enabled(id, enabled != 0);
+  });
+}
+
+rp_result rp_scene_remove(rp_scene scene, rp_id id) {
+  return guarded(__func__, [&] {
+    require(scene, "scene");
+    scene->scene.remove(id);
   });
 }
 

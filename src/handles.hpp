@@ -2,6 +2,7 @@
 #pragma once
 
 #include "context.hpp"
+#include "prototype.hpp"
 #include "scene.hpp"
 
 #include <raypick/raypick.h>
@@ -14,4 +15,8 @@ struct rp_context_s {
 
 struct rp_scene_s {
   rp::Scene scene;
+};
+
+struct rp_prototype_s {
+  rp::Prototype prototype;
 };

@@ -66,22 +66,23 @@ void write_miss(rp_hit& hit, uint32_t flags) {
 }
 
 void write_hit(const Snapshot& snapshot, const Ray& ray, float t, float nx, float ny, float nz, float u,
-               float v, unsigned geometry, unsigned primitive, rp_hit& hit) {
-  hit.id = snapshot.object_id(geometry, primitive);
-  const bool triangle = geometry >= kFirstMeshGeometry;
-  hit.primitive = triangle ? primitive : 0;
+               float v, unsigned instance, unsigned geometry, unsigned primitive, rp_hit& hit) {
+  float normal[3] = {nx, ny, nz};
+  ResolvedHit resolved;
+  snapshot.resolve(instance, geometry, primitive, normal, resolved);
+  hit.id = resolved.id;
+  hit.primitive = resolved.primitive;
   hit.flags = 0;
   hit.distance = t;
   for (int k = 0; k < 3; ++k) hit.position[k] = ray.origin[k] + t * ray.direction[k];
-  // Embree's triangle normal is unnormalised and faces whichever way the winding says.
-  float scale = 1.0f / std::sqrt(nx * nx + ny * ny + nz * nz);
-  if (nx * ray.direction[0] + ny * ray.direction[1] + nz * ray.direction[2] > 0.0f) scale = -scale;
-  hit.normal[0] = nx * scale;
-  hit.normal[1] = ny * scale;
-  hit.normal[2] = nz * scale;
-  hit.uv[0] = triangle ? u : 0.0f;
-  hit.uv[1] = triangle ? v : 0.0f;
-  hit.part = 0;
+  // Embree's triangle normal is unnormalised and faces whichever way the winding says; under an
+  // instance, the transform may have scaled and turned it.
+  float scale = 1.0f / std::sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
+  if (normal[0] * ray.direction[0] + normal[1] * ray.direction[1] + normal[2] * ray.direction[2] > 0.0f) scale = -scale;
+  for (int k = 0; k < 3; ++k) hit.normal[k] = normal[k] * scale;
+  hit.uv[0] = resolved.triangle ? u : 0.0f;
+  hit.uv[1] = resolved.triangle ? v : 0.0f;
+  hit.part = resolved.part;
 }
 
 uint32_t status_flags(RayStatus status) { return status == RayStatus::invalid ? RP_HIT_INVALID_INPUT : 0u; }
@@ -130,18 +131,18 @@ void trace_single(const Snapshot* snapshot, size_t begin, size_t end, const Make
     Ray ray;
     const RayStatus status = make(j, ray);
     rp_hit& hit = out(j);
-    if (status != RayStatus::ok || !snapshot) {
+    if (status != RayStatus::ok || !snapshot || !snapshot->top) {
       write_miss(hit, status_flags(status));
       continue;
     }
     RTCRayHit rh;
     init_single(rh, ray);
-    rtcIntersect1(snapshot->scene, &context, &rh);
+    rtcIntersect1(snapshot->top, &context, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID)
       write_miss(hit, 0);
     else
       write_hit(*snapshot, ray, rh.ray.tfar, rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z, rh.hit.u, rh.hit.v,
-                rh.hit.geomID, rh.hit.primID, hit);
+                rh.hit.instID[0], rh.hit.geomID, rh.hit.primID, hit);
   }
 }
 
@@ -192,7 +193,7 @@ void trace_packet(const Snapshot& snapshot, size_t begin, size_t end, const Make
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   const uint64_t t1 = ticks ? __rdtsc() : 0;
-  rtcIntersect16(valid, snapshot.scene, &context, &rh);
+  rtcIntersect16(valid, snapshot.top, &context, &rh);
   const uint64_t t2 = ticks ? __rdtsc() : 0;
   for (size_t lane = 0; lane < kPacket; ++lane) {
     if (!valid[lane]) continue;
@@ -201,7 +202,7 @@ void trace_packet(const Snapshot& snapshot, size_t begin, size_t end, const Make
       write_miss(hit, 0);
     else
       write_hit(snapshot, rays[lane], rh.ray.tfar[lane], rh.hit.Ng_x[lane], rh.hit.Ng_y[lane], rh.hit.Ng_z[lane],
-                rh.hit.u[lane], rh.hit.v[lane], rh.hit.geomID[lane], rh.hit.primID[lane], hit);
+                rh.hit.u[lane], rh.hit.v[lane], rh.hit.instID[0][lane], rh.hit.geomID[lane], rh.hit.primID[lane], hit);
   }
   if (ticks) {
     const uint64_t t3 = __rdtsc();
@@ -339,7 +340,7 @@ void pick(const Scene& scene, const Camera& camera, const float* xy, size_t coun
           float max_distance, Context* threads, PickStats* stats) {
   const float limit = limit_of(max_distance);
   const std::shared_ptr<const Snapshot> snapshot = scene.snapshot();
-  if (count <= kSmallBatch || !snapshot) {
+  if (count <= kSmallBatch || !snapshot || !snapshot->top) {
     trace_single(
         snapshot.get(), 0, count, [&](size_t j, Ray& ray) { return click_ray(camera, xy[2 * j], xy[2 * j + 1], limit, ray); },
         [&](size_t j) -> rp_hit& { return hits[j]; });
@@ -388,7 +389,7 @@ void intersect(const Scene& scene, const rp_ray* rays, size_t count, rp_hit* hit
   const std::shared_ptr<const Snapshot> snapshot = scene.snapshot();
   auto make = [&](size_t j, Ray& ray) { return source.make(j, ray); };
   auto out = [&](size_t j) -> rp_hit& { return hits[j]; };
-  if (count <= kSmallBatch || !snapshot) {
+  if (count <= kSmallBatch || !snapshot || !snapshot->top) {
     trace_single(snapshot.get(), 0, count, make, out);
     return;
   }

@@ -216,6 +216,53 @@ RP_API rp_result rp_pick(rp_scene scene, const rp_camera* camera, const float* x
 RP_API rp_result rp_intersect(rp_scene scene, const rp_ray* rays, size_t count,
                               rp_hit* hits, const rp_query* query /* NULL = defaults */);
 
+
+/* ---- Prototypes: geometry defined once, placed many times --------------------------------- */
+
+typedef struct rp_prototype_s* rp_prototype;  /* geometry defined once, placed many times */
+
+/* Creates an empty prototype on context. Members are added like a scene's objects (same checks,
+   same atomicity, data copied); their ids are not used for picking: a hit on an instance reports
+   the instance's id in rp_hit.id and the member's index in the order added (counting every kind,
+   from 0) in rp_hit.part; rp_hit.primitive is the triangle index within a mesh member. */
+RP_API rp_result rp_prototype_create(rp_context context, rp_prototype* out);
+RP_API rp_result rp_prototype_add_spheres(rp_prototype p, const rp_sphere* spheres, size_t count);
+RP_API rp_result rp_prototype_add_aabbs(rp_prototype p, const rp_aabb* boxes, size_t count);
+RP_API rp_result rp_prototype_add_obbs(rp_prototype p, const rp_obb* boxes, size_t count);
+RP_API rp_result rp_prototype_add_mesh(rp_prototype p, const rp_mesh* mesh);
+/* Builds the prototype's acceleration structure. Instances place the prototype as it was at its
+   last commit: members added later show only in instances added after the next commit. */
+RP_API rp_result rp_prototype_commit(rp_prototype p);
+/* NULL is a no-op. Instances keep what they need alive. */
+RP_API void      rp_prototype_destroy(rp_prototype p);  /* instances keep what they need alive */
+
+/* Places a committed prototype in the scene under `id` (unique like any object's id).
+   transform is 16 floats, column-major, world from local; any invertible affine matrix (its last
+   row must be 0 0 0 1). Hit distances, points and normals are in world space. Errors: NULL scene,
+   prototype or transform, a non-finite, singular or projective transform:
+   RP_ERROR_INVALID_ARGUMENT; a prototype never committed, or one made on another context, or a
+   taken id: RP_ERROR_INVALID_OPERATION. */
+RP_API rp_result rp_scene_add_instance(rp_scene scene, rp_prototype p, const float transform[16] /* column-major,
+                                       world from local; any invertible affine */, rp_id id);
+
+/* ---- Objects that move, hide and go away -------------------------------------------------- */
+
+/* All of these take effect at the next rp_scene_commit. An unknown id is
+   RP_ERROR_INVALID_OPERATION; a batch update is atomic like adds: on any error nothing changes.
+   rp_scene_set_transform: instances, glTF nodes and meshes; the transform replaces the object's
+   world-from-local transform (a mesh's vertices count as local; a glTF node's children do not
+   follow it). Spheres and boxes are moved with the update calls instead
+   (RP_ERROR_INVALID_OPERATION). Same rules for the matrix as rp_scene_add_instance. */
+RP_API rp_result rp_scene_set_transform(rp_scene scene, rp_id id, const float transform[16]); /* instances, glTF nodes and meshes */
+/* Replace the shapes with these ids (which must already be shapes of that kind) by the values given. */
+RP_API rp_result rp_scene_update_spheres(rp_scene scene, const rp_sphere* spheres, size_t count); /* matched by id */
+RP_API rp_result rp_scene_update_aabbs(rp_scene scene, const rp_aabb* boxes, size_t count);
+RP_API rp_result rp_scene_update_obbs(rp_scene scene, const rp_obb* boxes, size_t count);
+/* A disabled object is not hit; enabled is a boolean (0 = disabled, anything else = enabled). */
+RP_API rp_result rp_scene_set_enabled(rp_scene scene, rp_id id, int enabled);  /* a disabled object is not hit */
+/* Removes the object; its id is free again at once. */
+RP_API rp_result rp_scene_remove(rp_scene scene, rp_id id);
+
 #ifdef __cplusplus
 }
 #endif

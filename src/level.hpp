@@ -1,0 +1,63 @@
+// A level: one Embree scene of plain geometry (shapes and meshes, no instances) together with
+// the data its geometries read. A scene's own objects form one level; every prototype and every
+// glTF mesh is another, placed by instances. Levels are immutable once built and shared by
+// shared_ptr, so a query never sees one change under it.
+#pragma once
+
+#include "context.hpp"
+#include "mesh.hpp"
+#include "shapes/shapes.hpp"
+
+#include <raypick/raypick.h>
+
+#include <memory>
+#include <vector>
+
+namespace rp {
+
+// Embree geometry ids within a level.
+enum : unsigned {
+  kSphereGeometry = 0,
+  kAabbGeometry = 1,
+  kObbGeometry = 2,
+  kFirstMeshGeometry = 3,  // mesh i has geometry id kFirstMeshGeometry + i
+};
+
+template <class Prim>
+struct ShapeSet {
+  std::vector<Prim> prims;
+  std::vector<rp_id> ids;  // ids[i] belongs to prims[i]: an object id, or a part index in a prototype
+};
+
+struct MeshEntry {
+  std::shared_ptr<const MeshData> data;  // shared, never copied
+  rp_id id;                              // an object id, or a part index in a prototype
+};
+
+struct LevelContents {
+  ShapeSet<SpherePrim> spheres;
+  ShapeSet<AabbPrim> aabbs;
+  ShapeSet<ObbPrim> obbs;
+  std::vector<MeshEntry> meshes;
+  bool empty() const { return spheres.prims.empty() && aabbs.prims.empty() && obbs.prims.empty() && meshes.empty(); }
+};
+
+struct Level {
+  std::shared_ptr<Context> context;  // keeps the device alive as long as the Embree scene
+  LevelContents contents;
+  RTCScene scene = nullptr;
+
+  Level() = default;
+  Level(const Level&) = delete;
+  Level& operator=(const Level&) = delete;
+  ~Level();
+
+  // The id (or part) stored for a hit on (geometry, primitive).
+  rp_id object_id(unsigned geometry, unsigned primitive) const;
+  static bool is_mesh(unsigned geometry) { return geometry >= kFirstMeshGeometry; }
+};
+
+// Builds and commits a level on the context's threads.
+std::shared_ptr<const Level> build_level(const std::shared_ptr<Context>& context, LevelContents contents);
+
+}  // namespace rp

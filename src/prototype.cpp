@@ -1,0 +1,62 @@
+#include "prototype.hpp"
+
+#include "error.hpp"
+
+#include <limits>
+
+namespace rp {
+
+template <class Prim>
+void Prototype::append(ShapeSet<Prim>& set, const std::vector<Prim>& prims) {
+  if (next_part_ + prims.size() > std::numeric_limits<uint32_t>::max())
+    fail(RP_ERROR_INVALID_ARGUMENT, "a prototype holds at most 4294967295 members (rp_hit.part is 32 bits)");
+  set.prims.reserve(set.prims.size() + prims.size());
+  set.ids.reserve(set.ids.size() + prims.size());
+  set.prims.insert(set.prims.end(), prims.begin(), prims.end());
+  for (size_t i = 0; i < prims.size(); ++i) set.ids.push_back(next_part_ + i);
+  next_part_ += prims.size();
+  changed_ = true;
+}
+
+void Prototype::add_spheres(const rp_sphere* spheres, size_t count) {
+  const std::vector<SpherePrim> prims = make_sphere_prims(spheres, count, "spheres");
+  std::lock_guard<std::mutex> lock(mutex_);
+  append(pending_.spheres, prims);
+}
+
+void Prototype::add_aabbs(const rp_aabb* boxes, size_t count) {
+  const std::vector<AabbPrim> prims = make_aabb_prims(boxes, count, "boxes");
+  std::lock_guard<std::mutex> lock(mutex_);
+  append(pending_.aabbs, prims);
+}
+
+void Prototype::add_obbs(const rp_obb* boxes, size_t count) {
+  const std::vector<ObbPrim> prims = make_obb_prims(boxes, count, "boxes");
+  std::lock_guard<std::mutex> lock(mutex_);
+  append(pending_.obbs, prims);
+}
+
+void Prototype::add_mesh(const rp_mesh& mesh) {
+  auto data = std::make_shared<const MeshData>(make_mesh_data(mesh));
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (next_part_ >= std::numeric_limits<uint32_t>::max())
+    fail(RP_ERROR_INVALID_ARGUMENT, "a prototype holds at most 4294967295 members (rp_hit.part is 32 bits)");
+  pending_.meshes.push_back(MeshEntry{std::move(data), next_part_});
+  ++next_part_;
+  changed_ = true;
+}
+
+void Prototype::commit() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!changed_ && committed_) return;
+  std::shared_ptr<const Level> level = build_level(context_, pending_);
+  committed_ = std::move(level);
+  changed_ = false;
+}
+
+std::shared_ptr<const Level> Prototype::committed() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return committed_;
+}
+
+}  // namespace rp

@@ -1,0 +1,48 @@
+#include "transform.hpp"
+
+#include "error.hpp"
+
+#include <glm/gtc/type_ptr.hpp>
+#include <glm/matrix.hpp>
+
+#include <cmath>
+#include <string>
+
+namespace rp {
+
+glm::dmat4 affine_transform(const float* m, const char* name) {
+  for (int i = 0; i < 16; ++i)
+    if (!std::isfinite(m[i]))
+      fail(RP_ERROR_INVALID_ARGUMENT, std::string(name) + "[" + std::to_string(i) + "] is " + show(m[i]) +
+                                          "; every element must be finite");
+  const int last_row[4] = {3, 7, 11, 15};
+  for (int k = 0; k < 4; ++k) {
+    const float expected = k == 3 ? 1.0f : 0.0f;
+    if (m[last_row[k]] != expected)
+      fail(RP_ERROR_INVALID_ARGUMENT, std::string(name) + "[" + std::to_string(last_row[k]) + "] is " +
+                                          show(m[last_row[k]]) +
+                                          "; the last row must be 0 0 0 1 (an affine transform)");
+  }
+  const glm::dmat4 transform = glm::dmat4(glm::make_mat4(m));
+  const glm::dmat3 linear(transform);
+  // Relative to the size of the matrix, so that a uniformly tiny scale is still invertible.
+  double scale = 0.0;
+  for (int c = 0; c < 3; ++c) scale = std::fmax(scale, glm::length(linear[c]));
+  const double determinant = glm::determinant(linear);
+  if (!(std::fabs(determinant) > 1e-12 * scale * scale * scale))
+    fail(RP_ERROR_INVALID_ARGUMENT, std::string(name) + " is not invertible (determinant " + show(determinant) + ")");
+  return transform;
+}
+
+void normal_matrix(const glm::dmat4& transform, float out[9]) {
+  const glm::dmat3 normals = glm::transpose(glm::inverse(glm::dmat3(transform)));
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) out[c * 3 + r] = static_cast<float>(normals[c][r]);
+}
+
+void to_floats(const glm::dmat4& transform, float out[16]) {
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) out[c * 4 + r] = static_cast<float>(transform[c][r]);
+}
+
+}  // namespace rp
