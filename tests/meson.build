@@ -6,6 +6,7 @@ unit_tests = executable('raypick_tests',
   'bad_input_test.cpp',
   'differential_test.cpp',
   'batch_test.cpp',
+  'instances_test.cpp',
   dependencies: [raypick_dep, gtest_dep, gmock_dep, glm_dep, thread_dep],
   override_options: ['warning_level=1'])
 test('unit', unit_tests, timeout: 600)
