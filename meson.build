@@ -16,6 +16,13 @@ soversion = '0'
 embree_dep = dependency('embree', version: '>=3.13', method: 'cmake', modules: ['embree'])
 tbb_dep = dependency('tbb')
 glm_dep = dependency('glm')
+# tinygltf is compiled into raypick (header-only, without its image code); it reads JSON with
+# nlohmann-json. Both come from Debian's packages.
+json_dep = dependency('nlohmann_json')
+cpp = meson.get_compiler('cpp')
+if not cpp.has_header('tiny_gltf.h', dependencies: json_dep)
+  error('tiny_gltf.h not found: install libtinygltf-dev')
+endif
 thread_dep = dependency('threads')
 
 inc = include_directories('include')
@@ -25,6 +32,7 @@ raypick_sources = files(
   'src/camera.cpp',
   'src/context.cpp',
   'src/error.cpp',
+  'src/gltf.cpp',
   'src/level.cpp',
   'src/mesh.cpp',
   'src/pick.cpp',
@@ -36,7 +44,7 @@ raypick_sources = files(
   'src/transform.cpp',
 )
 
-raypick_deps = [embree_dep, tbb_dep, glm_dep, thread_dep]
+raypick_deps = [embree_dep, tbb_dep, glm_dep, json_dep, thread_dep]
 
 # Everything but the export rules, so that the benchmark can reach inside (it times the naive
 # loop on the very Embree scene raypick built).

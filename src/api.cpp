@@ -5,6 +5,7 @@
 
 #include "camera.hpp"
 #include "error.hpp"
+#include "gltf.hpp"
 #include "handles.hpp"
 #include "pick.hpp"
 #include "transform.hpp"
@@ -266,6 +267,43 @@ rp_result rp_scene_remove(rp_scene scene, rp_id id) {
   return guarded(__func__, [&] {
     require(scene, "scene");
     scene->scene.remove(id);
+  });
+}
+
+namespace {
+
+rp_id gltf_base_id(const rp_gltf_desc* desc) {
+  if (!desc) return 0;
+  if (desc->flags != 0)
+    rp::fail(RP_ERROR_INVALID_ARGUMENT, "desc->flags is " + std::to_string(desc->flags) + "; it is reserved and must be 0");
+  return desc->base_id;
+}
+
+}  // namespace
+
+rp_result rp_scene_add_gltf(rp_scene scene, const char* path, const rp_gltf_desc* desc, rp_gltf_info* info) {
+  return guarded(__func__, [&] {
+    require(scene, "scene");
+    require(path, "path");
+    rp::GltfSource source;
+    source.path = path;
+    const rp_gltf_info loaded = rp::add_gltf(scene->scene, source, gltf_base_id(desc));
+    if (info) *info = loaded;
+  });
+}
+
+rp_result rp_scene_add_gltf_memory(rp_scene scene, const void* data, size_t size, const char* base_dir,
+                                   const rp_gltf_desc* desc, rp_gltf_info* info) {
+  return guarded(__func__, [&] {
+    require(scene, "scene");
+    require_array(data, size, "data");
+    if (size == 0) rp::fail(RP_ERROR_PARSE, "glTF in memory: the data is empty");
+    rp::GltfSource source;
+    source.data = data;
+    source.size = size;
+    source.base_dir = base_dir ? base_dir : ".";
+    const rp_gltf_info loaded = rp::add_gltf(scene->scene, source, gltf_base_id(desc));
+    if (info) *info = loaded;
   });
 }
 

@@ -114,7 +114,7 @@ void Scene::add_instances(const std::vector<NewInstance>& instances, const char*
   std::lock_guard<std::mutex> lock(edit_mutex_);
   const size_t count = instances.size();
   check_new_ids(count, [&](size_t i) { return instances[i].id; },
-                [&](size_t i) { return count == 1 ? std::string(what) + " id" : std::string(what) + " " + std::to_string(i) + " id"; });
+                [&](size_t) { return std::string(what) + " id"; });
   instances_.reserve(instances_.size() + count);
   where_.reserve(where_.size() + count);
   const size_t first = instances_.size();

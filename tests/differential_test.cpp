@@ -451,8 +451,9 @@ TEST(Differential, PicksMatchTheDoublePrecisionReference) {
         rp_hit single;
         ASSERT_EQ(rp_pick(scene, &camera.camera, &xy[2 * i], 1, &single, &query), RP_OK);
         EXPECT_EQ(single.id, hits[i].id) << camera.name;
-        if (single.id != RP_INVALID_ID)
+        if (single.id != RP_INVALID_ID) {
           EXPECT_NEAR(single.distance, hits[i].distance, 1e-5 * (1 + hits[i].distance)) << camera.name;
+        }
       }
       for (int i = 0; i < clicks_per_camera; ++i) {
         rp_ray ray;

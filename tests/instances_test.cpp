@@ -404,7 +404,9 @@ TEST(Changes, MatchASceneRebuiltFromScratch) {
     for (auto& kv : mesh_pose) {
       const rp_mesh w = {m.vertices.data(), m.vertices.size() / 3, 0, m.indices.data(), m.indices.size() / 3, kv.first};
       ASSERT_EQ(rp_scene_add_mesh(scene, &w), RP_OK);
-      if (kv.second != glm::mat4(1)) ASSERT_EQ(rp_scene_set_transform(scene, kv.first, floats(kv.second).data()), RP_OK);
+      if (kv.second != glm::mat4(1)) {
+        ASSERT_EQ(rp_scene_set_transform(scene, kv.first, floats(kv.second).data()), RP_OK);
+      }
     }
     for (auto& kv : instance_pose) ASSERT_EQ(rp_scene_add_instance(scene, proto, floats(kv.second).data(), kv.first), RP_OK);
     for (auto& kv : enabled) ASSERT_EQ(rp_scene_set_enabled(scene, kv.first, kv.second), RP_OK);

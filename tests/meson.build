@@ -7,7 +7,10 @@ unit_tests = executable('raypick_tests',
   'differential_test.cpp',
   'batch_test.cpp',
   'instances_test.cpp',
-  dependencies: [raypick_dep, gtest_dep, gmock_dep, glm_dep, thread_dep],
+  'gltf_test.cpp',
+  dependencies: [raypick_dep, gtest_dep, gmock_dep, glm_dep, json_dep, thread_dep],
+  # The real glTF files written by others stay in ../shared beside the project.
+  cpp_args: ['-DRAYPICK_SHARED_DATA="' + (meson.project_source_root() / '..' / 'shared' / 'data') + '"'],
   override_options: ['warning_level=1'])
 test('unit', unit_tests, timeout: 600)
 

@@ -263,6 +263,42 @@ RP_API rp_result rp_scene_set_enabled(rp_scene scene, rp_id id, int enabled);  /
 /* Removes the object; its id is free again at once. */
 RP_API rp_result rp_scene_remove(rp_scene scene, rp_id id);
 
+
+/* ---- glTF scenes -------------------------------------------------------------------------- */
+
+typedef struct rp_gltf_desc {
+  rp_id    base_id;   /* a node with index i gets id base_id + i */
+  uint32_t flags;     /* reserved, 0 */
+} rp_gltf_desc;
+typedef struct rp_gltf_info {
+  size_t instance_count;       /* nodes with a mesh that were added */
+  size_t mesh_count;           /* distinct meshes built (each once, however often it is placed) */
+  size_t triangle_count;       /* triangles in those meshes */
+  size_t skipped_primitives;   /* points and lines, which cannot be picked as triangles */
+} rp_gltf_info;
+
+/* Adds the default scene of a glTF 2.0 file (.gltf with external .bin files or data URIs, or
+   .glb; scene 0 when none is named): every node with a mesh becomes an instance of that mesh,
+   placed by the node's world transform (matrix, or translation * rotation * scale, composed from
+   parent to child). Each glTF mesh is built once, however many nodes use it. A hit on a node
+   reports id = base_id + node index, part = the mesh's primitive index and primitive = the
+   triangle index within that primitive. Triangle lists, strips and fans, indexed or not, every
+   accessor type glTF allows for positions and indices (normalised integers of
+   KHR_mesh_quantization included), byteStride and sparse accessors. Points and lines are skipped
+   and counted; images are never decoded. Nodes can be moved, hidden and removed by id like any
+   instance. Atomic: on any error the scene is exactly as before.
+   Errors: missing or unreadable file or buffer: RP_ERROR_IO; malformed JSON or binary,
+   out-of-range accessor, buffer view or index, a node graph with a cycle or a node with two
+   parents, counts that overflow: RP_ERROR_PARSE; a required extension raypick does not implement
+   (EXT_meshopt_compression, KHR_draco_mesh_compression, ...): RP_ERROR_UNSUPPORTED; a node id that
+   is taken or would reach RP_INVALID_ID: RP_ERROR_INVALID_OPERATION. The message names the file
+   and what is wrong in it. info may be NULL; it is written only on RP_OK. */
+RP_API rp_result rp_scene_add_gltf(rp_scene scene, const char* path, const rp_gltf_desc* desc /* NULL = defaults */,
+                                   rp_gltf_info* info /* may be NULL */);
+/* The same from a file already in memory (either format); data is read during the call only. */
+RP_API rp_result rp_scene_add_gltf_memory(rp_scene scene, const void* data, size_t size, const char* base_dir /* for
+                                          external buffers; may be NULL */, const rp_gltf_desc* desc, rp_gltf_info* info);
+
 #ifdef __cplusplus
 }
 #endif

@@ -1,0 +1,613 @@
+// glTF: the real files in ../shared/data/gltf (well-formed and broken), files this test writes
+// itself with tinygltf (hierarchies, a mesh used by many nodes, every accessor type, strips and
+// fans, sparse accessors) compared with the same geometry flattened to world space, and bad files.
+#include "support.hpp"
+
+#define TINYGLTF_IMPLEMENTATION
+#define TINYGLTF_NO_STB_IMAGE
+#define TINYGLTF_NO_STB_IMAGE_WRITE
+#define TINYGLTF_NO_EXTERNAL_IMAGE
+#include <tiny_gltf.h>
+
+#include <glm/gtc/quaternion.hpp>
+
+#include <gmock/gmock.h>
+
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <random>
+#include <sstream>
+#include <sys/stat.h>
+
+using namespace rptest;
+using ::testing::HasSubstr;
+
+namespace {
+
+const std::string kData = RAYPICK_SHARED_DATA "/gltf";
+
+bool shared_data_present() {
+  struct stat info;
+  return stat(kData.c_str(), &info) == 0;
+}
+
+#define REQUIRE_SHARED_DATA()                                                                           \
+  if (!shared_data_present()) GTEST_SKIP() << "skipped: " << kData << " is absent (the shared test data " \
+                                                                      "lives beside the project, in ../shared)"
+
+rp_gltf_info load(rp_scene scene, const std::string& path, rp_id base, rp_result expected = RP_OK) {
+  rp_gltf_desc desc = {base, 0};
+  rp_gltf_info info = {};
+  EXPECT_EQ(rp_scene_add_gltf(scene, path.c_str(), &desc, &info), expected) << path << ": " << rp_last_error();
+  return info;
+}
+
+std::vector<rp_hit> probe(rp_scene scene, const std::vector<rp_ray>& rays) {
+  std::vector<rp_hit> hits(rays.size());
+  EXPECT_EQ(rp_intersect(scene, rays.data(), rays.size(), hits.data(), nullptr), RP_OK);
+  return hits;
+}
+
+// Rays from far out along each axis and some diagonals, all aimed at the origin.
+std::vector<rp_ray> axis_rays() {
+  std::vector<rp_ray> rays;
+  for (int axis = 0; axis < 3; ++axis)
+    for (float sign : {-1.0f, 1.0f}) {
+      glm::vec3 o(0.2f, 0.3f, -0.1f);
+      o[axis] = 10 * sign;
+      glm::vec3 d(0);
+      d[axis] = -sign;
+      rays.push_back(rp_ray{{o.x, o.y, o.z}, {d.x, d.y, d.z}, 0, INFINITY});
+    }
+  return rays;
+}
+
+}  // namespace
+
+TEST(GltfFiles, WellFormedFilesLoadWithTheirCounts) {
+  REQUIRE_SHARED_DATA();
+  struct Expected {
+    const char* file;
+    size_t instances, meshes, triangles;
+  };
+  const Expected files[] = {
+      {"/tinygltf/Cube/Cube.gltf", 1, 1, 12},
+      {"/tinygltf/CubeImageUriSpaces/CubeImageUriSpaces.gltf", 1, 1, 12},
+      {"/tinygltf/box01.glb", 1, 1, 12},
+      {"/tinygltf/SparseMorphTargets-issue280/singleBlendshapeCube_sparse.glb", 1, 1, 12},
+      {"/tinygltf/regression/unassigned-skeleton.gltf", 1, 1, 8},
+      {"/tinygltf/regression/zero-sized-bin-chunk-issue-440.glb", 1, 1, 1},
+      {"/assimp/BoxTextured-glTF-Embedded/BoxTextured.gltf", 1, 1, 12},
+      {"/assimp/cameras/Cameras.gltf", 1, 1, 2},
+      {"/assimp/TestNoRootNode/NoScene.gltf", 0, 0, 0},
+      {"/assimp/TestNoRootNode/SceneWithoutNodes.gltf", 0, 0, 0},
+  };
+  Context context;
+  for (const Expected& e : files) {
+    Scene scene(context);
+    const rp_gltf_info info = load(scene, kData + e.file, 0);
+    EXPECT_EQ(info.instance_count, e.instances) << e.file;
+    EXPECT_EQ(info.mesh_count, e.meshes) << e.file;
+    EXPECT_EQ(info.triangle_count, e.triangles) << e.file;
+    EXPECT_EQ(info.skipped_primitives, 0u) << e.file;
+    EXPECT_EQ(rp_scene_commit(scene), RP_OK);
+  }
+}
+
+TEST(GltfFiles, UnitCubeFacesByHand) {
+  REQUIRE_SHARED_DATA();
+  Context context;
+  Scene scene(context);
+  load(scene, kData + "/tinygltf/Cube/Cube.gltf", 100);
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  // The cube spans [-1, 1] on every axis (node 0, so id 100): each face 9 units from the ray origin.
+  const std::vector<rp_hit> hits = probe(scene, axis_rays());
+  for (size_t i = 0; i < hits.size(); ++i) {
+    const int axis = int(i / 2);
+    const float sign = i % 2 ? 1.0f : -1.0f;
+    EXPECT_EQ(hits[i].id, 100u) << i;
+    EXPECT_EQ(hits[i].part, 0u);
+    EXPECT_LT(hits[i].primitive, 12u);
+    EXPECT_NEAR(hits[i].distance, 9.0f, 1e-5f) << i;
+    EXPECT_NEAR(hits[i].normal[axis], sign, 1e-6f) << i;
+    EXPECT_NEAR(hits[i].position[axis], sign, 1e-5f) << i;
+  }
+  // BoxTextured: a half-unit box under a parent node with a rotation matrix; its node is 1.
+  Scene box(context);
+  load(box, kData + "/assimp/BoxTextured-glTF-Embedded/BoxTextured.gltf", 7);
+  ASSERT_EQ(rp_scene_commit(box), RP_OK);
+  for (const rp_hit& hit : probe(box, axis_rays())) {
+    EXPECT_EQ(hit.id, 8u);
+    EXPECT_NEAR(hit.distance, 9.5f, 1e-5f);
+  }
+  // Cameras.gltf: the unit square [0,1]^2 in z = 0, turned by its node's rotation.
+  Scene square(context);
+  load(square, kData + "/assimp/cameras/Cameras.gltf", 0);
+  ASSERT_EQ(rp_scene_commit(square), RP_OK);
+  const glm::quat q = glm::normalize(glm::quat(0.92375f, -0.383f, 0.0f, 0.0f));
+  const glm::vec3 centre = q * glm::vec3(0.5f, 0.5f, 0), normal = q * glm::vec3(0, 0, 1);
+  const glm::vec3 from = centre + 5.0f * normal;
+  const rp_hit hit = intersect_one(square, from, -normal);
+  EXPECT_EQ(hit.id, 0u);
+  EXPECT_NEAR(hit.distance, 5.0f, 1e-5f);
+  EXPECT_NEAR(glm::dot(vec(hit.normal), normal), 1.0f, 1e-5f);
+}
+
+TEST(GltfFiles, BrokenFilesGetTheRightErrorAndChangeNothing) {
+  REQUIRE_SHARED_DATA();
+  Context context;
+  Scene scene(context);
+  load(scene, kData + "/tinygltf/Cube/Cube.gltf", 100);
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  const std::vector<rp_hit> before = probe(scene, axis_rays());
+  struct Broken {
+    const char* file;
+    rp_result expected;
+    const char* words;
+  };
+  const Broken files[] = {
+      {"/tinygltf/BoundsChecking/integer-out-of-bounds.gltf", RP_ERROR_PARSE, "byteLength"},
+      {"/tinygltf/BoundsChecking/invalid-buffer-index.gltf", RP_ERROR_PARSE, "buffer"},
+      {"/tinygltf/BoundsChecking/invalid-buffer-view-index.gltf", RP_ERROR_PARSE, "bufferView"},
+      {"/tinygltf/BoundsChecking/invalid-primitive-indices.gltf", RP_ERROR_PARSE, "indices"},
+      {"/tinygltf/does-not-exist.gltf", RP_ERROR_IO, "cannot open or read the file"},
+  };
+  for (const Broken& b : files) {
+    load(scene, kData + b.file, 0, b.expected);
+    EXPECT_THAT(rp_last_error(), HasSubstr(b.file)) << "the message names the file";
+    EXPECT_THAT(rp_last_error(), HasSubstr(b.words));
+  }
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  const std::vector<rp_hit> after = probe(scene, axis_rays());
+  for (size_t i = 0; i < before.size(); ++i) EXPECT_TRUE(same_hit_bits(before[i], after[i]));
+  // The ids the failed loads would have used are still free; the cube's are taken.
+  load(scene, kData + "/tinygltf/Cube/Cube.gltf", 0);
+  load(scene, kData + "/tinygltf/Cube/Cube.gltf", 100, RP_ERROR_INVALID_OPERATION);
+  EXPECT_THAT(rp_last_error(), HasSubstr("node id 100 is already used"));
+}
+
+namespace {
+
+// A glTF file assembled with tinygltf: one buffer, views appended to it.
+class Builder {
+ public:
+  Builder() {
+    model.asset.version = "2.0";
+    model.buffers.emplace_back();
+  }
+
+  int view(const std::vector<unsigned char>& bytes, int stride = 0) {
+    std::vector<unsigned char>& data = model.buffers[0].data;
+    while (data.size() % 4) data.push_back(0);
+    tinygltf::BufferView v;
+    v.buffer = 0;
+    v.byteOffset = data.size();
+    v.byteLength = bytes.size();
+    v.byteStride = size_t(stride);
+    data.insert(data.end(), bytes.begin(), bytes.end());
+    model.bufferViews.push_back(v);
+    return int(model.bufferViews.size() - 1);
+  }
+
+  int accessor(int view_index, size_t offset, int component, int type, size_t count, bool normalized = false) {
+    tinygltf::Accessor a;
+    a.bufferView = view_index;
+    a.byteOffset = offset;
+    a.componentType = component;
+    a.type = type;
+    a.count = count;
+    a.normalized = normalized;
+    model.accessors.push_back(a);
+    return int(model.accessors.size() - 1);
+  }
+
+  template <class T>
+  static std::vector<unsigned char> bytes(const std::vector<T>& values) {
+    std::vector<unsigned char> out(values.size() * sizeof(T));
+    std::memcpy(out.data(), values.data(), out.size());
+    return out;
+  }
+
+  std::string write(bool binary) {
+    std::ostringstream out;
+    tinygltf::TinyGLTF writer;
+    EXPECT_TRUE(writer.WriteGltfSceneToStream(&model, out, false, binary));
+    return out.str();
+  }
+
+  tinygltf::Model model;
+};
+
+// Positions encoded in one accessor type, and the values a reader decodes from them.
+struct Encoded {
+  int accessor;
+  std::vector<glm::vec3> decoded;
+};
+
+Encoded encode_positions(Builder& b, const std::vector<glm::vec3>& p, int component, bool normalized, int stride = 0) {
+  Encoded e;
+  std::vector<unsigned char> raw;
+  auto push = [&](const void* v, size_t n) {
+    const unsigned char* c = static_cast<const unsigned char*>(v);
+    raw.insert(raw.end(), c, c + n);
+  };
+  for (const glm::vec3& v : p) {
+    glm::vec3 d;
+    for (int k = 0; k < 3; ++k) {
+      if (component == TINYGLTF_COMPONENT_TYPE_FLOAT) {
+        push(&v[k], 4);
+        d[k] = v[k];
+      } else if (component == TINYGLTF_COMPONENT_TYPE_SHORT) {
+        const int16_t q = int16_t(std::lround(v[k] * 32767.0f));
+        push(&q, 2);
+        d[k] = normalized ? std::max(q / 32767.0f, -1.0f) : float(q);
+      } else if (component == TINYGLTF_COMPONENT_TYPE_BYTE) {
+        const int8_t q = int8_t(std::lround(v[k] * 127.0f));
+        push(&q, 1);
+        d[k] = normalized ? std::max(q / 127.0f, -1.0f) : float(q);
+      } else {  // UNSIGNED_BYTE, not normalised: whole units
+        const uint8_t q = uint8_t(std::lround(v[k] + 2.0f));
+        push(&q, 1);
+        d[k] = float(q);
+      }
+    }
+    const size_t element = raw.size() % (stride ? size_t(stride) : 1);
+    (void)element;
+    if (stride) {
+      const size_t used = (component == TINYGLTF_COMPONENT_TYPE_FLOAT ? 12 : 0);
+      for (size_t pad = used; pad < size_t(stride); ++pad) raw.push_back(0xEE);  // interleaved junk
+    }
+    e.decoded.push_back(d);
+  }
+  // Sizes that are not multiples of 4 need per-vertex padding for glTF's alignment rule.
+  const int view_index = b.view(raw, stride);
+  e.accessor = b.accessor(view_index, 0, component, TINYGLTF_TYPE_VEC3, p.size(), normalized);
+  return e;
+}
+
+int encode_indices(Builder& b, const std::vector<uint32_t>& indices, int component) {
+  std::vector<unsigned char> raw;
+  for (uint32_t i : indices) {
+    if (component == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE) {
+      raw.push_back(uint8_t(i));
+    } else if (component == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) {
+      const uint16_t v = uint16_t(i);
+      raw.insert(raw.end(), reinterpret_cast<const unsigned char*>(&v), reinterpret_cast<const unsigned char*>(&v) + 2);
+    } else {
+      raw.insert(raw.end(), reinterpret_cast<const unsigned char*>(&i), reinterpret_cast<const unsigned char*>(&i) + 4);
+    }
+  }
+  return b.accessor(b.view(raw), 0, component, TINYGLTF_TYPE_SCALAR, indices.size());
+}
+
+// The world-space triangles of one primitive, expanded as the glTF specification says.
+struct FlatPrimitive {
+  std::vector<glm::vec3> corners;  // 3 per triangle, local space
+};
+
+FlatPrimitive expand(const std::vector<glm::vec3>& v, const std::vector<uint32_t>& indices, int mode) {
+  std::vector<uint32_t> order = indices;
+  if (order.empty())
+    for (uint32_t i = 0; i < v.size(); ++i) order.push_back(i);
+  FlatPrimitive f;
+  auto tri = [&](uint32_t a, uint32_t b, uint32_t c) { f.corners.insert(f.corners.end(), {v[a], v[b], v[c]}); };
+  if (mode == TINYGLTF_MODE_TRIANGLES)
+    for (size_t i = 0; i + 2 < order.size(); i += 3) tri(order[i], order[i + 1], order[i + 2]);
+  else
+    for (size_t i = 0; i + 2 < order.size(); ++i) {
+      if (mode == TINYGLTF_MODE_TRIANGLE_FAN) tri(order[i + 1], order[i + 2], order[0]);
+      else if (i % 2 == 0) tri(order[i], order[i + 1], order[i + 2]);
+      else tri(order[i], order[i + 2], order[i + 1]);
+    }
+  return f;
+}
+
+std::vector<glm::vec3> random_points(std::mt19937_64& rng, size_t n, float extent) {
+  std::uniform_real_distribution<float> u(-extent, extent);
+  std::vector<glm::vec3> p(n);
+  for (glm::vec3& v : p) v = glm::vec3(u(rng), u(rng), u(rng));
+  return p;
+}
+
+}  // namespace
+
+// A file written here, with every feature at once, picks like the same triangles flattened into
+// world space by the test itself and added with rp_scene_add_mesh.
+TEST(GltfWritten, MatchesTheFlattenedGeometry) {
+  std::mt19937_64 rng(11);
+  Builder b;
+  std::vector<std::vector<FlatPrimitive>> meshes(2);
+  tinygltf::Mesh mesh0, mesh1;
+  auto add_primitive = [&](tinygltf::Mesh& mesh, size_t mesh_index, const Encoded& positions,
+                           const std::vector<uint32_t>& indices, int index_type, int mode) {
+    tinygltf::Primitive p;
+    p.attributes["POSITION"] = positions.accessor;
+    p.indices = indices.empty() ? -1 : encode_indices(b, indices, index_type);
+    p.mode = mode;
+    mesh.primitives.push_back(p);
+    meshes[mesh_index].push_back(mode <= TINYGLTF_MODE_LINE_STRIP ? FlatPrimitive{} : expand(positions.decoded, indices, mode));
+  };
+  // Mesh 0, one primitive per accessor kind and mode.
+  {
+    auto p = random_points(rng, 12, 1.0f);
+    std::vector<uint32_t> idx;
+    for (uint32_t i = 0; i < 12; ++i) idx.push_back((i * 5) % 12);
+    add_primitive(mesh0, 0, encode_positions(b, p, TINYGLTF_COMPONENT_TYPE_FLOAT, false), idx,
+                  TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_MODE_TRIANGLES);
+    add_primitive(mesh0, 0, encode_positions(b, random_points(rng, 9, 0.9f), TINYGLTF_COMPONENT_TYPE_SHORT, true), {}, 0,
+                  TINYGLTF_MODE_TRIANGLE_STRIP);
+    std::vector<uint32_t> fan = {0, 1, 2, 3, 4, 5, 6};
+    add_primitive(mesh0, 0, encode_positions(b, random_points(rng, 7, 0.9f), TINYGLTF_COMPONENT_TYPE_BYTE, true), fan,
+                  TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_MODE_TRIANGLE_FAN);
+    add_primitive(mesh0, 0, encode_positions(b, random_points(rng, 5, 1.0f), TINYGLTF_COMPONENT_TYPE_FLOAT, false), {}, 0,
+                  TINYGLTF_MODE_POINTS);
+    std::vector<uint32_t> tri = {0, 1, 2, 3, 4, 5, 2, 3, 0};
+    add_primitive(mesh0, 0, encode_positions(b, random_points(rng, 6, 1.0f), TINYGLTF_COMPONENT_TYPE_FLOAT, false, 20), tri,
+                  TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_MODE_TRIANGLES);
+    add_primitive(mesh0, 0, encode_positions(b, random_points(rng, 6, 1.0f), TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, false), {}, 0,
+                  TINYGLTF_MODE_TRIANGLES);
+    // Sparse: a base of 6 float vertices with vertices 1 and 4 replaced.
+    auto base = random_points(rng, 6, 1.0f);
+    Encoded sparse = encode_positions(b, base, TINYGLTF_COMPONENT_TYPE_FLOAT, false);
+    const std::vector<glm::vec3> replaced = random_points(rng, 2, 1.0f);
+    tinygltf::Accessor& a = b.model.accessors[size_t(sparse.accessor)];
+    const std::vector<uint16_t> which = {1, 4};
+    const int indices_view = b.view(Builder::bytes(which));
+    std::vector<float> values;
+    for (const glm::vec3& v : replaced) values.insert(values.end(), {v.x, v.y, v.z});
+    const int values_view = b.view(Builder::bytes(values));
+    tinygltf::Accessor& sa = b.model.accessors[size_t(sparse.accessor)];
+    (void)a;
+    sa.sparse.isSparse = true;
+    sa.sparse.count = 2;
+    sa.sparse.indices.bufferView = indices_view;
+    sa.sparse.indices.byteOffset = 0;
+    sa.sparse.indices.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+    sa.sparse.values.bufferView = values_view;
+    sa.sparse.values.byteOffset = 0;
+    sparse.decoded[1] = replaced[0];
+    sparse.decoded[4] = replaced[1];
+    add_primitive(mesh0, 0, sparse, {}, 0, TINYGLTF_MODE_TRIANGLES);
+  }
+  // Mesh 1: a quad used by many nodes.
+  {
+    const std::vector<glm::vec3> quad = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}};
+    add_primitive(mesh1, 1, encode_positions(b, quad, TINYGLTF_COMPONENT_TYPE_FLOAT, false), {0, 1, 2, 0, 2, 3},
+                  TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_MODE_TRIANGLES);
+  }
+  b.model.meshes = {mesh0, mesh1};
+  b.model.extensionsUsed = {"KHR_mesh_quantization"};
+  b.model.extensionsRequired = {"KHR_mesh_quantization"};
+
+  // Nodes: 0 (TRS) -> 1 (matrix) -> 2 (mesh 0); 3 (scale) -> 4..43 (TRS, mesh 1); 44 (mesh 0, at the root).
+  std::uniform_real_distribution<double> u(-8, 8), q(-1, 1), s(0.5, 2);
+  std::vector<tinygltf::Node> nodes(45);
+  nodes[0].translation = {0, 0, -20};
+  nodes[0].rotation = {0, 0.38268343236, 0, 0.92387953251};
+  nodes[0].scale = {2, 2, 2};
+  nodes[0].children = {1};
+  const glm::dmat4 m1 = glm::rotate(glm::translate(glm::dmat4(1), glm::dvec3(3, 1, 0)), 0.5, glm::dvec3(1, 0, 0));
+  nodes[1].matrix.assign(glm::value_ptr(m1), glm::value_ptr(m1) + 16);
+  nodes[1].children = {2};
+  nodes[2].mesh = 0;
+  nodes[3].scale = {1.5, 1.5, 1.5};
+  nodes[3].translation = {0, 0, -25};
+  for (int i = 4; i < 44; ++i) {
+    nodes[3].children.push_back(i);
+    nodes[size_t(i)].mesh = 1;
+    nodes[size_t(i)].translation = {u(rng), u(rng), u(rng)};
+    const glm::dquat r = glm::normalize(glm::dquat(q(rng) + 1.5, q(rng), q(rng), q(rng)));
+    nodes[size_t(i)].rotation = {r.x, r.y, r.z, r.w};
+    nodes[size_t(i)].scale = {s(rng), s(rng), s(rng)};
+  }
+  nodes[44].mesh = 0;
+  nodes[44].translation = {-6, -4, -15};
+  b.model.nodes = nodes;
+  tinygltf::Scene scene_def;
+  scene_def.nodes = {0, 3, 44};
+  b.model.scenes = {scene_def};
+  b.model.defaultScene = 0;
+
+  // The test's own world transforms, composed parent to child.
+  auto local = [&](const tinygltf::Node& n) {
+    if (!n.matrix.empty()) return glm::dmat4(glm::make_mat4(n.matrix.data()));
+    glm::dmat4 m(1);
+    if (!n.translation.empty()) m = glm::translate(m, glm::dvec3(n.translation[0], n.translation[1], n.translation[2]));
+    if (!n.rotation.empty()) m = m * glm::mat4_cast(glm::dquat(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]));
+    if (!n.scale.empty()) m = glm::scale(m, glm::dvec3(n.scale[0], n.scale[1], n.scale[2]));
+    return m;
+  };
+  std::vector<glm::dmat4> world(nodes.size());
+  world[0] = local(nodes[0]);
+  world[1] = world[0] * local(nodes[1]);
+  world[2] = world[1] * local(nodes[2]);
+  world[3] = local(nodes[3]);
+  for (int i = 4; i < 44; ++i) world[size_t(i)] = world[3] * local(nodes[size_t(i)]);
+  world[44] = local(nodes[44]);
+
+  Context context;
+  for (bool binary : {false, true}) {
+    const std::string file = b.write(binary);
+    Scene gltf(context), flat(context);
+    rp_gltf_desc desc = {1000, 0};
+    rp_gltf_info info;
+    ASSERT_EQ(rp_scene_add_gltf_memory(gltf, file.data(), file.size(), nullptr, &desc, &info), RP_OK) << rp_last_error();
+    size_t triangles = 0;
+    for (const auto& mesh : meshes)
+      for (const FlatPrimitive& p : mesh) triangles += p.corners.size() / 3;
+    EXPECT_EQ(info.instance_count, 42u);
+    EXPECT_EQ(info.mesh_count, 2u);
+    EXPECT_EQ(info.triangle_count, triangles);
+    EXPECT_EQ(info.skipped_primitives, 1u);
+    for (size_t node = 0; node < nodes.size(); ++node) {
+      if (nodes[node].mesh < 0) continue;
+      const auto& prims = meshes[size_t(nodes[node].mesh)];
+      for (size_t p = 0; p < prims.size(); ++p) {
+        if (prims[p].corners.empty()) continue;
+        std::vector<float> vertices;
+        std::vector<uint32_t> indices;
+        for (const glm::vec3& c : prims[p].corners) {
+          const glm::dvec4 w = world[node] * glm::dvec4(glm::dvec3(c), 1.0);
+          vertices.insert(vertices.end(), {float(w.x), float(w.y), float(w.z)});
+          indices.push_back(uint32_t(indices.size()));
+        }
+        const rp_mesh m = {vertices.data(), vertices.size() / 3, 0, indices.data(), indices.size() / 3, node * 100 + p};
+        ASSERT_EQ(rp_scene_add_mesh(flat, &m), RP_OK);
+      }
+    }
+    ASSERT_EQ(rp_scene_commit(gltf), RP_OK);
+    ASSERT_EQ(rp_scene_commit(flat), RP_OK);
+
+    const rp_camera camera = look_at_camera({0, 0, 0}, {0, 0, -20}, 1280, 720);
+    std::uniform_real_distribution<float> px(0, 1280), py(0, 720);
+    std::vector<float> xy;
+    for (int i = 0; i < 40000; ++i) xy.insert(xy.end(), {px(rng), py(rng)});
+    std::vector<rp_hit> a(20000), c(20000);
+    ASSERT_EQ(rp_pick(gltf, &camera, xy.data(), a.size(), a.data(), nullptr), RP_OK);
+    ASSERT_EQ(rp_pick(flat, &camera, xy.data(), c.size(), c.data(), nullptr), RP_OK);
+    size_t hits = 0, agree = 0, ties = 0;
+    std::set<rp_id> seen;
+    for (size_t i = 0; i < a.size(); ++i) {
+      hits += c[i].id != RP_INVALID_ID;
+      if (a[i].id == RP_INVALID_ID && c[i].id == RP_INVALID_ID) {
+        ++agree;
+        continue;
+      }
+      if (a[i].id != RP_INVALID_ID && c[i].id != RP_INVALID_ID && (a[i].id - 1000) * 100 + a[i].part == c[i].id &&
+          a[i].primitive == c[i].primitive) {
+        ++agree;
+        seen.insert(c[i].id);
+        EXPECT_NEAR(a[i].distance, c[i].distance, 1e-4f * (1 + c[i].distance));
+        EXPECT_NEAR(std::fabs(glm::dot(vec(a[i].normal), vec(c[i].normal))), 1.0f, 1e-3f);
+        // The same vertex order as the specification's: the barycentrics agree too.
+        EXPECT_NEAR(a[i].uv[0], c[i].uv[0], 1e-3f) << "node/primitive " << c[i].id;
+        EXPECT_NEAR(a[i].uv[1], c[i].uv[1], 1e-3f) << "node/primitive " << c[i].id;
+        continue;
+      }
+      ++ties;  // an edge graze or a near-tie, where the two float forms round differently
+    }
+    std::printf("[ gltf       ] %s: %zu clicks, %zu hits, %zu agree, %zu grazes; %zu node/primitive pairs hit\n",
+                binary ? "glb" : "gltf", a.size(), hits, agree, ties, seen.size());
+    EXPECT_LE(ties, a.size() / 1000);
+    EXPECT_GT(hits, a.size() / 10);
+    EXPECT_GE(seen.size(), 20u) << "most primitives and nodes should be seen";
+  }
+}
+
+namespace {
+
+// A minimal valid file: one triangle, one node; `edit` spoils it.
+std::string triangle_file(const std::function<void(tinygltf::Model&)>& edit, bool binary = false) {
+  Builder b;
+  const std::vector<glm::vec3> p = {{-1, -1, -5}, {1, -1, -5}, {0, 1, -5}};
+  const Encoded e = encode_positions(b, p, TINYGLTF_COMPONENT_TYPE_FLOAT, false);
+  tinygltf::Primitive prim;
+  prim.attributes["POSITION"] = e.accessor;
+  prim.indices = encode_indices(b, {0, 1, 2}, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT);
+  prim.mode = TINYGLTF_MODE_TRIANGLES;
+  tinygltf::Mesh mesh;
+  mesh.primitives = {prim};
+  b.model.meshes = {mesh};
+  tinygltf::Node node;
+  node.mesh = 0;
+  tinygltf::Node spare;  // nodes without a mesh, for the graph cases (named: an empty one is written as null)
+  spare.name = "spare";
+  b.model.nodes = {node, spare, spare};
+  tinygltf::Scene scene;
+  scene.nodes = {0};
+  b.model.scenes = {scene};
+  b.model.defaultScene = 0;
+  edit(b.model);
+  return b.write(binary);
+}
+
+}  // namespace
+
+TEST(GltfWritten, BadFilesGetClearErrorsAndChangeNothing) {
+  Context context;
+  Scene scene(context);
+  const std::string good = triangle_file([](tinygltf::Model&) {});
+  rp_gltf_desc desc = {50, 0};
+  ASSERT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_OK) << rp_last_error();
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  const rp_hit before = intersect_one(scene, {0, 0, 0}, {0, 0, -1});
+  ASSERT_EQ(before.id, 50u);
+
+  struct Bad {
+    const char* name;
+    std::string file;
+    rp_result expected;
+    const char* words;
+  };
+  std::string truncated = triangle_file([](tinygltf::Model&) {}, true);
+  truncated.resize(truncated.size() / 2);
+  const Bad cases[] = {
+      {"malformed JSON", "{ \"asset\": { \"version\": ", RP_ERROR_PARSE, "glTF in memory"},
+      {"truncated .glb", truncated, RP_ERROR_PARSE, "glTF in memory"},
+      {"cycle", triangle_file([](tinygltf::Model& m) {
+         m.nodes[1].children = {2};
+         m.nodes[2].children = {1};
+       }), RP_ERROR_PARSE, "cycle"},
+      {"two parents", triangle_file([](tinygltf::Model& m) {
+         m.nodes[1].children = {0};
+         m.nodes[2].children = {0};
+       }), RP_ERROR_PARSE, "two parents"},
+      {"index out of range", triangle_file([](tinygltf::Model& m) {
+         std::vector<unsigned char>& data = m.buffers[0].data;
+         const size_t at = m.bufferViews[size_t(m.accessors[1].bufferView)].byteOffset;
+         data[at + 2] = 99;  // the second index becomes 99
+       }), RP_ERROR_PARSE, "index 1 is 99 but POSITION has 3 vertices"},
+      {"accessor past its view", triangle_file([](tinygltf::Model& m) { m.accessors[0].count = 1000; }),
+       RP_ERROR_PARSE, "accessor 0"},
+      {"meshopt required", triangle_file([](tinygltf::Model& m) {
+         m.extensionsUsed = {"EXT_meshopt_compression"};
+         m.extensionsRequired = {"EXT_meshopt_compression"};
+       }), RP_ERROR_UNSUPPORTED, "EXT_meshopt_compression"},
+      {"draco required", triangle_file([](tinygltf::Model& m) {
+         m.extensionsUsed = {"KHR_draco_mesh_compression"};
+         m.extensionsRequired = {"KHR_draco_mesh_compression"};
+       }), RP_ERROR_UNSUPPORTED, "KHR_draco_mesh_compression"},
+      {"missing external buffer", triangle_file([](tinygltf::Model& m) { m.buffers[0].uri = "no-such-file.bin"; }),
+       RP_ERROR_IO, "no-such-file.bin"},
+  };
+  for (const Bad& bad : cases) {
+    std::string file = bad.file;
+    if (std::string(bad.name) == "missing external buffer") {
+      // Written with an external buffer name but no data: the loader must look for the file.
+      const size_t at = file.find("\"uri\":\"data:");
+      if (at != std::string::npos) {
+        const size_t end = file.find('"', at + 7);
+        file = file.substr(0, at) + "\"uri\":\"no-such-file.bin\"" + file.substr(end + 1);
+      }
+    }
+    desc.base_id = 0;
+    rp_gltf_info info = {7, 7, 7, 7};
+    EXPECT_EQ(rp_scene_add_gltf_memory(scene, file.data(), file.size(), "/nonexistent-dir", &desc, &info), bad.expected)
+        << bad.name << ": " << rp_last_error();
+    EXPECT_THAT(rp_last_error(), HasSubstr(bad.words)) << bad.name;
+    EXPECT_EQ(info.instance_count, 7u) << "info is written only on success";
+  }
+  desc.flags = 1;
+  EXPECT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(rp_scene_add_gltf(scene, nullptr, nullptr, nullptr), RP_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(rp_scene_add_gltf_memory(scene, nullptr, 10, nullptr, nullptr, nullptr), RP_ERROR_INVALID_ARGUMENT);
+  desc = rp_gltf_desc{RP_INVALID_ID, 0};  // node 0 would get RP_INVALID_ID
+  EXPECT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_ERROR_INVALID_OPERATION);
+
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  EXPECT_TRUE(same_hit_bits(before, intersect_one(scene, {0, 0, 0}, {0, 0, -1})));
+  // Nodes of glTF files move, hide and go away like instances.
+  const glm::mat4 moved = glm::translate(glm::mat4(1), glm::vec3(0, 0, -3));
+  ASSERT_EQ(rp_scene_set_transform(scene, 50, glm::value_ptr(moved)), RP_OK);
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  EXPECT_FLOAT_EQ(intersect_one(scene, {0, 0, 0}, {0, 0, -1}).distance, 8.0f);
+  ASSERT_EQ(rp_scene_set_enabled(scene, 50, 0), RP_OK);
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  EXPECT_EQ(intersect_one(scene, {0, 0, 0}, {0, 0, -1}).id, RP_INVALID_ID);
+  ASSERT_EQ(rp_scene_remove(scene, 50), RP_OK);
+  ASSERT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_ERROR_INVALID_OPERATION);
+  desc.base_id = 50;
+  ASSERT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_OK);
+}
