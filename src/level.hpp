@@ -46,6 +46,9 @@ struct Level {
   std::shared_ptr<Context> context;  // keeps the device alive as long as the Embree scene
   LevelContents contents;
   RTCScene scene = nullptr;
+  // Built for moving shapes: a two-level structure whose shape geometries can be refitted in
+  // place when only their values change (see Scene::commit), at some cost in tracing speed.
+  bool dynamic = false;
 
   Level() = default;
   Level(const Level&) = delete;
@@ -58,6 +61,11 @@ struct Level {
 };
 
 // Builds and commits a level on the context's threads.
-std::shared_ptr<const Level> build_level(const std::shared_ptr<Context>& context, LevelContents contents);
+std::shared_ptr<const Level> build_level(const std::shared_ptr<Context>& context, LevelContents contents,
+                                         bool dynamic = false);
+
+// Refits the level's shape geometries after their prims changed in place (same count, same
+// order). Only for a dynamic level that no query can be using.
+void refit_shapes(Level& level);
 
 }  // namespace rp

@@ -175,7 +175,7 @@ void Scene::update(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, con
     index[i] = it->second.index;
   }
   for (size_t i = 0; i < count; ++i) shapes.set.prims[index[i]] = prims[i];
-  if (count) own_changed_ = true;
+  if (count) own_moved_ = true;
 }
 
 void Scene::update_spheres(const rp_sphere* spheres, size_t count) {
@@ -285,7 +285,7 @@ void attach_instance(RTCDevice device, RTCScene top, const Level& level, const g
 
 }  // namespace
 
-std::shared_ptr<const Level> Scene::build_own_level() {
+std::shared_ptr<const Level> Scene::build_own_level(bool dynamic) {
   LevelContents contents;
   copy_enabled(spheres_, contents.spheres);
   copy_enabled(aabbs_, contents.aabbs);
@@ -293,16 +293,71 @@ std::shared_ptr<const Level> Scene::build_own_level() {
   for (const MeshItem& mesh : meshes_)
     if (mesh.enabled && !mesh.placed) contents.meshes.push_back(MeshEntry{mesh.data, mesh.id});
   if (contents.empty()) return nullptr;
-  return build_level(context_, std::move(contents));
+  return build_level(context_, std::move(contents), dynamic);
+}
+
+bool Scene::refit_own_level() {
+  std::lock_guard<std::mutex> snapshot_lock(snapshot_mutex_);
+  // Every holder of the own level must be this scene or its current snapshot, and the snapshot
+  // must be held by nobody else: then no query can be tracing it. New queries wait on the lock.
+  if (!own_ || !own_->dynamic || (snapshot_ && snapshot_.use_count() != 1)) return false;
+  long holders = 1;
+  if (snapshot_) {
+    holders += snapshot_->own == own_;
+    for (const Placement& placement : snapshot_->placements) holders += placement.level == own_;
+  }
+  if (own_.use_count() != holders) return false;
+  Level& level = const_cast<Level&>(*own_);  // built non-const by build_level; nobody else sees it now
+  LevelContents& c = level.contents;
+  ShapeSet<SpherePrim> spheres;
+  ShapeSet<AabbPrim> aabbs;
+  ShapeSet<ObbPrim> obbs;
+  copy_enabled(spheres_, spheres);
+  copy_enabled(aabbs_, aabbs);
+  copy_enabled(obbs_, obbs);
+  if (spheres.ids != c.spheres.ids || aabbs.ids != c.aabbs.ids || obbs.ids != c.obbs.ids) return false;
+  // Same count and order: copy over the prims the geometries point at, then refit.
+  std::copy(spheres.prims.begin(), spheres.prims.end(), c.spheres.prims.begin());
+  std::copy(aabbs.prims.begin(), aabbs.prims.end(), c.aabbs.prims.begin());
+  std::copy(obbs.prims.begin(), obbs.prims.end(), c.obbs.prims.begin());
+  refit_shapes(level);
+  if (snapshot_ && snapshot_->owned_top) {
+    // The own level's bounds changed under its instance in the top level.
+    for (size_t i = 0; i < snapshot_->placements.size(); ++i)
+      if (snapshot_->placements[i].own) rtcCommitGeometry(rtcGetGeometry(snapshot_->owned_top, unsigned(i)));
+    RTCScene top = snapshot_->owned_top;
+    context_->run([top] {
+      rtcCommitScene(top);
+      check_embree("refitting the top-level scene");
+    });
+  }
+  return true;
 }
 
 void Scene::commit() {
   std::lock_guard<std::mutex> lock(edit_mutex_);
-  if (!own_changed_ && !top_changed_ && snapshot_) return;
+  if (!own_changed_ && !own_moved_ && !top_changed_ && snapshot_) return;
+
+  // Shapes that only moved are refitted in place when nobody is tracing them; otherwise the own
+  // level is rebuilt, as a dynamic (refittable) one once its shapes have moved.
+  std::shared_ptr<const Level> own;  // taken only after the refit check, which counts holders
+  if (own_changed_ || !snapshot_) {
+    own = build_own_level(own_ && own_->dynamic);
+  } else if (own_moved_) {
+    if (refit_own_level()) {
+      own_moved_ = false;
+      if (!top_changed_) return;
+      own = own_;
+    } else {
+      own = build_own_level(true);
+    }
+  } else {
+    own = own_;
+  }
 
   auto next = std::make_shared<Snapshot>();
   next->context = context_;
-  next->own = own_changed_ ? build_own_level() : own_;
+  next->own = own;
 
   // The top level: instances, meshes given a transform, and (if there are any of those) the
   // scene's own level at identity.
@@ -350,7 +405,7 @@ void Scene::commit() {
     snapshot_ = next;
   }
   own_ = next->own;
-  own_changed_ = top_changed_ = false;
+  own_changed_ = own_moved_ = top_changed_ = false;
 }
 
 std::shared_ptr<const Snapshot> Scene::snapshot() const {

@@ -118,7 +118,10 @@ class Scene {
   const Location& find(rp_id id) const;  // throws RP_ERROR_INVALID_OPERATION for an unknown id
   template <class Prim>
   void remove_shape(Shapes<Prim>& shapes, size_t index);
-  std::shared_ptr<const Level> build_own_level();
+  std::shared_ptr<const Level> build_own_level(bool dynamic);
+  // When only shape values changed and nothing but this scene holds its own level: refits that
+  // level in place (blocking new queries meanwhile) and returns true.
+  bool refit_own_level();
 
   std::shared_ptr<Context> context_;
 
@@ -129,7 +132,8 @@ class Scene {
   std::vector<MeshItem> meshes_;
   std::vector<InstanceItem> instances_;
   std::unordered_map<rp_id, Location> where_;
-  bool own_changed_ = true;  // shapes or unplaced meshes changed since the last commit
+  bool own_changed_ = true;  // shapes or unplaced meshes added, removed, enabled or disabled since the last commit
+  bool own_moved_ = false;   // shape values updated since the last commit
   bool top_changed_ = true;  // instances or placed meshes changed
   std::shared_ptr<const Level> own_;  // the own level of the last commit
 

@@ -7,8 +7,11 @@
 
 #include <gmock/gmock.h>
 
+#include <atomic>
+#include <chrono>
 #include <map>
 #include <random>
+#include <thread>
 
 using namespace rptest;
 using ::testing::HasSubstr;
@@ -472,4 +475,148 @@ TEST(Changes, MatchASceneRebuiltFromScratch) {
     EXPECT_EQ(differences, 0u) << "step " << step;
     EXPECT_GT(hits, a.size() / 4);
   }
+}
+
+namespace {
+
+struct MovingWorld {
+  std::vector<rp_sphere> spheres;
+  std::vector<rp_obb> obbs;
+  glm::mat4 instance_pose = glm::translate(glm::mat4(1), glm::vec3(0, 0, -40));
+
+  explicit MovingWorld(uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<float> u(-30, 30), r(0.3f, 1.5f);
+    for (rp_id i = 0; i < 3000; ++i) spheres.push_back(rp_sphere{{u(rng), u(rng), u(rng) - 50}, r(rng), i});
+    for (rp_id i = 0; i < 500; ++i)
+      obbs.push_back(rp_obb{{u(rng), u(rng), u(rng) - 50}, {r(rng), r(rng), r(rng)}, {0.1f, 0.2f, 0.3f, 1}, 5000 + i});
+  }
+  // Moves every tenth sphere and OBB a little; returns what moved.
+  void step(int k, std::vector<rp_sphere>& moved_spheres, std::vector<rp_obb>& moved_obbs) {
+    moved_spheres.clear();
+    moved_obbs.clear();
+    for (size_t i = size_t(k) % 10; i < spheres.size(); i += 10) {
+      spheres[i].center[0] += 0.7f;
+      spheres[i].radius *= 1.1f;
+      moved_spheres.push_back(spheres[i]);
+    }
+    for (size_t i = size_t(k) % 10; i < obbs.size(); i += 10) {
+      obbs[i].center[1] -= 0.9f;
+      moved_obbs.push_back(obbs[i]);
+    }
+    instance_pose = glm::rotate(instance_pose, 0.3f, glm::vec3(0, 0, 1));
+  }
+  void build(rp_scene scene, rp_prototype proto) const {
+    ASSERT_EQ(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), RP_OK);
+    ASSERT_EQ(rp_scene_add_obbs(scene, obbs.data(), obbs.size()), RP_OK);
+    ASSERT_EQ(rp_scene_add_instance(scene, proto, floats(instance_pose).data(), 9000), RP_OK);
+  }
+};
+
+}  // namespace
+
+// Shapes that only move are refitted in place, alone or together with a moved instance, and
+// still pick exactly like a scene built from scratch in the same state.
+TEST(Changes, MovedShapesAreRefittedAndMatchARebuiltScene) {
+  Context context;
+  Prototype proto(context);
+  const rp_aabb slab = {{-10, -10, -1}, {10, 10, 1}, 0};
+  ASSERT_EQ(rp_prototype_add_aabbs(proto, &slab, 1), RP_OK);
+  ASSERT_EQ(rp_prototype_commit(proto), RP_OK);
+  MovingWorld world(3);
+  Scene live(context);
+  world.build(live, proto);
+  ASSERT_EQ(rp_scene_commit(live), RP_OK);
+  const rp_camera camera = look_at_camera({0, 0, 30}, {0, 0, -50}, 1280, 720);
+  std::vector<float> xy;
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<float> px(0, 1280), py(0, 720);
+  for (int i = 0; i < 30000; ++i) xy.insert(xy.end(), {px(rng), py(rng)});
+  std::vector<rp_sphere> moved_spheres;
+  std::vector<rp_obb> moved_obbs;
+  for (int k = 0; k < 6; ++k) {
+    world.step(k, moved_spheres, moved_obbs);
+    ASSERT_EQ(rp_scene_update_spheres(live, moved_spheres.data(), moved_spheres.size()), RP_OK);
+    ASSERT_EQ(rp_scene_update_obbs(live, moved_obbs.data(), moved_obbs.size()), RP_OK);
+    if (k % 2) ASSERT_EQ(rp_scene_set_transform(live, 9000, floats(world.instance_pose).data()), RP_OK);
+    else world.instance_pose = glm::rotate(world.instance_pose, -0.3f, glm::vec3(0, 0, 1));  // unmoved this step
+    ASSERT_EQ(rp_scene_commit(live), RP_OK);
+    Scene fresh(context);
+    world.build(fresh, proto);
+    ASSERT_EQ(rp_scene_commit(fresh), RP_OK);
+    std::vector<rp_hit> a(xy.size() / 2), b(xy.size() / 2);
+    ASSERT_EQ(rp_pick(live, &camera, xy.data(), a.size(), a.data(), nullptr), RP_OK);
+    ASSERT_EQ(rp_pick(fresh, &camera, xy.data(), b.size(), b.data(), nullptr), RP_OK);
+    size_t differences = 0, hits = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+      // The refitted tree may differ from a fresh one, never the answer: compare what was hit.
+      differences += a[i].id != b[i].id || a[i].distance != b[i].distance;
+      hits += a[i].id != RP_INVALID_ID;
+    }
+    EXPECT_EQ(differences, 0u) << "step " << k;
+    EXPECT_GT(hits, a.size() / 3);
+  }
+}
+
+// Queries running while shapes move and commits refit see one whole state each, never a torn one.
+TEST(Changes, PicksDuringMovingCommitsSeeOneWholeState) {
+  Context context;
+  Prototype proto(context);
+  const rp_aabb slab = {{-10, -10, -1}, {10, 10, 1}, 0};
+  ASSERT_EQ(rp_prototype_add_aabbs(proto, &slab, 1), RP_OK);
+  ASSERT_EQ(rp_prototype_commit(proto), RP_OK);
+  MovingWorld world(8);
+  Scene live(context);
+  world.build(live, proto);
+  ASSERT_EQ(rp_scene_commit(live), RP_OK);
+  const rp_camera camera = look_at_camera({0, 0, 30}, {0, 0, -50}, 1280, 720);
+  std::vector<float> xy;
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<float> px(0, 1280), py(0, 720);
+  for (int i = 0; i < 8000; ++i) xy.insert(xy.end(), {px(rng), py(rng)});
+  auto answers = [&](rp_scene scene) {
+    std::vector<rp_hit> hits(xy.size() / 2);
+    EXPECT_EQ(rp_pick(scene, &camera, xy.data(), hits.size(), hits.data(), nullptr), RP_OK);
+    std::vector<std::pair<rp_id, float>> out;
+    for (const rp_hit& h : hits) out.emplace_back(h.id, h.distance);
+    return out;
+  };
+  const int steps = 6;
+  std::vector<std::vector<std::pair<rp_id, float>>> states = {answers(live)};
+  std::vector<std::vector<rp_sphere>> sphere_steps(steps);
+  std::vector<std::vector<rp_obb>> obb_steps(steps);
+  MovingWorld future = world;
+  for (int k = 0; k < steps; ++k) {
+    future.step(k, sphere_steps[k], obb_steps[k]);
+    future.instance_pose = world.instance_pose;  // only shapes move here
+    Scene fresh(context);
+    future.build(fresh, proto);
+    ASSERT_EQ(rp_scene_commit(fresh), RP_OK);
+    states.push_back(answers(fresh));
+  }
+  std::atomic<bool> done{false};
+  std::atomic<size_t> torn{0}, batches{0};
+  std::thread picker([&] {
+    while (!done.load()) {
+      const auto seen = answers(live);
+      bool whole = false;
+      for (const auto& state : states) whole = whole || state == seen;
+      torn += !whole;
+      ++batches;
+      // Idle now and then, so that some commits find the scene unused and refit it in place
+      // while this thread is about to pick again.
+      std::this_thread::sleep_for(std::chrono::microseconds(300));
+    }
+  });
+  for (int k = 0; k < steps; ++k) {
+    ASSERT_EQ(rp_scene_update_spheres(live, sphere_steps[k].data(), sphere_steps[k].size()), RP_OK);
+    ASSERT_EQ(rp_scene_update_obbs(live, obb_steps[k].data(), obb_steps[k].size()), RP_OK);
+    ASSERT_EQ(rp_scene_commit(live), RP_OK);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  done = true;
+  picker.join();
+  EXPECT_GT(batches.load(), 0u);
+  EXPECT_EQ(torn.load(), 0u);
+  EXPECT_TRUE(answers(live) == states.back());
 }
