@@ -9,6 +9,10 @@
 #include "handles.hpp"
 #include "pick.hpp"
 
+#include <glm/glm.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
 #include <raypick/raypick.h>
 
 #include <malloc.h>
@@ -22,6 +26,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -174,8 +179,8 @@ class Bench {
   }
 
   void run() {
-    const size_t rows = 4 * 3 + s_.scaling.size() - 1;
-    progress_.total = int(rows + 3);
+    const size_t rows = 5 * 3 + s_.scaling.size() - 1;
+    progress_.total = int(rows + 6 + 4);
     const int grid = s_.terrain_grid, mixed_grid = s_.mixed_grid;
     const size_t shapes = s_.shapes, mixed = s_.mixed_spheres;
     const std::string k = options_.quick ? "" : "k";
@@ -212,6 +217,24 @@ class Bench {
       check(rp_scene_add_obbs(scene, obbs.data(), obbs.size()), "adding OBBs");
       return size_t(2) * (mixed_grid - 1) * (mixed_grid - 1) + 2 * mixed;
     }, true);
+    {
+      // Instancing: one small mesh placed many times (1,000 x ~1,000 triangles in the full run).
+      const int columns = options_.quick ? 8 : 23;
+      const size_t count = options_.quick ? 50 : 1000;
+      const Grid grid = make_grid(columns, 8, 2, 3);
+      rp_prototype proto;
+      check(rp_prototype_create(context_, &proto), "creating a prototype");
+      const rp_mesh mesh = {grid.vertices.data(), grid.vertices.size() / 3, 0, grid.indices.data(), grid.indices.size() / 3, 0};
+      check(rp_prototype_add_mesh(proto, &mesh), "adding the prototype's mesh");
+      check(rp_prototype_commit(proto), "committing the prototype");
+      const size_t triangles = grid.indices.size() / 3;
+      scene_rows(std::to_string(count) + " instances", [&](rp_scene scene) {
+        add_random_instances(scene, proto, count, 13, 1);
+        return count * triangles;
+      }, true);
+      rp_prototype_destroy(proto);
+    }
+    motion_and_gltf();
     std::fprintf(stderr, "\r\033[K");
 
     struct rusage usage;
@@ -226,6 +249,162 @@ class Bench {
   }
 
  private:
+  static void add_random_instances(rp_scene scene, rp_prototype proto, size_t count, uint64_t seed, rp_id first_id) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<float> xz(-400, 400), y(0, 150), angle(0, 6.2831853f), scale(0.5f, 1.5f);
+    for (size_t i = 0; i < count; ++i) {
+      const glm::mat4 m = glm::scale(glm::rotate(glm::translate(glm::mat4(1), glm::vec3(xz(rng), y(rng), xz(rng))),
+                                                 angle(rng), glm::normalize(glm::vec3(0.3f, 1, 0.2f))),
+                                     glm::vec3(scale(rng)));
+      check(rp_scene_add_instance(scene, proto, glm::value_ptr(m), first_id + i), "adding an instance");
+    }
+  }
+
+  static double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  }
+
+  // Commit after moving 10% of the spheres against a full rebuild; memory of many instances
+  // against one; a glTF file of about 1M triangles.
+  void motion_and_gltf() {
+    const size_t n = s_.shapes;
+    std::vector<rp_sphere> spheres = make_spheres(n, 7, 1);
+    {
+      progress_.step("commit after moving 10% of the spheres");
+      rp_scene scene;
+      check(rp_scene_create(context_, &scene), "creating a scene");
+      check(rp_scene_add_spheres(scene, spheres.data(), n), "adding spheres");
+      check(rp_scene_commit(scene), "committing");
+      std::vector<double> refit, rebuild;
+      std::vector<rp_sphere> moved;
+      const rp::Camera rays(camera_);
+      double first_move = 0;
+      for (int round = 0; round < 6; ++round) {
+        moved.clear();
+        for (size_t i = size_t(round); i < n; i += 10) {
+          spheres[i].center[1] += 0.5f;
+          moved.push_back(spheres[i]);
+        }
+        check(rp_scene_update_spheres(scene, moved.data(), moved.size()), "moving spheres");
+        Clock::time_point start = Clock::now();
+        check(rp_scene_commit(scene), "committing the move");
+        const double ms = 1e3 * seconds_since(start);
+        if (round == 0) first_move = ms;  // the first move rebuilds once into a refittable structure
+        else refit.push_back(ms);
+        rp_scene fresh;
+        check(rp_scene_create(context_, &fresh), "creating a scene");
+        check(rp_scene_add_spheres(fresh, spheres.data(), n), "adding spheres");
+        start = Clock::now();
+        check(rp_scene_commit(fresh), "committing");
+        rebuild.push_back(1e3 * seconds_since(start));
+        if (round == 5) {
+          // What the refittable structure costs in tracing, against the freshly built one.
+          std::vector<double> moving, still;
+          for (int b = 0; b < s_.batches; ++b) {
+            start = Clock::now();
+            rp_pick(scene, &camera_, clicks_[0].data(), s_.clicks, hits_.data(), nullptr);
+            moving.push_back(double(s_.clicks) / seconds_since(start) / 1e6);
+            start = Clock::now();
+            rp_pick(fresh, &camera_, clicks_[0].data(), s_.clicks, hits_.data(), nullptr);
+            still.push_back(double(s_.clicks) / seconds_since(start) / 1e6);
+          }
+          report_.figures.push_back({"rp_pick on the moved (refittable) spheres", median(moving), "Mclk/s",
+                                     "the same spheres built fresh", median(still)});
+        }
+        rp_scene_destroy(fresh);
+      }
+      report_.figures.push_back({"commit after moving 10% of " + std::to_string(n) + " spheres (refit, median)",
+                                 median(refit), "ms", "full rebuild of the same scene", median(rebuild)});
+      report_.figures.push_back({"first commit after a move (rebuilds as refittable)", first_move, "ms",
+                                 "full rebuild of the same scene", median(rebuild)});
+      rp_scene_destroy(scene);
+    }
+    {
+      progress_.step("memory of instances");
+      const int columns = options_.quick ? 20 : 72;  // 2 * 71^2 = 10,082 triangles
+      const size_t count = options_.quick ? 100 : 10000;
+      const Grid grid = make_grid(columns, 8, 2, 5);
+      const size_t triangles = grid.indices.size() / 3;
+      const double before = resident_mib();
+      rp_prototype proto;
+      check(rp_prototype_create(context_, &proto), "creating a prototype");
+      const rp_mesh mesh = {grid.vertices.data(), grid.vertices.size() / 3, 0, grid.indices.data(), triangles, 0};
+      check(rp_prototype_add_mesh(proto, &mesh), "adding the prototype's mesh");
+      check(rp_prototype_commit(proto), "committing the prototype");
+      rp_scene one;
+      check(rp_scene_create(context_, &one), "creating a scene");
+      add_random_instances(one, proto, 1, 21, 1);
+      check(rp_scene_commit(one), "committing");
+      const double with_one = resident_mib();
+      rp_scene many;
+      check(rp_scene_create(context_, &many), "creating a scene");
+      add_random_instances(many, proto, count, 22, 1);
+      Clock::time_point start = Clock::now();
+      check(rp_scene_commit(many), "committing");
+      const double commit_ms = 1e3 * seconds_since(start);
+      const double with_many = resident_mib();
+      const std::string label = std::to_string(count) + " instances of a " + std::to_string(triangles) + "-triangle mesh";
+      report_.figures.push_back({"memory of " + label, with_many - with_one + (with_one - before), "MiB",
+                                 "one copy of the mesh (prototype + 1 instance)", with_one - before});
+      report_.figures.push_back({"memory per instance", (with_many - with_one) * 1024 * 1024 / double(count), "bytes",
+                                 "memory per triangle of one copy", (with_one - before) * 1024 * 1024 / double(triangles)});
+      // Moving every instance touches only the top level.
+      std::mt19937_64 rng(23);
+      std::uniform_real_distribution<float> jitter(-1, 1);
+      for (size_t i = 0; i < count; ++i) {
+        const glm::mat4 m = glm::translate(glm::mat4(1), glm::vec3(jitter(rng) * 400, jitter(rng) * 75 + 75, jitter(rng) * 400));
+        check(rp_scene_set_transform(many, 1 + i, glm::value_ptr(m)), "moving an instance");
+      }
+      start = Clock::now();
+      check(rp_scene_commit(many), "committing the moves");
+      report_.figures.push_back({"commit after moving all " + std::to_string(count) + " instances", 1e3 * seconds_since(start),
+                                 "ms", "first commit of those instances", commit_ms});
+      rp_scene_destroy(many);
+      rp_scene_destroy(one);
+      rp_prototype_destroy(proto);
+    }
+    {
+      progress_.step("loading a glTF file");
+      const int columns = options_.quick ? 100 : 708;
+      const Grid grid = make_grid(columns, 1000, 20, 0);
+      const std::string glb = make_glb(grid);
+      const size_t triangles = grid.indices.size() / 3;
+      std::filesystem::create_directories(options_.out);
+      const std::string path = options_.out + "/terrain.glb";
+      std::ofstream(path, std::ios::binary).write(glb.data(), std::streamsize(glb.size()));
+      const double before = resident_mib();
+      rp_scene scene;
+      check(rp_scene_create(context_, &scene), "creating a scene");
+      Clock::time_point start = Clock::now();
+      rp_gltf_info info;
+      check(rp_scene_add_gltf(scene, path.c_str(), nullptr, &info), "loading the glTF file");
+      const double load_ms = 1e3 * seconds_since(start);
+      start = Clock::now();
+      check(rp_scene_commit(scene), "committing");
+      const double commit_ms = 1e3 * seconds_since(start);
+      const double after = resident_mib();
+      // The same triangles added directly, for comparison.
+      rp_scene direct;
+      check(rp_scene_create(context_, &direct), "creating a scene");
+      start = Clock::now();
+      const rp_mesh mesh = {grid.vertices.data(), grid.vertices.size() / 3, 0, grid.indices.data(), triangles, 0};
+      check(rp_scene_add_mesh(direct, &mesh), "adding the mesh");
+      check(rp_scene_commit(direct), "committing");
+      const double direct_ms = 1e3 * seconds_since(start);
+      const std::string label = "glTF of " + std::to_string(info.triangle_count) + " triangles (" +
+                                std::to_string(glb.size() / (1024 * 1024)) + " MiB .glb)";
+      report_.figures.push_back({"load + commit of a " + label, load_ms + commit_ms, "ms",
+                                 "rp_scene_add_mesh + commit of the same", direct_ms});
+      report_.figures.push_back({"of which rp_scene_add_gltf (read, check, build the mesh)", load_ms, "ms", "", 0});
+      report_.figures.push_back({"memory of the loaded glTF scene, per triangle",
+                                 (after - before) * 1024 * 1024 / double(triangles), "bytes", "", 0});
+      rp_scene_destroy(direct);
+      rp_scene_destroy(scene);
+      std::filesystem::remove(path);
+    }
+  }
+
   // Builds one scene and measures it: every distribution (all_distributions) or uniform only, the
   // brute force when spheres are given, latency and allocations on the main scenes.
   void scene_rows(const std::string& name, const std::function<size_t(rp_scene)>& add, bool all_distributions,

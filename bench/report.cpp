@@ -62,6 +62,13 @@ void print_table(const Report& r) {
                 "(x1 ratio %.2f)\n",
                 l.scene.c_str(), l.single_median_us, l.single_p99_us, l.batch64_median_us, l.batch64_p99_us,
                 l.naive_median_us, l.naive_p99_us, ratio(l.single_median_us, l.naive_median_us));
+  if (!r.figures.empty()) std::printf("\nScenes in motion, instancing and glTF:\n");
+  for (const Figure& f : r.figures) {
+    std::printf("  %-58s %12.2f %-6s", f.name.c_str(), f.value, f.unit.c_str());
+    if (!f.baseline_name.empty())
+      std::printf("  vs %-34s %12.2f %-6s (x%.3f)", f.baseline_name.c_str(), f.baseline, f.unit.c_str(), ratio(f.value, f.baseline));
+    std::printf("\n");
+  }
   std::printf("\nHeap allocations per warm batch: %.1f   Peak RSS: %.0f MiB\n", r.allocations_per_warm_batch,
               r.peak_rss_mib);
 }
@@ -100,6 +107,14 @@ void write_json(const Report& r, const std::string& path) {
         << ", \"p99\": " << l.single_p99_us << "}, \"batch64\": {\"median\": " << l.batch64_median_us
         << ", \"p99\": " << l.batch64_p99_us << "}, \"naive_single\": {\"median\": " << l.naive_median_us
         << ", \"p99\": " << l.naive_p99_us << "}}" << (i + 1 < r.latencies.size() ? "," : "") << "\n";
+  }
+  out << "  ],\n  \"figures\": [\n";
+  for (size_t i = 0; i < r.figures.size(); ++i) {
+    const Figure& f = r.figures[i];
+    out << "    {\"name\": " << json_string(f.name) << ", \"value\": " << f.value << ", \"unit\": " << json_string(f.unit);
+    if (!f.baseline_name.empty())
+      out << ", \"baseline\": " << json_string(f.baseline_name) << ", \"baseline_value\": " << f.baseline;
+    out << "}" << (i + 1 < r.figures.size() ? "," : "") << "\n";
   }
   out << "  ],\n  \"allocations_per_warm_batch\": " << r.allocations_per_warm_batch
       << ",\n  \"peak_rss_mib\": " << r.peak_rss_mib << "\n}\n";

@@ -37,6 +37,15 @@ struct Latency {
   double naive_median_us = 0, naive_p99_us = 0;    // ray setup + one rtcIntersect1
 };
 
+// A figure with the baseline it is read against (measured in the same run).
+struct Figure {
+  std::string name;
+  double value = 0;
+  std::string unit;
+  std::string baseline_name;  // empty: no baseline
+  double baseline = 0;
+};
+
 struct Report {
   bool quick = false;
   unsigned threads = 0;
@@ -45,6 +54,7 @@ struct Report {
   std::vector<Row> rows;
   std::vector<SceneInfo> scenes;
   std::vector<Latency> latencies;
+  std::vector<Figure> figures;  // scenes in motion, instancing memory, glTF loading
   double allocations_per_warm_batch = 0;
   double peak_rss_mib = 0;
 };

@@ -29,24 +29,68 @@ void check(rp_result result, const char* what) {
   std::exit(1);
 }
 
+Grid make_grid(int columns, float size, float height, uint64_t seed) {
+  Grid g;
+  g.vertices.reserve(size_t(columns) * columns * 3);
+  const float phase = float(seed % 97);
+  for (int j = 0; j < columns; ++j)
+    for (int i = 0; i < columns; ++i) {
+      const float x = size * (2.0f * i / (columns - 1) - 1), z = size * (2.0f * j / (columns - 1) - 1);
+      const float u = x * 1000 / size, w = z * 1000 / size;  // the terrain's shape at any size
+      const float y = height * (-1 + 0.6f * std::sin(u * 0.013f + phase) * std::cos(w * 0.017f) +
+                                0.2f * std::sin(u * 0.07f + w * 0.05f));
+      g.vertices.insert(g.vertices.end(), {x, y, z});
+    }
+  g.indices.reserve(size_t(columns - 1) * (columns - 1) * 6);
+  for (int j = 0; j + 1 < columns; ++j)
+    for (int i = 0; i + 1 < columns; ++i) {
+      const uint32_t a = uint32_t(j * columns + i), b = a + 1, c = a + uint32_t(columns), d = c + 1;
+      g.indices.insert(g.indices.end(), {a, c, b, b, c, d});
+    }
+  return g;
+}
+
 void add_terrain(rp_scene scene, int grid, rp_id id) {
-  std::vector<float> vertices;
-  vertices.reserve(size_t(grid) * grid * 3);
-  for (int j = 0; j < grid; ++j)
-    for (int i = 0; i < grid; ++i) {
-      const float x = -1000 + 2000.0f * i / (grid - 1), z = -1000 + 2000.0f * j / (grid - 1);
-      const float y = -20 + 12 * std::sin(x * 0.013f) * std::cos(z * 0.017f) + 4 * std::sin(x * 0.07f + z * 0.05f);
-      vertices.insert(vertices.end(), {x, y, z});
-    }
-  std::vector<uint32_t> indices;
-  indices.reserve(size_t(grid - 1) * (grid - 1) * 6);
-  for (int j = 0; j + 1 < grid; ++j)
-    for (int i = 0; i + 1 < grid; ++i) {
-      const uint32_t a = uint32_t(j * grid + i), b = a + 1, c = a + uint32_t(grid), d = c + 1;
-      indices.insert(indices.end(), {a, c, b, b, c, d});
-    }
-  const rp_mesh mesh = {vertices.data(), vertices.size() / 3, 0, indices.data(), indices.size() / 3, id};
+  const Grid g = make_grid(grid, 1000, 20, 0);
+  const rp_mesh mesh = {g.vertices.data(), g.vertices.size() / 3, 0, g.indices.data(), g.indices.size() / 3, id};
   check(rp_scene_add_mesh(scene, &mesh), "adding the terrain");
+}
+
+std::string make_glb(const Grid& grid) {
+  const size_t vertex_bytes = grid.vertices.size() * sizeof(float), index_bytes = grid.indices.size() * sizeof(uint32_t);
+  float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (size_t i = 0; i < grid.vertices.size(); ++i) {
+    lo[i % 3] = std::fmin(lo[i % 3], grid.vertices[i]);
+    hi[i % 3] = std::fmax(hi[i % 3], grid.vertices[i]);
+  }
+  char json[2048];
+  std::snprintf(json, sizeof json,
+                "{\"asset\":{\"version\":\"2.0\"},\"buffers\":[{\"byteLength\":%zu}],"
+                "\"bufferViews\":[{\"buffer\":0,\"byteOffset\":0,\"byteLength\":%zu},"
+                "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":%zu}],"
+                "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":%zu,\"type\":\"VEC3\","
+                "\"min\":[%g,%g,%g],\"max\":[%g,%g,%g]},"
+                "{\"bufferView\":1,\"componentType\":5125,\"count\":%zu,\"type\":\"SCALAR\"}],"
+                "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"indices\":1}]}],"
+                "\"nodes\":[{\"mesh\":0}],\"scenes\":[{\"nodes\":[0]}],\"scene\":0}",
+                vertex_bytes + index_bytes, vertex_bytes, vertex_bytes, index_bytes, grid.vertices.size() / 3, lo[0], lo[1],
+                lo[2], hi[0], hi[1], hi[2], grid.indices.size());
+  std::string chunk_json = json;
+  while (chunk_json.size() % 4) chunk_json += ' ';
+  std::string bin(vertex_bytes + index_bytes, '\0');
+  std::memcpy(&bin[0], grid.vertices.data(), vertex_bytes);
+  std::memcpy(&bin[vertex_bytes], grid.indices.data(), index_bytes);
+  auto u32 = [](std::string& out, uint32_t v) { out.append(reinterpret_cast<const char*>(&v), 4); };
+  std::string glb = "glTF";
+  u32(glb, 2);
+  u32(glb, uint32_t(12 + 8 + chunk_json.size() + 8 + bin.size()));
+  u32(glb, uint32_t(chunk_json.size()));
+  glb += "JSON";
+  glb += chunk_json;
+  u32(glb, uint32_t(bin.size()));
+  glb.append("BIN\0", 4);
+  glb += bin;
+  return glb;
 }
 
 std::vector<rp_sphere> make_spheres(size_t count, uint64_t seed, rp_id first_id) {

@@ -9,8 +9,16 @@
 
 namespace bench {
 
-// Terrain: a height field of 2 * (grid - 1)^2 triangles over [-1000, 1000]^2.
+// A height field of 2 * (columns - 1)^2 triangles over [-size, size]^2, heights about +-height.
+struct Grid {
+  std::vector<float> vertices;
+  std::vector<uint32_t> indices;
+};
+Grid make_grid(int columns, float size, float height, uint64_t seed);
+// Terrain: the grid over [-1000, 1000]^2.
 void add_terrain(rp_scene scene, int grid, rp_id id);
+// The grid as a one-mesh, one-node .glb file.
+std::string make_glb(const Grid& grid);
 // Shapes scattered through the volume above the terrain, ids from first_id, sized so that any
 // count fills the volume about equally.
 std::vector<rp_sphere> make_spheres(size_t count, uint64_t seed, rp_id first_id);
