@@ -46,11 +46,21 @@ raypick_sources = files(
 
 raypick_deps = [embree_dep, tbb_dep, glm_dep, json_dep, thread_dep]
 
+# tinygltf's implementation, uninstrumented even in sanitizer builds (see src/tinygltf.cpp).
+tinygltf_impl = static_library('raypick_tinygltf', 'src/tinygltf.cpp',
+  dependencies: json_dep,
+  cpp_args: ['-fno-sanitize=all'],
+  gnu_symbol_visibility: 'hidden',
+  override_options: ['warning_level=0'],
+  pic: true,
+  install: false)
+
 # Everything but the export rules, so that the benchmark can reach inside (it times the naive
 # loop on the very Embree scene raypick built).
 raypick_core = static_library('raypick_core', raypick_sources,
   include_directories: inc,
   dependencies: raypick_deps,
+  link_whole: tinygltf_impl,
   # No fused multiply-adds: every code path and every ISA clone rounds alike (bit-identical hits).
   # errno is never read, so sqrt may vectorise.
   cpp_args: ['-DRAYPICK_BUILDING_LIBRARY', '-ffp-contract=off', '-fno-math-errno'],

@@ -2,12 +2,8 @@
 
 #include "error.hpp"
 
-// tinygltf is compiled here, without any image code: images cannot change a pick, and not
-// decoding them saves time and attack surface.
-#define TINYGLTF_IMPLEMENTATION
-#define TINYGLTF_NO_STB_IMAGE
-#define TINYGLTF_NO_STB_IMAGE_WRITE
-#define TINYGLTF_NO_EXTERNAL_IMAGE
+#include "tinygltf_config.hpp"
+
 #include <tiny_gltf.h>
 
 #include <glm/gtc/quaternion.hpp>

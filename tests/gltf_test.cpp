@@ -3,10 +3,8 @@
 // fans, sparse accessors) compared with the same geometry flattened to world space, and bad files.
 #include "support.hpp"
 
-#define TINYGLTF_IMPLEMENTATION
-#define TINYGLTF_NO_STB_IMAGE
-#define TINYGLTF_NO_STB_IMAGE_WRITE
-#define TINYGLTF_NO_EXTERNAL_IMAGE
+#include "tinygltf_config.hpp"
+
 #include <tiny_gltf.h>
 
 #include <glm/gtc/quaternion.hpp>

@@ -1,6 +1,13 @@
 gtest_dep = dependency('gtest', main: true)
 gmock_dep = dependency('gmock')
 
+# The tests write glTF files with their own tinygltf (the library's is hidden inside it),
+# uninstrumented like the library's.
+tests_tinygltf = static_library('tests_tinygltf', '../src/tinygltf.cpp',
+  dependencies: json_dep,
+  cpp_args: ['-fno-sanitize=all'],
+  override_options: ['warning_level=0'])
+
 unit_tests = executable('raypick_tests',
   'hand_worked_test.cpp',
   'bad_input_test.cpp',
@@ -9,6 +16,8 @@ unit_tests = executable('raypick_tests',
   'instances_test.cpp',
   'gltf_test.cpp',
   dependencies: [raypick_dep, gtest_dep, gmock_dep, glm_dep, json_dep, thread_dep],
+  link_with: tests_tinygltf,
+  include_directories: include_directories('../src'),
   # The real glTF files written by others stay in ../shared beside the project.
   cpp_args: ['-DRAYPICK_SHARED_DATA="' + (meson.project_source_root() / '..' / 'shared' / 'data') + '"'],
   override_options: ['warning_level=1'])
