@@ -49,6 +49,18 @@ void Scene::check_new_ids(size_t count, const IdOf& id_of, const Where& where) c
   }
 }
 
+template <class IdOf>
+void Scene::insert_locations(size_t count, const IdOf& id_of, Kind kind, size_t first) {
+  where_.reserve(where_.size() + count);
+  size_t inserted = 0;
+  try {
+    for (; inserted < count; ++inserted) where_.emplace(id_of(inserted), Location{kind, first + inserted});
+  } catch (...) {
+    for (size_t i = 0; i < inserted; ++i) where_.erase(id_of(i));
+    throw;
+  }
+}
+
 namespace {
 
 std::string indexed(const char* name, size_t i, const char* field) {
@@ -65,15 +77,7 @@ void Scene::append(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, con
   shapes.set.prims.reserve(shapes.set.prims.size() + count);
   shapes.set.ids.reserve(shapes.set.ids.size() + count);
   shapes.enabled.reserve(shapes.enabled.size() + count);
-  where_.reserve(where_.size() + count);
-  const size_t first = shapes.set.prims.size();
-  size_t inserted = 0;
-  try {
-    for (; inserted < count; ++inserted) where_.emplace(items[inserted].id, Location{kind, first + inserted});
-  } catch (...) {
-    for (size_t i = 0; i < inserted; ++i) where_.erase(items[i].id);
-    throw;
-  }
+  insert_locations(count, [&](size_t i) { return items[i].id; }, kind, shapes.set.prims.size());
   shapes.set.prims.insert(shapes.set.prims.end(), prims.begin(), prims.end());
   for (size_t i = 0; i < count; ++i) {
     shapes.set.ids.push_back(items[i].id);
@@ -116,15 +120,7 @@ void Scene::add_instances(const std::vector<NewInstance>& instances, const char*
   check_new_ids(count, [&](size_t i) { return instances[i].id; },
                 [&](size_t) { return std::string(what) + " id"; });
   instances_.reserve(instances_.size() + count);
-  where_.reserve(where_.size() + count);
-  const size_t first = instances_.size();
-  size_t inserted = 0;
-  try {
-    for (; inserted < count; ++inserted) where_.emplace(instances[inserted].id, Location{Kind::instance, first + inserted});
-  } catch (...) {
-    for (size_t i = 0; i < inserted; ++i) where_.erase(instances[i].id);
-    throw;
-  }
+  insert_locations(count, [&](size_t i) { return instances[i].id; }, Kind::instance, instances_.size());
   for (const NewInstance& instance : instances)
     instances_.push_back(InstanceItem{instance.level, instance.transform, instance.id, true});
   if (count) top_changed_ = true;

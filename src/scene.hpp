@@ -109,6 +109,10 @@ class Scene {
   // where(i) names item i in messages ("spheres[3].id").
   template <class IdOf, class Where>
   void check_new_ids(size_t count, const IdOf& id_of, const Where& where) const;
+  // Records where items [0, count) will be (at first, first + 1, ...): all of them, or on failure
+  // (out of memory) none.
+  template <class IdOf>
+  void insert_locations(size_t count, const IdOf& id_of, Kind kind, size_t first);
   template <class Prim, class Item>
   void append(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, const Item* items, size_t count,
               const char* name);
