@@ -17,10 +17,12 @@
  *   rp_last_error() holds a message that names what was wrong ("spheres[17].radius is -1").
  * - No call ever lets a C++ exception escape, and no call aborts the process on bad input.
  *
- * Threads: every function may be called from any thread. Calls that change one scene (add, commit)
- * are serialised internally, and picks may run concurrently with them and with each other: a pick
- * sees the state of the last commit that finished before it started. The only calls that must not
- * overlap any other call on the same handle are the destroy functions.
+ * Threads: every function may be called from any thread. Calls that change one scene (add, update,
+ * remove, commit...) are serialised internally, and picks may run concurrently with them and with
+ * each other: a pick sees the state of the last commit that finished before it started. (A commit
+ * that only moved shapes refits them in place when no pick is running; picks that start meanwhile
+ * wait for it, a few milliseconds.) The only calls that must not overlap any other call on the
+ * same handle are the destroy functions.
  */
 #ifndef RAYPICK_RAYPICK_H
 #define RAYPICK_RAYPICK_H
