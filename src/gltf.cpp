@@ -189,8 +189,9 @@ std::vector<double> read_accessor(const Model& model, const Problems& problems, 
   if (!size)
     problems.fail(RP_ERROR_PARSE, what + " has unknown componentType " + std::to_string(accessor.componentType));
   const size_t count = accessor.count;
-  if (count > std::numeric_limits<size_t>::max() / sizeof(double) / size_t(components))
-    problems.fail(RP_ERROR_PARSE, what + ": count " + std::to_string(count) + " overflows");
+  // 32-bit indices address no more; and an accessor without data must not allocate without bound.
+  if (count > std::numeric_limits<uint32_t>::max())
+    problems.fail(RP_ERROR_PARSE, what + ": count " + std::to_string(count) + " exceeds 4294967295");
   std::vector<double> values(count * size_t(components), 0.0);
   const size_t element = size * size_t(components);
   if (accessor.bufferView >= 0) {
@@ -242,11 +243,8 @@ std::shared_ptr<const MeshData> primitive_mesh(const Model& model, const Problem
     if (mode >= TINYGLTF_MODE_POINTS && mode <= TINYGLTF_MODE_LINE_STRIP) return nullptr;
     problems.fail(RP_ERROR_PARSE, where + ": mode " + std::to_string(mode) + " is not a glTF primitive mode");
   }
-  if (!primitive.extensions.empty()) {
-    for (const auto& extension : primitive.extensions)
-      if (extension.first == "KHR_draco_mesh_compression")
-        problems.fail(RP_ERROR_UNSUPPORTED, where + " uses KHR_draco_mesh_compression, which raypick does not implement");
-  }
+  // A compression extension that is used but not required comes with uncompressed data, which is
+  // what is read here; a required one was refused before any mesh was read.
   auto position = primitive.attributes.find("POSITION");
   if (position == primitive.attributes.end())
     problems.fail(RP_ERROR_PARSE, where + " has no POSITION attribute");

@@ -559,6 +559,10 @@ TEST(GltfWritten, BadFilesGetClearErrorsAndChangeNothing) {
        }), RP_ERROR_PARSE, "index 1 is 99 but POSITION has 3 vertices"},
       {"accessor past its view", triangle_file([](tinygltf::Model& m) { m.accessors[0].count = 1000; }),
        RP_ERROR_PARSE, "accessor 0"},
+      {"count beyond 32 bits", triangle_file([](tinygltf::Model& m) {
+         m.accessors[0].bufferView = -1;  // all zeros, so no buffer bounds the count
+         m.accessors[0].count = size_t(1) << 40;
+       }), RP_ERROR_PARSE, "count 1099511627776 exceeds"},
       {"meshopt required", triangle_file([](tinygltf::Model& m) {
          m.extensionsUsed = {"EXT_meshopt_compression"};
          m.extensionsRequired = {"EXT_meshopt_compression"};
