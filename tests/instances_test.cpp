@@ -513,25 +513,37 @@ struct MovingWorld {
   }
 };
 
+// What both moving-shape tests share: a context, a one-slab prototype, a camera and clicks.
+struct MovingSetup {
+  Context context;
+  Prototype proto{context};
+  rp_camera camera = look_at_camera({0, 0, 30}, {0, 0, -50}, 1280, 720);
+  std::vector<float> xy;
+
+  MovingSetup(uint64_t seed, int clicks) {
+    const rp_aabb slab = {{-10, -10, -1}, {10, 10, 1}, 0};
+    EXPECT_EQ(rp_prototype_add_aabbs(proto, &slab, 1), RP_OK);
+    EXPECT_EQ(rp_prototype_commit(proto), RP_OK);
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<float> px(0, 1280), py(0, 720);
+    for (int i = 0; i < clicks; ++i) xy.insert(xy.end(), {px(rng), py(rng)});
+  }
+};
+
 }  // namespace
 
 // Shapes that only move are refitted in place, alone or together with a moved instance, and
 // still pick exactly like a scene built from scratch in the same state.
 TEST(Changes, MovedShapesAreRefittedAndMatchARebuiltScene) {
-  Context context;
-  Prototype proto(context);
-  const rp_aabb slab = {{-10, -10, -1}, {10, 10, 1}, 0};
-  ASSERT_EQ(rp_prototype_add_aabbs(proto, &slab, 1), RP_OK);
-  ASSERT_EQ(rp_prototype_commit(proto), RP_OK);
+  MovingSetup setup(4, 30000);
+  Context& context = setup.context;
+  const Prototype& proto = setup.proto;
+  const rp_camera& camera = setup.camera;
+  const std::vector<float>& xy = setup.xy;
   MovingWorld world(3);
   Scene live(context);
   world.build(live, proto);
   ASSERT_EQ(rp_scene_commit(live), RP_OK);
-  const rp_camera camera = look_at_camera({0, 0, 30}, {0, 0, -50}, 1280, 720);
-  std::vector<float> xy;
-  std::mt19937_64 rng(4);
-  std::uniform_real_distribution<float> px(0, 1280), py(0, 720);
-  for (int i = 0; i < 30000; ++i) xy.insert(xy.end(), {px(rng), py(rng)});
   std::vector<rp_sphere> moved_spheres;
   std::vector<rp_obb> moved_obbs;
   for (int k = 0; k < 6; ++k) {
@@ -560,20 +572,15 @@ TEST(Changes, MovedShapesAreRefittedAndMatchARebuiltScene) {
 
 // Queries running while shapes move and commits refit see one whole state each, never a torn one.
 TEST(Changes, PicksDuringMovingCommitsSeeOneWholeState) {
-  Context context;
-  Prototype proto(context);
-  const rp_aabb slab = {{-10, -10, -1}, {10, 10, 1}, 0};
-  ASSERT_EQ(rp_prototype_add_aabbs(proto, &slab, 1), RP_OK);
-  ASSERT_EQ(rp_prototype_commit(proto), RP_OK);
+  MovingSetup setup(9, 8000);
+  Context& context = setup.context;
+  const Prototype& proto = setup.proto;
+  const rp_camera& camera = setup.camera;
+  const std::vector<float>& xy = setup.xy;
   MovingWorld world(8);
   Scene live(context);
   world.build(live, proto);
   ASSERT_EQ(rp_scene_commit(live), RP_OK);
-  const rp_camera camera = look_at_camera({0, 0, 30}, {0, 0, -50}, 1280, 720);
-  std::vector<float> xy;
-  std::mt19937_64 rng(9);
-  std::uniform_real_distribution<float> px(0, 1280), py(0, 720);
-  for (int i = 0; i < 8000; ++i) xy.insert(xy.end(), {px(rng), py(rng)});
   auto answers = [&](rp_scene scene) {
     std::vector<rp_hit> hits(xy.size() / 2);
     EXPECT_EQ(rp_pick(scene, &camera, xy.data(), hits.size(), hits.data(), nullptr), RP_OK);
