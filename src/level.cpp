@@ -38,14 +38,14 @@ RTCGeometry refittable(RTCGeometry geometry, bool dynamic) {
   return geometry;
 }
 
+}  // namespace
+
 void commit_scene(Context& context, RTCScene scene, const char* what) {
   context.run([scene, what] {
     rtcCommitScene(scene);
     check_embree(what);
   });
 }
-
-}  // namespace
 
 std::shared_ptr<const Level> build_level(const std::shared_ptr<Context>& context, LevelContents contents,
                                          bool dynamic) {

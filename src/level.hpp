@@ -64,6 +64,9 @@ struct Level {
 std::shared_ptr<const Level> build_level(const std::shared_ptr<Context>& context, LevelContents contents,
                                          bool dynamic = false);
 
+// Builds `scene` on the context's threads; `what` names it in an Embree error.
+void commit_scene(Context& context, RTCScene scene, const char* what);
+
 // Refits the level's shape geometries after their prims changed in place (same count, same
 // order). Only for a dynamic level that no query can be using.
 void refit_shapes(Level& level);

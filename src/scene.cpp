@@ -321,11 +321,7 @@ bool Scene::refit_own_level() {
     // The own level's bounds changed under its instance in the top level.
     for (size_t i = 0; i < snapshot_->placements.size(); ++i)
       if (snapshot_->placements[i].own) rtcCommitGeometry(rtcGetGeometry(snapshot_->owned_top, unsigned(i)));
-    RTCScene top = snapshot_->owned_top;
-    context_->run([top] {
-      rtcCommitScene(top);
-      check_embree("refitting the top-level scene");
-    });
+    commit_scene(*context_, snapshot_->owned_top, "refitting the top-level scene");
   }
   return true;
 }
@@ -386,11 +382,7 @@ void Scene::commit() {
     rtcSetSceneFlags(next->owned_top, RTC_SCENE_FLAG_ROBUST);
     for (size_t i = 0; i < next->placements.size(); ++i)
       attach_instance(device, next->owned_top, *next->placements[i].level, transforms[i], static_cast<unsigned>(i));
-    RTCScene top = next->owned_top;
-    context_->run([top] {
-      rtcCommitScene(top);
-      check_embree("building the top-level scene");
-    });
+    commit_scene(*context_, next->owned_top, "building the top-level scene");
     next->top = next->owned_top;
   }
 

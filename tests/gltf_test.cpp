@@ -232,6 +232,7 @@ Encoded encode_positions(Builder& b, const std::vector<glm::vec3>& p, int compon
     raw.insert(raw.end(), c, c + n);
   };
   for (const glm::vec3& v : p) {
+    const size_t start = raw.size();
     glm::vec3 d;
     for (int k = 0; k < 3; ++k) {
       if (component == TINYGLTF_COMPONENT_TYPE_FLOAT) {
@@ -251,15 +252,10 @@ Encoded encode_positions(Builder& b, const std::vector<glm::vec3>& p, int compon
         d[k] = float(q);
       }
     }
-    const size_t element = raw.size() % (stride ? size_t(stride) : 1);
-    (void)element;
-    if (stride) {
-      const size_t used = (component == TINYGLTF_COMPONENT_TYPE_FLOAT ? 12 : 0);
-      for (size_t pad = used; pad < size_t(stride); ++pad) raw.push_back(0xEE);  // interleaved junk
-    }
+    // With a stride, junk bytes fill each vertex out to it, as interleaved attributes would.
+    while (stride && raw.size() - start < size_t(stride)) raw.push_back(0xEE);
     e.decoded.push_back(d);
   }
-  // Sizes that are not multiples of 4 need per-vertex padding for glTF's alignment rule.
   const int view_index = b.view(raw, stride);
   e.accessor = b.accessor(view_index, 0, component, TINYGLTF_TYPE_VEC3, p.size(), normalized);
   return e;
@@ -350,14 +346,12 @@ TEST(GltfWritten, MatchesTheFlattenedGeometry) {
     auto base = random_points(rng, 6, 1.0f);
     Encoded sparse = encode_positions(b, base, TINYGLTF_COMPONENT_TYPE_FLOAT, false);
     const std::vector<glm::vec3> replaced = random_points(rng, 2, 1.0f);
-    tinygltf::Accessor& a = b.model.accessors[size_t(sparse.accessor)];
     const std::vector<uint16_t> which = {1, 4};
     const int indices_view = b.view(Builder::bytes(which));
     std::vector<float> values;
     for (const glm::vec3& v : replaced) values.insert(values.end(), {v.x, v.y, v.z});
     const int values_view = b.view(Builder::bytes(values));
     tinygltf::Accessor& sa = b.model.accessors[size_t(sparse.accessor)];
-    (void)a;
     sa.sparse.isSparse = true;
     sa.sparse.count = 2;
     sa.sparse.indices.bufferView = indices_view;
