@@ -91,74 +91,95 @@ Camera::Camera(const rp_camera& camera) {
   const double offset_y = y_up ? -2.0 * camera.viewport[1] / camera.viewport[3] - 1.0
                                : 2.0 * camera.viewport[1] / camera.viewport[3] + 1.0;
   for (int k = 0; k < 4; ++k) {
-    per_x_[k] = scale_x * clip_to_world[0][k];
-    per_y_[k] = scale_y * clip_to_world[1][k];
+    maps_.per_x[k] = scale_x * clip_to_world[0][k];
+    maps_.per_y[k] = scale_y * clip_to_world[1][k];
     const double fixed = offset_x * clip_to_world[0][k] + offset_y * clip_to_world[1][k] + clip_to_world[3][k];
-    at_near_[k] = fixed + near_depth * clip_to_world[2][k];
-    at_mid_[k] = fixed + mid_depth * clip_to_world[2][k];
-    at_far_[k] = fixed + far_depth * clip_to_world[2][k];
+    maps_.at_near[k] = fixed + near_depth * clip_to_world[2][k];
+    maps_.at_mid[k] = fixed + mid_depth * clip_to_world[2][k];
+    maps_.at_far[k] = fixed + far_depth * clip_to_world[2][k];
   }
 }
 
-bool Camera::ray(float x, float y, Ray& out) const {
-  const float xy[2] = {x, y};
-  bool ok;
-  rays(xy, 1, &out, &ok);
-  return ok;
-}
+namespace {
 
+// One pixel's ray, in double: the body of both the scalar and the 16-lane path, so that a single
+// click and the same click in a packet give the same bits (nothing is fused or reordered).
 // The direction comes from the near point and a point between near and far, both at w != 0 for
 // any pixel of a proper projection; the far point is used only for tfar, and only when it is not
-// at infinity. Every lane does the same operations, so the compiler can vectorise the loop; the
-// clones for wider vector units give the same bits, as nothing is fused or reordered.
+// at infinity. Branch-free, so that the 16-lane loop vectorises.
+struct PixelRay {
+  double ox, oy, oz, dx, dy, dz, tfar;
+  bool good;
+};
+
+inline PixelRay unproject(const Camera::Maps& m, double x, double y) {
+  const double hx = x * m.per_x[0] + y * m.per_y[0], hy = x * m.per_x[1] + y * m.per_y[1];
+  const double hz = x * m.per_x[2] + y * m.per_y[2], hw = x * m.per_x[3] + y * m.per_y[3];
+  const double near_w = hw + m.at_near[3], mid_w = hw + m.at_mid[3], far_w = hw + m.at_far[3];
+  const double to_near = 1.0 / near_w, to_mid = 1.0 / mid_w, to_far = 1.0 / far_w;
+  const double px = (hx + m.at_near[0]) * to_near, py = (hy + m.at_near[1]) * to_near, pz = (hz + m.at_near[2]) * to_near;
+  const double vx = (hx + m.at_mid[0]) * to_mid - px, vy = (hy + m.at_mid[1]) * to_mid - py;
+  const double vz = (hz + m.at_mid[2]) * to_mid - pz;
+  const double length = std::sqrt(vx * vx + vy * vy + vz * vz);
+  const double to_unit = 1.0 / length;
+  const double ux = vx * to_unit, uy = vy * to_unit, uz = vz * to_unit;
+  const double distance = ((hx + m.at_far[0]) * to_far - px) * ux + ((hy + m.at_far[1]) * to_far - py) * uy +
+                          ((hz + m.at_far[2]) * to_far - pz) * uz;
+  // Bitwise & rather than &&: no branches.
+  const bool far_finite = ((far_w > 0.0) == (near_w > 0.0)) &
+                          (std::fabs(far_w) > 1e-12 * (std::fabs(near_w) + std::fabs(mid_w))) &
+                          (distance >= 0.0) & (distance < INFINITY);
+  // A finite sum of finite terms: the click, the origin and the direction are all finite.
+  const double check = x + y + px + py + pz + ux + uy + uz;
+  PixelRay r;
+  r.good = ((near_w > 0.0) == (mid_w > 0.0)) & (near_w != 0.0) & (mid_w != 0.0) & (length > 0.0) &
+           (check - check == 0.0);
+  r.ox = px;
+  r.oy = py;
+  r.oz = pz;
+  r.dx = ux;
+  r.dy = uy;
+  r.dz = uz;
+  r.tfar = far_finite ? distance : INFINITY;
+  return r;
+}
+
+}  // namespace
+
+bool Camera::ray(float x, float y, Ray& out) const {
+  const PixelRay r = unproject(maps_, x, y);
+  out.origin[0] = static_cast<float>(r.ox);
+  out.origin[1] = static_cast<float>(r.oy);
+  out.origin[2] = static_cast<float>(r.oz);
+  out.direction[0] = static_cast<float>(r.dx);
+  out.direction[1] = static_cast<float>(r.dy);
+  out.direction[2] = static_cast<float>(r.dz);
+  out.tnear = 0.0f;
+  out.tfar = static_cast<float>(r.tfar);
+  return r.good;
+}
+
+// Always all 16 lanes (unused ones from pixel 0, 0), so the loop has no remainder; the clones for
+// wider vector units give the same bits as the scalar path.
 __attribute__((target_clones("default", "avx2", "arch=skylake-avx512")))
-void Camera::rays(const float* xy, int n, Ray* out, bool* ok) const {
-  double ox[kLanes], oy[kLanes], oz[kLanes], dx[kLanes], dy[kLanes], dz[kLanes], tf[kLanes];
-  bool good[kLanes];
-  // Local copies: the compiler need not fear that writing the outputs changes the coefficients.
-  const double ax = per_x_[0], ay = per_x_[1], az = per_x_[2], aw = per_x_[3];
-  const double bx = per_y_[0], by = per_y_[1], bz = per_y_[2], bw = per_y_[3];
-  const double nx = at_near_[0], ny = at_near_[1], nz = at_near_[2], nw = at_near_[3];
-  const double mx = at_mid_[0], my = at_mid_[1], mz = at_mid_[2], mw = at_mid_[3];
-  const double fx = at_far_[0], fy = at_far_[1], fz = at_far_[2], fw = at_far_[3];
-  for (int i = 0; i < n; ++i) {
-    const double x = xy[2 * i], y = xy[2 * i + 1];
-    const double hx = x * ax + y * bx, hy = x * ay + y * by, hz = x * az + y * bz, hw = x * aw + y * bw;
-    const double near_w = hw + nw, mid_w = hw + mw, far_w = hw + fw;
-    const double to_near = 1.0 / near_w, to_mid = 1.0 / mid_w, to_far = 1.0 / far_w;
-    const double px = (hx + nx) * to_near, py = (hy + ny) * to_near, pz = (hz + nz) * to_near;
-    const double vx = (hx + mx) * to_mid - px, vy = (hy + my) * to_mid - py, vz = (hz + mz) * to_mid - pz;
-    const double length = std::sqrt(vx * vx + vy * vy + vz * vz);
-    const double to_unit = 1.0 / length;
-    const double ux = vx * to_unit, uy = vy * to_unit, uz = vz * to_unit;
-    const double distance =
-        ((hx + fx) * to_far - px) * ux + ((hy + fy) * to_far - py) * uy + ((hz + fz) * to_far - pz) * uz;
-    // Bitwise & rather than &&: no branches, so the loop vectorises.
-    const bool far_finite = ((far_w > 0.0) == (near_w > 0.0)) &
-                            (std::fabs(far_w) > 1e-12 * (std::fabs(near_w) + std::fabs(mid_w))) &
-                            (distance >= 0.0) & (distance < INFINITY);
-    // A finite sum of finite terms: the click, the origin and the direction are all finite.
-    const double check = x + y + px + py + pz + ux + uy + uz;
-    good[i] = ((near_w > 0.0) == (mid_w > 0.0)) & (near_w != 0.0) & (mid_w != 0.0) & (length > 0.0) &
-              (check - check == 0.0);
-    ox[i] = px;
-    oy[i] = py;
-    oz[i] = pz;
-    dx[i] = ux;
-    dy[i] = uy;
-    dz[i] = uz;
-    tf[i] = far_finite ? distance : INFINITY;
+void Camera::rays(const float* xy, int n, RayPacket& out, int* valid) const {
+  constexpr int kLanes = RayPacket::kLanes;
+  alignas(64) float x[kLanes], y[kLanes];
+  for (int i = 0; i < kLanes; ++i) {
+    x[i] = i < n ? xy[2 * i] : 0.0f;
+    y[i] = i < n ? xy[2 * i + 1] : 0.0f;
   }
-  for (int i = 0; i < n; ++i) {
-    ok[i] = good[i];
-    out[i].origin[0] = static_cast<float>(ox[i]);
-    out[i].origin[1] = static_cast<float>(oy[i]);
-    out[i].origin[2] = static_cast<float>(oz[i]);
-    out[i].direction[0] = static_cast<float>(dx[i]);
-    out[i].direction[1] = static_cast<float>(dy[i]);
-    out[i].direction[2] = static_cast<float>(dz[i]);
-    out[i].tnear = 0.0f;
-    out[i].tfar = static_cast<float>(tf[i]);
+  const Maps maps = maps_;  // a local copy: writing the outputs cannot change it
+  for (int i = 0; i < kLanes; ++i) {
+    const PixelRay r = unproject(maps, x[i], y[i]);
+    out.org_x[i] = static_cast<float>(r.ox);
+    out.org_y[i] = static_cast<float>(r.oy);
+    out.org_z[i] = static_cast<float>(r.oz);
+    out.dir_x[i] = static_cast<float>(r.dx);
+    out.dir_y[i] = static_cast<float>(r.dy);
+    out.dir_z[i] = static_cast<float>(r.dz);
+    out.tfar[i] = static_cast<float>(r.tfar);
+    valid[i] = (r.good & (i < n)) ? -1 : 0;
   }
 }
 

@@ -19,19 +19,23 @@ class Camera {
   // camera maps this position to no finite near-plane point.
   bool ray(float x, float y, Ray& out) const;
 
-  // The same for n <= kLanes clicks at once (xy interleaved x0, y0, x1, ...): ok[i] is what
-  // ray() would return and out[i] what it would write, bit for bit. Written so that the compiler
-  // vectorises it across clicks.
-  static constexpr int kLanes = 16;
-  void rays(const float* xy, int n, Ray* out, bool* ok) const;
+  // The same for n <= 16 clicks at once (xy interleaved x0, y0, x1, ...), into the lanes of a
+  // packet: lane i is what ray() would write, bit for bit, and valid[i] is -1 where ray() would
+  // return true (0 for a bad click and for lanes i >= n). Written so that the compiler vectorises
+  // it across lanes.
+  void rays(const float* xy, int n, RayPacket& out, int* valid) const;
 
   const float* viewport() const { return viewport_; }
 
+  // The homogeneous world point of pixel (x, y) at a clip depth is x * per_x + y * per_y +
+  // at_depth: inverse(projection * view) applied to the pixel's NDC, folded into three affine maps.
+  struct Maps {
+    double per_x[4], per_y[4], at_near[4], at_mid[4], at_far[4];
+  };
+
  private:
   float viewport_[4];
-  // The homogeneous world point of pixel (x, y) at a clip depth is x * per_x_ + y * per_y_ +
-  // at_depth: inverse(projection * view) applied to the pixel's NDC, folded into three affine maps.
-  double per_x_[4], per_y_[4], at_near_[4], at_mid_[4], at_far_[4];
+  Maps maps_;
 };
 
 }  // namespace rp

@@ -17,7 +17,7 @@ namespace rp {
 // context allocates nothing per batch.
 struct Scratch {
   std::vector<uint32_t> tile;           // each click's tile
-  std::vector<uint32_t> order;          // click indices in tile order
+  std::vector<uint32_t> rank;           // each click's position in tile order
   std::vector<uint32_t> bucket_start;   // counting-sort offsets, one per tile and input block
   std::vector<float> sorted_xy;         // clicks in tile order
   std::vector<rp_hit> sorted_hits;      // hits in tile order, before they go back to input order

@@ -65,8 +65,8 @@ void write_miss(rp_hit& hit, uint32_t flags) {
   hit.flags = flags;
 }
 
-void write_hit(const Snapshot& snapshot, const Ray& ray, float t, float nx, float ny, float nz, float u,
-               float v, unsigned instance, unsigned geometry, unsigned primitive, rp_hit& hit) {
+void write_hit(const Snapshot& snapshot, const float origin[3], const float direction[3], float t, float nx, float ny,
+               float nz, float u, float v, unsigned instance, unsigned geometry, unsigned primitive, rp_hit& hit) {
   float normal[3] = {nx, ny, nz};
   ResolvedHit resolved;
   snapshot.resolve(instance, geometry, primitive, normal, resolved);
@@ -74,11 +74,11 @@ void write_hit(const Snapshot& snapshot, const Ray& ray, float t, float nx, floa
   hit.primitive = resolved.primitive;
   hit.flags = 0;
   hit.distance = t;
-  for (int k = 0; k < 3; ++k) hit.position[k] = ray.origin[k] + t * ray.direction[k];
+  for (int k = 0; k < 3; ++k) hit.position[k] = origin[k] + t * direction[k];
   // Embree's triangle normal is unnormalised and faces whichever way the winding says; under an
   // instance, the transform may have scaled and turned it.
   float scale = 1.0f / std::sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
-  if (normal[0] * ray.direction[0] + normal[1] * ray.direction[1] + normal[2] * ray.direction[2] > 0.0f) scale = -scale;
+  if (normal[0] * direction[0] + normal[1] * direction[1] + normal[2] * direction[2] > 0.0f) scale = -scale;
   for (int k = 0; k < 3; ++k) hit.normal[k] = normal[k] * scale;
   hit.uv[0] = resolved.triangle ? u : 0.0f;
   hit.uv[1] = resolved.triangle ? v : 0.0f;
@@ -141,53 +141,37 @@ void trace_single(const Snapshot* snapshot, size_t begin, size_t end, const Make
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID)
       write_miss(hit, 0);
     else
-      write_hit(*snapshot, ray, rh.ray.tfar, rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z, rh.hit.u, rh.hit.v,
+      write_hit(*snapshot, ray.origin, ray.direction, rh.ray.tfar, rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z, rh.hit.u, rh.hit.v,
                 rh.hit.instID[0], rh.hit.geomID, rh.hit.primID, hit);
   }
 }
 
-constexpr size_t kPacket = 16;
+constexpr size_t kPacket = RayPacket::kLanes;
 
-// Queries [begin, end), at most 16, as one coherent packet. make(begin, n, rays, status) builds
-// the n rays; out(j) is where query j's hit goes.
-template <class Make, class Out>
-void trace_packet(const Snapshot& snapshot, size_t begin, size_t end, const Make& make, const Out& out,
-                  PhaseTicks* ticks) {
+// Up to 16 sorted clicks as one coherent packet; their hits go to hits[0, n).
+void trace_click_packet(const Snapshot& snapshot, const Camera& camera, const float* xy, size_t n, float limit,
+                        rp_hit* hits, PhaseTicks* ticks) {
   const uint64_t t0 = ticks ? __rdtsc() : 0;
   alignas(64) int valid[kPacket];
   alignas(64) RTCRayHit16 rh;
-  Ray rays[kPacket];
-  RayStatus status[kPacket];
-  make(begin, end - begin, rays, status);
+  RayPacket rays;
+  camera.rays(xy, static_cast<int>(n), rays, valid);
+  // Every lane, valid or not, so that the loop is straight vector code.
   for (size_t lane = 0; lane < kPacket; ++lane) {
-    valid[lane] = 0;
-    rh.ray.org_x[lane] = rh.ray.org_y[lane] = rh.ray.org_z[lane] = 0.0f;
-    rh.ray.dir_x[lane] = rh.ray.dir_y[lane] = 0.0f;
-    rh.ray.dir_z[lane] = 1.0f;
+    rh.ray.org_x[lane] = rays.org_x[lane];
+    rh.ray.org_y[lane] = rays.org_y[lane];
+    rh.ray.org_z[lane] = rays.org_z[lane];
+    rh.ray.dir_x[lane] = rays.dir_x[lane];
+    rh.ray.dir_y[lane] = rays.dir_y[lane];
+    rh.ray.dir_z[lane] = rays.dir_z[lane];
     rh.ray.tnear[lane] = 0.0f;
-    rh.ray.tfar[lane] = -1.0f;
+    rh.ray.tfar[lane] = std::min(rays.tfar[lane], limit);
     rh.ray.time[lane] = 0.0f;
     rh.ray.mask[lane] = 0xFFFFFFFFu;
     rh.ray.id[lane] = 0;
     rh.ray.flags[lane] = 0;
     rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
-    const size_t j = begin + lane;
-    if (j >= end) continue;
-    const Ray& ray = rays[lane];
-    if (status[lane] != RayStatus::ok) {
-      write_miss(out(j), status_flags(status[lane]));
-      continue;
-    }
-    valid[lane] = -1;
-    rh.ray.org_x[lane] = ray.origin[0];
-    rh.ray.org_y[lane] = ray.origin[1];
-    rh.ray.org_z[lane] = ray.origin[2];
-    rh.ray.dir_x[lane] = ray.direction[0];
-    rh.ray.dir_y[lane] = ray.direction[1];
-    rh.ray.dir_z[lane] = ray.direction[2];
-    rh.ray.tnear[lane] = ray.tnear;
-    rh.ray.tfar[lane] = ray.tfar;
   }
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
@@ -195,14 +179,19 @@ void trace_packet(const Snapshot& snapshot, size_t begin, size_t end, const Make
   const uint64_t t1 = ticks ? __rdtsc() : 0;
   rtcIntersect16(valid, snapshot.top, &context, &rh);
   const uint64_t t2 = ticks ? __rdtsc() : 0;
-  for (size_t lane = 0; lane < kPacket; ++lane) {
-    if (!valid[lane]) continue;
-    rp_hit& hit = out(begin + lane);
-    if (rh.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID)
+  for (size_t lane = 0; lane < n; ++lane) {
+    rp_hit& hit = hits[lane];
+    if (!valid[lane]) {
+      write_miss(hit, RP_HIT_INVALID_INPUT);
+    } else if (rh.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) {
       write_miss(hit, 0);
-    else
-      write_hit(snapshot, rays[lane], rh.ray.tfar[lane], rh.hit.Ng_x[lane], rh.hit.Ng_y[lane], rh.hit.Ng_z[lane],
-                rh.hit.u[lane], rh.hit.v[lane], rh.hit.instID[0][lane], rh.hit.geomID[lane], rh.hit.primID[lane], hit);
+    } else {
+      const float origin[3] = {rays.org_x[lane], rays.org_y[lane], rays.org_z[lane]};
+      const float direction[3] = {rays.dir_x[lane], rays.dir_y[lane], rays.dir_z[lane]};
+      write_hit(snapshot, origin, direction, rh.ray.tfar[lane], rh.hit.Ng_x[lane], rh.hit.Ng_y[lane],
+                rh.hit.Ng_z[lane], rh.hit.u[lane], rh.hit.v[lane], rh.hit.instID[0][lane], rh.hit.geomID[lane],
+                rh.hit.primID[lane], hit);
+    }
   }
   if (ticks) {
     const uint64_t t3 = __rdtsc();
@@ -240,17 +229,17 @@ struct Tiling {
   uint32_t count() const { return columns * rows; }
 };
 
-// Counting sort of clicks[0..n) by tile: their input indices into scratch.order and the clicks
-// themselves into scratch.sorted_xy, so that tracing reads them in sequence. O(n), in parallel
-// over `blocks` contiguous blocks of the input (each counts, then scatters its own clicks), and
-// stable: the result is the one stable order, however many blocks or threads computed it.
+// Counting sort of clicks[0..n) by tile: each click's position in tile order into scratch.rank
+// (written in input order) and the clicks themselves into scratch.sorted_xy, so that tracing
+// reads them in sequence. O(n), in parallel over `blocks` contiguous blocks of the input (each
+// counts, then scatters its own clicks), and stable: the result is the one stable order, however many blocks or threads computed it.
 void sort_by_tile(Context& context, const Tiling& tiling, const float* xy, size_t n, Scratch& scratch) {
   const size_t tiles = tiling.count();
   const unsigned wanted = pick_tuning().sort_blocks ? pick_tuning().sort_blocks : context.thread_count();
   const size_t blocks = std::min<size_t>(std::max<size_t>(wanted, 1), std::max<size_t>(n / 65536, 1));
   const size_t block_size = (n + blocks - 1) / blocks;
   scratch.tile.resize(n);
-  scratch.order.resize(n);
+  scratch.rank.resize(n);
   scratch.sorted_xy.resize(2 * n);
   // bucket_start[b * tiles + t]: how many clicks of block b fall in tile t, then where they go.
   std::vector<uint32_t>& start = scratch.bucket_start;
@@ -277,10 +266,21 @@ void sort_by_tile(Context& context, const Tiling& tiling, const float* xy, size_
       uint32_t* next = &start[b * tiles];
       for (size_t i = b * block_size, end = std::min(n, i + block_size); i < end; ++i) {
         const uint32_t at = next[scratch.tile[i]]++;
-        scratch.order[at] = static_cast<uint32_t>(i);
+        scratch.rank[i] = at;
         scratch.sorted_xy[2 * at] = xy[2 * i];
         scratch.sorted_xy[2 * at + 1] = xy[2 * i + 1];
       }
+    });
+  });
+}
+
+// Back to input order: hits[i] = sorted[rank[i]]. A gather (random reads, writes in sequence)
+// measured x1.05-1.12 faster than scattering by the inverse permutation; prefetching the reads
+// or streaming the writes past the cache gained nothing.
+void unpermute(Context& context, const rp_hit* sorted, const uint32_t* rank, size_t n, rp_hit* hits) {
+  context.run([&] {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t i = r.begin(); i < r.end(); ++i) hits[i] = sorted[rank[i]];
     });
   });
 }
@@ -304,19 +304,20 @@ class ScratchLease {
   std::unique_ptr<Scratch> scratch_;
 };
 
-// Traces queries [0, n) in parallel packets of 16, formed from positions in order (so results do
-// not depend on how threads are scheduled).
-template <class Make, class Out>
-void trace_packets_parallel(Context& context, const Snapshot& snapshot, size_t n, const Make& make, const Out& out,
-                            PickStats* stats) {
+// Traces the n sorted clicks in parallel packets of 16, formed from positions in order (so results
+// do not depend on how threads are scheduled); hits in the same order.
+void trace_clicks_parallel(Context& context, const Snapshot& snapshot, const Camera& camera, const float* xy,
+                           size_t n, float limit, rp_hit* hits, PickStats* stats) {
   std::atomic<uint64_t> setup{0}, trace{0}, write{0};
   context.run([&] {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, (n + kPacket - 1) / kPacket, kRaysPerTask / kPacket),
                       [&](const tbb::blocked_range<size_t>& r) {
                         PhaseTicks ticks;
-                        for (size_t p = r.begin(); p < r.end(); ++p)
-                          trace_packet(snapshot, p * kPacket, std::min(n, (p + 1) * kPacket), make, out,
-                                       stats ? &ticks : nullptr);
+                        for (size_t p = r.begin(); p < r.end(); ++p) {
+                          const size_t begin = p * kPacket;
+                          trace_click_packet(snapshot, camera, xy + 2 * begin, std::min(kPacket, n - begin), limit,
+                                             hits + begin, stats ? &ticks : nullptr);
+                        }
                         if (stats) {
                           setup += ticks.setup;
                           trace += ticks.trace;
@@ -358,28 +359,13 @@ void pick(const Scene& scene, const Camera& camera, const float* xy, size_t coun
     if (stats) stats->sort += threads_used * std::chrono::duration<double>(std::chrono::steady_clock::now() - sort_start).count();
 
     // Rays straight from the sorted clicks, hits in tile order: both in sequence in memory.
-    const float* sorted_xy = scratch->sorted_xy.data();
     scratch->sorted_hits.resize(n);
     rp_hit* sorted_hits = scratch->sorted_hits.data();
-    auto make = [&](size_t begin, size_t lanes, Ray* rays, RayStatus* status) {
-      bool ok[Camera::kLanes];
-      camera.rays(sorted_xy + 2 * begin, static_cast<int>(lanes), rays, ok);
-      for (size_t lane = 0; lane < lanes; ++lane) {
-        status[lane] = ok[lane] ? RayStatus::ok : RayStatus::invalid;
-        rays[lane].tfar = std::min(rays[lane].tfar, limit);
-      }
-    };
-    trace_packets_parallel(context, *snapshot, n, make, [&](size_t j) -> rp_hit& { return sorted_hits[j]; }, stats);
+    trace_clicks_parallel(context, *snapshot, camera, scratch->sorted_xy.data(), n, limit, sorted_hits, stats);
 
-    // Back to input order in a pass of its own: a plain scatter the memory system can overlap.
+    // Back to input order in a pass of its own.
     const auto write_start = std::chrono::steady_clock::now();
-    const uint32_t* order = scratch->order.data();
-    rp_hit* chunk_hits = hits + base;
-    context.run([&] {
-      tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
-        for (size_t j = r.begin(); j < r.end(); ++j) chunk_hits[order[j]] = sorted_hits[j];
-      });
-    });
+    unpermute(context, sorted_hits, scratch->rank.data(), n, hits + base);
     if (stats) stats->write += threads_used * std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
   }
 }

@@ -1,4 +1,4 @@
-// A world-space ray as raypick traces it: unit direction, valid for t in [tnear, tfar].
+// World-space rays as raypick traces them: unit direction, valid for t in [tnear, tfar].
 #pragma once
 
 namespace rp {
@@ -8,6 +8,19 @@ struct Ray {
   float direction[3];
   float tnear;
   float tfar;
+};
+
+// Sixteen camera rays (tnear = 0) as structure of arrays, the layout a packet is traced in, so
+// that making them and copying them into Embree's packet are plain vector loads and stores.
+struct RayPacket {
+  static constexpr int kLanes = 16;
+  alignas(64) float org_x[kLanes];
+  alignas(64) float org_y[kLanes];
+  alignas(64) float org_z[kLanes];
+  alignas(64) float dir_x[kLanes];
+  alignas(64) float dir_y[kLanes];
+  alignas(64) float dir_z[kLanes];
+  alignas(64) float tfar[kLanes];
 };
 
 }  // namespace rp
