@@ -71,11 +71,12 @@ struct Options {
 // the choices left open (the others were measured and their losers removed; see the closing notes).
 struct Variant {
   const char* name;
-  unsigned tile, sort_blocks;
+  rp::PickTuning tuning;
 };
 std::vector<Variant> variants() {
-  return {{"8px tiles, serial sort", 8, 1}, {"6px tiles, serial sort", 6, 1}, {"6px tiles, parallel sort (default)", 6, 0},
-          {"12px tiles", 12, 0}};
+  return {{"6px tiles, parallel sort (default)", {6, 0}},
+          {"8px tiles, parallel sort", {8, 0}},
+          {"6px tiles, serial sort", {6, 1}}};
 }
 
 struct Settings {
@@ -142,10 +143,24 @@ class Bench {
            check(rp_scene_add_aabbs(scene, aabbs.data(), aabbs.size()), "adding AABBs");
            check(rp_scene_add_obbs(scene, obbs.data(), obbs.size()), "adding OBBs");
          }},
+        {"spheres 1k", [&](rp_scene scene) {
+           const auto spheres = make_spheres(1000, 7, 1);
+           check(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), "adding spheres");
+         }},
+        {"1000 instances", [&](rp_scene scene) {
+           const Grid grid = make_grid(options_.quick ? 8 : 23, 8, 2, 3);
+           rp_prototype proto;
+           check(rp_prototype_create(context_, &proto), "creating a prototype");
+           const rp_mesh mesh = {grid.vertices.data(), grid.vertices.size() / 3, 0, grid.indices.data(), grid.indices.size() / 3, 0};
+           check(rp_prototype_add_mesh(proto, &mesh), "adding the prototype's mesh");
+           check(rp_prototype_commit(proto), "committing the prototype");
+           add_random_instances(scene, proto, options_.quick ? 50 : 1000, 13, 1);
+           rp_prototype_destroy(proto);  // the instances keep it alive
+         }},
     };
     const rp::PickTuning defaults = rp::pick_tuning();
     std::printf("Engine variants, uniform clicks, %zu per batch, median of %d alternated batches (Mclicks/s; "
-                "ratio to the first line and to the line above)\n",
+                "ratio to the first line, to the line above, and to the naive loop)\n",
                 s_.clicks, 2 * s_.batches + 1);
     for (const Case& c : cases) {
       std::fprintf(stderr, "\r\033[Kexperiment: %s", c.name.c_str());
@@ -154,23 +169,32 @@ class Bench {
       c.add(scene);
       check(rp_scene_commit(scene), "committing");
       std::vector<std::vector<double>> rates(vs.size());
+      std::vector<double> naive_rates;
       const rp::Camera rays(camera_);
-      for (int b = 0; b < 2 * s_.batches + 1; ++b)
+      const auto snapshot = scene->scene.snapshot();
+      const NaiveTarget naive{snapshot->top, snapshot.get()};
+      for (int b = 0; b < 2 * s_.batches + 1; ++b) {
+        if (b % 2 == 0) {  // the naive loop is slow: every other round is enough for its median
+          const Clock::time_point start = Clock::now();
+          naive_pick(naive, camera_, clicks_[0].data(), s_.clicks, hits_.data());
+          naive_rates.push_back(double(s_.clicks) / seconds_since(start));
+        }
         for (size_t v = 0; v < vs.size(); ++v) {
-          rp::pick_tuning().tile = vs[v].tile;
-          rp::pick_tuning().sort_blocks = vs[v].sort_blocks;
+          rp::pick_tuning() = vs[v].tuning;
           const Clock::time_point start = Clock::now();
           rp::pick(scene->scene, rays, clicks_[0].data(), s_.clicks, hits_.data(), 0.0f);
           rates[v].push_back(double(s_.clicks) / seconds_since(start));
         }
+      }
       std::fprintf(stderr, "\r\033[K");
-      std::printf("\n%s:\n", c.name.c_str());
+      const double naive_median = spread_of(naive_rates).median;
+      std::printf("\n%s (naive loop %.2f):\n", c.name.c_str(), naive_median / 1e6);
       double first = 0, previous = 0;
       for (size_t v = 0; v < vs.size(); ++v) {
         const Spread sp = spread_of(rates[v]);
         if (v == 0) first = previous = sp.median;
-        std::printf("  %-66s %6.2f  (%.2f..%.2f)  x%.2f  x%.2f\n", vs[v].name, sp.median / 1e6, sp.min / 1e6,
-                    sp.max / 1e6, sp.median / first, sp.median / previous);
+        std::printf("  %-50s %6.2f  (%.2f..%.2f)  x%.2f  x%.2f  %.2fx naive\n", vs[v].name, sp.median / 1e6,
+                    sp.min / 1e6, sp.max / 1e6, sp.median / first, sp.median / previous, sp.median / naive_median);
         previous = sp.median;
       }
       rp_scene_destroy(scene);
