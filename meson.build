@@ -62,8 +62,9 @@ raypick_core = static_library('raypick_core', raypick_sources,
   dependencies: raypick_deps,
   link_whole: tinygltf_impl,
   # No fused multiply-adds: every code path and every ISA clone rounds alike (bit-identical hits).
-  # errno is never read, so sqrt may vectorise.
-  cpp_args: ['-DRAYPICK_BUILDING_LIBRARY', '-ffp-contract=off', '-fno-math-errno'],
+  # errno and the floating-point exception flags are never read, so sqrt may vectorise and a
+  # conditional conversion may be if-converted (else GCC leaves the camera's lane loop scalar).
+  cpp_args: ['-DRAYPICK_BUILDING_LIBRARY', '-ffp-contract=off', '-fno-math-errno', '-fno-trapping-math'],
   gnu_symbol_visibility: 'hidden',
   pic: true,
   install: false)

@@ -112,7 +112,7 @@ struct PixelRay {
   bool good;
 };
 
-inline PixelRay unproject(const Camera::Maps& m, double x, double y) {
+__attribute__((always_inline)) inline PixelRay unproject(const Camera::Maps& m, double x, double y) {
   const double hx = x * m.per_x[0] + y * m.per_y[0], hy = x * m.per_x[1] + y * m.per_y[1];
   const double hz = x * m.per_x[2] + y * m.per_y[2], hw = x * m.per_x[3] + y * m.per_y[3];
   const double near_w = hw + m.at_near[3], mid_w = hw + m.at_mid[3], far_w = hw + m.at_far[3];
@@ -160,14 +160,16 @@ bool Camera::ray(float x, float y, Ray& out) const {
 }
 
 // Always all 16 lanes (unused ones from pixel 0, 0), so the loop has no remainder; the clones for
-// wider vector units give the same bits as the scalar path.
-__attribute__((target_clones("default", "avx2", "arch=skylake-avx512")))
-void Camera::rays(const float* xy, int n, RayPacket& out, int* valid) const {
+// wider vector units give the same bits as the scalar path. Clones are chosen by instruction set,
+// not by CPU model, so that every AVX-512 machine gets the widest one.
+__attribute__((target_clones("default", "avx2", "avx512f")))
+void Camera::rays(const float* xy, int n, RayPacket& __restrict out, int* __restrict valid) const {
   constexpr int kLanes = RayPacket::kLanes;
   alignas(64) float x[kLanes], y[kLanes];
-  for (int i = 0; i < kLanes; ++i) {
-    x[i] = i < n ? xy[2 * i] : 0.0f;
-    y[i] = i < n ? xy[2 * i + 1] : 0.0f;
+  for (int i = 0; i < kLanes; ++i) x[i] = y[i] = 0.0f;
+  for (int i = 0; i < n; ++i) {
+    x[i] = xy[2 * i];
+    y[i] = xy[2 * i + 1];
   }
   const Maps maps = maps_;  // a local copy: writing the outputs cannot change it
   for (int i = 0; i < kLanes; ++i) {
@@ -179,7 +181,7 @@ void Camera::rays(const float* xy, int n, RayPacket& out, int* valid) const {
     out.dir_y[i] = static_cast<float>(r.dy);
     out.dir_z[i] = static_cast<float>(r.dz);
     out.tfar[i] = static_cast<float>(r.tfar);
-    valid[i] = (r.good & (i < n)) ? -1 : 0;
+    valid[i] = -int(r.good & (i < n));
   }
 }
 
