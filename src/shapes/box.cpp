@@ -74,21 +74,23 @@ void aabb_bounds(const RTCBoundsFunctionArguments* args) {
   o->upper_z = b.max[2];
 }
 
+// Boxes test a packet's lanes in one vector pass: on 100k boxes (half AABBs, half OBBs) it measured
+// x1.05 over lane by lane with only the OBB pass vectorised (median of 31 alternated batches), and
+// about x1.12 with both (alternated runs of the two builds).
+__attribute__((target_clones("default", "avx2", "avx512f")))
 void aabb_intersect(const RTCIntersectFunctionNArguments* args) {
   const AabbPrim& b = static_cast<const AabbPrim*>(args->geometryUserPtr)[args->primID];
-  RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
-  const unsigned n = args->N;
-  for (unsigned i = 0; i < n; ++i) {
-    if (args->valid[i] != -1) continue;
-    const float o[3] = {RTCRayN_org_x(ray, n, i), RTCRayN_org_y(ray, n, i), RTCRayN_org_z(ray, n, i)};
-    const float d[3] = {RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i)};
-    float t;
-    int axis;
-    if (!slab_hit(o, d, b.min, b.max, RTCRayN_tnear(ray, n, i), RTCRayN_tfar(ray, n, i), t, axis)) continue;
-    float normal[3] = {0.0f, 0.0f, 0.0f};
-    normal[axis] = d[axis] > 0.0f ? -1.0f : 1.0f;  // the face's normal that points back at the origin
-    store_user_hit(args, i, t, normal[0], normal[1], normal[2]);
-  }
+  intersect_lanes<true>(args, [&b](const LaneRay& r, LaneHit& hit, bool early_out) {
+    int axis = 0;
+    const bool got = slab_hit(r.origin, r.direction, b.min, b.max, r.tnear, r.tfar, early_out, hit.t, axis);
+    if (early_out && !got) return false;
+    // The face's normal that points back at the origin (one select per component: vectorises).
+    for (int k = 0; k < 3; ++k) {
+      const float facing = r.direction[k] > 0.0f ? -1.0f : 1.0f;
+      hit.normal[k] = axis == k ? facing : 0.0f;
+    }
+    return got;
+  });
 }
 
 void obb_bounds(const RTCBoundsFunctionArguments* args) {
@@ -108,31 +110,30 @@ void obb_bounds(const RTCBoundsFunctionArguments* args) {
   o->upper_z = b.center[2] + extent[2];
 }
 
+__attribute__((target_clones("default", "avx2", "avx512f")))
 void obb_intersect(const RTCIntersectFunctionNArguments* args) {
   const ObbPrim& b = static_cast<const ObbPrim*>(args->geometryUserPtr)[args->primID];
-  RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
-  const unsigned n = args->N;
   const float lo[3] = {-b.half_extents[0], -b.half_extents[1], -b.half_extents[2]};
-  for (unsigned i = 0; i < n; ++i) {
-    if (args->valid[i] != -1) continue;
-    const float f[3] = {RTCRayN_org_x(ray, n, i) - b.center[0], RTCRayN_org_y(ray, n, i) - b.center[1],
-                        RTCRayN_org_z(ray, n, i) - b.center[2]};
-    const float d[3] = {RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i)};
+  intersect_lanes<true>(args, [&b, &lo](const LaneRay& r, LaneHit& hit, bool early_out) {
+    const float f[3] = {r.origin[0] - b.center[0], r.origin[1] - b.center[1], r.origin[2] - b.center[2]};
+    const float* d = r.direction;
     float o_local[3], d_local[3];
     for (int k = 0; k < 3; ++k) {
       const float* a = b.axes[k];
       o_local[k] = a[0] * f[0] + a[1] * f[1] + a[2] * f[2];
       d_local[k] = a[0] * d[0] + a[1] * d[1] + a[2] * d[2];
     }
-    float t;
-    int axis;
-    if (!slab_hit(o_local, d_local, lo, b.half_extents, RTCRayN_tnear(ray, n, i), RTCRayN_tfar(ray, n, i), t,
-                  axis))
-      continue;
-    const float sign = d_local[axis] > 0.0f ? -1.0f : 1.0f;
-    const float* a = b.axes[axis];
-    store_user_hit(args, i, t, sign * a[0], sign * a[1], sign * a[2]);
-  }
+    int axis = 0;
+    const bool got = slab_hit(o_local, d_local, lo, b.half_extents, r.tnear, r.tfar, early_out, hit.t, axis);
+    if (early_out && !got) return false;
+    const float along = axis == 0 ? d_local[0] : axis == 1 ? d_local[1] : d_local[2];
+    const float sign = along > 0.0f ? -1.0f : 1.0f;
+    for (int j = 0; j < 3; ++j) {
+      const float a = axis == 0 ? b.axes[0][j] : axis == 1 ? b.axes[1][j] : b.axes[2][j];
+      hit.normal[j] = sign * a;
+    }
+    return got;
+  });
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
 // Spheres, axis-aligned boxes and oriented boxes as Embree user geometry: one RTCGeometry per
 // shape kind per scene holds every primitive of that kind, and its intersect callback handles all
-// N lanes of a packet in one pass.
+// N lanes of a packet in one call (boxes in one vector pass, spheres lane by lane: see why there).
 #pragma once
 
 #include <raypick/raypick.h>

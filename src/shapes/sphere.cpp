@@ -38,45 +38,46 @@ void sphere_bounds(const RTCBoundsFunctionArguments* args) {
 // Roots of |f + t d|^2 = r^2 with f = origin - center, in the numerically stable form: the
 // discriminant comes from the ray's perpendicular distance to the centre (not b^2 - ac, which
 // cancels catastrophically for small spheres far away), and the two roots from q = -(b + sign(b)
-// sqrt(disc)) so that neither is a difference of nearly equal numbers.
+// sqrt(disc)) so that neither is a difference of nearly equal numbers. A lane test as
+// intersect_lanes wants it.
+__attribute__((always_inline)) inline bool sphere_hit(const SpherePrim& s, const LaneRay& r, bool early_out,
+                                                      LaneHit& hit) {
+  const float dx = r.direction[0], dy = r.direction[1], dz = r.direction[2];
+  const float fx = r.origin[0] - s.center[0], fy = r.origin[1] - s.center[1], fz = r.origin[2] - s.center[2];
+  const float a = dx * dx + dy * dy + dz * dz;
+  const float b = fx * dx + fy * dy + fz * dz;
+  const float along = -b / a;
+  const float px = fx + along * dx, py = fy + along * dy, pz = fz + along * dz;
+  const float r2 = s.radius * s.radius;
+  const float h2 = r2 - (px * px + py * py + pz * pz);
+  if (early_out && h2 < 0.0f) return false;
+  const float c = fx * fx + fy * fy + fz * fz - r2;
+  const float q = -(b + std::copysign(std::sqrt(a * h2), b));  // NaN where h2 < 0: no hit then
+  const float root0 = q == 0.0f ? along : c / q, root1 = q == 0.0f ? along : q / a;
+  const float t0 = root0 > root1 ? root1 : root0, t1 = root0 > root1 ? root0 : root1;
+  const bool first = (t0 >= r.tnear) & (t0 <= r.tfar), second = (t1 >= r.tnear) & (t1 <= r.tfar);
+  if (early_out && !(first || second)) return false;
+  const float t = first ? t0 : t1;
+  const float nx = fx + t * dx, ny = fy + t * dy, nz = fz + t * dz;
+  const float len = std::sqrt(nx * nx + ny * ny + nz * nz);
+  const float facing = (nx * dx + ny * dy + nz * dz) > 0.0f ? -1.0f : 1.0f;
+  const float scale = len > 0.0f ? facing / len : 0.0f;
+  hit.t = t;
+  hit.normal[0] = nx * scale;
+  hit.normal[1] = ny * scale;
+  hit.normal[2] = nz * scale;
+  const bool real_roots = !(h2 < 0.0f);
+  return real_roots & (first | second);
+}
+
+// Lane by lane: on 100k spheres the vectorised pass over all lanes measured x0.94-0.97 of this
+// (most lanes miss a small sphere, and the early exit is cheap), and a vector pre-pass to reject
+// whole packets x0.93.
 void sphere_intersect(const RTCIntersectFunctionNArguments* args) {
   const SpherePrim& s = static_cast<const SpherePrim*>(args->geometryUserPtr)[args->primID];
-  RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
-  const unsigned n = args->N;
-  for (unsigned i = 0; i < n; ++i) {
-    if (args->valid[i] != -1) continue;
-    const float dx = RTCRayN_dir_x(ray, n, i), dy = RTCRayN_dir_y(ray, n, i), dz = RTCRayN_dir_z(ray, n, i);
-    const float fx = RTCRayN_org_x(ray, n, i) - s.center[0];
-    const float fy = RTCRayN_org_y(ray, n, i) - s.center[1];
-    const float fz = RTCRayN_org_z(ray, n, i) - s.center[2];
-    const float a = dx * dx + dy * dy + dz * dz;
-    const float b = fx * dx + fy * dy + fz * dz;
-    const float along = -b / a;
-    const float px = fx + along * dx, py = fy + along * dy, pz = fz + along * dz;
-    const float r2 = s.radius * s.radius;
-    const float h2 = r2 - (px * px + py * py + pz * pz);
-    if (h2 < 0.0f) continue;
-    const float c = fx * fx + fy * fy + fz * fz - r2;
-    const float q = -(b + std::copysign(std::sqrt(a * h2), b));
-    float t0, t1;
-    if (q == 0.0f) {
-      t0 = t1 = along;
-    } else {
-      t0 = c / q;
-      t1 = q / a;
-      if (t0 > t1) { float tmp = t0; t0 = t1; t1 = tmp; }
-    }
-    const float tnear = RTCRayN_tnear(ray, n, i), tfar = RTCRayN_tfar(ray, n, i);
-    float t;
-    if (t0 >= tnear && t0 <= tfar) t = t0;
-    else if (t1 >= tnear && t1 <= tfar) t = t1;
-    else continue;
-    float nx = fx + t * dx, ny = fy + t * dy, nz = fz + t * dz;
-    const float len = std::sqrt(nx * nx + ny * ny + nz * nz);
-    const float facing = (nx * dx + ny * dy + nz * dz) > 0.0f ? -1.0f : 1.0f;
-    const float scale = len > 0.0f ? facing / len : 0.0f;
-    store_user_hit(args, i, t, nx * scale, ny * scale, nz * scale);
-  }
+  intersect_lanes<false>(args, [&s](const LaneRay& r, LaneHit& hit, bool early_out) {
+    return sphere_hit(s, r, early_out, hit);
+  });
 }
 
 }  // namespace

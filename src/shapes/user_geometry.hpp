@@ -10,50 +10,102 @@ namespace rp {
 RTCGeometry new_user_geometry(RTCDevice device, const void* prims, size_t count,
                               RTCBoundsFunction bounds, RTCIntersectFunctionN intersect);
 
-// Records a hit for lane i: t, the unit normal facing the ray origin, and the ids Embree expects.
-inline void store_user_hit(const RTCIntersectFunctionNArguments* args, unsigned i, float t,
-                           float nx, float ny, float nz) {
+// One ray of a packet as a shape's lane test reads it.
+struct LaneRay {
+  float origin[3], direction[3], tnear, tfar;
+};
+
+// What a lane test found: t and the unit normal facing the ray origin.
+struct LaneHit {
+  float t, normal[3];
+};
+
+// Runs test(ray, hit, early_out) -> bool on the valid lanes and stores their hits; lanes without a
+// hit keep what Embree gave them. A test is written once, as straight-line code (selects), with
+// optional exits where a miss is already certain: if (early_out && ...) return false. Single rays,
+// and every lane when kVectorPackets is false, are tested one by one with early_out true. With
+// kVectorPackets, a packet is tested with early_out false, branch-free across lanes so that the
+// loop vectorises, and the hits stored in a second pass (few lanes hit any one primitive). The
+// arithmetic is the same either way, so a ray gets the same bits alone or in a packet.
+template <bool kVectorPackets, class Test>
+__attribute__((always_inline)) inline void intersect_lanes(const RTCIntersectFunctionNArguments* args,
+                                                           const Test& test) {
+  constexpr unsigned kBlock = 16;  // Embree's widest packet; N is 1, 4, 8 or 16
   RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
   RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, args->N);
   const unsigned n = args->N;
-  RTCRayN_tfar(ray, n, i) = t;
-  RTCHitN_Ng_x(hit, n, i) = nx;
-  RTCHitN_Ng_y(hit, n, i) = ny;
-  RTCHitN_Ng_z(hit, n, i) = nz;
-  RTCHitN_u(hit, n, i) = 0.0f;
-  RTCHitN_v(hit, n, i) = 0.0f;
-  RTCHitN_primID(hit, n, i) = args->primID;
-  RTCHitN_geomID(hit, n, i) = args->geomID;
-  RTCHitN_instID(hit, n, i, 0) = args->context->instID[0];
+  const unsigned instance = args->context->instID[0];
+  auto lane_ray = [&](unsigned i) {
+    return LaneRay{{RTCRayN_org_x(ray, n, i), RTCRayN_org_y(ray, n, i), RTCRayN_org_z(ray, n, i)},
+                   {RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i)},
+                   RTCRayN_tnear(ray, n, i),
+                   RTCRayN_tfar(ray, n, i)};
+  };
+  auto store = [&](unsigned i, float t, float nx, float ny, float nz) {
+    RTCRayN_tfar(ray, n, i) = t;
+    RTCHitN_Ng_x(hit, n, i) = nx;
+    RTCHitN_Ng_y(hit, n, i) = ny;
+    RTCHitN_Ng_z(hit, n, i) = nz;
+    RTCHitN_u(hit, n, i) = 0.0f;
+    RTCHitN_v(hit, n, i) = 0.0f;
+    RTCHitN_primID(hit, n, i) = args->primID;
+    RTCHitN_geomID(hit, n, i) = args->geomID;
+    RTCHitN_instID(hit, n, i, 0) = instance;
+  };
+  if (n == 1 || !kVectorPackets) {
+    for (unsigned i = 0; i < n; ++i) {
+      LaneHit h;
+      if (args->valid[i] == -1 && test(lane_ray(i), h, true)) store(i, h.t, h.normal[0], h.normal[1], h.normal[2]);
+    }
+    return;
+  }
+  for (unsigned base = 0; base < n; base += kBlock) {
+    const unsigned lanes = n - base < kBlock ? n - base : kBlock;
+    alignas(64) float t[kBlock], nx[kBlock], ny[kBlock], nz[kBlock];
+    alignas(64) int found[kBlock];
+    for (unsigned j = 0; j < lanes; ++j) {
+      LaneHit h;
+      const bool got = test(lane_ray(base + j), h, false);
+      found[j] = got & (args->valid[base + j] == -1);
+      t[j] = h.t;
+      nx[j] = h.normal[0];
+      ny[j] = h.normal[1];
+      nz[j] = h.normal[2];
+    }
+    for (unsigned j = 0; j < lanes; ++j)
+      if (found[j]) store(base + j, t[j], nx[j], ny[j], nz[j]);
+  }
 }
 
-// Slab test of a ray against the box [lo, hi] (one flat axis allowed). On a hit in [tnear, tfar]
-// returns true with t and the axis (0..2) of the face hit; a ray starting inside hits the far side.
-inline bool slab_hit(const float o[3], const float d[3], const float lo[3], const float hi[3],
-                     float tnear, float tfar, float& t, int& axis) {
+// Slab test of a ray against the box [lo, hi] (one flat axis allowed), a lane test as
+// intersect_lanes wants it. On a hit in [tnear, tfar] returns true with t and the axis (0..2) of
+// the face hit; a ray starting inside hits the far side.
+__attribute__((always_inline)) inline bool slab_hit(const float o[3], const float d[3], const float lo[3],
+                                                    const float hi[3], float tnear, float tfar, bool early_out,
+                                                    float& t, int& axis) {
   float enter = -__builtin_inff(), leave = __builtin_inff();
   int enter_axis = 0, leave_axis = 0;
+  bool outside = false;
+#pragma GCC unroll 3  // unrolled, the lane loop around it vectorises
   for (int k = 0; k < 3; ++k) {
-    if (d[k] == 0.0f) {
-      // Parallel to this slab: inside it for every t, or never.
-      if (o[k] < lo[k] || o[k] > hi[k]) return false;
-      continue;
-    }
+    // Parallel to this slab: inside it for every t (no bound from this axis), or never.
+    const bool parallel = d[k] == 0.0f;
+    outside |= parallel & ((o[k] < lo[k]) | (o[k] > hi[k]));
     const float inv = 1.0f / d[k];
-    float t0 = (lo[k] - o[k]) * inv, t1 = (hi[k] - o[k]) * inv;
-    if (t0 > t1) { float s = t0; t0 = t1; t1 = s; }
-    if (t0 > enter) { enter = t0; enter_axis = k; }
-    if (t1 < leave) { leave = t1; leave_axis = k; }
+    const float t0 = (lo[k] - o[k]) * inv, t1 = (hi[k] - o[k]) * inv;
+    const float near_k = t0 > t1 ? t1 : t0, far_k = t0 > t1 ? t0 : t1;
+    const bool later = !parallel & (near_k > enter), sooner = !parallel & (far_k < leave);
+    enter = later ? near_k : enter;
+    enter_axis = later ? k : enter_axis;
+    leave = sooner ? far_k : leave;
+    leave_axis = sooner ? k : leave_axis;
   }
-  if (enter > leave) return false;
-  if (enter >= tnear) {
-    t = enter;
-    axis = enter_axis;
-  } else {
-    t = leave;
-    axis = leave_axis;
-  }
-  return t >= tnear && t <= tfar;
+  if (early_out && (outside || enter > leave)) return false;
+  const bool from_enter = enter >= tnear;
+  t = from_enter ? enter : leave;
+  axis = from_enter ? enter_axis : leave_axis;
+  const bool inside = !outside, crosses = !(enter > leave);
+  return inside & crosses & (t >= tnear) & (t <= tfar);
 }
 
 }  // namespace rp
