@@ -75,7 +75,9 @@ struct Variant {
 };
 std::vector<Variant> variants() {
   return {{"6px tiles, parallel sort (default)", {6, 0}},
-          {"8px tiles, parallel sort", {8, 0}},
+          {"4px tiles", {4, 0}},
+          {"8px tiles", {8, 0}},
+          {"12px tiles", {12, 0}},
           {"6px tiles, serial sort", {6, 1}}};
 }
 
@@ -159,9 +161,12 @@ class Bench {
          }},
     };
     const rp::PickTuning defaults = rp::pick_tuning();
+    // Many rounds, each starting with another variant: whichever runs first after the naive loop
+    // was measured up to 9% slow, and the machine's noise moves medians of 11 by a few percent.
+    const int rounds = 4 * s_.batches + 1;
     std::printf("Engine variants, uniform clicks, %zu per batch, median of %d alternated batches (Mclicks/s; "
                 "ratio to the first line, to the line above, and to the naive loop)\n",
-                s_.clicks, 2 * s_.batches + 1);
+                s_.clicks, rounds);
     for (const Case& c : cases) {
       std::fprintf(stderr, "\r\033[Kexperiment: %s", c.name.c_str());
       rp_scene scene;
@@ -173,13 +178,14 @@ class Bench {
       const rp::Camera rays(camera_);
       const auto snapshot = scene->scene.snapshot();
       const NaiveTarget naive{snapshot->top, snapshot.get()};
-      for (int b = 0; b < 2 * s_.batches + 1; ++b) {
+      for (int b = 0; b < rounds; ++b) {
         if (b % 2 == 0) {  // the naive loop is slow: every other round is enough for its median
           const Clock::time_point start = Clock::now();
           naive_pick(naive, camera_, clicks_[0].data(), s_.clicks, hits_.data());
           naive_rates.push_back(double(s_.clicks) / seconds_since(start));
         }
-        for (size_t v = 0; v < vs.size(); ++v) {
+        for (size_t k = 0; k < vs.size(); ++k) {
+          const size_t v = (k + size_t(b)) % vs.size();  // a different variant first in each round
           rp::pick_tuning() = vs[v].tuning;
           const Clock::time_point start = Clock::now();
           rp::pick(scene->scene, rays, clicks_[0].data(), s_.clicks, hits_.data(), 0.0f);
