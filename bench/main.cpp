@@ -67,18 +67,19 @@ struct Options {
   std::string out = "bench-report";
 };
 
-// Engine variants measured against each other by --experiment: tile size and sort parallelism,
+// Engine variants measured against each other by --experiment: tile size, chunk size and sort parallelism,
 // the choices left open (the others were measured and their losers removed; see the closing notes).
 struct Variant {
   const char* name;
   rp::PickTuning tuning;
 };
 std::vector<Variant> variants() {
-  return {{"6px tiles, parallel sort (default)", {6, 0}},
-          {"4px tiles", {4, 0}},
-          {"8px tiles", {8, 0}},
-          {"12px tiles", {12, 0}},
-          {"6px tiles, serial sort", {6, 1}}};
+  return {{"6px tiles, 512k-click chunks (default)", {6, 0, 1u << 19}},
+          {"1M-click chunks (a whole batch at once)", {6, 0, 1u << 20}},
+          {"256k-click chunks", {6, 0, 1u << 18}},
+          {"8px tiles", {8, 0, 1u << 19}},
+          {"4px tiles", {4, 0, 1u << 19}},
+          {"serial sort", {6, 1, 1u << 19}}};
 }
 
 struct Settings {

@@ -23,8 +23,9 @@ namespace {
 // Batches up to this size run on the calling thread, unsorted, one ray at a time: for a click
 // per frame, a sort and a thread hand-off would cost more than the trace.
 constexpr size_t kSmallBatch = 256;
-// Larger batches are cut into chunks so that sort indices fit 32 bits and scratch stays bounded.
-constexpr size_t kChunk = size_t(1) << 22;
+// Larger batches are sorted and traced in chunks (PickTuning::chunk), at most this many clicks so
+// that sort indices fit 32 bits and scratch stays bounded.
+constexpr size_t kMaxChunk = size_t(1) << 22;
 // Rays per parallel task: enough work to amortise scheduling.
 constexpr size_t kRaysPerTask = 128;
 
@@ -350,8 +351,9 @@ void pick(const Scene& scene, const Camera& camera, const float* xy, size_t coun
   Context& context = threads ? *threads : scene.context();
   ScratchLease scratch(context);
   const Tiling tiling(camera.viewport(), pick_tuning().tile);
-  for (size_t base = 0; base < count; base += kChunk) {
-    const size_t n = std::min(kChunk, count - base);
+  const size_t chunk = std::min<size_t>(std::max(pick_tuning().chunk, 1u), kMaxChunk);
+  for (size_t base = 0; base < count; base += chunk) {
+    const size_t n = std::min(chunk, count - base);
     auto sort_start = std::chrono::steady_clock::now();
     sort_by_tile(context, tiling, xy + 2 * base, n, *scratch);
     // Parallel passes are timed on the wall clock; times threads, they compare with summed packet time.

@@ -19,6 +19,7 @@ struct PickStats {
 struct PickTuning {
   unsigned tile = 6;         // tile size in pixels (measured against 4, 8, 12 and 16)
   unsigned sort_blocks = 0;  // input blocks sorted in parallel; 0 = one per thread
+  unsigned chunk = 1u << 19; // clicks sorted and traced together (measured against 128k..1M)
 };
 PickTuning& pick_tuning();  // process-wide; only the benchmark changes it
 

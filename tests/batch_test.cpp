@@ -158,7 +158,8 @@ TEST(Batch, PicksDuringCommitsSeeOneWholeState) {
 }
 
 TEST(Batch, BeyondOneInternalChunk) {
-  // More clicks than the engine sorts at once (4 Mi): the split must be invisible.
+  // More clicks than the engine sorts at once (512 Ki by default, never more than 4 Mi): the split
+  // must be invisible.
   Context context;
   Scene scene(context);
   const rp_aabb wall = {{-1000, -1000, -50}, {1000, 0, -50}, 42};  // lower half of the screen
