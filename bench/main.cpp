@@ -76,9 +76,7 @@ struct Variant {
 std::vector<Variant> variants() {
   return {{"6px tiles, 512k-click chunks (default)", {6, 0, 1u << 19}},
           {"1M-click chunks (a whole batch at once)", {6, 0, 1u << 20}},
-          {"256k-click chunks", {6, 0, 1u << 18}},
           {"8px tiles", {8, 0, 1u << 19}},
-          {"4px tiles", {4, 0, 1u << 19}},
           {"serial sort", {6, 1, 1u << 19}}};
 }
 

@@ -21,6 +21,7 @@ struct Scratch {
   std::vector<uint32_t> bucket_start;   // counting-sort offsets, one per tile and input block
   std::vector<float> sorted_xy;         // clicks in tile order
   std::vector<rp_hit> sorted_hits;      // hits in tile order, before they go back to input order
+  std::vector<uint8_t> sorted_outcome;  // hit, miss or invalid, in tile order
 };
 
 class Context {

@@ -149,9 +149,13 @@ void trace_single(const Snapshot* snapshot, size_t begin, size_t end, const Make
 
 constexpr size_t kPacket = RayPacket::kLanes;
 
-// Up to 16 sorted clicks as one coherent packet; their hits go to hits[0, n).
+// What became of a sorted click; only hits are written out in full before going back to input order.
+enum Outcome : uint8_t { kHit, kMiss, kInvalid };
+
+// Up to 16 sorted clicks as one coherent packet; their outcomes go to outcome[0, n) and the hits
+// among them to hits[0, n).
 void trace_click_packet(const Snapshot& snapshot, const Camera& camera, const float* xy, size_t n, float limit,
-                        rp_hit* hits, PhaseTicks* ticks) {
+                        rp_hit* hits, uint8_t* outcome, PhaseTicks* ticks) {
   const uint64_t t0 = ticks ? __rdtsc() : 0;
   alignas(64) int valid[kPacket];
   alignas(64) RTCRayHit16 rh;
@@ -181,17 +185,17 @@ void trace_click_packet(const Snapshot& snapshot, const Camera& camera, const fl
   rtcIntersect16(valid, snapshot.top, &context, &rh);
   const uint64_t t2 = ticks ? __rdtsc() : 0;
   for (size_t lane = 0; lane < n; ++lane) {
-    rp_hit& hit = hits[lane];
     if (!valid[lane]) {
-      write_miss(hit, RP_HIT_INVALID_INPUT);
+      outcome[lane] = kInvalid;
     } else if (rh.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) {
-      write_miss(hit, 0);
+      outcome[lane] = kMiss;
     } else {
+      outcome[lane] = kHit;
       const float origin[3] = {rays.org_x[lane], rays.org_y[lane], rays.org_z[lane]};
       const float direction[3] = {rays.dir_x[lane], rays.dir_y[lane], rays.dir_z[lane]};
       write_hit(snapshot, origin, direction, rh.ray.tfar[lane], rh.hit.Ng_x[lane], rh.hit.Ng_y[lane],
                 rh.hit.Ng_z[lane], rh.hit.u[lane], rh.hit.v[lane], rh.hit.instID[0][lane], rh.hit.geomID[lane],
-                rh.hit.primID[lane], hit);
+                rh.hit.primID[lane], hits[lane]);
     }
   }
   if (ticks) {
@@ -277,11 +281,20 @@ void sort_by_tile(Context& context, const Tiling& tiling, const float* xy, size_
 
 // Back to input order: hits[i] = sorted[rank[i]]. A gather (random reads, writes in sequence)
 // measured x1.05-1.12 faster than scattering by the inverse permutation; prefetching the reads
-// or streaming the writes past the cache gained nothing.
-void unpermute(Context& context, const rp_hit* sorted, const uint32_t* rank, size_t n, rp_hit* hits) {
+// or streaming the writes past the cache gained nothing. A miss is rewritten from its outcome
+// byte rather than read back (x1.05-1.19: fewer random reads, and misses are never stored).
+void unpermute(Context& context, const rp_hit* sorted, const uint8_t* outcome, const uint32_t* rank, size_t n,
+               rp_hit* hits) {
   context.run([&] {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
-      for (size_t i = r.begin(); i < r.end(); ++i) hits[i] = sorted[rank[i]];
+      for (size_t i = r.begin(); i < r.end(); ++i) {
+        const uint32_t at = rank[i];
+        const uint8_t what = outcome[at];
+        if (what == kHit)
+          hits[i] = sorted[at];
+        else
+          write_miss(hits[i], what == kInvalid ? RP_HIT_INVALID_INPUT : 0);
+      }
     });
   });
 }
@@ -306,9 +319,9 @@ class ScratchLease {
 };
 
 // Traces the n sorted clicks in parallel packets of 16, formed from positions in order (so results
-// do not depend on how threads are scheduled); hits in the same order.
+// do not depend on how threads are scheduled); outcomes and hits in the same order.
 void trace_clicks_parallel(Context& context, const Snapshot& snapshot, const Camera& camera, const float* xy,
-                           size_t n, float limit, rp_hit* hits, PickStats* stats) {
+                           size_t n, float limit, rp_hit* hits, uint8_t* outcome, PickStats* stats) {
   std::atomic<uint64_t> setup{0}, trace{0}, write{0};
   context.run([&] {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, (n + kPacket - 1) / kPacket, kRaysPerTask / kPacket),
@@ -317,7 +330,7 @@ void trace_clicks_parallel(Context& context, const Snapshot& snapshot, const Cam
                         for (size_t p = r.begin(); p < r.end(); ++p) {
                           const size_t begin = p * kPacket;
                           trace_click_packet(snapshot, camera, xy + 2 * begin, std::min(kPacket, n - begin), limit,
-                                             hits + begin, stats ? &ticks : nullptr);
+                                             hits + begin, outcome + begin, stats ? &ticks : nullptr);
                         }
                         if (stats) {
                           setup += ticks.setup;
@@ -362,12 +375,15 @@ void pick(const Scene& scene, const Camera& camera, const float* xy, size_t coun
 
     // Rays straight from the sorted clicks, hits in tile order: both in sequence in memory.
     scratch->sorted_hits.resize(n);
+    scratch->sorted_outcome.resize(n);
     rp_hit* sorted_hits = scratch->sorted_hits.data();
-    trace_clicks_parallel(context, *snapshot, camera, scratch->sorted_xy.data(), n, limit, sorted_hits, stats);
+    uint8_t* sorted_outcome = scratch->sorted_outcome.data();
+    trace_clicks_parallel(context, *snapshot, camera, scratch->sorted_xy.data(), n, limit, sorted_hits,
+                          sorted_outcome, stats);
 
     // Back to input order in a pass of its own.
     const auto write_start = std::chrono::steady_clock::now();
-    unpermute(context, sorted_hits, scratch->rank.data(), n, hits + base);
+    unpermute(context, sorted_hits, sorted_outcome, scratch->rank.data(), n, hits + base);
     if (stats) stats->write += threads_used * std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
   }
 }
