@@ -91,7 +91,7 @@ struct Settings {
 
 Settings settings_for(bool quick) {
   if (quick) return Settings{65536, 2, 100, 60, 2000, 1000, {1000, 2000, 10000}, 300};
-  return Settings{1048576, 5, 708, 354, 100000, 50000, {1000, 10000, 100000, 1000000}, 20000};
+  return Settings{1048576, 9, 708, 354, 100000, 50000, {1000, 10000, 100000, 1000000}, 20000};
 }
 
 struct Progress {
@@ -162,7 +162,7 @@ class Bench {
     const rp::PickTuning defaults = rp::pick_tuning();
     // Many rounds, each starting with another variant: whichever runs first after the naive loop
     // was measured up to 9% slow, and the machine's noise moves medians of 11 by a few percent.
-    const int rounds = 4 * s_.batches + 1;
+    const int rounds = options_.quick ? 5 : 21;
     std::printf("Engine variants, uniform clicks, %zu per batch, median of %d alternated batches (Mclicks/s; "
                 "ratio to the first line, to the line above, and to the naive loop)\n",
                 s_.clicks, rounds);
@@ -473,17 +473,26 @@ class Bench {
     const rp::Camera rays(camera_);
     const size_t n = xy.size() / 2;
     std::vector<double> fast, one, slow;
-    for (int b = 0; b < s_.batches; ++b) {  // alternate, so that noise falls on all three alike
-      Clock::time_point start = Clock::now();
-      naive_pick(naive, camera_, xy.data(), n, hits_.data());
-      slow.push_back(double(n) / seconds_since(start));
-      start = Clock::now();
-      check(rp_pick(scene, &camera_, xy.data(), n, hits_.data(), nullptr), "rp_pick");
-      fast.push_back(double(n) / seconds_since(start));
-      start = Clock::now();
-      rp::pick(scene->scene, rays, xy.data(), n, hits_.data(), 0.0f, one_thread_->context.get());
-      one.push_back(double(n) / seconds_since(start));
-    }
+    // Alternate, so that noise falls on all three alike, and rotate which goes first: a batch right
+    // after the naive loop was measured up to 9% slow (the worker threads have gone to sleep).
+    const std::function<void()> runs[3] = {
+        [&] {
+          const Clock::time_point start = Clock::now();
+          naive_pick(naive, camera_, xy.data(), n, hits_.data());
+          slow.push_back(double(n) / seconds_since(start));
+        },
+        [&] {
+          const Clock::time_point start = Clock::now();
+          check(rp_pick(scene, &camera_, xy.data(), n, hits_.data(), nullptr), "rp_pick");
+          fast.push_back(double(n) / seconds_since(start));
+        },
+        [&] {
+          const Clock::time_point start = Clock::now();
+          rp::pick(scene->scene, rays, xy.data(), n, hits_.data(), 0.0f, one_thread_->context.get());
+          one.push_back(double(n) / seconds_since(start));
+        }};
+    for (int b = 0; b < s_.batches; ++b)
+      for (int k = 0; k < 3; ++k) runs[(b + k) % 3]();
     rp::PickStats stats;
     rp::pick(scene->scene, rays, xy.data(), n, hits_.data(), 0.0f, nullptr, &stats);
     const double total = stats.setup + stats.sort + stats.trace + stats.write;
