@@ -152,7 +152,8 @@ class Bench {
            const Grid grid = make_grid(options_.quick ? 8 : 23, 8, 2, 3);
            rp_prototype proto;
            check(rp_prototype_create(context_, &proto), "creating a prototype");
-           const rp_mesh mesh = {grid.vertices.data(), grid.vertices.size() / 3, 0, grid.indices.data(), grid.indices.size() / 3, 0};
+           const rp_mesh mesh = {grid.vertices.data(), grid.vertices.size() / 3, 0,
+                                 grid.indices.data(), grid.indices.size() / 3, 0};
            check(rp_prototype_add_mesh(proto, &mesh), "adding the prototype's mesh");
            check(rp_prototype_commit(proto), "committing the prototype");
            add_random_instances(scene, proto, options_.quick ? 50 : 1000, 13, 1);

@@ -117,7 +117,8 @@ __attribute__((always_inline)) inline PixelRay unproject(const Camera::Maps& m, 
   const double hz = x * m.per_x[2] + y * m.per_y[2], hw = x * m.per_x[3] + y * m.per_y[3];
   const double near_w = hw + m.at_near[3], mid_w = hw + m.at_mid[3], far_w = hw + m.at_far[3];
   const double to_near = 1.0 / near_w, to_mid = 1.0 / mid_w, to_far = 1.0 / far_w;
-  const double px = (hx + m.at_near[0]) * to_near, py = (hy + m.at_near[1]) * to_near, pz = (hz + m.at_near[2]) * to_near;
+  const double px = (hx + m.at_near[0]) * to_near, py = (hy + m.at_near[1]) * to_near;
+  const double pz = (hz + m.at_near[2]) * to_near;
   const double vx = (hx + m.at_mid[0]) * to_mid - px, vy = (hy + m.at_mid[1]) * to_mid - py;
   const double vz = (hz + m.at_mid[2]) * to_mid - pz;
   const double length = std::sqrt(vx * vx + vy * vy + vz * vz);

@@ -142,8 +142,8 @@ void trace_single(const Snapshot* snapshot, size_t begin, size_t end, const Make
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID)
       write_miss(hit, 0);
     else
-      write_hit(*snapshot, ray.origin, ray.direction, rh.ray.tfar, rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z, rh.hit.u, rh.hit.v,
-                rh.hit.instID[0], rh.hit.geomID, rh.hit.primID, hit);
+      write_hit(*snapshot, ray.origin, ray.direction, rh.ray.tfar, rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z, rh.hit.u,
+                rh.hit.v, rh.hit.instID[0], rh.hit.geomID, rh.hit.primID, hit);
   }
 }
 
@@ -237,7 +237,9 @@ struct Tiling {
 // Counting sort of clicks[0..n) by tile: each click's position in tile order into scratch.rank
 // (written in input order) and the clicks themselves into scratch.sorted_xy, so that tracing
 // reads them in sequence. O(n), in parallel over `blocks` contiguous blocks of the input (each
-// counts, then scatters its own clicks), and stable: the result is the one stable order, however many blocks or threads computed it.
+// counts, then scatters its own clicks), and stable: the result is the one stable order, however
+// many blocks or threads computed it. (Sorting by row of tiles first, then each row by column in
+// cache, measured x0.85-0.96.)
 void sort_by_tile(Context& context, const Tiling& tiling, const float* xy, size_t n, Scratch& scratch) {
   const size_t tiles = tiling.count();
   const unsigned wanted = pick_tuning().sort_blocks ? pick_tuning().sort_blocks : context.thread_count();
