@@ -67,8 +67,9 @@ struct Options {
   std::string out = "bench-report";
 };
 
-// Engine variants measured against each other by --experiment: tile size, chunk size and sort parallelism,
-// the choices left open (the others were measured and their losers removed; see the closing notes).
+// Engine variants measured against each other by --experiment: tile size, chunk size and sort
+// parallelism, the choices left open (the others were measured and their losers removed; see the
+// closing notes).
 struct Variant {
   const char* name;
   rp::PickTuning tuning;
@@ -475,7 +476,7 @@ class Bench {
     const size_t n = xy.size() / 2;
     std::vector<double> fast, one, slow;
     // Alternate, so that noise falls on all three alike, and rotate which goes first: a batch right
-    // after the naive loop was measured up to 9% slow (the worker threads have gone to sleep).
+    // after the naive loop was measured up to 9% slow (the worker threads had gone to sleep, we think).
     const std::function<void()> runs[3] = {
         [&] {
           const Clock::time_point start = Clock::now();
