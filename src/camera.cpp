@@ -132,17 +132,9 @@ __attribute__((always_inline)) inline PixelRay unproject(const Camera::Maps& m, 
                           (distance >= 0.0) & (distance < INFINITY);
   // A finite sum of finite terms: the click, the origin and the direction are all finite.
   const double check = x + y + px + py + pz + ux + uy + uz;
-  PixelRay r;
-  r.good = ((near_w > 0.0) == (mid_w > 0.0)) & (near_w != 0.0) & (mid_w != 0.0) & (length > 0.0) &
-           (check - check == 0.0);
-  r.ox = px;
-  r.oy = py;
-  r.oz = pz;
-  r.dx = ux;
-  r.dy = uy;
-  r.dz = uz;
-  r.tfar = far_finite ? distance : INFINITY;
-  return r;
+  const bool good = ((near_w > 0.0) == (mid_w > 0.0)) & (near_w != 0.0) & (mid_w != 0.0) & (length > 0.0) &
+                    (check - check == 0.0);
+  return PixelRay{px, py, pz, ux, uy, uz, far_finite ? distance : INFINITY, good};
 }
 
 }  // namespace
