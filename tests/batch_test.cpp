@@ -1,8 +1,10 @@
 // Batches: input order, bit-identical results whatever the threads do, concurrent picks on one
-// scene (also while it is being changed and committed), and batches beyond one internal chunk.
+// scene (also while it is being changed and committed), batches beyond one internal chunk, and
+// output arrays with only the alignment of their fields.
 #include "support.hpp"
 
 #include <atomic>
+#include <cstring>
 #include <random>
 #include <thread>
 
@@ -110,6 +112,31 @@ TEST(Batch, ConcurrentPicksOnOneScene) {
     });
   for (std::thread& thread : threads) thread.join();
   EXPECT_EQ(differences.load(), 0u);
+}
+
+TEST(Batch, OutputWithOnlyTheAlignmentOfItsFields) {
+  // alignof(rp_hit) is 4, so an engine may hand over an array that is not 8-byte aligned; the
+  // results are written with stores of another width then, and must come out the same.
+  Context context;
+  Scene scene(context);
+  fill_scene(scene, 7, 0, 2000);
+  const std::vector<float> xy = random_clicks(30000, 8, 1920, 1080);
+  const std::vector<rp_hit> expected = pick_all(scene, kCamera, xy);
+  const size_t n = expected.size();
+  for (uintptr_t misalignment : {0, 4}) {
+    std::vector<unsigned char> storage(n * sizeof(rp_hit) + 16, 0xAB);  // so that a field left unwritten shows
+    unsigned char* start = storage.data() + (8 - reinterpret_cast<uintptr_t>(storage.data()) % 8) % 8 + misalignment;
+    ASSERT_EQ(reinterpret_cast<uintptr_t>(start) % 8, misalignment);
+    ASSERT_EQ(rp_pick(scene, &kCamera, xy.data(), n, reinterpret_cast<rp_hit*>(start), nullptr), RP_OK)
+        << rp_last_error();
+    size_t differences = 0;
+    for (size_t i = 0; i < n; ++i) {
+      rp_hit hit;
+      std::memcpy(&hit, start + i * sizeof(rp_hit), sizeof hit);
+      differences += !same_hit_bits(expected[i], hit);
+    }
+    EXPECT_EQ(differences, 0u) << "output array at an address " << misalignment << " past 8-byte alignment";
+  }
 }
 
 // Picks running while the scene is changed and committed each see one whole commit: the state
