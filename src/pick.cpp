@@ -9,8 +9,6 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <cstdint>
-#include <cstring>
 #include <limits>
 
 namespace rp {
@@ -289,50 +287,22 @@ void sort_by_tile(Context& context, const Tiling& tiling, const float* xy, size_
   });
 }
 
-// Copies hit to *out with non-temporal stores, which go to memory without first reading the
-// output's cache lines: a batch's results are written once and read later by the caller, and
-// reading them in cost more than it saved (see unpermute). An rp_hit needs only 4-byte alignment,
-// hence the two widths.
-inline void stream_hit(const rp_hit& hit, rp_hit* out, bool aligned8) {
-  static_assert(sizeof(rp_hit) % 8 == 0, "an rp_hit is a whole number of 8-byte words");
-  if (aligned8) {
-    long long words[sizeof(rp_hit) / 8];
-    std::memcpy(words, &hit, sizeof hit);
-    long long* to = reinterpret_cast<long long*>(out);
-    for (size_t k = 0; k < sizeof(rp_hit) / 8; ++k) _mm_stream_si64(to + k, words[k]);
-  } else {
-    int words[sizeof(rp_hit) / 4];
-    std::memcpy(words, &hit, sizeof hit);
-    int* to = reinterpret_cast<int*>(out);
-    for (size_t k = 0; k < sizeof(rp_hit) / 4; ++k) _mm_stream_si32(to + k, words[k]);
-  }
-}
-
 // Back to input order: hits[i] = sorted[rank[i]]. A gather (random reads, writes in sequence)
-// measured x1.05-1.12 faster than scattering by the inverse permutation, and scattering straight
-// from the packets with the destinations prefetched x0.85-1.02 of it; prefetching the gather's
-// reads gained nothing. A miss is rewritten from its outcome byte rather than read back
-// (x1.05-1.19: fewer random reads, and misses are never stored). Writing past the cache measured
-// x1.13-1.42 per batch, and x1.02-1.24 when the caller then reads every result (batches of 8k,
-// 64k and 1M clicks).
+// measured x1.05-1.12 faster than scattering by the inverse permutation; prefetching the reads
+// or streaming the writes past the cache gained nothing. A miss is rewritten from its outcome
+// byte rather than read back (x1.05-1.19: fewer random reads, and misses are never stored).
 void unpermute(Context& context, const rp_hit* sorted, const uint8_t* outcome, const uint32_t* rank, size_t n,
                rp_hit* hits) {
-  const bool aligned8 = reinterpret_cast<uintptr_t>(hits) % 8 == 0;
   context.run([&] {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
       for (size_t i = r.begin(); i < r.end(); ++i) {
         const uint32_t at = rank[i];
         const uint8_t what = outcome[at];
-        rp_hit hit;
         if (what == kHit)
-          hit = sorted[at];
+          hits[i] = sorted[at];
         else
-          write_miss(hit, what == kInvalid ? RP_HIT_INVALID_INPUT : 0);
-        stream_hit(hit, hits + i, aligned8);
+          write_miss(hits[i], what == kInvalid ? RP_HIT_INVALID_INPUT : 0);
       }
-      // Non-temporal stores are not ordered with the release that ends this task: fence them so
-      // that whoever reads the results after the batch sees them.
-      _mm_sfence();
     });
   });
 }

@@ -115,8 +115,8 @@ TEST(Batch, ConcurrentPicksOnOneScene) {
 }
 
 TEST(Batch, OutputWithOnlyTheAlignmentOfItsFields) {
-  // alignof(rp_hit) is 4, so an engine may hand over an array that is not 8-byte aligned; the
-  // results are written with stores of another width then, and must come out the same.
+  // alignof(rp_hit) is 4, so an engine may hand over an array that is not 8-byte aligned: the
+  // results must come out the same, every field written.
   Context context;
   Scene scene(context);
   fill_scene(scene, 7, 0, 2000);
