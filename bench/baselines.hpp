@@ -18,6 +18,8 @@ struct NaiveTarget {
   const void* snapshot;  // rp::Snapshot, for the id lookup
 };
 void naive_pick(const NaiveTarget& target, const rp_camera& camera, const float* xy, size_t count, rp_hit* hits);
+// World rays in input order on one thread, each normalised and traced with one rtcIntersect1.
+void naive_intersect(const NaiveTarget& target, const rp_ray* rays, size_t count, rp_hit* hits);
 
 // Tests every sphere with the textbook float formula (b^2 - c, nearest positive root), as the
 // tutorial does; only the id and distance are written.

@@ -211,7 +211,7 @@ class Bench {
 
   void run() {
     const size_t rows = 5 * 3 + s_.scaling.size() - 1;
-    progress_.total = int(rows + 6 + 4);
+    progress_.total = int(rows + 6 + 4 + 2);
     const int grid = s_.terrain_grid, mixed_grid = s_.mixed_grid;
     const size_t shapes = s_.shapes, mixed = s_.mixed_spheres;
     const std::string k = options_.quick ? "" : "k";
@@ -265,6 +265,7 @@ class Bench {
       }, true);
       rp_prototype_destroy(proto);
     }
+    world_rays();
     motion_and_gltf();
     std::fprintf(stderr, "\r\033[K");
 
@@ -294,6 +295,46 @@ class Bench {
   static double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
+  }
+
+  // rp_intersect on the uniform clicks' rays handed over as world rays, against the naive loop
+  // over the same rays, alternating batch by batch.
+  void world_rays() {
+    std::vector<rp_ray> world(s_.clicks);
+    for (size_t i = 0; i < s_.clicks; ++i)
+      check(rp_camera_ray(&camera_, clicks_[0][2 * i], clicks_[0][2 * i + 1], &world[i]), "making a world ray");
+    struct Case {
+      std::string name;
+      std::function<void(rp_scene)> add;
+    };
+    const std::vector<Case> cases = {
+        {"terrain", [&](rp_scene scene) { add_terrain(scene, s_.terrain_grid, 1); }},
+        {"spheres", [&](rp_scene scene) {
+           const auto spheres = make_spheres(s_.shapes, 7, 1);
+           check(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), "adding spheres");
+         }},
+    };
+    for (const Case& c : cases) {
+      progress_.step("rp_intersect on " + c.name);
+      rp_scene scene;
+      check(rp_scene_create(context_, &scene), "creating a scene");
+      c.add(scene);
+      check(rp_scene_commit(scene), "committing");
+      const auto snapshot = scene->scene.snapshot();
+      const NaiveTarget naive{snapshot->top, snapshot.get()};
+      std::vector<double> ours, theirs;
+      for (int b = 0; b < s_.batches; ++b) {
+        Clock::time_point start = Clock::now();
+        check(rp_intersect(scene, world.data(), world.size(), hits_.data(), nullptr), "rp_intersect");
+        ours.push_back(double(world.size()) / seconds_since(start) / 1e6);
+        start = Clock::now();
+        naive_intersect(naive, world.data(), world.size(), hits_.data());
+        theirs.push_back(double(world.size()) / seconds_since(start) / 1e6);
+      }
+      report_.figures.push_back({"rp_intersect on " + c.name + ", the uniform clicks as world rays", median(ours),
+                                 "Mray/s", "the naive loop over the same rays", median(theirs)});
+      rp_scene_destroy(scene);
+    }
   }
 
   // Commit after moving 10% of the spheres against a full rebuild; memory of many instances
