@@ -37,6 +37,7 @@ raypick_sources = files(
   'src/mesh.cpp',
   'src/pick.cpp',
   'src/prototype.cpp',
+  'src/ray_order.cpp',
   'src/scene.cpp',
   'src/shapes/box.cpp',
   'src/shapes/sphere.cpp',

@@ -1,5 +1,7 @@
 #include "pick.hpp"
 
+#include "ray_order.hpp"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -206,6 +208,81 @@ void trace_click_packet(const Snapshot& snapshot, const Camera& camera, const fl
   }
 }
 
+// Up to 16 sorted world rays: as one packet, like trace_click_packet, where they are coherent,
+// and one by one where they are not. A ray that fails the checks of WorldRaySource is an
+// invalid-input miss, one with tmin > tmax a plain miss.
+void trace_ray_packet(const Snapshot& snapshot, const rp_ray* in, size_t n, float limit, float spread, rp_hit* hits,
+                      uint8_t* outcome, PhaseTicks* ticks) {
+  const uint64_t t0 = ticks ? __rdtsc() : 0;
+  const WorldRaySource source{in, limit};
+  alignas(64) int valid[kPacket];
+  alignas(64) RTCRayHit16 rh;
+  Ray rays[kPacket];
+  RayStatus status[kPacket];
+  for (size_t lane = 0; lane < kPacket; ++lane) {
+    status[lane] = lane < n ? source.make(lane, rays[lane]) : RayStatus::empty;
+    if (status[lane] != RayStatus::ok) rays[lane] = Ray{{0, 0, 0}, {0, 0, 1}, 0, 0};
+    valid[lane] = status[lane] == RayStatus::ok ? -1 : 0;
+    const Ray& ray = rays[lane];
+    rh.ray.org_x[lane] = ray.origin[0];
+    rh.ray.org_y[lane] = ray.origin[1];
+    rh.ray.org_z[lane] = ray.origin[2];
+    rh.ray.dir_x[lane] = ray.direction[0];
+    rh.ray.dir_y[lane] = ray.direction[1];
+    rh.ray.dir_z[lane] = ray.direction[2];
+    rh.ray.tnear[lane] = ray.tnear;
+    rh.ray.tfar[lane] = ray.tfar;
+    rh.ray.time[lane] = 0.0f;
+    rh.ray.mask[lane] = 0xFFFFFFFFu;
+    rh.ray.id[lane] = 0;
+    rh.ray.flags[lane] = 0;
+    rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+  }
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  const uint64_t t1 = ticks ? __rdtsc() : 0;
+  if (packet_coherent(rays, valid, n, spread)) {
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcIntersect16(valid, snapshot.top, &context, &rh);
+  } else {
+    for (size_t lane = 0; lane < n; ++lane) {
+      if (!valid[lane]) continue;
+      RTCRayHit single;
+      init_single(single, rays[lane]);
+      rtcIntersect1(snapshot.top, &context, &single);
+      rh.ray.tfar[lane] = single.ray.tfar;
+      rh.hit.Ng_x[lane] = single.hit.Ng_x;
+      rh.hit.Ng_y[lane] = single.hit.Ng_y;
+      rh.hit.Ng_z[lane] = single.hit.Ng_z;
+      rh.hit.u[lane] = single.hit.u;
+      rh.hit.v[lane] = single.hit.v;
+      rh.hit.primID[lane] = single.hit.primID;
+      rh.hit.geomID[lane] = single.hit.geomID;
+      rh.hit.instID[0][lane] = single.hit.instID[0];
+    }
+  }
+  const uint64_t t2 = ticks ? __rdtsc() : 0;
+  for (size_t lane = 0; lane < n; ++lane) {
+    if (status[lane] == RayStatus::invalid) {
+      outcome[lane] = kInvalid;
+    } else if (!valid[lane] || rh.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) {
+      outcome[lane] = kMiss;
+    } else {
+      outcome[lane] = kHit;
+      write_hit(snapshot, rays[lane].origin, rays[lane].direction, rh.ray.tfar[lane], rh.hit.Ng_x[lane],
+                rh.hit.Ng_y[lane], rh.hit.Ng_z[lane], rh.hit.u[lane], rh.hit.v[lane], rh.hit.instID[0][lane],
+                rh.hit.geomID[lane], rh.hit.primID[lane], hits[lane]);
+    }
+  }
+  if (ticks) {
+    const uint64_t t3 = __rdtsc();
+    ticks->setup += t1 - t0;
+    ticks->trace += t2 - t1;
+    ticks->write += t3 - t2;
+  }
+}
+
 // Screen tiles for bucketing clicks: neighbouring rays walk the same BVH nodes.
 struct Tiling {
   float x0, y0, inverse_size;
@@ -234,57 +311,79 @@ struct Tiling {
   uint32_t count() const { return columns * rows; }
 };
 
-// Counting sort of clicks[0..n) by tile: each click's position in tile order into scratch.rank
-// (written in input order) and the clicks themselves into scratch.sorted_xy, so that tracing
-// reads them in sequence. O(n), in parallel over `blocks` contiguous blocks of the input (each
-// counts, then scatters its own clicks), and stable: the result is the one stable order, however
-// many blocks or threads computed it. (Sorting by row of tiles first, then each row by column in
-// cache, measured x0.85-0.96.)
-void sort_by_tile(Context& context, const Tiling& tiling, const float* xy, size_t n, Scratch& scratch) {
-  const size_t tiles = tiling.count();
+// Counting sort of n items by key (key_of(i) < keys): each item's position in key order into
+// scratch.rank (written in input order), and place(i, at) copies item i to that position, so that
+// tracing reads the items in sequence; destination(at) is where it goes, for prefetching. O(n), in
+// parallel over `blocks` contiguous blocks of the input (each counts, then scatters its own
+// items), and stable: the result is the one stable order, however many blocks or threads computed
+// it. (Sorting clicks by row of tiles first, then each row by column in cache, measured
+// x0.85-0.96.)
+template <class KeyOf, class Place, class Destination>
+void counting_sort(Context& context, size_t n, size_t keys, Scratch& scratch, const KeyOf& key_of, const Place& place,
+                   const Destination& destination) {
   const unsigned wanted = pick_tuning().sort_blocks ? pick_tuning().sort_blocks : context.thread_count();
   const size_t blocks = std::min<size_t>(std::max<size_t>(wanted, 1), std::max<size_t>(n / 65536, 1));
   const size_t block_size = (n + blocks - 1) / blocks;
   scratch.tile.resize(n);
   scratch.rank.resize(n);
-  scratch.sorted_xy.resize(2 * n);
-  // bucket_start[b * tiles + t]: how many clicks of block b fall in tile t, then where they go.
+  // bucket_start[b * keys + k]: how many items of block b have key k, then where they go.
   std::vector<uint32_t>& start = scratch.bucket_start;
-  start.assign(blocks * tiles, 0);
+  start.assign(blocks * keys, 0);
   context.run([&] {
     tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
-      uint32_t* count = &start[b * tiles];
+      uint32_t* count = &start[b * keys];
       for (size_t i = b * block_size, end = std::min(n, i + block_size); i < end; ++i) {
-        const uint32_t tile = tiling.tile(xy[2 * i], xy[2 * i + 1]);
-        scratch.tile[i] = tile;
-        ++count[tile];
+        const uint32_t key = key_of(i);
+        scratch.tile[i] = key;
+        ++count[key];
       }
     });
   });
   uint32_t position = 0;
-  for (size_t t = 0; t < tiles; ++t)
+  for (size_t k = 0; k < keys; ++k)
     for (size_t b = 0; b < blocks; ++b) {
-      const uint32_t count = start[b * tiles + t];
-      start[b * tiles + t] = position;
+      const uint32_t count = start[b * keys + k];
+      start[b * keys + k] = position;
       position += count;
     }
   context.run([&] {
     tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
-      uint32_t* next = &start[b * tiles];
+      uint32_t* next = &start[b * keys];
       for (size_t i = b * block_size, end = std::min(n, i + block_size); i < end; ++i) {
-        // The counter 16 clicks ahead, and the destination 32 ahead from its counter as it stands
+        // The counter 16 items ahead, and the destination 32 ahead from its counter as it stands
         // now (the same or the next cache line): x1.02-1.08; either alone gained less or nothing.
         if (i + 32 < end) {
           __builtin_prefetch(&next[scratch.tile[i + 16]], 1);
-          __builtin_prefetch(&scratch.sorted_xy[2 * next[scratch.tile[i + 32]]], 1);
+          __builtin_prefetch(destination(next[scratch.tile[i + 32]]), 1);
         }
         const uint32_t at = next[scratch.tile[i]]++;
         scratch.rank[i] = at;
-        scratch.sorted_xy[2 * at] = xy[2 * i];
-        scratch.sorted_xy[2 * at + 1] = xy[2 * i + 1];
+        place(i, at);
       }
     });
   });
+}
+
+// Clicks by screen tile into scratch.sorted_xy.
+void sort_by_tile(Context& context, const Tiling& tiling, const float* xy, size_t n, Scratch& scratch) {
+  scratch.sorted_xy.resize(2 * n);
+  float* sorted = scratch.sorted_xy.data();
+  counting_sort(
+      context, n, tiling.count(), scratch, [&](size_t i) { return tiling.tile(xy[2 * i], xy[2 * i + 1]); },
+      [&](size_t i, uint32_t at) {
+        sorted[2 * at] = xy[2 * i];
+        sorted[2 * at + 1] = xy[2 * i + 1];
+      },
+      [&](uint32_t at) { return &sorted[2 * at]; });
+}
+
+// World rays by the ordering's key into scratch.sorted_rays.
+void sort_rays(Context& context, const RayOrdering& ordering, const rp_ray* rays, size_t n, Scratch& scratch) {
+  scratch.sorted_rays.resize(n);
+  rp_ray* sorted = scratch.sorted_rays.data();
+  counting_sort(
+      context, n, ordering.key_count(), scratch, [&](size_t i) { return ordering.key(rays[i]); },
+      [&](size_t i, uint32_t at) { sorted[at] = rays[i]; }, [&](uint32_t at) { return &sorted[at]; });
 }
 
 // Back to input order: hits[i] = sorted[rank[i]]. A gather (random reads, writes in sequence)
@@ -326,10 +425,11 @@ class ScratchLease {
   std::unique_ptr<Scratch> scratch_;
 };
 
-// Traces the n sorted clicks in parallel packets of 16, formed from positions in order (so results
-// do not depend on how threads are scheduled); outcomes and hits in the same order.
-void trace_clicks_parallel(Context& context, const Snapshot& snapshot, const Camera& camera, const float* xy,
-                           size_t n, float limit, rp_hit* hits, uint8_t* outcome, PickStats* stats) {
+// Traces n sorted queries in parallel packets of 16, formed from positions in order (so results do
+// not depend on how threads are scheduled): trace_packet(begin, count, ticks) traces positions
+// [begin, begin + count) and writes their outcomes and hits at the same positions.
+template <class TracePacket>
+void trace_parallel(Context& context, size_t n, PickStats* stats, const TracePacket& trace_packet) {
   std::atomic<uint64_t> setup{0}, trace{0}, write{0};
   context.run([&] {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, (n + kPacket - 1) / kPacket, kRaysPerTask / kPacket),
@@ -337,8 +437,7 @@ void trace_clicks_parallel(Context& context, const Snapshot& snapshot, const Cam
                         PhaseTicks ticks;
                         for (size_t p = r.begin(); p < r.end(); ++p) {
                           const size_t begin = p * kPacket;
-                          trace_click_packet(snapshot, camera, xy + 2 * begin, std::min(kPacket, n - begin), limit,
-                                             hits + begin, outcome + begin, stats ? &ticks : nullptr);
+                          trace_packet(begin, std::min(kPacket, n - begin), stats ? &ticks : nullptr);
                         }
                         if (stats) {
                           setup += ticks.setup;
@@ -352,6 +451,38 @@ void trace_clicks_parallel(Context& context, const Snapshot& snapshot, const Cam
     stats->setup += tick * double(setup.load());
     stats->trace += tick * double(trace.load());
     stats->write += tick * double(write.load());
+  }
+}
+
+// The sorted path that clicks and world rays share, chunk by chunk: sort(base, n, scratch) puts
+// the chunk's queries in trace order (writing scratch.rank), trace(scratch, begin, lanes, hits,
+// outcome, ticks) traces a packet of them in that order, and the hits go back to input order.
+template <class Sort, class Trace>
+void trace_sorted(Context& context, size_t count, rp_hit* hits, PickStats* stats, const Sort& sort,
+                  const Trace& trace) {
+  ScratchLease scratch(context);
+  const size_t chunk = std::min<size_t>(std::max(pick_tuning().chunk, 1u), kMaxChunk);
+  // Parallel passes are timed on the wall clock; times threads, they compare with summed packet time.
+  const double threads_used = double(context.thread_count());
+  for (size_t base = 0; base < count; base += chunk) {
+    const size_t n = std::min(chunk, count - base);
+    const auto sort_start = std::chrono::steady_clock::now();
+    sort(base, n, *scratch);
+    if (stats) stats->sort += threads_used * std::chrono::duration<double>(std::chrono::steady_clock::now() - sort_start).count();
+
+    // Queries straight from their sorted copies, hits in sorted order: both in sequence in memory.
+    scratch->sorted_hits.resize(n);
+    scratch->sorted_outcome.resize(n);
+    rp_hit* sorted_hits = scratch->sorted_hits.data();
+    uint8_t* sorted_outcome = scratch->sorted_outcome.data();
+    trace_parallel(context, n, stats, [&](size_t begin, size_t lanes, PhaseTicks* ticks) {
+      trace(*scratch, begin, lanes, sorted_hits + begin, sorted_outcome + begin, ticks);
+    });
+
+    // Back to input order in a pass of its own.
+    const auto write_start = std::chrono::steady_clock::now();
+    unpermute(context, sorted_hits, sorted_outcome, scratch->rank.data(), n, hits + base);
+    if (stats) stats->write += threads_used * std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
   }
 }
 
@@ -370,47 +501,51 @@ void pick(const Scene& scene, const Camera& camera, const float* xy, size_t coun
     return;
   }
   Context& context = threads ? *threads : scene.context();
-  ScratchLease scratch(context);
   const Tiling tiling(camera.viewport(), pick_tuning().tile);
-  const size_t chunk = std::min<size_t>(std::max(pick_tuning().chunk, 1u), kMaxChunk);
-  for (size_t base = 0; base < count; base += chunk) {
-    const size_t n = std::min(chunk, count - base);
-    auto sort_start = std::chrono::steady_clock::now();
-    sort_by_tile(context, tiling, xy + 2 * base, n, *scratch);
-    // Parallel passes are timed on the wall clock; times threads, they compare with summed packet time.
-    const double threads_used = double(context.thread_count());
-    if (stats) stats->sort += threads_used * std::chrono::duration<double>(std::chrono::steady_clock::now() - sort_start).count();
-
-    // Rays straight from the sorted clicks, hits in tile order: both in sequence in memory.
-    scratch->sorted_hits.resize(n);
-    scratch->sorted_outcome.resize(n);
-    rp_hit* sorted_hits = scratch->sorted_hits.data();
-    uint8_t* sorted_outcome = scratch->sorted_outcome.data();
-    trace_clicks_parallel(context, *snapshot, camera, scratch->sorted_xy.data(), n, limit, sorted_hits,
-                          sorted_outcome, stats);
-
-    // Back to input order in a pass of its own.
-    const auto write_start = std::chrono::steady_clock::now();
-    unpermute(context, sorted_hits, sorted_outcome, scratch->rank.data(), n, hits + base);
-    if (stats) stats->write += threads_used * std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
-  }
+  trace_sorted(
+      context, count, hits, stats,
+      [&](size_t base, size_t n, Scratch& scratch) { sort_by_tile(context, tiling, xy + 2 * base, n, scratch); },
+      [&](Scratch& scratch, size_t begin, size_t lanes, rp_hit* out, uint8_t* outcome, PhaseTicks* ticks) {
+        trace_click_packet(*snapshot, camera, scratch.sorted_xy.data() + 2 * begin, lanes, limit, out, outcome,
+                           ticks);
+      });
 }
 
 void intersect(const Scene& scene, const rp_ray* rays, size_t count, rp_hit* hits, float max_distance) {
-  const WorldRaySource source{rays, limit_of(max_distance)};
+  const float limit = limit_of(max_distance);
   const std::shared_ptr<const Snapshot> snapshot = scene.snapshot();
-  auto make = [&](size_t j, Ray& ray) { return source.make(j, ray); };
-  auto out = [&](size_t j) -> rp_hit& { return hits[j]; };
   if (count <= kSmallBatch || !snapshot || !snapshot->top) {
-    trace_single(snapshot.get(), 0, count, make, out);
+    const WorldRaySource source{rays, limit};
+    trace_single(
+        snapshot.get(), 0, count, [&](size_t j, Ray& ray) { return source.make(j, ray); },
+        [&](size_t j) -> rp_hit& { return hits[j]; });
     return;
   }
-  // World rays come in no known order, so they are traced one by one, in parallel blocks.
-  scene.context().run([&] {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, count, kRaysPerTask), [&](const tbb::blocked_range<size_t>& r) {
-      trace_single(snapshot.get(), r.begin(), r.end(), make, out);
+  RTCBounds bounds;
+  rtcGetSceneBounds(snapshot->top, &bounds);
+  const float dx = bounds.upper_x - bounds.lower_x, dy = bounds.upper_y - bounds.lower_y,
+              dz = bounds.upper_z - bounds.lower_z;
+  Context& context = scene.context();
+  const RayOrdering ordering = plan_ray_order(context, rays, count, std::sqrt(dx * dx + dy * dy + dz * dz));
+  if (ordering.order == RayOrder::input) {
+    // No order that would pay for sorting: one by one, in parallel blocks.
+    const WorldRaySource source{rays, limit};
+    context.run([&] {
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, count, kRaysPerTask), [&](const tbb::blocked_range<size_t>& r) {
+        trace_single(snapshot.get(), r.begin(), r.end(), [&](size_t j, Ray& ray) { return source.make(j, ray); },
+                     [&](size_t j) -> rp_hit& { return hits[j]; });
+      });
     });
-  });
+    return;
+  }
+  // As pick, with rays bucketed by the ordering's key instead of clicks by tile.
+  trace_sorted(
+      context, count, hits, nullptr,
+      [&](size_t base, size_t n, Scratch& scratch) { sort_rays(context, ordering, rays + base, n, scratch); },
+      [&](Scratch& scratch, size_t begin, size_t lanes, rp_hit* out, uint8_t* outcome, PhaseTicks* ticks) {
+        trace_ray_packet(*snapshot, scratch.sorted_rays.data() + begin, lanes, limit, ordering.spread, out, outcome,
+                         ticks);
+      });
 }
 
 }  // namespace rp

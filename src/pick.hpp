@@ -28,6 +28,8 @@ PickTuning& pick_tuning();  // process-wide; only the benchmark changes it
 // phases (timing perturbs the batch slightly; the C API passes neither).
 void pick(const Scene& scene, const Camera& camera, const float* xy, size_t count, rp_hit* hits,
           float max_distance, Context* threads = nullptr, PickStats* stats = nullptr);
+// Large batches of coherent world rays (from one eye, or nearly parallel) are sorted and traced in
+// packets like clicks; others one by one.
 void intersect(const Scene& scene, const rp_ray* rays, size_t count, rp_hit* hits, float max_distance);
 
 }  // namespace rp

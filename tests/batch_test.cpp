@@ -1,6 +1,6 @@
 // Batches: input order, bit-identical results whatever the threads do, concurrent picks on one
-// scene (also while it is being changed and committed), batches beyond one internal chunk, and
-// output arrays with only the alignment of their fields.
+// scene (also while it is being changed and committed), batches beyond one internal chunk, output
+// arrays with only the alignment of their fields, and coherent world rays traced in packets.
 #include "support.hpp"
 
 #include <atomic>
@@ -136,6 +136,50 @@ TEST(Batch, OutputWithOnlyTheAlignmentOfItsFields) {
       differences += !same_hit_bits(expected[i], hit);
     }
     EXPECT_EQ(differences, 0u) << "output array at an address " << misalignment << " past 8-byte alignment";
+  }
+}
+
+TEST(Batch, CoherentWorldRaysBitIdenticalToSingleRaysAndAcrossThreadCounts) {
+  // Rays from one eye (the clicks' camera rays) and parallel rays from a plane: large batches of
+  // either are sorted and traced in packets, which must not change a single bit.
+  Context two(2), one(1);
+  Scene scene_two(two), scene_one(one);
+  fill_scene(scene_two, 9, 0, 3000);
+  fill_scene(scene_one, 9, 0, 3000);
+  // Batches this large: smaller ones are traced one by one.
+  const std::vector<float> xy = random_clicks(300000, 10, 1920, 1080);
+  std::vector<rp_ray> eye(xy.size() / 2);
+  for (size_t i = 0; i < eye.size(); ++i) ASSERT_EQ(rp_camera_ray(&kCamera, xy[2 * i], xy[2 * i + 1], &eye[i]), RP_OK);
+  // Bad rays among them are answered as such, wherever the sort puts them.
+  eye[5].direction[0] = eye[5].direction[1] = eye[5].direction[2] = 0.0f;
+  eye[6].origin[1] = NAN;
+  eye[7].tmin = 5.0f, eye[7].tmax = 1.0f;
+  // Parallel rays are sorted only when there are many to each region of their plane.
+  const std::vector<float> plane = random_clicks(300000, 11, 120, 68);
+  std::vector<rp_ray> parallel(plane.size() / 2);
+  for (size_t i = 0; i < parallel.size(); ++i)
+    parallel[i] = rp_ray{{plane[2 * i] - 60, plane[2 * i + 1] - 34, 40}, {0.01f, 0.02f, -1}, 0, INFINITY};
+  for (const std::vector<rp_ray>* rays : {&eye, &parallel}) {
+    const char* kind = rays == &eye ? "eye rays" : "parallel rays";
+    std::vector<rp_hit> batch(rays->size()), again(rays->size());
+    ASSERT_EQ(rp_intersect(scene_two, rays->data(), rays->size(), batch.data(), nullptr), RP_OK);
+    ASSERT_EQ(rp_intersect(scene_one, rays->data(), rays->size(), again.data(), nullptr), RP_OK);
+    EXPECT_EQ(count_differences(batch, again), 0u) << kind << ": 1 thread and 2 threads differ";
+    if (rays == &eye) {
+      EXPECT_EQ(batch[5].flags, RP_HIT_INVALID_INPUT);
+      EXPECT_EQ(batch[6].flags, RP_HIT_INVALID_INPUT);
+      EXPECT_EQ(batch[7].flags, 0u);
+      for (int i = 5; i <= 7; ++i) EXPECT_EQ(batch[i].id, RP_INVALID_ID) << "ray " << i;
+    }
+    size_t differences = 0, hits = 0;
+    for (size_t i = 0; i < rays->size(); i += 97) {
+      rp_hit single;
+      ASSERT_EQ(rp_intersect(scene_two, &(*rays)[i], 1, &single, nullptr), RP_OK);
+      differences += !same_hit_bits(single, batch[i]);
+      hits += single.id != RP_INVALID_ID;
+    }
+    EXPECT_EQ(differences, 0u) << kind << ": a batch and the same rays one by one differ";
+    EXPECT_GT(hits, rays->size() / 97 / 4) << kind;
   }
 }
 

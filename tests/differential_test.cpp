@@ -523,3 +523,47 @@ TEST(Differential, WorldRaysMatchTheDoublePrecisionReference) {
   EXPECT_GE(double(tally.agree) / tally.rays, 0.999);
   EXPECT_GE(tally.hits, tally.rays / 3);
 }
+
+// Batches that raypick sorts and traces in packets: rays from one eye point into a dense cone, and
+// parallel rays from a plane of origins, each in random order and with directions of any length.
+TEST(Differential, CoherentWorldRaysMatchTheDoublePrecisionReference) {
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  auto uniform = [&](float a, float b) { return a + (b - a) * unit(rng); };
+  Context context;
+  Tally tally;
+  // Batches this large: smaller ones are traced one by one.
+  for (int s = 0; s < 2; ++s) {
+    Scene scene(context);
+    const Scenery scenery = random_scenery(rng, scene);
+    const Reference reference(scenery);
+    std::vector<rp_ray> rays;
+    if (s % 2 == 0) {
+      const glm::vec3 eye(uniform(-10, 10), uniform(-10, 10), 90);
+      for (int i = 0; i < 300000; ++i) {
+        glm::vec3 d = glm::vec3(uniform(-25, 25), uniform(-25, 25), 0) - eye;
+        d *= std::pow(10.0f, uniform(-1, 1)) / glm::length(d);
+        rays.push_back(rp_ray{{eye.x, eye.y, eye.z}, {d.x, d.y, d.z}, unit(rng) < 0.8f ? 0.0f : uniform(0, 60),
+                              unit(rng) < 0.7f ? INFINITY : uniform(60, 200)});
+      }
+    } else {
+      const glm::vec3 d(uniform(-0.1f, 0.1f), -uniform(0.5f, 2.0f), uniform(-0.1f, 0.1f));
+      for (int i = 0; i < 300000; ++i)
+        rays.push_back(rp_ray{{uniform(-50, 50), 80, uniform(-50, 50)}, {d.x, d.y, d.z},
+                              unit(rng) < 0.8f ? 0.0f : uniform(0, 40), unit(rng) < 0.7f ? INFINITY : uniform(40, 200)});
+    }
+    rp_query query = {s == 1 ? 150.0f : 0.0f, 0};
+    std::vector<rp_hit> hits(rays.size());
+    ASSERT_EQ(rp_intersect(scene, rays.data(), rays.size(), hits.data(), &query), RP_OK);
+    for (size_t i = 0; i < rays.size(); ++i) {
+      const rp_ray& r = rays[i];
+      const dvec3 o(vec(r.origin)), d(vec(r.direction));
+      const double limit = query.max_distance > 0 ? std::min<double>(r.tmax, query.max_distance) : r.tmax;
+      judge(reference.trace(o, d, r.tmin, limit), hits[i], o, d, tally, s % 2 ? "parallel ray" : "eye ray");
+    }
+  }
+  report("rp_intersect, coherent batches", tally);
+  EXPECT_EQ(tally.failed, 0u);
+  EXPECT_GE(double(tally.agree) / tally.rays, 0.999);
+  EXPECT_GE(tally.hits, tally.rays / 4);
+}

@@ -1,0 +1,169 @@
+#include "ray_order.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
+#include <algorithm>
+#include <bitset>
+#include <cmath>
+
+namespace rp {
+
+namespace {
+
+// Directions are binned on the faces of a cube, kDirectionCells to a face's edge: rays from one
+// camera then sort much as their clicks would (about 80 rays to a cell for 1M clicks at 60 degrees).
+constexpr uint32_t kDirectionCells = 256;
+// Origins on a grid of kOriginCells to an axis over the batch's origins, in Morton order.
+constexpr uint32_t kOriginCells = 64;
+// The coarse grids that a sample of the batch is counted on to judge its coherence.
+constexpr uint32_t kCoarseDirectionCells = 16, kCoarseOriginCells = 16;
+constexpr size_t kSample = 4096;
+// Smaller batches are not sorted: the key space is large (393k direction cells), and 64k camera
+// rays sorted measured x0.70-1.19 of the same traced one by one, 256k x0.94-1.81, 1M x0.99-2.03.
+constexpr size_t kMinSorted = size_t(1) << 18;
+
+uint32_t clamp_cell(float value, uint32_t count) {
+  if (!(value >= 0.0f)) return 0;  // also NaN
+  if (value >= float(count)) return count - 1;
+  return static_cast<uint32_t>(value);
+}
+
+bool finite3(const float v[3]) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
+
+// Cube face and cell of a direction; 0 for a zero or non-finite one.
+uint32_t direction_cell(const float d[3], uint32_t cells) {
+  const float ax = std::fabs(d[0]), ay = std::fabs(d[1]), az = std::fabs(d[2]);
+  uint32_t face;
+  float major, u, v;
+  if (ax >= ay && ax >= az) {
+    face = d[0] < 0.0f;
+    major = ax, u = d[1], v = d[2];
+  } else if (ay >= az) {
+    face = 2 + (d[1] < 0.0f);
+    major = ay, u = d[0], v = d[2];
+  } else {
+    face = 4 + (d[2] < 0.0f);
+    major = az, u = d[0], v = d[1];
+  }
+  if (!(major > 0.0f) || !(major < INFINITY)) return 0;
+  const float scale = 0.5f * float(cells) / major, half = 0.5f * float(cells);
+  return (face * cells + clamp_cell(u * scale + half, cells)) * cells + clamp_cell(v * scale + half, cells);
+}
+
+uint32_t spread_bits(uint32_t x) {  // 6 bits -> every third bit
+  uint32_t r = 0;
+  for (int b = 0; b < 6; ++b) r |= ((x >> b) & 1u) << (3 * b);
+  return r;
+}
+
+struct Extent {
+  float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+};
+
+Extent origin_extent(Context& context, const rp_ray* rays, size_t n) {
+  Extent all;
+  context.run([&] {
+    all = tbb::parallel_reduce(
+        tbb::blocked_range<size_t>(0, n, 65536), Extent{},
+        [&](const tbb::blocked_range<size_t>& r, Extent e) {
+          for (size_t i = r.begin(); i < r.end(); ++i) {
+            if (!finite3(rays[i].origin)) continue;
+            for (int k = 0; k < 3; ++k) {
+              e.lo[k] = std::min(e.lo[k], rays[i].origin[k]);
+              e.hi[k] = std::max(e.hi[k], rays[i].origin[k]);
+            }
+          }
+          return e;
+        },
+        [](Extent a, const Extent& b) {
+          for (int k = 0; k < 3; ++k) {
+            a.lo[k] = std::min(a.lo[k], b.lo[k]);
+            a.hi[k] = std::max(a.hi[k], b.hi[k]);
+          }
+          return a;
+        });
+  });
+  return all;
+}
+
+}  // namespace
+
+size_t RayOrdering::key_count() const {
+  if (order == RayOrder::by_direction) return 6 * kDirectionCells * kDirectionCells;
+  if (order == RayOrder::by_origin) return size_t(kOriginCells) * kOriginCells * kOriginCells;
+  return 1;
+}
+
+uint32_t RayOrdering::key(const rp_ray& ray) const {
+  if (order == RayOrder::by_direction) return direction_cell(ray.direction, kDirectionCells);
+  if (order != RayOrder::by_origin) return 0;
+  uint32_t key = 0;
+  for (int k = 0; k < 3; ++k)
+    key |= spread_bits(clamp_cell((ray.origin[k] - lo[k]) * cells_per_unit[k], kOriginCells)) << k;
+  return key;
+}
+
+// Coherent enough to sort: a large batch and, with origins close together, many rays to each
+// direction (a coarse cell spans about six degrees; 1M camera rays at 60 degrees put about 12k in
+// each); with origins apart, nearly parallel rays (a sample within four coarse direction cells)
+// and many to each region of origins. Anything else, random rays above all, is traced in input
+// order.
+RayOrdering plan_ray_order(Context& context, const rp_ray* rays, size_t n, float scene_size) {
+  RayOrdering plan;
+  if (n < kMinSorted) return plan;
+  const Extent extent = origin_extent(context, rays, n);
+  float widest = 0.0f;
+  for (int k = 0; k < 3; ++k)
+    if (extent.hi[k] >= extent.lo[k]) widest = std::max(widest, extent.hi[k] - extent.lo[k]);
+  if (!(widest < INFINITY)) return plan;
+  plan.spread = 0.05f * widest;
+
+  std::bitset<6 * kCoarseDirectionCells * kCoarseDirectionCells> directions;
+  std::bitset<kCoarseOriginCells * kCoarseOriginCells * kCoarseOriginCells> origins;
+  const size_t step = std::max<size_t>(1, n / kSample);
+  for (size_t i = 0; i < n; i += step) {
+    const rp_ray& r = rays[i];
+    if (!finite3(r.origin) || !finite3(r.direction)) continue;
+    directions.set(direction_cell(r.direction, kCoarseDirectionCells));
+    uint32_t cell = 0;
+    for (int k = 0; k < 3; ++k) {
+      const float size = extent.hi[k] - extent.lo[k];
+      const float at = size > 0.0f ? (r.origin[k] - extent.lo[k]) / size * float(kCoarseOriginCells) : 0.0f;
+      cell = cell * kCoarseOriginCells + clamp_cell(at, kCoarseOriginCells);
+    }
+    origins.set(cell);
+  }
+  const double direction_cells = double(std::max<size_t>(directions.count(), 1));
+  const double origin_cells = double(std::max<size_t>(origins.count(), 1));
+  if (widest <= 0.01f * scene_size || widest == 0.0f) {
+    if (double(n) / direction_cells >= 1000.0) plan.order = RayOrder::by_direction;
+  } else if (direction_cells <= 4 && double(n) / origin_cells >= 1024.0) {
+    plan.order = RayOrder::by_origin;
+    for (int k = 0; k < 3; ++k) {
+      const float size = extent.hi[k] - extent.lo[k];
+      plan.lo[k] = extent.lo[k];
+      plan.cells_per_unit[k] = size > 0.0f ? float(kOriginCells) / size : 0.0f;
+    }
+  }
+  return plan;
+}
+
+bool packet_coherent(const Ray* rays, const int* valid, size_t n, float spread) {
+  constexpr float kCosTwoDegrees = 0.99939f;
+  size_t first = 0;
+  while (first < n && !valid[first]) ++first;
+  for (size_t lane = first + 1; lane < n; ++lane) {
+    if (!valid[lane]) continue;
+    const Ray& a = rays[first];
+    const Ray& b = rays[lane];
+    const float cosine =
+        a.direction[0] * b.direction[0] + a.direction[1] * b.direction[1] + a.direction[2] * b.direction[2];
+    if (!(cosine >= kCosTwoDegrees)) return false;
+    for (int k = 0; k < 3; ++k)
+      if (!(std::fabs(a.origin[k] - b.origin[k]) <= spread)) return false;
+  }
+  return true;
+}
+
+}  // namespace rp

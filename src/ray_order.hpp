@@ -1,0 +1,39 @@
+// The order world rays are traced in: sort keys that put rays which walk the same BVH nodes next
+// to each other, and the test of whether a batch (or a packet) is coherent enough to gain from it.
+#pragma once
+
+#include "context.hpp"
+#include "ray.hpp"
+
+#include <raypick/raypick.h>
+
+#include <cstddef>
+#include <cstdint>
+
+namespace rp {
+
+enum class RayOrder {
+  input,         // incoherent: traced one by one in input order, as sorting would not pay
+  by_direction,  // origins close together (rays from one eye): keyed by direction
+  by_origin,     // nearly parallel rays from spread origins: keyed by origin
+};
+
+struct RayOrdering {
+  RayOrder order = RayOrder::input;
+  float lo[3] = {0, 0, 0}, cells_per_unit[3] = {0, 0, 0};  // the origins' grid, for by_origin
+  float spread = 0;  // how far apart a coherent packet's origins may be, in every axis
+
+  size_t key_count() const;
+  uint32_t key(const rp_ray& ray) const;  // < key_count(); bad rays go anywhere
+};
+
+// Looks at the batch (its origins' extent, and a sample of its rays) to choose an order.
+// scene_size is the diagonal of the scene's bounds.
+RayOrdering plan_ray_order(Context& context, const rp_ray* rays, size_t n, float scene_size);
+
+// Whether the valid lanes of a packet (valid[i] == -1; unit directions) point within about two
+// degrees of each other and start within `spread` of each other: incoherent packets measured
+// 1.7-2.8x slower than the same rays traced one by one.
+bool packet_coherent(const Ray* rays, const int* valid, size_t n, float spread);
+
+}  // namespace rp
