@@ -297,22 +297,34 @@ class Bench {
     return v[v.size() / 2];
   }
 
-  // rp_intersect on the uniform clicks' rays handed over as world rays, against the naive loop
-  // over the same rays, alternating batch by batch.
+  // rp_intersect against the naive loop over the same rays, alternating batch by batch: the
+  // uniform clicks' camera rays handed over as world rays, parallel rays straight down from random
+  // points above the scene, and random rays (which raypick traces one by one, unsorted).
   void world_rays() {
-    std::vector<rp_ray> world(s_.clicks);
-    for (size_t i = 0; i < s_.clicks; ++i)
-      check(rp_camera_ray(&camera_, clicks_[0][2 * i], clicks_[0][2 * i + 1], &world[i]), "making a world ray");
+    std::vector<rp_ray> camera_rays(s_.clicks), parallel(s_.clicks), random_rays(s_.clicks);
+    std::mt19937_64 rng(31);
+    std::uniform_real_distribution<float> across(-500, 500), height(0, 150), unit(-1, 1);
+    for (size_t i = 0; i < s_.clicks; ++i) {
+      check(rp_camera_ray(&camera_, clicks_[0][2 * i], clicks_[0][2 * i + 1], &camera_rays[i]), "making a world ray");
+      parallel[i] = rp_ray{{across(rng), 400, across(rng)}, {0, -1, 0}, 0, INFINITY};
+      random_rays[i] = rp_ray{{across(rng), height(rng), across(rng)}, {unit(rng), unit(rng), unit(rng)}, 0, INFINITY};
+    }
     struct Case {
       std::string name;
       std::function<void(rp_scene)> add;
+      std::vector<std::pair<std::string, const std::vector<rp_ray>*>> rays;
     };
     const std::vector<Case> cases = {
-        {"terrain", [&](rp_scene scene) { add_terrain(scene, s_.terrain_grid, 1); }},
-        {"spheres", [&](rp_scene scene) {
+        {"terrain", [&](rp_scene scene) { add_terrain(scene, s_.terrain_grid, 1); },
+         {{"the uniform clicks as world rays", &camera_rays},
+          {"parallel rays from above", &parallel},
+          {"random rays", &random_rays}}},
+        {"spheres",
+         [&](rp_scene scene) {
            const auto spheres = make_spheres(s_.shapes, 7, 1);
            check(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), "adding spheres");
-         }},
+         },
+         {{"the uniform clicks as world rays", &camera_rays}}},
     };
     for (const Case& c : cases) {
       progress_.step("rp_intersect on " + c.name);
@@ -322,17 +334,19 @@ class Bench {
       check(rp_scene_commit(scene), "committing");
       const auto snapshot = scene->scene.snapshot();
       const NaiveTarget naive{snapshot->top, snapshot.get()};
-      std::vector<double> ours, theirs;
-      for (int b = 0; b < s_.batches; ++b) {
-        Clock::time_point start = Clock::now();
-        check(rp_intersect(scene, world.data(), world.size(), hits_.data(), nullptr), "rp_intersect");
-        ours.push_back(double(world.size()) / seconds_since(start) / 1e6);
-        start = Clock::now();
-        naive_intersect(naive, world.data(), world.size(), hits_.data());
-        theirs.push_back(double(world.size()) / seconds_since(start) / 1e6);
+      for (const auto& [what, rays] : c.rays) {
+        std::vector<double> ours, theirs;
+        for (int b = 0; b < s_.batches; ++b) {
+          Clock::time_point start = Clock::now();
+          check(rp_intersect(scene, rays->data(), rays->size(), hits_.data(), nullptr), "rp_intersect");
+          ours.push_back(double(rays->size()) / seconds_since(start) / 1e6);
+          start = Clock::now();
+          naive_intersect(naive, rays->data(), rays->size(), hits_.data());
+          theirs.push_back(double(rays->size()) / seconds_since(start) / 1e6);
+        }
+        report_.figures.push_back({"rp_intersect on " + c.name + ", " + what, median(ours), "Mray/s",
+                                   "the naive loop over the same rays", median(theirs)});
       }
-      report_.figures.push_back({"rp_intersect on " + c.name + ", the uniform clicks as world rays", median(ours),
-                                 "Mray/s", "the naive loop over the same rays", median(theirs)});
       rp_scene_destroy(scene);
     }
   }
