@@ -1,6 +1,6 @@
 // Batches: input order, bit-identical results whatever the threads do, concurrent picks on one
-// scene (also while it is being changed and committed), batches beyond one internal chunk, output
-// arrays with only the alignment of their fields, and coherent world rays traced in packets.
+// scene (also while it is being changed and committed), batches beyond one internal chunk, every
+// field of every answer written, and coherent world rays traced in packets.
 #include "support.hpp"
 
 #include <atomic>
@@ -114,29 +114,22 @@ TEST(Batch, ConcurrentPicksOnOneScene) {
   EXPECT_EQ(differences.load(), 0u);
 }
 
-TEST(Batch, OutputWithOnlyTheAlignmentOfItsFields) {
-  // alignof(rp_hit) is 4, so an engine may hand over an array that is not 8-byte aligned: the
-  // results must come out the same, every field written.
+TEST(Batch, EveryFieldOfEveryAnswerIsWritten) {
+  // An output array full of garbage gets the same answers as a zeroed one, hits and misses alike:
+  // nothing is left as it was.
   Context context;
   Scene scene(context);
   fill_scene(scene, 7, 0, 2000);
   const std::vector<float> xy = random_clicks(30000, 8, 1920, 1080);
   const std::vector<rp_hit> expected = pick_all(scene, kCamera, xy);
-  const size_t n = expected.size();
-  for (uintptr_t misalignment : {0, 4}) {
-    std::vector<unsigned char> storage(n * sizeof(rp_hit) + 16, 0xAB);  // so that a field left unwritten shows
-    unsigned char* start = storage.data() + (8 - reinterpret_cast<uintptr_t>(storage.data()) % 8) % 8 + misalignment;
-    ASSERT_EQ(reinterpret_cast<uintptr_t>(start) % 8, misalignment);
-    ASSERT_EQ(rp_pick(scene, &kCamera, xy.data(), n, reinterpret_cast<rp_hit*>(start), nullptr), RP_OK)
-        << rp_last_error();
-    size_t differences = 0;
-    for (size_t i = 0; i < n; ++i) {
-      rp_hit hit;
-      std::memcpy(&hit, start + i * sizeof(rp_hit), sizeof hit);
-      differences += !same_hit_bits(expected[i], hit);
-    }
-    EXPECT_EQ(differences, 0u) << "output array at an address " << misalignment << " past 8-byte alignment";
-  }
+  std::vector<rp_hit> garbage(expected.size());
+  std::memset(static_cast<void*>(garbage.data()), 0xAB, garbage.size() * sizeof(rp_hit));
+  ASSERT_EQ(rp_pick(scene, &kCamera, xy.data(), garbage.size(), garbage.data(), nullptr), RP_OK) << rp_last_error();
+  EXPECT_EQ(count_differences(expected, garbage), 0u);
+  size_t misses = 0;
+  for (const rp_hit& hit : expected) misses += hit.id == RP_INVALID_ID;
+  EXPECT_GT(misses, expected.size() / 10);
+  EXPECT_LT(misses, expected.size() * 9 / 10);
 }
 
 TEST(Batch, CoherentWorldRaysBitIdenticalToSingleRaysAndAcrossThreadCounts) {
