@@ -603,12 +603,20 @@ class Bench {
     report_.latencies.push_back(l);
   }
 
+  // Over warm batches of rp_pick and of rp_intersect (the clicks' camera rays, which it sorts).
   void allocations(rp_scene scene) {
+    std::vector<rp_ray> rays(s_.clicks);
+    for (size_t i = 0; i < s_.clicks; ++i)
+      check(rp_camera_ray(&camera_, clicks_[0][2 * i], clicks_[0][2 * i + 1], &rays[i]), "making a world ray");
     check(rp_pick(scene, &camera_, clicks_[0].data(), s_.clicks, hits_.data(), nullptr), "warm-up");
+    check(rp_intersect(scene, rays.data(), rays.size(), hits_.data(), nullptr), "warm-up");
     const int batches = 3;
     start_counting_allocations();
-    for (int b = 0; b < batches; ++b) rp_pick(scene, &camera_, clicks_[b % 3].data(), s_.clicks, hits_.data(), nullptr);
-    report_.allocations_per_warm_batch = double(stop_counting_allocations()) / batches;
+    for (int b = 0; b < batches; ++b) {
+      rp_pick(scene, &camera_, clicks_[b % 3].data(), s_.clicks, hits_.data(), nullptr);
+      rp_intersect(scene, rays.data(), rays.size(), hits_.data(), nullptr);
+    }
+    report_.allocations_per_warm_batch = double(stop_counting_allocations()) / (2 * batches);
   }
 
   Options options_;
