@@ -154,6 +154,40 @@ constexpr size_t kPacket = RayPacket::kLanes;
 // What became of a sorted click; only hits are written out in full before going back to input order.
 enum Outcome : uint8_t { kHit, kMiss, kInvalid };
 
+// Lane `lane` of a packet: its ray, and no hit yet.
+__attribute__((always_inline)) inline void set_lane(RTCRayHit16& rh, size_t lane, const float origin[3],
+                                                    const float direction[3], float tnear, float tfar) {
+  rh.ray.org_x[lane] = origin[0];
+  rh.ray.org_y[lane] = origin[1];
+  rh.ray.org_z[lane] = origin[2];
+  rh.ray.dir_x[lane] = direction[0];
+  rh.ray.dir_y[lane] = direction[1];
+  rh.ray.dir_z[lane] = direction[2];
+  rh.ray.tnear[lane] = tnear;
+  rh.ray.tfar[lane] = tfar;
+  rh.ray.time[lane] = 0.0f;
+  rh.ray.mask[lane] = 0xFFFFFFFFu;
+  rh.ray.id[lane] = 0;
+  rh.ray.flags[lane] = 0;
+  rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+}
+
+// The hit Embree found for lane `lane` of a packet, as an rp_hit.
+void write_lane_hit(const Snapshot& snapshot, const RTCRayHit16& rh, size_t lane, const float origin[3],
+                    const float direction[3], rp_hit& hit) {
+  write_hit(snapshot, origin, direction, rh.ray.tfar[lane], rh.hit.Ng_x[lane], rh.hit.Ng_y[lane], rh.hit.Ng_z[lane],
+            rh.hit.u[lane], rh.hit.v[lane], rh.hit.instID[0][lane], rh.hit.geomID[lane], rh.hit.primID[lane], hit);
+}
+
+void add_ticks(PhaseTicks* ticks, uint64_t start, uint64_t traced_from, uint64_t traced_to) {
+  if (!ticks) return;
+  const uint64_t end = __rdtsc();
+  ticks->setup += traced_from - start;
+  ticks->trace += traced_to - traced_from;
+  ticks->write += end - traced_to;
+}
+
 // Up to 16 sorted clicks as one coherent packet; their outcomes go to outcome[0, n) and the hits
 // among them to hits[0, n).
 void trace_click_packet(const Snapshot& snapshot, const Camera& camera, const float* xy, size_t n, float limit,
@@ -165,20 +199,9 @@ void trace_click_packet(const Snapshot& snapshot, const Camera& camera, const fl
   camera.rays(xy, static_cast<int>(n), rays, valid);
   // Every lane, valid or not, so that the loop is straight vector code.
   for (size_t lane = 0; lane < kPacket; ++lane) {
-    rh.ray.org_x[lane] = rays.org_x[lane];
-    rh.ray.org_y[lane] = rays.org_y[lane];
-    rh.ray.org_z[lane] = rays.org_z[lane];
-    rh.ray.dir_x[lane] = rays.dir_x[lane];
-    rh.ray.dir_y[lane] = rays.dir_y[lane];
-    rh.ray.dir_z[lane] = rays.dir_z[lane];
-    rh.ray.tnear[lane] = 0.0f;
-    rh.ray.tfar[lane] = std::min(rays.tfar[lane], limit);
-    rh.ray.time[lane] = 0.0f;
-    rh.ray.mask[lane] = 0xFFFFFFFFu;
-    rh.ray.id[lane] = 0;
-    rh.ray.flags[lane] = 0;
-    rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+    const float origin[3] = {rays.org_x[lane], rays.org_y[lane], rays.org_z[lane]};
+    const float direction[3] = {rays.dir_x[lane], rays.dir_y[lane], rays.dir_z[lane]};
+    set_lane(rh, lane, origin, direction, 0.0f, std::min(rays.tfar[lane], limit));
   }
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
@@ -195,17 +218,10 @@ void trace_click_packet(const Snapshot& snapshot, const Camera& camera, const fl
       outcome[lane] = kHit;
       const float origin[3] = {rays.org_x[lane], rays.org_y[lane], rays.org_z[lane]};
       const float direction[3] = {rays.dir_x[lane], rays.dir_y[lane], rays.dir_z[lane]};
-      write_hit(snapshot, origin, direction, rh.ray.tfar[lane], rh.hit.Ng_x[lane], rh.hit.Ng_y[lane],
-                rh.hit.Ng_z[lane], rh.hit.u[lane], rh.hit.v[lane], rh.hit.instID[0][lane], rh.hit.geomID[lane],
-                rh.hit.primID[lane], hits[lane]);
+      write_lane_hit(snapshot, rh, lane, origin, direction, hits[lane]);
     }
   }
-  if (ticks) {
-    const uint64_t t3 = __rdtsc();
-    ticks->setup += t1 - t0;
-    ticks->trace += t2 - t1;
-    ticks->write += t3 - t2;
-  }
+  add_ticks(ticks, t0, t1, t2);
 }
 
 // Up to 16 sorted world rays: as one packet, like trace_click_packet, where they are coherent,
@@ -223,21 +239,7 @@ void trace_ray_packet(const Snapshot& snapshot, const rp_ray* in, size_t n, floa
     status[lane] = lane < n ? source.make(lane, rays[lane]) : RayStatus::empty;
     if (status[lane] != RayStatus::ok) rays[lane] = Ray{{0, 0, 0}, {0, 0, 1}, 0, 0};
     valid[lane] = status[lane] == RayStatus::ok ? -1 : 0;
-    const Ray& ray = rays[lane];
-    rh.ray.org_x[lane] = ray.origin[0];
-    rh.ray.org_y[lane] = ray.origin[1];
-    rh.ray.org_z[lane] = ray.origin[2];
-    rh.ray.dir_x[lane] = ray.direction[0];
-    rh.ray.dir_y[lane] = ray.direction[1];
-    rh.ray.dir_z[lane] = ray.direction[2];
-    rh.ray.tnear[lane] = ray.tnear;
-    rh.ray.tfar[lane] = ray.tfar;
-    rh.ray.time[lane] = 0.0f;
-    rh.ray.mask[lane] = 0xFFFFFFFFu;
-    rh.ray.id[lane] = 0;
-    rh.ray.flags[lane] = 0;
-    rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+    set_lane(rh, lane, rays[lane].origin, rays[lane].direction, rays[lane].tnear, rays[lane].tfar);
   }
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
@@ -270,17 +272,10 @@ void trace_ray_packet(const Snapshot& snapshot, const rp_ray* in, size_t n, floa
       outcome[lane] = kMiss;
     } else {
       outcome[lane] = kHit;
-      write_hit(snapshot, rays[lane].origin, rays[lane].direction, rh.ray.tfar[lane], rh.hit.Ng_x[lane],
-                rh.hit.Ng_y[lane], rh.hit.Ng_z[lane], rh.hit.u[lane], rh.hit.v[lane], rh.hit.instID[0][lane],
-                rh.hit.geomID[lane], rh.hit.primID[lane], hits[lane]);
+      write_lane_hit(snapshot, rh, lane, rays[lane].origin, rays[lane].direction, hits[lane]);
     }
   }
-  if (ticks) {
-    const uint64_t t3 = __rdtsc();
-    ticks->setup += t1 - t0;
-    ticks->trace += t2 - t1;
-    ticks->write += t3 - t2;
-  }
+  add_ticks(ticks, t0, t1, t2);
 }
 
 // Screen tiles for bucketing clicks: neighbouring rays walk the same BVH nodes.
