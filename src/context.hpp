@@ -16,13 +16,13 @@ namespace rp {
 // Memory a batch needs beyond its inputs and outputs, kept between batches so that a warm
 // context allocates nothing per batch.
 struct Scratch {
-  std::vector<uint32_t> tile;           // each click's tile (each world ray's direction cell)
-  std::vector<uint32_t> rank;           // each click's position in tile order
-  std::vector<uint32_t> bucket_start;   // counting-sort offsets, one per tile and input block
+  std::vector<uint32_t> key;            // each query's sort key: a click's tile, a world ray's cell
+  std::vector<uint32_t> rank;           // each query's position in sorted order
+  std::vector<uint32_t> bucket_start;   // counting-sort offsets, one per key and input block
   std::vector<float> sorted_xy;         // clicks in tile order
-  std::vector<rp_ray> sorted_rays;      // world rays in direction order
-  std::vector<rp_hit> sorted_hits;      // hits in tile order, before they go back to input order
-  std::vector<uint8_t> sorted_outcome;  // hit, miss or invalid, in tile order
+  std::vector<rp_ray> sorted_rays;      // world rays in key order
+  std::vector<rp_hit> sorted_hits;      // hits in sorted order, before they go back to input order
+  std::vector<uint8_t> sorted_outcome;  // hit, miss or invalid, in sorted order
 };
 
 class Context {

@@ -319,7 +319,7 @@ void counting_sort(Context& context, size_t n, size_t keys, Scratch& scratch, co
   const unsigned wanted = pick_tuning().sort_blocks ? pick_tuning().sort_blocks : context.thread_count();
   const size_t blocks = std::min<size_t>(std::max<size_t>(wanted, 1), std::max<size_t>(n / 65536, 1));
   const size_t block_size = (n + blocks - 1) / blocks;
-  scratch.tile.resize(n);
+  scratch.key.resize(n);
   scratch.rank.resize(n);
   // bucket_start[b * keys + k]: how many items of block b have key k, then where they go.
   std::vector<uint32_t>& start = scratch.bucket_start;
@@ -329,7 +329,7 @@ void counting_sort(Context& context, size_t n, size_t keys, Scratch& scratch, co
       uint32_t* count = &start[b * keys];
       for (size_t i = b * block_size, end = std::min(n, i + block_size); i < end; ++i) {
         const uint32_t key = key_of(i);
-        scratch.tile[i] = key;
+        scratch.key[i] = key;
         ++count[key];
       }
     });
@@ -348,10 +348,10 @@ void counting_sort(Context& context, size_t n, size_t keys, Scratch& scratch, co
         // The counter 16 items ahead, and the destination 32 ahead from its counter as it stands
         // now (the same or the next cache line): x1.02-1.08; either alone gained less or nothing.
         if (i + 32 < end) {
-          __builtin_prefetch(&next[scratch.tile[i + 16]], 1);
-          __builtin_prefetch(destination(next[scratch.tile[i + 32]]), 1);
+          __builtin_prefetch(&next[scratch.key[i + 16]], 1);
+          __builtin_prefetch(destination(next[scratch.key[i + 32]]), 1);
         }
-        const uint32_t at = next[scratch.tile[i]]++;
+        const uint32_t at = next[scratch.key[i]]++;
         scratch.rank[i] = at;
         place(i, at);
       }
