@@ -508,12 +508,12 @@ void pick(const Scene& scene, const Camera& camera, const float* xy, size_t coun
 
 void intersect(const Scene& scene, const rp_ray* rays, size_t count, rp_hit* hits, float max_distance) {
   const float limit = limit_of(max_distance);
+  const WorldRaySource source{rays, limit};
   const std::shared_ptr<const Snapshot> snapshot = scene.snapshot();
+  auto make = [&](size_t j, Ray& ray) { return source.make(j, ray); };
+  auto out = [&](size_t j) -> rp_hit& { return hits[j]; };
   if (count <= kSmallBatch || !snapshot || !snapshot->top) {
-    const WorldRaySource source{rays, limit};
-    trace_single(
-        snapshot.get(), 0, count, [&](size_t j, Ray& ray) { return source.make(j, ray); },
-        [&](size_t j) -> rp_hit& { return hits[j]; });
+    trace_single(snapshot.get(), 0, count, make, out);
     return;
   }
   RTCBounds bounds;
@@ -524,11 +524,9 @@ void intersect(const Scene& scene, const rp_ray* rays, size_t count, rp_hit* hit
   const RayOrdering ordering = plan_ray_order(context, rays, count, std::sqrt(dx * dx + dy * dy + dz * dz));
   if (ordering.order == RayOrder::input) {
     // No order that would pay for sorting: one by one, in parallel blocks.
-    const WorldRaySource source{rays, limit};
     context.run([&] {
       tbb::parallel_for(tbb::blocked_range<size_t>(0, count, kRaysPerTask), [&](const tbb::blocked_range<size_t>& r) {
-        trace_single(snapshot.get(), r.begin(), r.end(), [&](size_t j, Ray& ray) { return source.make(j, ray); },
-                     [&](size_t j) -> rp_hit& { return hits[j]; });
+        trace_single(snapshot.get(), r.begin(), r.end(), make, out);
       });
     });
     return;
