@@ -29,10 +29,6 @@ struct TutorialCamera {
   }
 };
 
-}  // namespace
-
-namespace {
-
 // One rtcIntersect1 along a unit direction; the hit written as raypick writes it.
 void trace_one(const NaiveTarget& target, RTCIntersectContext& context, const glm::vec3& o, const glm::vec3& d,
                float tnear, float tfar, rp_hit& hit) {
