@@ -294,14 +294,8 @@ struct Tiling {
     rows = static_cast<uint32_t>(std::max(1.0, std::ceil(viewport[3] / size)));
   }
 
-  static uint32_t clamp(float value, uint32_t count) {
-    if (!(value >= 0.0f)) return 0;  // also NaN: invalid clicks go anywhere, they are not traced
-    if (value >= float(count)) return count - 1;
-    return static_cast<uint32_t>(value);
-  }
-
   uint32_t tile(float x, float y) const {
-    return clamp((y - y0) * inverse_size, rows) * columns + clamp((x - x0) * inverse_size, columns);
+    return grid_cell((y - y0) * inverse_size, rows) * columns + grid_cell((x - x0) * inverse_size, columns);
   }
   uint32_t count() const { return columns * rows; }
 };

@@ -23,12 +23,6 @@ constexpr size_t kSample = 4096;
 // rays sorted measured x0.70-1.19 of the same traced one by one, 256k x0.94-1.81, 1M x0.99-2.03.
 constexpr size_t kMinSorted = size_t(1) << 18;
 
-uint32_t clamp_cell(float value, uint32_t count) {
-  if (!(value >= 0.0f)) return 0;  // also NaN
-  if (value >= float(count)) return count - 1;
-  return static_cast<uint32_t>(value);
-}
-
 bool finite3(const float v[3]) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 
 // Cube face and cell of a direction; 0 for a zero or non-finite one.
@@ -48,7 +42,7 @@ uint32_t direction_cell(const float d[3], uint32_t cells) {
   }
   if (!(major > 0.0f) || !(major < INFINITY)) return 0;
   const float scale = 0.5f * float(cells) / major, half = 0.5f * float(cells);
-  return (face * cells + clamp_cell(u * scale + half, cells)) * cells + clamp_cell(v * scale + half, cells);
+  return (face * cells + grid_cell(u * scale + half, cells)) * cells + grid_cell(v * scale + half, cells);
 }
 
 uint32_t spread_bits(uint32_t x) {  // 6 bits -> every third bit
@@ -100,7 +94,7 @@ uint32_t RayOrdering::key(const rp_ray& ray) const {
   if (order != RayOrder::by_origin) return 0;
   uint32_t key = 0;
   for (int k = 0; k < 3; ++k)
-    key |= spread_bits(clamp_cell((ray.origin[k] - lo[k]) * cells_per_unit[k], kOriginCells)) << k;
+    key |= spread_bits(grid_cell((ray.origin[k] - lo[k]) * cells_per_unit[k], kOriginCells)) << k;
   return key;
 }
 
@@ -130,7 +124,7 @@ RayOrdering plan_ray_order(Context& context, const rp_ray* rays, size_t n, float
     for (int k = 0; k < 3; ++k) {
       const float size = extent.hi[k] - extent.lo[k];
       const float at = size > 0.0f ? (r.origin[k] - extent.lo[k]) / size * float(kCoarseOriginCells) : 0.0f;
-      cell = cell * kCoarseOriginCells + clamp_cell(at, kCoarseOriginCells);
+      cell = cell * kCoarseOriginCells + grid_cell(at, kCoarseOriginCells);
     }
     origins.set(cell);
   }
