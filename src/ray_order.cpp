@@ -45,12 +45,6 @@ uint32_t direction_cell(const float d[3], uint32_t cells) {
   return (face * cells + grid_cell(u * scale + half, cells)) * cells + grid_cell(v * scale + half, cells);
 }
 
-uint32_t spread_bits(uint32_t x) {  // 6 bits -> every third bit
-  uint32_t r = 0;
-  for (int b = 0; b < 6; ++b) r |= ((x >> b) & 1u) << (3 * b);
-  return r;
-}
-
 struct Extent {
   float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
 };
@@ -94,7 +88,7 @@ uint32_t RayOrdering::key(const rp_ray& ray) const {
   if (order != RayOrder::by_origin) return 0;
   uint32_t key = 0;
   for (int k = 0; k < 3; ++k)
-    key |= spread_bits(grid_cell((ray.origin[k] - lo[k]) * cells_per_unit[k], kOriginCells)) << k;
+    key |= morton_spread(grid_cell((ray.origin[k] - lo[k]) * cells_per_unit[k], kOriginCells), 6) << k;
   return key;
 }
 

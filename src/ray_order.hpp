@@ -3,6 +3,7 @@
 #pragma once
 
 #include "context.hpp"
+#include "grid.hpp"
 #include "ray.hpp"
 
 #include <raypick/raypick.h>
@@ -11,14 +12,6 @@
 #include <cstdint>
 
 namespace rp {
-
-// The cell of [0, count) that a grid coordinate falls in, clamped to the grid; NaN goes to cell 0
-// (a bad query goes anywhere: it is not traced). Click tiles and world-ray cells alike.
-inline uint32_t grid_cell(float value, uint32_t count) {
-  if (!(value >= 0.0f)) return 0;
-  if (value >= float(count)) return count - 1;
-  return static_cast<uint32_t>(value);
-}
 
 enum class RayOrder {
   input,         // incoherent: traced one by one in input order, as sorting would not pay
