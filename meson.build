@@ -38,6 +38,7 @@ raypick_sources = files(
   'src/pick.cpp',
   'src/prototype.cpp',
   'src/ray_order.cpp',
+  'src/spatial_order.cpp',
   'src/scene.cpp',
   'src/shapes/box.cpp',
   'src/shapes/sphere.cpp',

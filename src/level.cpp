@@ -1,5 +1,7 @@
 #include "level.hpp"
 
+#include "spatial_order.hpp"
+
 namespace rp {
 
 Level::~Level() {
@@ -38,6 +40,36 @@ RTCGeometry refittable(RTCGeometry geometry, bool dynamic) {
   return geometry;
 }
 
+// Stores a set's shapes in spatial order, remembering where each came from.
+template <class Prim>
+void store_spatially(Context& context, ShapeSet<Prim>& set) {
+  const size_t n = set.prims.size();
+  std::vector<float> centres(3 * n);
+  for (size_t i = 0; i < n; ++i) centre_of(set.prims[i], &centres[3 * i]);
+  set.source = spatial_order(context, centres.data(), n);
+  std::vector<Prim> prims(n);
+  std::vector<rp_id> ids(n);
+  for (size_t i = 0; i < n; ++i) {
+    prims[i] = set.prims[set.source[i]];
+    ids[i] = set.ids[set.source[i]];
+  }
+  set.prims.swap(prims);
+  set.ids.swap(ids);
+}
+
+template <class Prim>
+bool same_ids(const ShapeSet<Prim>& stored, const ShapeSet<Prim>& given) {
+  if (stored.ids.size() != given.ids.size()) return false;
+  for (size_t i = 0; i < stored.ids.size(); ++i)
+    if (stored.ids[i] != given.ids[stored.source[i]]) return false;
+  return true;
+}
+
+template <class Prim>
+void take_values(ShapeSet<Prim>& stored, const ShapeSet<Prim>& given) {
+  for (size_t i = 0; i < stored.prims.size(); ++i) stored.prims[i] = given.prims[stored.source[i]];
+}
+
 }  // namespace
 
 void commit_scene(Context& context, RTCScene scene, const char* what) {
@@ -53,6 +85,9 @@ std::shared_ptr<const Level> build_level(const std::shared_ptr<Context>& context
   level->context = context;
   level->contents = std::move(contents);
   level->dynamic = dynamic;
+  store_spatially(*context, level->contents.spheres);
+  store_spatially(*context, level->contents.aabbs);
+  store_spatially(*context, level->contents.obbs);
   const LevelContents& c = level->contents;
   RTCDevice device = context->device();
   level->scene = rtcNewScene(device);
@@ -73,14 +108,20 @@ std::shared_ptr<const Level> build_level(const std::shared_ptr<Context>& context
   return level;
 }
 
-void refit_shapes(Level& level) {
-  const LevelContents& c = level.contents;
+bool refit_shapes(Level& level, const LevelContents& given) {
+  LevelContents& c = level.contents;
+  if (!same_ids(c.spheres, given.spheres) || !same_ids(c.aabbs, given.aabbs) || !same_ids(c.obbs, given.obbs))
+    return false;
+  take_values(c.spheres, given.spheres);
+  take_values(c.aabbs, given.aabbs);
+  take_values(c.obbs, given.obbs);
   const bool present[3] = {!c.spheres.prims.empty(), !c.aabbs.prims.empty(), !c.obbs.prims.empty()};
   const unsigned ids[3] = {kSphereGeometry, kAabbGeometry, kObbGeometry};
   for (int k = 0; k < 3; ++k)
     if (present[k]) rtcCommitGeometry(rtcGetGeometry(level.scene, ids[k]));
   check_embree("refitting shapes");
   commit_scene(*level.context, level.scene, "refitting the scene");
+  return true;
 }
 
 }  // namespace rp

@@ -27,6 +27,9 @@ template <class Prim>
 struct ShapeSet {
   std::vector<Prim> prims;
   std::vector<rp_id> ids;  // ids[i] belongs to prims[i]: an object id, or a part index in a prototype
+  // In a built level, which it stores in spatial order: prims[i] was element source[i] of the set
+  // build_level was given. Empty in a set given to it.
+  std::vector<uint32_t> source;
 };
 
 struct MeshEntry {
@@ -67,8 +70,9 @@ std::shared_ptr<const Level> build_level(const std::shared_ptr<Context>& context
 // Builds `scene` on the context's threads; `what` names it in an Embree error.
 void commit_scene(Context& context, RTCScene scene, const char* what);
 
-// Refits the level's shape geometries after their prims changed in place (same count, same
-// order). Only for a dynamic level that no query can be using.
-void refit_shapes(Level& level);
+// Takes new values for a dynamic level's shapes from `given`, whose shapes must have the ids, in
+// the order, that build_level was given, and refits the level; false, changing nothing, when the
+// ids differ. Only for a level that no query can be using.
+bool refit_shapes(Level& level, const LevelContents& given);
 
 }  // namespace rp

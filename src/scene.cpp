@@ -304,19 +304,11 @@ bool Scene::refit_own_level() {
   }
   if (own_.use_count() != holders) return false;
   Level& level = const_cast<Level&>(*own_);  // built non-const by build_level; nobody else sees it now
-  LevelContents& c = level.contents;
-  ShapeSet<SpherePrim> spheres;
-  ShapeSet<AabbPrim> aabbs;
-  ShapeSet<ObbPrim> obbs;
-  copy_enabled(spheres_, spheres);
-  copy_enabled(aabbs_, aabbs);
-  copy_enabled(obbs_, obbs);
-  if (spheres.ids != c.spheres.ids || aabbs.ids != c.aabbs.ids || obbs.ids != c.obbs.ids) return false;
-  // Same count and order: copy over the prims the geometries point at, then refit.
-  std::copy(spheres.prims.begin(), spheres.prims.end(), c.spheres.prims.begin());
-  std::copy(aabbs.prims.begin(), aabbs.prims.end(), c.aabbs.prims.begin());
-  std::copy(obbs.prims.begin(), obbs.prims.end(), c.obbs.prims.begin());
-  refit_shapes(level);
+  LevelContents given;  // as build_own_level gives them
+  copy_enabled(spheres_, given.spheres);
+  copy_enabled(aabbs_, given.aabbs);
+  copy_enabled(obbs_, given.obbs);
+  if (!refit_shapes(level, given)) return false;
   if (snapshot_ && snapshot_->owned_top) {
     // The own level's bounds changed under its instance in the top level.
     for (size_t i = 0; i < snapshot_->placements.size(); ++i)

@@ -27,6 +27,17 @@ struct ObbPrim {
   float axes[3][3];  // axes[k] = world direction of the box's local axis k (unit, orthogonal)
 };
 
+// The point a level's spatial order keys a shape by.
+inline void centre_of(const SpherePrim& s, float c[3]) {
+  for (int k = 0; k < 3; ++k) c[k] = s.center[k];
+}
+inline void centre_of(const AabbPrim& b, float c[3]) {
+  for (int k = 0; k < 3; ++k) c[k] = 0.5f * b.min[k] + 0.5f * b.max[k];  // halves first: no overflow
+}
+inline void centre_of(const ObbPrim& b, float c[3]) {
+  for (int k = 0; k < 3; ++k) c[k] = b.center[k];
+}
+
 // Validate the caller's array and convert it; on the first bad element throw rp::Error naming
 // it, e.g. "spheres[17].radius is -1". `name` is the array's name in the message.
 std::vector<SpherePrim> make_sphere_prims(const rp_sphere* spheres, size_t count, const char* name);
