@@ -278,7 +278,9 @@ void trace_ray_packet(const Snapshot& snapshot, const rp_ray* in, size_t n, floa
   add_ticks(ticks, t0, t1, t2);
 }
 
-// Screen tiles for bucketing clicks: neighbouring rays walk the same BVH nodes.
+// Screen tiles for bucketing clicks: neighbouring rays walk the same BVH nodes. Even clicks that
+// arrive in scanlines are sorted: traced in input order (packets of 16 x 1 pixels, no sort, no
+// un-permute) they measured no faster (x0.9-1.1 on the terrain and 100k spheres).
 struct Tiling {
   float x0, y0, inverse_size;
   uint32_t columns, rows;
