@@ -316,9 +316,14 @@ rp_result rp_camera_ray(const rp_camera* camera, float x, float y, rp_ray* out) 
                "the pixel position (" + rp::show(x) + ", " + rp::show(y) + ") is not finite");
     const rp::Camera rays(*camera);
     rp::Ray ray;
-    if (!rays.ray(x, y, ray))
-      rp::fail(RP_ERROR_INVALID_ARGUMENT, "the camera maps pixel position (" + rp::show(x) + ", " + rp::show(y) +
-                                              ") to no finite point on the near plane");
+    if (!rays.ray(x, y, ray)) {
+      const std::string at = "the camera maps pixel position (" + rp::show(x) + ", " + rp::show(y) + ")";
+      const bool finite = std::isfinite(ray.origin[0]) && std::isfinite(ray.origin[1]) && std::isfinite(ray.origin[2]);
+      if (finite && !rp::traceable_origin(ray.origin))
+        rp::fail(RP_ERROR_INVALID_ARGUMENT, at + " to a point on the near plane farther out than rays can start (" +
+                                                "a coordinate beyond +-" + rp::show(rp::kMaxOrigin) + ")");
+      rp::fail(RP_ERROR_INVALID_ARGUMENT, at + " to no finite point on the near plane");
+    }
     for (int k = 0; k < 3; ++k) {
       out->origin[k] = ray.origin[k];
       out->direction[k] = ray.direction[k];

@@ -39,8 +39,9 @@ struct WorldRaySource {
 
   RayStatus make(size_t i, Ray& ray) const {
     const rp_ray& in = rays[i];
+    if (!traceable_origin(in.origin)) return RayStatus::invalid;
     for (int k = 0; k < 3; ++k)
-      if (!std::isfinite(in.origin[k]) || !std::isfinite(in.direction[k])) return RayStatus::invalid;
+      if (!std::isfinite(in.direction[k])) return RayStatus::invalid;
     if (std::isnan(in.tmin) || in.tmin < 0.0f || std::isnan(in.tmax)) return RayStatus::invalid;
     const double dx = in.direction[0], dy = in.direction[1], dz = in.direction[2];
     const double length = std::sqrt(dx * dx + dy * dy + dz * dz);  // double: no overflow, no underflow

@@ -1,7 +1,16 @@
 // World-space rays as raypick traces them: unit direction, valid for t in [tnear, tfar].
 #pragma once
 
+#include <cmath>
+
 namespace rp {
+
+// Embree traces a ray only from an origin within this of zero in every coordinate (its FLT_LARGE;
+// Debian's build asserts beyond it): a click or ray starting farther out is invalid input.
+constexpr float kMaxOrigin = 1.844e18f;
+inline bool traceable_origin(const float o[3]) {  // false for NaN and infinities too
+  return std::fabs(o[0]) <= kMaxOrigin && std::fabs(o[1]) <= kMaxOrigin && std::fabs(o[2]) <= kMaxOrigin;
+}
 
 struct Ray {
   float origin[3];

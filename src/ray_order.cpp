@@ -56,7 +56,7 @@ Extent origin_extent(Context& context, const rp_ray* rays, size_t n) {
         tbb::blocked_range<size_t>(0, n, 65536), Extent{},
         [&](const tbb::blocked_range<size_t>& r, Extent e) {
           for (size_t i = r.begin(); i < r.end(); ++i) {
-            if (!finite3(rays[i].origin)) continue;
+            if (!traceable_origin(rays[i].origin)) continue;  // invalid: it goes anywhere
             for (int k = 0; k < 3; ++k) {
               e.lo[k] = std::min(e.lo[k], rays[i].origin[k]);
               e.hi[k] = std::max(e.hi[k], rays[i].origin[k]);
@@ -112,7 +112,7 @@ RayOrdering plan_ray_order(Context& context, const rp_ray* rays, size_t n, float
   const size_t step = std::max<size_t>(1, n / kSample);
   for (size_t i = 0; i < n; i += step) {
     const rp_ray& r = rays[i];
-    if (!finite3(r.origin) || !finite3(r.direction)) continue;
+    if (!traceable_origin(r.origin) || !finite3(r.direction)) continue;
     directions.set(direction_cell(r.direction, kCoarseDirectionCells));
     uint32_t cell = 0;
     for (int k = 0; k < 3; ++k) {

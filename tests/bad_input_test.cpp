@@ -311,6 +311,9 @@ TEST_F(BadInput, InvalidRaysAreFlaggedMisses) {
   with([](rp_ray& r) { r.tmin = -1; });
   with([](rp_ray& r) { r.tmin = kNaN; });
   with([](rp_ray& r) { r.tmax = kNaN; });
+  // Finite, but farther out than Embree traces from (about 1.8e18; beyond, it aborts the process).
+  with([](rp_ray& r) { r.origin[0] = 2e18f; });
+  with([](rp_ray& r) { r.origin[2] = -1e30f; });
   const size_t invalid = rays.size();
   with([](rp_ray& r) { r.tmin = 5; r.tmax = 4; });  // empty interval: a plain miss
   with([](rp_ray& r) { r.direction[2] = -1e-30f; });  // tiny but not zero: a hit
@@ -331,6 +334,34 @@ TEST_F(BadInput, InvalidRaysAreFlaggedMisses) {
         EXPECT_EQ(hits[i].id, 2u);
         EXPECT_FLOAT_EQ(hits[i].distance, 9.0f);
       }
+    }
+  }
+}
+
+// Just inside the range Embree traces from, a ray is answered; a camera whose near plane lies
+// beyond it has no ray for any pixel, and its clicks are flagged misses.
+TEST_F(BadInput, FarOriginsAtTheEdgeOfTheTraceableRange) {
+  rp_hit hit;
+  const rp_ray far = {{0, 0, 1.8e18f}, {0, 0, -1}, 0, kInf};
+  ASSERT_EQ(rp_intersect(scene, &far, 1, &hit, nullptr), RP_OK);
+  EXPECT_NE(hit.id, RP_INVALID_ID);  // which of the shapes 10 apart is a matter of rounding out there
+  EXPECT_EQ(hit.flags, 0u);
+  EXPECT_FLOAT_EQ(hit.distance, 1.8e18f);
+
+  // An orthographic camera this far out still has well-conditioned matrices.
+  const rp_camera camera = make_camera(glm::lookAt(glm::vec3(0, 0, 2e18f), glm::vec3(0), glm::vec3(0, 1, 0)),
+                                       glm::ortho(-10.0f, 10.0f, -10.0f, 10.0f, 0.1f, 100.0f), 800, 600);
+  rp_ray ray;
+  expect_error(rp_camera_ray(&camera, 400, 300, &ray), RP_ERROR_INVALID_ARGUMENT,
+               "the camera maps pixel position (400, 300) to a point on the near plane farther out than rays can "
+               "start (a coordinate beyond +-1.844");
+  for (size_t count : {size_t(2), size_t(5000)}) {  // short path and sorted path
+    const std::vector<float> xy(2 * count, 300.0f);
+    std::vector<rp_hit> hits(count);
+    ASSERT_EQ(rp_pick(scene, &camera, xy.data(), count, hits.data(), nullptr), RP_OK);
+    for (size_t i = 0; i < count; ++i) {
+      ASSERT_EQ(hits[i].id, RP_INVALID_ID) << i;
+      ASSERT_EQ(hits[i].flags, RP_HIT_INVALID_INPUT) << i;
     }
   }
 }

@@ -147,6 +147,7 @@ TEST(Batch, CoherentWorldRaysBitIdenticalToSingleRaysAndAcrossThreadCounts) {
   eye[5].direction[0] = eye[5].direction[1] = eye[5].direction[2] = 0.0f;
   eye[6].origin[1] = NAN;
   eye[7].tmin = 5.0f, eye[7].tmax = 1.0f;
+  eye[8].origin[0] = 3e18f;  // finite, but beyond where Embree traces from
   // Parallel rays are sorted only when there are many to each region of their plane.
   const std::vector<float> plane = random_clicks(300000, 11, 120, 68);
   std::vector<rp_ray> parallel(plane.size() / 2);
@@ -162,7 +163,8 @@ TEST(Batch, CoherentWorldRaysBitIdenticalToSingleRaysAndAcrossThreadCounts) {
       EXPECT_EQ(batch[5].flags, RP_HIT_INVALID_INPUT);
       EXPECT_EQ(batch[6].flags, RP_HIT_INVALID_INPUT);
       EXPECT_EQ(batch[7].flags, 0u);
-      for (int i = 5; i <= 7; ++i) EXPECT_EQ(batch[i].id, RP_INVALID_ID) << "ray " << i;
+      EXPECT_EQ(batch[8].flags, RP_HIT_INVALID_INPUT);
+      for (int i = 5; i <= 8; ++i) EXPECT_EQ(batch[i].id, RP_INVALID_ID) << "ray " << i;
     }
     size_t differences = 0, hits = 0;
     for (size_t i = 0; i < rays->size(); i += 97) {

@@ -170,7 +170,8 @@ typedef struct rp_ray { float origin[3]; float direction[3]; float tmin; float t
    far are found from the projection matrix itself, so reversed-Z needs no flag. Works for
    orthographic cameras (origin differs per pixel) and for positions outside the viewport. Non-finite
    x/y, a camera with non-finite or non-invertible matrices, or a viewport with width or height <= 0:
-   RP_ERROR_INVALID_ARGUMENT.
+   RP_ERROR_INVALID_ARGUMENT. So is a pixel whose point on the near plane has a coordinate beyond
+   +-1.844e18, the farthest out Embree traces a ray from; rp_pick flags such a click RP_HIT_INVALID_INPUT.
    How near is told from far: the two depth ends (clip depth -1 and 1, or 0 and 1) are unprojected
    into eye space; near is the one closer to the eye (the centre of projection of a perspective
    camera), and on an exact tie (an orthographic camera with near = -far) the smaller depth. All
@@ -192,7 +193,8 @@ typedef struct rp_hit {
   uint32_t part;         /* which part of a composite object was hit (e.g. a glTF mesh primitive); 0 otherwise */
 } rp_hit;                /* 56 bytes */
 /* On a miss: id = RP_INVALID_ID, distance = INFINITY, every other field 0 except flags. */
-#define RP_HIT_INVALID_INPUT 1u  /* this click or ray was not finite: reported as a miss, the batch goes on */
+#define RP_HIT_INVALID_INPUT 1u  /* this click or ray was not finite, or it starts farther out than rays
+                                    can be traced from: reported as a miss, the batch goes on */
 
 typedef struct rp_query {
   float    max_distance; /* 0 = no limit; otherwise hits beyond it are misses (measured like distance) */
@@ -212,11 +214,12 @@ RP_API rp_result rp_pick(rp_scene scene, const rp_camera* camera, const float* x
                          rp_hit* hits, const rp_query* query /* NULL = defaults */);
 
 /* The same for world-space rays. direction need not be unit length; tmin, tmax and the reported
-   distance are world units along the normalised direction; tmax may be INFINITY. A ray with a NaN or
-   infinite origin or direction, a zero direction, a NaN or negative tmin, or a NaN tmax is a miss
-   flagged RP_HIT_INVALID_INPUT; tmin > tmax is a plain miss. Large batches (from 256k rays) of coherent
-   rays, from about one point or nearly parallel, are sorted and traced in packets, as clicks are; others
-   one by one. The hits are the same bits either way. */
+   distance are world units along the normalised direction; tmax may be INFINITY. A ray with a NaN
+   or infinite origin or direction, an origin coordinate beyond +-1.844e18 (the farthest out Embree
+   traces from), a zero direction, a NaN or negative tmin, or a NaN tmax is a miss flagged
+   RP_HIT_INVALID_INPUT; tmin > tmax is a plain miss. Large batches (from 256k rays) of coherent
+   rays, from about one point or nearly parallel, are sorted and traced in packets, as clicks are;
+   others one by one. The hits are the same bits either way. */
 RP_API rp_result rp_intersect(rp_scene scene, const rp_ray* rays, size_t count,
                               rp_hit* hits, const rp_query* query /* NULL = defaults */);
 
