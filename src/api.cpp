@@ -321,7 +321,7 @@ rp_result rp_camera_ray(const rp_camera* camera, float x, float y, rp_ray* out) 
       const bool finite = std::isfinite(ray.origin[0]) && std::isfinite(ray.origin[1]) && std::isfinite(ray.origin[2]);
       if (finite && !rp::traceable_origin(ray.origin))
         rp::fail(RP_ERROR_INVALID_ARGUMENT, at + " to a point on the near plane farther out than rays can start (" +
-                                                "a coordinate beyond +-" + rp::show(rp::kMaxOrigin) + ")");
+                                                "a coordinate beyond +-" + rp::kMaxCoordinateText + ")");
       rp::fail(RP_ERROR_INVALID_ARGUMENT, at + " to no finite point on the near plane");
     }
     for (int k = 0; k < 3; ++k) {

@@ -132,7 +132,7 @@ __attribute__((always_inline)) inline PixelRay unproject(const Camera::Maps& m, 
                           (distance >= 0.0) & (distance < INFINITY);
   // A finite sum of finite terms: the click, the origin and the direction are all finite.
   const double check = x + y + px + py + pz + ux + uy + uz;
-  const double farthest = kMaxOrigin;
+  const double farthest = kMaxCoordinate;
   const bool traceable = (std::fabs(px) <= farthest) & (std::fabs(py) <= farthest) & (std::fabs(pz) <= farthest);
   const bool good = ((near_w > 0.0) == (mid_w > 0.0)) & (near_w != 0.0) & (mid_w != 0.0) & (length > 0.0) &
                     (check - check == 0.0) & traceable;

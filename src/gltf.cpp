@@ -281,6 +281,11 @@ std::shared_ptr<const MeshData> primitive_mesh(const Model& model, const Problem
       problems.fail(RP_ERROR_PARSE, where + ": POSITION of vertex " + std::to_string(i / 3) + " is not finite");
     data->vertices[i] = v;
   }
+  try {
+    find_bounds(*data, where + ": POSITION");
+  } catch (const Error& error) {
+    problems.fail(error.code, error.message);
+  }
   std::vector<uint32_t>& indices = data->indices;
   if (mode == TINYGLTF_MODE_TRIANGLES) {
     indices.assign(order.begin(), order.begin() + (order.size() / 3) * 3);

@@ -8,6 +8,16 @@ Level::~Level() {
   if (scene) rtcReleaseScene(scene);
 }
 
+void Level::bounds(float lo[3], float hi[3]) const {
+  RTCBounds b;
+  rtcGetSceneBounds(scene, &b);
+  const float low[3] = {b.lower_x, b.lower_y, b.lower_z}, high[3] = {b.upper_x, b.upper_y, b.upper_z};
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = low[k];
+    hi[k] = high[k];
+  }
+}
+
 rp_id Level::object_id(unsigned geometry, unsigned primitive) const {
   switch (geometry) {
     case kSphereGeometry: return contents.spheres.ids[primitive];

@@ -58,6 +58,8 @@ struct Level {
   Level& operator=(const Level&) = delete;
   ~Level();
 
+  // The box around everything in the level (lo > hi when it is empty).
+  void bounds(float lo[3], float hi[3]) const;
   // The id (or part) stored for a hit on (geometry, primitive).
   rp_id object_id(unsigned geometry, unsigned primitive) const;
   static bool is_mesh(unsigned geometry) { return geometry >= kFirstMeshGeometry; }

@@ -4,10 +4,25 @@
 #include "validate.hpp"
 
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 #include <limits>
 
 namespace rp {
+
+void find_bounds(MeshData& data, const std::string& vertices) {
+  for (int k = 0; k < 3; ++k) {
+    data.lo[k] = INFINITY;
+    data.hi[k] = -INFINITY;
+  }
+  for (size_t v = 0; v < data.vertex_count; ++v)
+    for (int k = 0; k < 3; ++k) {
+      const float x = data.vertices[3 * v + k];
+      require_in_range(x, x, k, vertices + "[" + std::to_string(v) + "]");
+      data.lo[k] = std::min(data.lo[k], x);
+      data.hi[k] = std::max(data.hi[k], x);
+    }
+}
 
 MeshData make_mesh_data(const rp_mesh& mesh) {
   const size_t stride = mesh.vertex_stride ? mesh.vertex_stride : 3 * sizeof(float);
@@ -45,6 +60,7 @@ MeshData make_mesh_data(const rp_mesh& mesh) {
       data.vertices[3 * v + k] = xyz[k];
     }
   }
+  find_bounds(data, "mesh.vertices");
   data.indices.assign(mesh.indices, mesh.indices + 3 * mesh.triangle_count);
   for (size_t i = 0; i < data.indices.size(); ++i) {
     if (data.indices[i] < mesh.vertex_count) continue;

@@ -6,7 +6,9 @@
 
 #include <embree3/rtcore.h>
 
+#include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace rp {
@@ -16,7 +18,13 @@ struct MeshData {
   std::vector<uint32_t> indices;  // 3 per triangle
   size_t vertex_count = 0;
   size_t triangle_count = 0;
+  // Of every vertex, referenced or not (lo > hi without vertices): for checking placements.
+  float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
 };
+
+// Sets data's bounds from its vertices; throws rp::Error (RP_ERROR_INVALID_ARGUMENT) when one
+// lies beyond Embree's range, naming it "<vertices>[12]".
+void find_bounds(MeshData& data, const std::string& vertices);
 
 // Validates the caller's mesh (stride, finiteness of every vertex, index range) and copies it;
 // throws rp::Error naming the field ("mesh.indices[7] is 12 but vertex_count is 8").

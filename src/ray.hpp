@@ -5,11 +5,13 @@
 
 namespace rp {
 
-// Embree traces a ray only from an origin within this of zero in every coordinate (its FLT_LARGE;
-// Debian's build asserts beyond it): a click or ray starting farther out is invalid input.
-constexpr float kMaxOrigin = 1.844e18f;
+// Embree works within this of zero in every coordinate (its FLT_LARGE). A ray from farther out
+// makes Debian's build abort, so such a click or ray is invalid input; geometry beyond it is
+// missed or hit wrongly, so adding it is an error.
+constexpr float kMaxCoordinate = 1.844e18f;
+constexpr const char* kMaxCoordinateText = "1.844e18";  // for messages
 inline bool traceable_origin(const float o[3]) {  // false for NaN and infinities too
-  return std::fabs(o[0]) <= kMaxOrigin && std::fabs(o[1]) <= kMaxOrigin && std::fabs(o[2]) <= kMaxOrigin;
+  return std::fabs(o[0]) <= kMaxCoordinate && std::fabs(o[1]) <= kMaxCoordinate && std::fabs(o[2]) <= kMaxCoordinate;
 }
 
 struct Ray {

@@ -119,6 +119,12 @@ void Scene::add_instances(const std::vector<NewInstance>& instances, const char*
   const size_t count = instances.size();
   check_new_ids(count, [&](size_t i) { return instances[i].id; },
                 [&](size_t) { return std::string(what) + " id"; });
+  for (const NewInstance& instance : instances) {
+    float lo[3], hi[3];
+    instance.level->bounds(lo, hi);
+    require_placed_in_range(lo, hi, instance.transform,
+                            std::string(what) + " id " + std::to_string(instance.id) + " under its transform");
+  }
   instances_.reserve(instances_.size() + count);
   insert_locations(count, [&](size_t i) { return instances[i].id; }, Kind::instance, instances_.size());
   for (const NewInstance& instance : instances)
@@ -135,11 +141,16 @@ const Scene::Location& Scene::find(rp_id id) const {
 void Scene::set_transform(rp_id id, const glm::dmat4& transform) {
   std::lock_guard<std::mutex> lock(edit_mutex_);
   const Location& at = find(id);
+  const std::string placed = "id " + std::to_string(id) + " under this transform";
   if (at.kind == Kind::instance) {
+    float lo[3], hi[3];
+    instances_[at.index].level->bounds(lo, hi);
+    require_placed_in_range(lo, hi, transform, placed);
     instances_[at.index].transform = transform;
     top_changed_ = true;
   } else if (at.kind == Kind::mesh) {
     MeshItem& mesh = meshes_[at.index];
+    require_placed_in_range(mesh.data->lo, mesh.data->hi, transform, placed);
     if (!mesh.placed) own_changed_ = true;  // it leaves the scene's own level
     mesh.placed = true;
     mesh.transform = transform;

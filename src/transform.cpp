@@ -1,8 +1,10 @@
 #include "transform.hpp"
 
 #include "error.hpp"
+#include "validate.hpp"
 
 #include <glm/gtc/type_ptr.hpp>
+#include <glm/common.hpp>
 #include <glm/matrix.hpp>
 
 #include <cmath>
@@ -38,6 +40,20 @@ void normal_matrix(const glm::dmat4& transform, float out[9]) {
   const glm::dmat3 normals = glm::transpose(glm::inverse(glm::dmat3(transform)));
   for (int c = 0; c < 3; ++c)
     for (int r = 0; r < 3; ++r) out[c * 3 + r] = static_cast<float>(normals[c][r]);
+}
+
+void require_placed_in_range(const float lo[3], const float hi[3], const glm::dmat4& transform,
+                             const std::string& what) {
+  for (int k = 0; k < 3; ++k)
+    if (!(lo[k] <= hi[k])) return;
+  glm::dvec3 low(INFINITY), high(-INFINITY);
+  for (int corner = 0; corner < 8; ++corner) {
+    const glm::dvec4 local(corner & 1 ? hi[0] : lo[0], corner & 2 ? hi[1] : lo[1], corner & 4 ? hi[2] : lo[2], 1.0);
+    const glm::dvec3 world(transform * local);
+    low = glm::min(low, world);
+    high = glm::max(high, world);
+  }
+  for (int k = 0; k < 3; ++k) require_in_range(low[k], high[k], k, what);
 }
 
 void to_floats(const glm::dmat4& transform, float out[16]) {

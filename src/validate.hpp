@@ -2,15 +2,22 @@
 #pragma once
 
 #include "error.hpp"
+#include "ray.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace rp {
 
+// "spheres[17]"
+inline std::string element(const char* array, size_t index) {
+  return std::string(array) + "[" + std::to_string(index) + "]";
+}
+
 // "spheres[17].radius"
 inline std::string element_field(const char* array, size_t index, const char* field) {
-  return std::string(array) + "[" + std::to_string(index) + "]." + field;
+  return element(array, index) + "." + field;
 }
 
 // Every value of field[0..n) must be finite: "boxes[2].min[1] is nan".
@@ -22,6 +29,18 @@ inline void require_finite(const float* values, int n, const char* array, size_t
     if (n > 1) where += "[" + std::to_string(k) + "]";
     fail(RP_ERROR_INVALID_ARGUMENT, where + " is " + show(values[k]) + "; every value must be finite");
   }
+}
+
+// What a shape, vertex or placed object covers on one axis, [lo, hi], must lie within Embree's
+// range: "spheres[3] reaches 2e+18 on axis 0; ...".
+inline void require_in_range(double lo, double hi, int axis, const std::string& what) {
+  const double limit = kMaxCoordinate;
+  if (lo >= -limit && hi <= limit) return;
+  char reach[32];  // four digits say how far; more would show the floats' rounding
+  std::snprintf(reach, sizeof reach, "%.4g", lo >= -limit ? hi : lo);
+  fail(RP_ERROR_INVALID_ARGUMENT, what + " reaches " + reach + " on axis " +
+                                      std::to_string(axis) + "; geometry must lie within +-" + kMaxCoordinateText +
+                                      ", the range Embree traces in");
 }
 
 }  // namespace rp

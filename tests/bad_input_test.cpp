@@ -338,6 +338,56 @@ TEST_F(BadInput, InvalidRaysAreFlaggedMisses) {
   }
 }
 
+// Embree works within +-1.844e18 in every coordinate; beyond, geometry is missed or hit wrongly
+// (a triangle at 5e18 was never hit), so every way of putting geometry there is refused.
+TEST_F(BadInput, GeometryBeyondEmbreesRangeIsRefused) {
+  const std::string beyond = "; geometry must lie within +-1.844e18, the range Embree traces in";
+  const rp_sphere far_sphere = {{1.8e18f, 0, 0}, 1e17f, 50};  // reaches 1.9e18
+  expect_error(rp_scene_add_spheres(scene, &far_sphere, 1), RP_ERROR_INVALID_ARGUMENT, "spheres[0] reaches 1.9e+18");
+  expect_error(rp_scene_add_spheres(scene, &far_sphere, 1), RP_ERROR_INVALID_ARGUMENT, "on axis 0" + beyond);
+  const rp_aabb far_box = {{0, 0, 0}, {1, 3e18f, 1}, 51};
+  expect_error(rp_scene_add_aabbs(scene, &far_box, 1), RP_ERROR_INVALID_ARGUMENT, "boxes[0] reaches 3e+18");
+  expect_error(rp_scene_add_aabbs(scene, &far_box, 1), RP_ERROR_INVALID_ARGUMENT, "on axis 1" + beyond);
+  // Its centre is in range, its turned corners are not.
+  const rp_obb far_obb = {{0, 0, -1.74e18f}, {1e17f, 1e17f, 1e17f}, {0.38268343f, 0, 0, 0.92387953f}, 52};
+  expect_error(rp_scene_add_obbs(scene, &far_obb, 1), RP_ERROR_INVALID_ARGUMENT, "boxes[0] reaches -1.881e+18 on axis 2");
+  const float vertices[] = {0, 0, -1, 1, 0, -1, 0, 1, -5e18f};
+  const uint32_t indices[] = {0, 1, 2};
+  const rp_mesh far_mesh = {vertices, 3, 0, indices, 1, 53};
+  expect_error(rp_scene_add_mesh(scene, &far_mesh), RP_ERROR_INVALID_ARGUMENT,
+               "mesh.vertices[2] reaches -5e+18");
+  expect_error(rp_scene_add_mesh(scene, &far_mesh), RP_ERROR_INVALID_ARGUMENT, "on axis 2" + beyond);
+  const rp_sphere moved = {{-3, 0, -2e18f}, 1, 1};  // sphere 1 of the scene
+  expect_error(rp_scene_update_spheres(scene, &moved, 1), RP_ERROR_INVALID_ARGUMENT, "spheres[0] reaches -2e+18");
+
+  // Placements: an instance, and a transform for an instance or a mesh.
+  rp_prototype proto;
+  ASSERT_EQ(rp_prototype_create(context, &proto), RP_OK);
+  expect_error(rp_prototype_add_spheres(proto, &far_sphere, 1), RP_ERROR_INVALID_ARGUMENT, "spheres[0] reaches 1.9e+18");
+  const rp_sphere unit = {{0, 0, 0}, 1, 0};
+  ASSERT_EQ(rp_prototype_add_spheres(proto, &unit, 1), RP_OK);
+  ASSERT_EQ(rp_prototype_commit(proto), RP_OK);
+  const glm::mat4 out_there = glm::translate(glm::mat4(1), glm::vec3(1.85e18f, 0, 0));
+  expect_error(rp_scene_add_instance(scene, proto, glm::value_ptr(out_there), 60), RP_ERROR_INVALID_ARGUMENT,
+               "instance id 60 under its transform reaches 1.85e+18");
+  const glm::mat4 aside = glm::translate(glm::mat4(1), glm::vec3(0, 100, 0));
+  ASSERT_EQ(rp_scene_add_instance(scene, proto, glm::value_ptr(aside), 60), RP_OK);  // id 60 stayed free
+  const glm::mat4 sent_away = glm::translate(glm::mat4(1), glm::vec3(0, 0, -1.9e18f));
+  expect_error(rp_scene_set_transform(scene, 60, glm::value_ptr(sent_away)), RP_ERROR_INVALID_ARGUMENT,
+               "id 60 under this transform reaches -1.9e+18");
+  expect_error(rp_scene_set_transform(scene, 60, glm::value_ptr(sent_away)), RP_ERROR_INVALID_ARGUMENT,
+               "on axis 2" + beyond);
+  expect_error(rp_scene_set_transform(scene, 4, glm::value_ptr(sent_away)), RP_ERROR_INVALID_ARGUMENT,
+               "id 4 under this transform reaches -1.9e+18");  // the mesh
+  rp_prototype_destroy(proto);
+  ASSERT_EQ(rp_scene_remove(scene, 60), RP_OK);
+  expect_unchanged();
+
+  // Just inside: accepted.
+  const rp_sphere edge = {{1.8e18f, 0, 0}, 1e16f, 54};
+  EXPECT_EQ(rp_scene_add_spheres(scene, &edge, 1), RP_OK) << rp_last_error();
+}
+
 // Just inside the range Embree traces from, a ray is answered; a camera whose near plane lies
 // beyond it has no ray for any pixel, and its clicks are flagged misses.
 TEST_F(BadInput, FarOriginsAtTheEdgeOfTheTraceableRange) {

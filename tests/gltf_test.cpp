@@ -12,6 +12,7 @@
 #include <gmock/gmock.h>
 
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <functional>
 #include <set>
@@ -565,6 +566,14 @@ TEST(GltfWritten, BadFilesGetClearErrorsAndChangeNothing) {
          m.extensionsUsed = {"KHR_draco_mesh_compression"};
          m.extensionsRequired = {"KHR_draco_mesh_compression"};
        }), RP_ERROR_UNSUPPORTED, "KHR_draco_mesh_compression"},
+      {"node beyond Embree's range", triangle_file([](tinygltf::Model& m) { m.nodes[0].translation = {5e18, 0, 0}; }),
+       RP_ERROR_INVALID_ARGUMENT, "node id 0 under its transform reaches 5e+18 on axis 0"},
+      {"vertex beyond Embree's range", triangle_file([](tinygltf::Model& m) {
+         std::vector<unsigned char>& data = m.buffers[0].data;
+         const size_t at = m.bufferViews[size_t(m.accessors[0].bufferView)].byteOffset;
+         const float far = -3e18f;
+         std::memcpy(&data[at], &far, sizeof far);  // vertex 0's x
+       }), RP_ERROR_INVALID_ARGUMENT, "mesh 0 primitive 0: POSITION[0] reaches -3e+18 on axis 0"},
       {"missing external buffer", triangle_file([](tinygltf::Model& m) { m.buffers[0].uri = "no-such-file.bin"; }),
        RP_ERROR_IO, "no-such-file.bin"},
   };

@@ -284,6 +284,24 @@ TEST(Sphere, SmallAndFarAway) {
   EXPECT_NEAR(hit.distance, 10000.0f - std::sqrt(0.01f * 0.01f - 0.005f * 0.005f), 2e-3f);
 }
 
+TEST(Sphere, AsLargeAndFarAsEmbreeAllows) {
+  // Geometry may reach +-1.844e18; the squares in the sphere test must not overflow there.
+  Context context;
+  Scene scene(context);
+  const rp_sphere spheres[2] = {{{0, 0, 0}, 1.8e18f, 1},       // a sky sphere around everything
+                                {{1.7e18f, 0, 0}, 1e17f, 2}};  // large and far
+  ASSERT_EQ(rp_scene_add_spheres(scene, spheres, 2), RP_OK) << rp_last_error();
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  const rp_hit sky = intersect_one(scene, {0, 0, 0}, {0, 1, 0});  // from inside: the far side
+  EXPECT_EQ(sky.id, 1u);
+  EXPECT_FLOAT_EQ(sky.distance, 1.8e18f);
+  expect_vec(sky.normal, {0, -1, 0});
+  const rp_hit far = intersect_one(scene, {0, 0, 0}, {1, 0, 0});
+  EXPECT_EQ(far.id, 2u);
+  EXPECT_FLOAT_EQ(far.distance, 1.6e18f);
+  expect_vec(far.normal, {-1, 0, 0});
+}
+
 TEST(Aabb, FacesAndNormals) {
   Context context;
   Scene scene(context);

@@ -132,7 +132,8 @@ typedef struct rp_mesh   { const float* vertices;       /* xyz per vertex, world
    then be NULL); a mesh with 0 triangles is RP_OK and takes its id. Added objects are seen by
    queries from the next rp_scene_commit on.
    Errors: RP_ERROR_INVALID_ARGUMENT for a NULL scene or array, a non-finite value, a radius <= 0,
-   min > max, negative half extents, a zero quaternion, a bad stride or an index >= vertex_count;
+   min > max, negative half extents, a zero quaternion, a bad stride or an index >= vertex_count, or
+   a shape or vertex reaching beyond +-1.844e18 in any coordinate (the range Embree traces in);
    RP_ERROR_INVALID_OPERATION for an id already in the scene, repeated within the call, or equal to
    RP_INVALID_ID. The message names the element and the field. */
 RP_API rp_result rp_scene_add_spheres(rp_scene scene, const rp_sphere* spheres, size_t count);
@@ -243,12 +244,12 @@ RP_API rp_result rp_prototype_commit(rp_prototype p);
 /* NULL is a no-op. Instances keep what they need alive. */
 RP_API void      rp_prototype_destroy(rp_prototype p);  /* instances keep what they need alive */
 
-/* Places a committed prototype in the scene under `id` (unique like any object's id).
-   transform is 16 floats, column-major, world from local; any invertible affine matrix (its last
-   row must be 0 0 0 1). Hit distances, points and normals are in world space. Errors: NULL scene,
-   prototype or transform, a non-finite, singular or projective transform:
-   RP_ERROR_INVALID_ARGUMENT; a prototype never committed, or one made on another context, or a
-   taken id: RP_ERROR_INVALID_OPERATION. */
+/* Places a committed prototype in the scene under `id` (unique like any object's id). transform is
+   16 floats, column-major, world from local; any invertible affine matrix (its last row must be
+   0 0 0 1). Hit distances, points and normals are in world space. Errors: NULL scene, prototype or
+   transform, a non-finite, singular or projective transform, or one that places the prototype
+   beyond +-1.844e18: RP_ERROR_INVALID_ARGUMENT; a prototype never committed, or one made on another
+   context, or a taken id: RP_ERROR_INVALID_OPERATION. */
 RP_API rp_result rp_scene_add_instance(rp_scene scene, rp_prototype p, const float transform[16] /* column-major,
                                        world from local; any invertible affine */, rp_id id);
 
@@ -296,7 +297,8 @@ typedef struct rp_gltf_info {
    instance. Atomic: on any error the scene is exactly as before.
    Errors: missing or unreadable file or buffer: RP_ERROR_IO; malformed JSON or binary,
    out-of-range accessor, buffer view or index, a node graph with a cycle or a node with two
-   parents, counts that overflow: RP_ERROR_PARSE; a required extension raypick does not implement
+   parents, counts that overflow: RP_ERROR_PARSE; a position or a node's placement beyond
+   +-1.844e18: RP_ERROR_INVALID_ARGUMENT; a required extension raypick does not implement
    (EXT_meshopt_compression, KHR_draco_mesh_compression, ...): RP_ERROR_UNSUPPORTED; a node id that
    is taken or would reach RP_INVALID_ID: RP_ERROR_INVALID_OPERATION. The message names the file
    and what is wrong in it. info may be NULL; it is written only on RP_OK. */

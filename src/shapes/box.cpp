@@ -23,6 +23,7 @@ std::vector<AabbPrim> make_aabb_prims(const rp_aabb* boxes, size_t count, const 
       fail(RP_ERROR_INVALID_ARGUMENT, element_field(name, i, "min") + axis + " is " + show(b.min[k]) +
                                           ", greater than max" + axis + " " + show(b.max[k]));
     }
+    for (int k = 0; k < 3; ++k) require_in_range(b.min[k], b.max[k], k, element(name, i));
     AabbPrim& p = prims[i];
     for (int k = 0; k < 3; ++k) {
       p.min[k] = b.min[k];
@@ -51,6 +52,11 @@ std::vector<ObbPrim> make_obb_prims(const rp_obb* boxes, size_t count, const cha
       fail(RP_ERROR_INVALID_ARGUMENT, element_field(name, i, "rotation") +
                                           " is a zero quaternion; it must have a non-zero length");
     const glm::dmat3 axes = glm::mat3_cast(q / length);
+    for (int j = 0; j < 3; ++j) {
+      const double extent = std::fabs(axes[0][j]) * b.half_extents[0] + std::fabs(axes[1][j]) * b.half_extents[1] +
+                            std::fabs(axes[2][j]) * b.half_extents[2];
+      require_in_range(b.center[j] - extent, b.center[j] + extent, j, element(name, i));
+    }
     ObbPrim& p = prims[i];
     for (int k = 0; k < 3; ++k) {
       p.center[k] = b.center[k];
