@@ -4,6 +4,7 @@
 #include <tbb/parallel_reduce.h>
 
 #include <algorithm>
+#include <array>
 #include <bitset>
 #include <cmath>
 
@@ -18,10 +19,16 @@ constexpr uint32_t kDirectionCells = 256;
 constexpr uint32_t kOriginCells = 64;
 // The coarse grids that a sample of the batch is counted on to judge its coherence.
 constexpr uint32_t kCoarseDirectionCells = 16, kCoarseOriginCells = 16;
+constexpr size_t kCoarseDirectionCount = 6 * kCoarseDirectionCells * kCoarseDirectionCells;
+// by_eye: each eye's directions binned finer than the coarse grid, coarser than by_direction's (one
+// camera of several has fewer rays; 96 keeps the key space near by_direction's).
+constexpr uint32_t kEyeDirectionCells = 96;
+constexpr size_t kEyeDirectionCount = 6 * kEyeDirectionCells * kEyeDirectionCells;
 constexpr size_t kSample = 4096;
 // Smaller batches are not sorted: the key space is large (393k direction cells), and 64k camera
 // rays sorted measured x0.70-1.19 of the same traced one by one, 256k x0.94-1.81, 1M x0.99-2.03.
 constexpr size_t kMinSorted = size_t(1) << 18;
+static_assert(kMinSorted >= 2 * kSample, "the sample of pairs is sized for batches this large");
 
 bool finite3(const float v[3]) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 
@@ -80,11 +87,22 @@ Extent origin_extent(Context& context, const rp_ray* rays, size_t n) {
 size_t RayOrdering::key_count() const {
   if (order == RayOrder::by_direction) return 6 * kDirectionCells * kDirectionCells;
   if (order == RayOrder::by_origin) return size_t(kOriginCells) * kOriginCells * kOriginCells;
+  if (order == RayOrder::by_eye) return (kMaxEyes + 1) * kEyeDirectionCount;
   return 1;
+}
+
+unsigned RayOrdering::eye_of(const float origin[3]) const {
+  for (unsigned e = 0; e < eye_count; ++e)
+    if (std::fabs(origin[0] - eyes[e][0]) <= eye_radius && std::fabs(origin[1] - eyes[e][1]) <= eye_radius &&
+        std::fabs(origin[2] - eyes[e][2]) <= eye_radius)
+      return e;
+  return eye_count;  // also for NaN
 }
 
 uint32_t RayOrdering::key(const rp_ray& ray) const {
   if (order == RayOrder::by_direction) return direction_cell(ray.direction, kDirectionCells);
+  if (order == RayOrder::by_eye)
+    return eye_of(ray.origin) * uint32_t(kEyeDirectionCount) + direction_cell(ray.direction, kEyeDirectionCells);
   if (order != RayOrder::by_origin) return 0;
   uint32_t key = 0;
   for (int k = 0; k < 3; ++k)
@@ -95,8 +113,9 @@ uint32_t RayOrdering::key(const rp_ray& ray) const {
 // Coherent enough to sort: a large batch and, with origins close together, many rays to each
 // direction (a coarse cell spans about six degrees; 1M camera rays at 60 degrees put about 12k in
 // each); with origins apart, nearly parallel rays (a sample within four coarse direction cells)
-// and many to each region of origins. Anything else, random rays above all, is traced in input
-// order.
+// and many to each region of origins; or rays from at most kMaxEyes points (several cameras'
+// rays in one batch: every sampled origin within 1% of the batch's extent of one of them) and
+// many to each point and direction. Anything else, random rays above all, is traced in input order.
 RayOrdering plan_ray_order(Context& context, const rp_ray* rays, size_t n, float scene_size) {
   RayOrdering plan;
   if (n < kMinSorted) return plan;
@@ -106,14 +125,21 @@ RayOrdering plan_ray_order(Context& context, const rp_ray* rays, size_t n, float
     if (extent.hi[k] >= extent.lo[k]) widest = std::max(widest, extent.hi[k] - extent.lo[k]);
   if (!(widest < INFINITY)) return plan;
   plan.spread = 0.05f * widest;
+  plan.eye_radius = 0.01f * widest;
 
-  std::bitset<6 * kCoarseDirectionCells * kCoarseDirectionCells> directions;
+  std::bitset<kCoarseDirectionCount> directions;
   std::bitset<kCoarseOriginCells * kCoarseOriginCells * kCoarseOriginCells> origins;
+  // Eye and direction cell together, on the stack (no allocation per batch): with n >= 2 kSample,
+  // the sample has at most n / (n / kSample - 1) + 1 <= 2 kSample + 1 rays.
+  std::array<uint32_t, 2 * kSample + 1> pairs;
+  size_t sampled = 0;
+  bool few_eyes = true;
   const size_t step = std::max<size_t>(1, n / kSample);
   for (size_t i = 0; i < n; i += step) {
     const rp_ray& r = rays[i];
     if (!traceable_origin(r.origin) || !finite3(r.direction)) continue;
-    directions.set(direction_cell(r.direction, kCoarseDirectionCells));
+    const uint32_t direction = direction_cell(r.direction, kCoarseDirectionCells);
+    directions.set(direction);
     uint32_t cell = 0;
     for (int k = 0; k < 3; ++k) {
       const float size = extent.hi[k] - extent.lo[k];
@@ -121,7 +147,19 @@ RayOrdering plan_ray_order(Context& context, const rp_ray* rays, size_t n, float
       cell = cell * kCoarseOriginCells + grid_cell(at, kCoarseOriginCells);
     }
     origins.set(cell);
+    unsigned eye = plan.eye_of(r.origin);
+    if (eye == plan.eye_count) {
+      if (plan.eye_count == RayOrdering::kMaxEyes) {
+        few_eyes = false;
+        continue;
+      }
+      for (int k = 0; k < 3; ++k) plan.eyes[eye][k] = r.origin[k];
+      ++plan.eye_count;
+    }
+    pairs[sampled++] = eye * uint32_t(kCoarseDirectionCount) + direction;
   }
+  std::sort(pairs.begin(), pairs.begin() + sampled);
+  const size_t eye_directions = size_t(std::unique(pairs.begin(), pairs.begin() + sampled) - pairs.begin());
   const double direction_cells = double(std::max<size_t>(directions.count(), 1));
   const double origin_cells = double(std::max<size_t>(origins.count(), 1));
   if (widest <= 0.01f * scene_size || widest == 0.0f) {
@@ -133,6 +171,8 @@ RayOrdering plan_ray_order(Context& context, const rp_ray* rays, size_t n, float
       plan.lo[k] = extent.lo[k];
       plan.cells_per_unit[k] = size > 0.0f ? float(kOriginCells) / size : 0.0f;
     }
+  } else if (few_eyes && double(n) / double(std::max<size_t>(eye_directions, 1)) >= 1000.0) {
+    plan.order = RayOrder::by_eye;
   }
   return plan;
 }

@@ -17,12 +17,21 @@ enum class RayOrder {
   input,         // incoherent: traced one by one in input order, as sorting would not pay
   by_direction,  // origins close together (rays from one eye): keyed by direction
   by_origin,     // nearly parallel rays from spread origins: keyed by origin
+  by_eye,        // rays from a few points apart (several cameras): keyed by point, then direction
 };
 
 struct RayOrdering {
+  static constexpr unsigned kMaxEyes = 8;
   RayOrder order = RayOrder::input;
   float lo[3] = {0, 0, 0}, cells_per_unit[3] = {0, 0, 0};  // the origins' grid, for by_origin
   float spread = 0;  // how far apart a coherent packet's origins may be, in every axis
+  // by_eye: the points rays start from (found in a sample), and how near a ray's origin must be.
+  float eyes[kMaxEyes][3] = {};
+  unsigned eye_count = 0;
+  float eye_radius = 0;
+
+  // The first eye within eye_radius of an origin; eye_count for none.
+  unsigned eye_of(const float origin[3]) const;
 
   size_t key_count() const;
   uint32_t key(const rp_ray& ray) const;  // < key_count(); bad rays go anywhere

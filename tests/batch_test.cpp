@@ -133,8 +133,8 @@ TEST(Batch, EveryFieldOfEveryAnswerIsWritten) {
 }
 
 TEST(Batch, CoherentWorldRaysBitIdenticalToSingleRaysAndAcrossThreadCounts) {
-  // Rays from one eye (the clicks' camera rays) and parallel rays from a plane: large batches of
-  // either are sorted and traced in packets, which must not change a single bit.
+  // Rays from one eye (the clicks' camera rays), parallel rays from a plane and rays from two
+  // eyes: large batches of each are sorted and traced in packets, which must not change a bit.
   Context two(2), one(1);
   Scene scene_two(two), scene_one(one);
   fill_scene(scene_two, 9, 0, 3000);
@@ -153,8 +153,18 @@ TEST(Batch, CoherentWorldRaysBitIdenticalToSingleRaysAndAcrossThreadCounts) {
   std::vector<rp_ray> parallel(plane.size() / 2);
   for (size_t i = 0; i < parallel.size(); ++i)
     parallel[i] = rp_ray{{plane[2 * i] - 60, plane[2 * i + 1] - 34, 40}, {0.01f, 0.02f, -1}, 0, INFINITY};
-  for (const std::vector<rp_ray>* rays : {&eye, &parallel}) {
-    const char* kind = rays == &eye ? "eye rays" : "parallel rays";
+  // Several cameras' rays in one batch are sorted by camera, then direction (narrow cameras: 300k
+  // rays over wide ones are too few to each camera and direction to be sorted).
+  auto narrow = [](glm::vec3 eye) {
+    return make_camera(glm::lookAt(eye, glm::vec3(0, 0, -60), glm::vec3(0, 1, 0)),
+                       glm::perspective(glm::radians(25.0f), 1920.0f / 1080.0f, 0.1f, 1000.0f), 1920, 1080);
+  };
+  const rp_camera cameras[2] = {narrow({30, 0, 40}), narrow({-30, 10, 40})};
+  std::vector<rp_ray> two_eyes(xy.size() / 2);
+  for (size_t i = 0; i < two_eyes.size(); ++i)
+    ASSERT_EQ(rp_camera_ray(&cameras[i % 2], xy[2 * i], xy[2 * i + 1], &two_eyes[i]), RP_OK);
+  for (const std::vector<rp_ray>* rays : {&eye, &parallel, &two_eyes}) {
+    const char* kind = rays == &eye ? "eye rays" : rays == &parallel ? "parallel rays" : "two cameras' rays";
     std::vector<rp_hit> batch(rays->size()), again(rays->size());
     ASSERT_EQ(rp_intersect(scene_two, rays->data(), rays->size(), batch.data(), nullptr), RP_OK);
     ASSERT_EQ(rp_intersect(scene_one, rays->data(), rays->size(), again.data(), nullptr), RP_OK);

@@ -533,19 +533,26 @@ TEST(Differential, CoherentWorldRaysMatchTheDoublePrecisionReference) {
   Context context;
   Tally tally;
   // Batches this large: smaller ones are traced one by one.
-  for (int s = 0; s < 2; ++s) {
+  const char* kinds[3] = {"eye ray", "parallel ray", "ray from one of four eyes"};
+  for (int s = 0; s < 3; ++s) {
     Scene scene(context);
     const Scenery scenery = random_scenery(rng, scene);
     const Reference reference(scenery);
     std::vector<rp_ray> rays;
-    if (s % 2 == 0) {
+    // A ray from `eye` towards the ground's middle, with a random length, tmin and tmax.
+    auto add_ray_from = [&](const glm::vec3& eye) {
+      glm::vec3 d = glm::vec3(uniform(-25, 25), uniform(-25, 25), 0) - eye;
+      d *= std::pow(10.0f, uniform(-1, 1)) / glm::length(d);
+      rays.push_back(rp_ray{{eye.x, eye.y, eye.z}, {d.x, d.y, d.z}, unit(rng) < 0.8f ? 0.0f : uniform(0, 60),
+                            unit(rng) < 0.7f ? INFINITY : uniform(60, 200)});
+    };
+    if (s == 0) {
       const glm::vec3 eye(uniform(-10, 10), uniform(-10, 10), 90);
-      for (int i = 0; i < 300000; ++i) {
-        glm::vec3 d = glm::vec3(uniform(-25, 25), uniform(-25, 25), 0) - eye;
-        d *= std::pow(10.0f, uniform(-1, 1)) / glm::length(d);
-        rays.push_back(rp_ray{{eye.x, eye.y, eye.z}, {d.x, d.y, d.z}, unit(rng) < 0.8f ? 0.0f : uniform(0, 60),
-                              unit(rng) < 0.7f ? INFINITY : uniform(60, 200)});
-      }
+      for (int i = 0; i < 300000; ++i) add_ray_from(eye);
+    } else if (s == 2) {  // several cameras in one batch
+      glm::vec3 eyes[4];
+      for (glm::vec3& eye : eyes) eye = glm::vec3(uniform(-40, 40), uniform(-40, 40), uniform(60, 90));
+      for (int i = 0; i < 300000; ++i) add_ray_from(eyes[i % 4]);
     } else {
       const glm::vec3 d(uniform(-0.1f, 0.1f), -uniform(0.5f, 2.0f), uniform(-0.1f, 0.1f));
       for (int i = 0; i < 300000; ++i)
@@ -559,7 +566,7 @@ TEST(Differential, CoherentWorldRaysMatchTheDoublePrecisionReference) {
       const rp_ray& r = rays[i];
       const dvec3 o(vec(r.origin)), d(vec(r.direction));
       const double limit = query.max_distance > 0 ? std::min<double>(r.tmax, query.max_distance) : r.tmax;
-      judge(reference.trace(o, d, r.tmin, limit), hits[i], o, d, tally, s % 2 ? "parallel ray" : "eye ray");
+      judge(reference.trace(o, d, r.tmin, limit), hits[i], o, d, tally, kinds[s]);
     }
   }
   report("rp_intersect, coherent batches", tally);

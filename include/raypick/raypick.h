@@ -219,8 +219,8 @@ RP_API rp_result rp_pick(rp_scene scene, const rp_camera* camera, const float* x
    or infinite origin or direction, an origin coordinate beyond +-1.844e18 (the farthest out Embree
    traces from), a zero direction, a NaN or negative tmin, or a NaN tmax is a miss flagged
    RP_HIT_INVALID_INPUT; tmin > tmax is a plain miss. Large batches (from 256k rays) of coherent
-   rays, from about one point or nearly parallel, are sorted and traced in packets, as clicks are;
-   others one by one. The hits are the same bits either way. */
+   rays, from about one point, from a few points (several cameras) or nearly parallel, are sorted
+   and traced in packets, as clicks are; others one by one. The hits are the same bits either way. */
 RP_API rp_result rp_intersect(rp_scene scene, const rp_ray* rays, size_t count,
                               rp_hit* hits, const rp_query* query /* NULL = defaults */);
 
