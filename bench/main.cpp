@@ -298,14 +298,19 @@ class Bench {
   }
 
   // rp_intersect against the naive loop over the same rays, alternating batch by batch: the
-  // uniform clicks' camera rays handed over as world rays, parallel rays straight down from random
+  // uniform clicks' camera rays handed over as world rays, the same clicks shared out among four
+  // cameras in turn (four viewports' clicks in one batch), parallel rays straight down from random
   // points above the scene, and random rays (which raypick traces one by one, unsorted).
   void world_rays() {
-    std::vector<rp_ray> camera_rays(s_.clicks), parallel(s_.clicks), random_rays(s_.clicks);
+    std::vector<rp_ray> camera_rays(s_.clicks), four_cameras(s_.clicks), parallel(s_.clicks), random_rays(s_.clicks);
+    const rp_camera cameras[4] = {camera_from(0, 450, 650), camera_from(650, 450, -50), camera_from(0, 450, -750),
+                                  camera_from(-650, 450, -50)};
     std::mt19937_64 rng(31);
     std::uniform_real_distribution<float> across(-500, 500), height(0, 150), unit(-1, 1);
     for (size_t i = 0; i < s_.clicks; ++i) {
       check(rp_camera_ray(&camera_, clicks_[0][2 * i], clicks_[0][2 * i + 1], &camera_rays[i]), "making a world ray");
+      check(rp_camera_ray(&cameras[i % 4], clicks_[0][2 * i], clicks_[0][2 * i + 1], &four_cameras[i]),
+            "making a world ray");
       parallel[i] = rp_ray{{across(rng), 400, across(rng)}, {0, -1, 0}, 0, INFINITY};
       random_rays[i] = rp_ray{{across(rng), height(rng), across(rng)}, {unit(rng), unit(rng), unit(rng)}, 0, INFINITY};
     }
@@ -317,6 +322,7 @@ class Bench {
     const std::vector<Case> cases = {
         {"terrain", [&](rp_scene scene) { add_terrain(scene, s_.terrain_grid, 1); },
          {{"the uniform clicks as world rays", &camera_rays},
+          {"the same clicks from four cameras", &four_cameras},
           {"parallel rays from above", &parallel},
           {"random rays", &random_rays}}},
         {"spheres",

@@ -125,8 +125,10 @@ std::vector<rp_obb> make_obbs(size_t count, uint64_t seed, rp_id first_id) {
   return boxes;
 }
 
-rp_camera camera() {
-  const glm::mat4 view = glm::lookAt(glm::vec3(0, 450, 650), glm::vec3(0, 0, -50), glm::vec3(0, 1, 0));
+rp_camera camera() { return camera_from(0, 450, 650); }
+
+rp_camera camera_from(float eye_x, float eye_y, float eye_z) {
+  const glm::mat4 view = glm::lookAt(glm::vec3(eye_x, eye_y, eye_z), glm::vec3(0, 0, -50), glm::vec3(0, 1, 0));
   const glm::mat4 projection = glm::perspective(glm::radians(60.0f), kWidth / kHeight, 0.5f, 5000.0f);
   rp_camera c;
   std::memcpy(c.view, glm::value_ptr(view), sizeof c.view);

@@ -26,8 +26,10 @@ std::vector<rp_aabb> make_aabbs(size_t count, uint64_t seed, rp_id first_id);
 std::vector<rp_obb> make_obbs(size_t count, uint64_t seed, rp_id first_id);
 void check(rp_result result, const char* what);  // exits with the message on failure
 
-// 1920 x 1080, 60 degree perspective, looking down over the scene.
+// 1920 x 1080, 60 degree perspective, looking down over the scene: from (0, 450, 650), or from
+// another eye at the middle of the scene.
 rp_camera camera();
+rp_camera camera_from(float eye_x, float eye_y, float eye_z);
 
 enum class Distribution { uniform, clustered, scanline };
 const char* name(Distribution d);
