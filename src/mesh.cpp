@@ -18,7 +18,7 @@ void find_bounds(MeshData& data, const std::string& vertices) {
   for (size_t v = 0; v < data.vertex_count; ++v)
     for (int k = 0; k < 3; ++k) {
       const float x = data.vertices[3 * v + k];
-      require_in_range(x, x, k, vertices + "[" + std::to_string(v) + "]");
+      if (!in_range(x, x)) fail_out_of_range(x, x, k, vertices + "[" + std::to_string(v) + "]");
       data.lo[k] = std::min(data.lo[k], x);
       data.hi[k] = std::max(data.hi[k], x);
     }

@@ -53,7 +53,8 @@ void require_placed_in_range(const float lo[3], const float hi[3], const glm::dm
     low = glm::min(low, world);
     high = glm::max(high, world);
   }
-  for (int k = 0; k < 3; ++k) require_in_range(low[k], high[k], k, what);
+  for (int k = 0; k < 3; ++k)
+    if (!in_range(low[k], high[k])) fail_out_of_range(low[k], high[k], k, what);
 }
 
 void to_floats(const glm::dmat4& transform, float out[16]) {

@@ -32,15 +32,16 @@ inline void require_finite(const float* values, int n, const char* array, size_t
 }
 
 // What a shape, vertex or placed object covers on one axis, [lo, hi], must lie within Embree's
-// range: "spheres[3] reaches 2e+18 on axis 0; ...".
-inline void require_in_range(double lo, double hi, int axis, const std::string& what) {
-  const double limit = kMaxCoordinate;
-  if (lo >= -limit && hi <= limit) return;
+// range. Checked per element, so the message is only made on failure:
+//   if (!in_range(lo, hi)) fail_out_of_range(lo, hi, axis, element(name, i));
+inline bool in_range(double lo, double hi) { return lo >= -double(kMaxCoordinate) && hi <= double(kMaxCoordinate); }
+
+// "spheres[3] reaches 2e+18 on axis 0; geometry must lie within +-1.844e18, ..."
+[[noreturn]] inline void fail_out_of_range(double lo, double hi, int axis, const std::string& what) {
   char reach[32];  // four digits say how far; more would show the floats' rounding
-  std::snprintf(reach, sizeof reach, "%.4g", lo >= -limit ? hi : lo);
-  fail(RP_ERROR_INVALID_ARGUMENT, what + " reaches " + reach + " on axis " +
-                                      std::to_string(axis) + "; geometry must lie within +-" + kMaxCoordinateText +
-                                      ", the range Embree traces in");
+  std::snprintf(reach, sizeof reach, "%.4g", lo >= -double(kMaxCoordinate) ? hi : lo);
+  fail(RP_ERROR_INVALID_ARGUMENT, what + " reaches " + reach + " on axis " + std::to_string(axis) +
+                                      "; geometry must lie within +-" + kMaxCoordinateText + ", the range Embree traces in");
 }
 
 }  // namespace rp

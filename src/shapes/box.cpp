@@ -23,7 +23,8 @@ std::vector<AabbPrim> make_aabb_prims(const rp_aabb* boxes, size_t count, const 
       fail(RP_ERROR_INVALID_ARGUMENT, element_field(name, i, "min") + axis + " is " + show(b.min[k]) +
                                           ", greater than max" + axis + " " + show(b.max[k]));
     }
-    for (int k = 0; k < 3; ++k) require_in_range(b.min[k], b.max[k], k, element(name, i));
+    for (int k = 0; k < 3; ++k)
+      if (!in_range(b.min[k], b.max[k])) fail_out_of_range(b.min[k], b.max[k], k, element(name, i));
     AabbPrim& p = prims[i];
     for (int k = 0; k < 3; ++k) {
       p.min[k] = b.min[k];
@@ -55,7 +56,8 @@ std::vector<ObbPrim> make_obb_prims(const rp_obb* boxes, size_t count, const cha
     for (int j = 0; j < 3; ++j) {
       const double extent = std::fabs(axes[0][j]) * b.half_extents[0] + std::fabs(axes[1][j]) * b.half_extents[1] +
                             std::fabs(axes[2][j]) * b.half_extents[2];
-      require_in_range(b.center[j] - extent, b.center[j] + extent, j, element(name, i));
+      const double lo = b.center[j] - extent, hi = b.center[j] + extent;
+      if (!in_range(lo, hi)) fail_out_of_range(lo, hi, j, element(name, i));
     }
     ObbPrim& p = prims[i];
     for (int k = 0; k < 3; ++k) {

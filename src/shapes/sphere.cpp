@@ -17,9 +17,10 @@ std::vector<SpherePrim> make_sphere_prims(const rp_sphere* spheres, size_t count
     if (!(s.radius > 0.0f))
       fail(RP_ERROR_INVALID_ARGUMENT,
            element_field(name, i, "radius") + " is " + show(s.radius) + "; a radius must be > 0");
-    for (int k = 0; k < 3; ++k)
-      require_in_range(double(s.center[k]) - s.radius, double(s.center[k]) + s.radius, k,
-                       element(name, i));
+    for (int k = 0; k < 3; ++k) {
+      const double lo = double(s.center[k]) - s.radius, hi = double(s.center[k]) + s.radius;
+      if (!in_range(lo, hi)) fail_out_of_range(lo, hi, k, element(name, i));
+    }
     prims[i] = SpherePrim{{s.center[0], s.center[1], s.center[2]}, s.radius};
   }
   return prims;
