@@ -2,6 +2,7 @@
 
 #include "error.hpp"
 #include "transform.hpp"
+#include "validate.hpp"
 
 #include <unordered_map>
 
@@ -61,18 +62,10 @@ void Scene::insert_locations(size_t count, const IdOf& id_of, Kind kind, size_t 
   }
 }
 
-namespace {
-
-std::string indexed(const char* name, size_t i, const char* field) {
-  return std::string(name) + "[" + std::to_string(i) + "]." + field;
-}
-
-}  // namespace
-
 template <class Prim, class Item>
 void Scene::append(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, const Item* items, size_t count,
                    const char* name) {
-  check_new_ids(count, [&](size_t i) { return items[i].id; }, [&](size_t i) { return indexed(name, i, "id"); });
+  check_new_ids(count, [&](size_t i) { return items[i].id; }, [&](size_t i) { return element_field(name, i, "id"); });
   // Reserve first so that nothing can fail once the ids are taken.
   shapes.set.prims.reserve(shapes.set.prims.size() + count);
   shapes.set.ids.reserve(shapes.set.ids.size() + count);
@@ -171,14 +164,14 @@ void Scene::update(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, con
     const rp_id id = items[i].id;
     auto it = where_.find(id);
     if (it == where_.end())
-      fail(RP_ERROR_INVALID_OPERATION, indexed(name, i, "id") + " " + std::to_string(id) + " is not in this scene");
+      fail(RP_ERROR_INVALID_OPERATION, element_field(name, i, "id") + " " + std::to_string(id) + " is not in this scene");
     if (it->second.kind != kind)
-      fail(RP_ERROR_INVALID_OPERATION, indexed(name, i, "id") + " " + std::to_string(id) + " is not a " +
+      fail(RP_ERROR_INVALID_OPERATION, element_field(name, i, "id") + " " + std::to_string(id) + " is not a " +
                                            (kind == Kind::sphere ? "sphere" : kind == Kind::aabb ? "AABB" : "OBB"));
     auto inserted = first_index.emplace(id, i);
     if (!inserted.second)
-      fail(RP_ERROR_INVALID_OPERATION, indexed(name, i, "id") + " " + std::to_string(id) + " repeats " +
-                                           indexed(name, inserted.first->second, "id"));
+      fail(RP_ERROR_INVALID_OPERATION, element_field(name, i, "id") + " " + std::to_string(id) + " repeats " +
+                                           element_field(name, inserted.first->second, "id"));
     index[i] = it->second.index;
   }
   for (size_t i = 0; i < count; ++i) shapes.set.prims[index[i]] = prims[i];
