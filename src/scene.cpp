@@ -107,17 +107,25 @@ void Scene::add_mesh(const rp_mesh& mesh) {
   own_changed_ = true;
 }
 
+namespace {
+
+// Everything in the level, placed by the transform, must lie within Embree's range.
+void require_level_placed_in_range(const Level& level, const glm::dmat4& transform, const std::string& what) {
+  float lo[3], hi[3];
+  level.bounds(lo, hi);
+  require_placed_in_range(lo, hi, transform, what);
+}
+
+}  // namespace
+
 void Scene::add_instances(const std::vector<NewInstance>& instances, const char* what) {
   std::lock_guard<std::mutex> lock(edit_mutex_);
   const size_t count = instances.size();
   check_new_ids(count, [&](size_t i) { return instances[i].id; },
                 [&](size_t) { return std::string(what) + " id"; });
-  for (const NewInstance& instance : instances) {
-    float lo[3], hi[3];
-    instance.level->bounds(lo, hi);
-    require_placed_in_range(lo, hi, instance.transform,
-                            std::string(what) + " id " + std::to_string(instance.id) + " under its transform");
-  }
+  for (const NewInstance& instance : instances)
+    require_level_placed_in_range(*instance.level, instance.transform,
+                                  std::string(what) + " id " + std::to_string(instance.id) + " under its transform");
   instances_.reserve(instances_.size() + count);
   insert_locations(count, [&](size_t i) { return instances[i].id; }, Kind::instance, instances_.size());
   for (const NewInstance& instance : instances)
@@ -136,9 +144,7 @@ void Scene::set_transform(rp_id id, const glm::dmat4& transform) {
   const Location& at = find(id);
   const std::string placed = "id " + std::to_string(id) + " under this transform";
   if (at.kind == Kind::instance) {
-    float lo[3], hi[3];
-    instances_[at.index].level->bounds(lo, hi);
-    require_placed_in_range(lo, hi, transform, placed);
+    require_level_placed_in_range(*instances_[at.index].level, transform, placed);
     instances_[at.index].transform = transform;
     top_changed_ = true;
   } else if (at.kind == Kind::mesh) {
@@ -164,7 +170,8 @@ void Scene::update(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, con
     const rp_id id = items[i].id;
     auto it = where_.find(id);
     if (it == where_.end())
-      fail(RP_ERROR_INVALID_OPERATION, element_field(name, i, "id") + " " + std::to_string(id) + " is not in this scene");
+      fail(RP_ERROR_INVALID_OPERATION,
+           element_field(name, i, "id") + " " + std::to_string(id) + " is not in this scene");
     if (it->second.kind != kind)
       fail(RP_ERROR_INVALID_OPERATION, element_field(name, i, "id") + " " + std::to_string(id) + " is not a " +
                                            (kind == Kind::sphere ? "sphere" : kind == Kind::aabb ? "AABB" : "OBB"));
