@@ -379,14 +379,26 @@ void sort_rays(Context& context, const RayOrdering& ordering, const rp_ray* rays
 }
 
 // Back to input order: hits[i] = sorted[rank[i]]. A gather (random reads, writes in sequence)
-// measured x1.05-1.12 faster than scattering by the inverse permutation; prefetching the reads
-// or streaming the writes past the cache gained nothing. A miss is rewritten from its outcome
-// byte rather than read back (x1.05-1.19: fewer random reads, and misses are never stored).
+// measured x1.05-1.12 faster than scattering by the inverse permutation; streaming the writes
+// past the cache gained nothing. A miss is rewritten from its outcome byte rather than read back
+// (x1.05-1.19: fewer random reads, and misses are never stored). The hit kGatherAhead clicks
+// ahead is prefetched, both lines it may span: x1.01-1.07 on every scene (16 and 64 ahead gained
+// less; prefetching misses too lost x0.87-0.96 where few clicks hit).
+constexpr size_t kGatherAhead = 32;
+
 void unpermute(Context& context, const rp_hit* sorted, const uint8_t* outcome, const uint32_t* rank, size_t n,
                rp_hit* hits) {
   context.run([&] {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
       for (size_t i = r.begin(); i < r.end(); ++i) {
+        if (i + kGatherAhead < r.end()) {
+          const uint32_t ahead = rank[i + kGatherAhead];
+          if (outcome[ahead] == kHit) {
+            const char* line = reinterpret_cast<const char*>(sorted + ahead);
+            __builtin_prefetch(line);
+            __builtin_prefetch(line + sizeof(rp_hit) - 1);
+          }
+        }
         const uint32_t at = rank[i];
         const uint8_t what = outcome[at];
         if (what == kHit)
