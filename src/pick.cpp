@@ -394,15 +394,22 @@ void sort_rays(Context& context, const RayOrdering& ordering, const rp_ray* rays
 // past the cache gained nothing. A miss is rewritten from its outcome byte rather than read back
 // (x1.05-1.19: fewer random reads, and misses are never stored). The hit kGatherAhead clicks
 // ahead is prefetched, both lines it may span: x1.01-1.07 on every scene (16 and 64 ahead gained
-// less; prefetching misses too lost x0.87-0.96 where few clicks hit).
+// less; prefetching misses too lost x0.87-0.96 where few clicks hit). The pointers are copied into
+// the task: read through the lambda's references, they were reloaded on every click (x1.04 where
+// the un-permute weighs most, 1k spheres and instances).
 constexpr size_t kGatherAhead = 32;
 
-void unpermute(Context& context, const rp_hit* sorted, const uint8_t* outcome, const uint32_t* rank, size_t n,
-               rp_hit* hits) {
+void unpermute(Context& context, const rp_hit* sorted_hits, const uint8_t* sorted_outcome, const uint32_t* ranks,
+               size_t n, rp_hit* input_order_hits) {
   context.run([&] {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
-      for (size_t i = r.begin(); i < r.end(); ++i) {
-        if (i + kGatherAhead < r.end()) {
+      const rp_hit* const sorted = sorted_hits;
+      const uint8_t* const outcome = sorted_outcome;
+      const uint32_t* const rank = ranks;
+      rp_hit* const hits = input_order_hits;
+      const size_t end = r.end();
+      for (size_t i = r.begin(); i < end; ++i) {
+        if (i + kGatherAhead < end) {
           const uint32_t ahead = rank[i + kGatherAhead];
           if (outcome[ahead] == kHit) {
             const char* line = reinterpret_cast<const char*>(sorted + ahead);
