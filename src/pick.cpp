@@ -320,7 +320,9 @@ struct Tiling {
 // parallel over `blocks` contiguous blocks of the input (each counts, then scatters its own
 // items), and stable: the result is the one stable order, however many blocks or threads computed
 // it. (Sorting clicks by row of tiles first, then each row by column in cache, measured
-// x0.85-0.96.)
+// x0.85-0.96.) Each block's task works on its own copies of the closures and pointers: read
+// through references, they were reloaded for every item (x1.01-1.07 on the click sort).
+// key_of, place and destination are copied, so they should hold values, not references.
 template <class KeyOf, class Place, class Destination>
 void counting_sort(Context& context, size_t n, size_t keys, Scratch& scratch, const KeyOf& key_of, const Place& place,
                    const Destination& destination) {
@@ -332,13 +334,17 @@ void counting_sort(Context& context, size_t n, size_t keys, Scratch& scratch, co
   // bucket_start[b * keys + k]: how many items of block b have key k, then where they go.
   std::vector<uint32_t>& start = scratch.bucket_start;
   start.assign(blocks * keys, 0);
+  uint32_t* const key_data = scratch.key.data();
+  uint32_t* const rank_data = scratch.rank.data();
   context.run([&] {
     tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
+      const KeyOf key_of_local = key_of;
+      uint32_t* const key = key_data;
       uint32_t* count = &start[b * keys];
       for (size_t i = b * block_size, end = std::min(n, i + block_size); i < end; ++i) {
-        const uint32_t key = key_of(i);
-        scratch.key[i] = key;
-        ++count[key];
+        const uint32_t k = key_of_local(i);
+        key[i] = k;
+        ++count[k];
       }
     });
   });
@@ -351,17 +357,21 @@ void counting_sort(Context& context, size_t n, size_t keys, Scratch& scratch, co
     }
   context.run([&] {
     tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
+      const Place place_local = place;
+      const Destination destination_local = destination;
+      const uint32_t* const key = key_data;
+      uint32_t* const rank = rank_data;
       uint32_t* next = &start[b * keys];
       for (size_t i = b * block_size, end = std::min(n, i + block_size); i < end; ++i) {
         // The counter 16 items ahead, and the destination 32 ahead from its counter as it stands
         // now (the same or the next cache line): x1.02-1.08; either alone gained less or nothing.
         if (i + 32 < end) {
-          __builtin_prefetch(&next[scratch.key[i + 16]], 1);
-          __builtin_prefetch(destination(next[scratch.key[i + 32]]), 1);
+          __builtin_prefetch(&next[key[i + 16]], 1);
+          __builtin_prefetch(destination_local(next[key[i + 32]]), 1);
         }
-        const uint32_t at = next[scratch.key[i]]++;
-        scratch.rank[i] = at;
-        place(i, at);
+        const uint32_t at = next[key[i]]++;
+        rank[i] = at;
+        place_local(i, at);
       }
     });
   });
@@ -372,12 +382,12 @@ void sort_by_tile(Context& context, const Tiling& tiling, const float* xy, size_
   scratch.sorted_xy.resize(2 * n);
   float* sorted = scratch.sorted_xy.data();
   counting_sort(
-      context, n, tiling.count(), scratch, [&](size_t i) { return tiling.tile(xy[2 * i], xy[2 * i + 1]); },
-      [&](size_t i, uint32_t at) {
+      context, n, tiling.count(), scratch, [tiling, xy](size_t i) { return tiling.tile(xy[2 * i], xy[2 * i + 1]); },
+      [sorted, xy](size_t i, uint32_t at) {
         sorted[2 * at] = xy[2 * i];
         sorted[2 * at + 1] = xy[2 * i + 1];
       },
-      [&](uint32_t at) { return &sorted[2 * at]; });
+      [sorted](uint32_t at) { return &sorted[2 * at]; });
 }
 
 // World rays by the ordering's key into scratch.sorted_rays.
@@ -385,8 +395,8 @@ void sort_rays(Context& context, const RayOrdering& ordering, const rp_ray* rays
   scratch.sorted_rays.resize(n);
   rp_ray* sorted = scratch.sorted_rays.data();
   counting_sort(
-      context, n, ordering.key_count(), scratch, [&](size_t i) { return ordering.key(rays[i]); },
-      [&](size_t i, uint32_t at) { sorted[at] = rays[i]; }, [&](uint32_t at) { return &sorted[at]; });
+      context, n, ordering.key_count(), scratch, [ordering, rays](size_t i) { return ordering.key(rays[i]); },
+      [sorted, rays](size_t i, uint32_t at) { sorted[at] = rays[i]; }, [sorted](uint32_t at) { return &sorted[at]; });
 }
 
 // Back to input order: hits[i] = sorted[rank[i]]. A gather (random reads, writes in sequence)
