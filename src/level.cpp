@@ -106,7 +106,7 @@ std::shared_ptr<const Level> build_level(const std::shared_ptr<Context>& context
   rtcSetSceneFlags(level->scene, dynamic ? RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC : RTC_SCENE_FLAG_ROBUST);
   // Embree honours per-geometry refitting only in its two-level (low quality) scene mode. Its
   // per-geometry builder puts several shapes in a leaf (2.6 on average for 100k spheres; a static
-  // level has one), so a dynamic level traces at x0.61-0.63 of a static one, moved or not.
+  // level has one), so a dynamic level traces at x0.60-0.63 of a static one, moved or not.
   if (dynamic) rtcSetSceneBuildQuality(level->scene, RTC_BUILD_QUALITY_LOW);
   if (!c.spheres.prims.empty())
     attach(level->scene, refittable(new_sphere_geometry(device, c.spheres.prims), dynamic), kSphereGeometry);
