@@ -210,8 +210,11 @@ class Bench {
   }
 
   void run() {
-    const size_t rows = 5 * 3 + s_.scaling.size() - 1;
-    progress_.total = int(rows + 6 + 4 + 2);
+    // The steps of the progress line: scenes built (terrain, the sphere series, boxes, mixed,
+    // instances), their rows (three distributions on five scenes, uniform only on the rest of the
+    // series), two latency runs, two rp_intersect scenes, and motion_and_gltf's three parts.
+    const size_t builds = 4 + s_.scaling.size(), rows = 5 * 3 + s_.scaling.size() - 1;
+    progress_.total = int(builds + rows + 2 + 2 + 3);
     const int grid = s_.terrain_grid, mixed_grid = s_.mixed_grid;
     const size_t shapes = s_.shapes, mixed = s_.mixed_spheres;
     const std::string k = options_.quick ? "" : "k";
