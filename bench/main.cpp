@@ -95,6 +95,18 @@ Settings settings_for(bool quick) {
   return Settings{1048576, 9, 708, 354, 100000, 50000, {1000, 10000, 100000, 1000000}, 20000};
 }
 
+// The model name the kernel reports for the first CPU.
+std::string cpu_model() {
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(cpuinfo, line))
+    if (line.compare(0, 10, "model name") == 0) {
+      const size_t colon = line.find(':');
+      if (colon != std::string::npos) return line.substr(line.find_first_not_of(" \t", colon + 1));
+    }
+  return "unknown";
+}
+
 struct Progress {
   int done = 0, total = 0;
   void step(const std::string& what) {
@@ -107,11 +119,13 @@ struct Progress {
 class Bench {
  public:
   explicit Bench(const Options& options) : options_(options), s_(settings_for(options.quick)) {
-    rp_context_desc all = {0}, one = {1};
+    rp_context_desc all = {0, nullptr}, one = {1, nullptr};
     check(rp_context_create(&all, &context_), "creating the context");
     check(rp_context_create(&one, &one_thread_), "creating the one-thread context");
     report_.quick = options.quick;
     report_.threads = context_->context->thread_count();
+    report_.cpu = cpu_model();
+    report_.isa = context_->context->isa();
     report_.clicks_per_batch = s_.clicks;
     report_.batches = s_.batches;
     camera_ = camera();

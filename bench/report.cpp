@@ -30,6 +30,7 @@ std::string json_spread(const Spread& s) {
 void print_table(const Report& r) {
   std::printf("\nraypick benchmark: %zu clicks per batch, median of %d batches, %u threads%s\n", r.clicks_per_batch,
               r.batches, r.threads, r.quick ? " (quick smoke run: small scenes, figures mean little)" : "");
+  std::printf("CPU: %s; Embree path: %s\n", r.cpu.c_str(), r.isa.c_str());
   std::printf("Ratios are against the naive loop (input order, one rtcIntersect1 per click, one thread), "
               "measured alternately in this run.\n\n");
   std::printf("%-16s %-10s %9s | %8s %7s %7s %7s | %8s %7s | %8s %6s | %6s %6s %6s %6s\n", "scene", "clicks",
@@ -75,7 +76,8 @@ void print_table(const Report& r) {
 
 void write_json(const Report& r, const std::string& path) {
   std::ofstream out(path);
-  out << "{\n  \"quick\": " << (r.quick ? "true" : "false") << ",\n  \"threads\": " << r.threads
+  out << "{\n  \"quick\": " << (r.quick ? "true" : "false") << ",\n  \"cpu\": " << json_string(r.cpu)
+      << ",\n  \"isa\": " << json_string(r.isa) << ",\n  \"threads\": " << r.threads
       << ",\n  \"clicks_per_batch\": " << r.clicks_per_batch << ",\n  \"batches\": " << r.batches
       << ",\n  \"baseline\": \"naive loop: input order, one rtcIntersect1 per click, one thread\",\n  \"rows\": [\n";
   for (size_t i = 0; i < r.rows.size(); ++i) {

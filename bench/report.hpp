@@ -48,6 +48,8 @@ struct Figure {
 
 struct Report {
   bool quick = false;
+  std::string cpu;  // the CPU's model name: ratios differ from one CPU to another
+  std::string isa;  // the instruction-set path Embree traces with
   unsigned threads = 0;
   size_t clicks_per_batch = 0;
   int batches = 0;

@@ -104,7 +104,7 @@ rp_result rp_context_create(const rp_context_desc* desc, rp_context* out) {
     require(out, "out");
     const uint32_t threads = desc ? desc->thread_count : 0;
     auto handle = std::make_unique<rp_context_s>();
-    handle->context = std::make_shared<rp::Context>(threads);
+    handle->context = std::make_shared<rp::Context>(threads, rp::embree_config(desc ? desc->embree_config : nullptr));
     *out = handle.release();
   });
 }

@@ -2,6 +2,7 @@
 
 #include "error.hpp"
 
+#include <cstdlib>
 #include <string>
 #include <thread>
 
@@ -29,7 +30,61 @@ unsigned resolve_thread_count(uint32_t requested) {
   return hardware ? hardware : 1;
 }
 
+// The widest instruction set this CPU has of those Embree is built for.
+const char* widest_isa_of_this_cpu() {
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512cd") &&
+      __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl"))
+    return "avx512";
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") && __builtin_cpu_supports("bmi2")) return "avx2";
+  if (__builtin_cpu_supports("avx")) return "avx";
+  if (__builtin_cpu_supports("sse4.2")) return "sse4.2";
+  return "sse2";
+}
+
+int isa_rank(const std::string& isa) {
+  static const char* const order[] = {"sse2", "sse4.2", "avx", "avx2", "avx512"};
+  for (int i = 0; i < 5; ++i)
+    if (isa == order[i] || (i == 4 && isa == "avx512skx")) return i;
+  return -1;
+}
+
+// The value of the last `key=` in a comma-separated Embree config; "" when there is none.
+std::string config_value(const std::string& config, const std::string& key) {
+  std::string value;
+  size_t start = 0;
+  while (start <= config.size()) {
+    size_t end = config.find(',', start);
+    if (end == std::string::npos) end = config.size();
+    std::string item = config.substr(start, end - start);
+    const size_t first = item.find_first_not_of(" \t"), last = item.find_last_not_of(" \t");
+    item = first == std::string::npos ? "" : item.substr(first, last - first + 1);
+    if (item.compare(0, key.size() + 1, key + "=") == 0) value = item.substr(key.size() + 1);
+    start = end + 1;
+  }
+  return value;
+}
+
+// What Embree runs with under `config`: isa= names it exactly, max_isa= caps the CPU's widest.
+std::string selected_isa(const std::string& config) {
+  const std::string exact = config_value(config, "isa");
+  if (isa_rank(exact) >= 0) return exact == "avx512skx" ? "avx512" : exact;
+  const std::string widest = widest_isa_of_this_cpu();
+  const std::string cap = config_value(config, "max_isa");
+  if (isa_rank(cap) >= 0 && isa_rank(cap) < isa_rank(widest)) return cap == "avx512skx" ? "avx512" : cap;
+  return widest;
+}
+
 }  // namespace
+
+std::string embree_config(const char* given) {
+  std::string config = given ? given : "";
+  if (const char* extra = std::getenv("RAYPICK_EMBREE_CONFIG")) {
+    if (!config.empty() && *extra) config += ",";
+    config += extra;
+  }
+  return config;
+}
 
 void check_embree(const char* what) {
   if (embree_failure.code == RTC_ERROR_NONE) return;
@@ -42,14 +97,20 @@ void check_embree(const char* what) {
 
 // Embree's own "threads=N" would set a process-wide TBB limit; instead every Embree build and
 // every batch runs inside this context's arena, which caps it at thread_count threads.
-Context::Context(uint32_t thread_count)
-    : thread_count_(resolve_thread_count(thread_count)), arena_(static_cast<int>(thread_count_)) {
+Context::Context(uint32_t thread_count, const std::string& config)
+    : thread_count_(resolve_thread_count(thread_count)), arena_(static_cast<int>(thread_count_)),
+      isa_(selected_isa(config)) {
   embree_failure = EmbreeFailure{};
-  device_ = rtcNewDevice("");
+  device_ = rtcNewDevice(config.c_str());
   if (!device_) {
-    RTCError code = rtcGetDeviceError(nullptr);
-    fail(code == RTC_ERROR_OUT_OF_MEMORY ? RP_ERROR_OUT_OF_MEMORY : RP_ERROR_INTERNAL,
-         "Embree could not create a device (error " + std::to_string(static_cast<int>(code)) + ")");
+    const RTCError code = rtcGetDeviceError(nullptr);
+    const std::string with = "Embree could not create a device with config \"" + config + "\"";
+    if (code == RTC_ERROR_OUT_OF_MEMORY) fail(RP_ERROR_OUT_OF_MEMORY, with + ": out of memory");
+    if (code == RTC_ERROR_UNSUPPORTED_CPU)
+      fail(RP_ERROR_UNSUPPORTED, with + ": this CPU lacks the instruction set it names (the widest here is " +
+                                     widest_isa_of_this_cpu() + ")");
+    if (code == RTC_ERROR_INVALID_ARGUMENT) fail(RP_ERROR_INVALID_ARGUMENT, with + ": Embree rejects the config");
+    fail(RP_ERROR_INTERNAL, with + " (Embree error " + std::to_string(static_cast<int>(code)) + ")");
   }
   rtcSetDeviceErrorFunction(device_, on_embree_error, nullptr);
 }

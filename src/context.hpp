@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <vector>
 
 namespace rp {
@@ -27,13 +28,16 @@ struct Scratch {
 
 class Context {
  public:
-  explicit Context(uint32_t thread_count);
+  // config is Embree's device config (see embree_config); throws rp::Error if Embree refuses it.
+  Context(uint32_t thread_count, const std::string& config);
   ~Context();
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;
 
   RTCDevice device() const { return device_; }
   unsigned thread_count() const { return thread_count_; }
+  // The instruction set Embree traces with: "sse2", "sse4.2", "avx", "avx2" or "avx512".
+  const std::string& isa() const { return isa_; }
 
   // Runs f on this context's threads (the calling thread joins them).
   template <class F>
@@ -49,9 +53,14 @@ class Context {
   RTCDevice device_ = nullptr;
   unsigned thread_count_;
   tbb::task_arena arena_;
+  std::string isa_;
   std::mutex scratch_mutex_;
   std::vector<std::unique_ptr<Scratch>> free_scratch_;
 };
+
+// The device config: `given` (may be NULL), then the environment's RAYPICK_EMBREE_CONFIG, so
+// that a user can pick Embree's instruction set (isa=avx2) without rebuilding the engine.
+std::string embree_config(const char* given);
 
 // Throws rp::Error if an Embree call made on this thread since the last check reported an error.
 // `what` says what was being done ("building the scene").

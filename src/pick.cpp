@@ -174,6 +174,15 @@ __attribute__((always_inline)) inline void set_lane(RTCRayHit16& rh, size_t lane
   rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
 }
 
+// A lane that is not traced. Only the AVX-512 path honours the valid mask alone: the narrower ones
+// trace a 16-wide packet as a stream of 4- or 8-wide ones, which take every lane with
+// tnear <= tfar as active and assert on a NaN, infinite or far-out ray. So an inactive lane holds
+// a ray Embree accepts on every path and skips on every path (tfar < tnear).
+void set_inactive_lane(RTCRayHit16& rh, size_t lane) {
+  const float origin[3] = {0.0f, 0.0f, 0.0f}, direction[3] = {0.0f, 0.0f, 1.0f};
+  set_lane(rh, lane, origin, direction, 0.0f, -1.0f);
+}
+
 // The hit Embree found for lane `lane` of a packet, as an rp_hit.
 void write_lane_hit(const Snapshot& snapshot, const RTCRayHit16& rh, size_t lane, const float origin[3],
                     const float direction[3], rp_hit& hit) {
@@ -213,6 +222,8 @@ void trace_click_packet(const Snapshot& snapshot, const Camera& camera, const fl
     const float direction[3] = {rays.dir_x[lane], rays.dir_y[lane], rays.dir_z[lane]};
     set_lane(rh, lane, origin, direction, 0.0f, std::min(rays.tfar[lane], limit));
   }
+  for (size_t lane = 0; lane < kPacket; ++lane)
+    if (!valid[lane]) set_inactive_lane(rh, lane);
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -248,9 +259,11 @@ void trace_ray_packet(const Snapshot& snapshot, const rp_ray* in, size_t n, floa
   RayStatus status[kPacket];
   for (size_t lane = 0; lane < kPacket; ++lane) {
     status[lane] = lane < n ? source.make(lane, rays[lane]) : RayStatus::empty;
-    if (status[lane] != RayStatus::ok) rays[lane] = Ray{{0, 0, 0}, {0, 0, 1}, 0, 0};
     valid[lane] = status[lane] == RayStatus::ok ? -1 : 0;
-    set_lane(rh, lane, rays[lane].origin, rays[lane].direction, rays[lane].tnear, rays[lane].tfar);
+    if (valid[lane])
+      set_lane(rh, lane, rays[lane].origin, rays[lane].direction, rays[lane].tnear, rays[lane].tfar);
+    else
+      set_inactive_lane(rh, lane);
   }
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);

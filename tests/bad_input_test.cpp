@@ -4,6 +4,7 @@
 
 #include <gmock/gmock.h>
 
+#include <cstdlib>
 #include <limits>
 #include <string>
 
@@ -455,4 +456,41 @@ TEST(Lifetime, SceneOutlivesItsContext) {
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   EXPECT_EQ(intersect_one(scene, {0, 0, 0}, {0, 0, -1}).id, 1u);
   rp_scene_destroy(scene);
+}
+
+// An Embree config naming an instruction set the CPU lacks fails the create with a message that
+// quotes it, through the desc and through RAYPICK_EMBREE_CONFIG alike.
+TEST(Lifetime, EmbreeConfigForAMissingInstructionSetIsUnsupported) {
+  __builtin_cpu_init();
+  const bool has_avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+                          __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl") &&
+                          __builtin_cpu_supports("avx512cd");
+  const char* saved = std::getenv("RAYPICK_EMBREE_CONFIG");
+  const std::string saved_value = saved ? saved : "";
+  unsetenv("RAYPICK_EMBREE_CONFIG");
+  rp_context_desc desc = {1, "isa=avx512"};
+  rp_context context = reinterpret_cast<rp_context>(&desc);  // must stay untouched on failure
+  const rp_result through_desc = rp_context_create(&desc, &context);
+  if (has_avx512) {
+    EXPECT_EQ(through_desc, RP_OK) << rp_last_error();
+    rp_context_destroy(context);
+  } else {
+    EXPECT_EQ(through_desc, RP_ERROR_UNSUPPORTED);
+    EXPECT_THAT(rp_last_error(), HasSubstr("\"isa=avx512\""));
+    EXPECT_EQ(context, reinterpret_cast<rp_context>(&desc));
+  }
+  desc.embree_config = "isa=sse4.2";
+  setenv("RAYPICK_EMBREE_CONFIG", "isa=avx512", 1);  // appended after the desc's, so it wins
+  const rp_result through_environment = rp_context_create(&desc, &context);
+  if (has_avx512) {
+    EXPECT_EQ(through_environment, RP_OK) << rp_last_error();
+    rp_context_destroy(context);
+  } else {
+    EXPECT_EQ(through_environment, RP_ERROR_UNSUPPORTED);
+    EXPECT_THAT(rp_last_error(), HasSubstr("\"isa=sse4.2,isa=avx512\""));
+  }
+  if (saved)
+    setenv("RAYPICK_EMBREE_CONFIG", saved_value.c_str(), 1);
+  else
+    unsetenv("RAYPICK_EMBREE_CONFIG");
 }

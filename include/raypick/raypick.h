@@ -92,10 +92,17 @@ typedef uint64_t rp_id;                         /* the caller's object id, uniqu
 
 typedef struct rp_context_desc {
   uint32_t thread_count;                        /* 0 = all hardware threads */
+  const char* embree_config;                    /* appended to Embree's device config, e.g. "isa=avx2"
+                                                   or "max_isa=sse4.2"; NULL or "" = Embree's defaults */
 } rp_context_desc;
 
 /* Creates a context: an Embree device plus the worker threads that batches and commits run on.
-   desc may be NULL (defaults; a zero-initialised desc is the same). *out is written on RP_OK. */
+   desc may be NULL (defaults; a zero-initialised desc is the same). *out is written on RP_OK.
+   The device config is desc->embree_config followed by the environment variable
+   RAYPICK_EMBREE_CONFIG when it is set (so the variable wins where both name a setting): a way to
+   choose Embree's instruction-set path (isa=sse4.2, avx, avx2, avx512) without rebuilding.
+   Errors: an instruction set this CPU lacks: RP_ERROR_UNSUPPORTED; a config Embree rejects:
+   RP_ERROR_INVALID_ARGUMENT; the message quotes the config. */
 RP_API rp_result rp_context_create(const rp_context_desc* desc /* NULL = defaults */, rp_context* out);
 
 /* Destroys the context. NULL is a no-op. Scenes should be destroyed first; a scene still alive

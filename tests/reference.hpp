@@ -1,0 +1,446 @@
+// The double-precision brute-force reference that the differential and cross-ISA tests hold
+// raypick against, with the random scenes and cameras they draw.
+//
+// The reference classifies each object for each ray as a definite hit, a definite miss or
+// ambiguous (the ray grazes its silhouette or an edge within a margin computed from float
+// rounding at that scale). Every raypick answer must either agree with the reference's nearest
+// definite hit, or be explained: a near-tie between objects, or a graze. Anything else fails.
+#pragma once
+
+#include "support.hpp"
+
+#include <glm/ext/matrix_clip_space.hpp>
+#include <glm/gtc/quaternion.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <random>
+
+namespace rptest {
+
+
+using dvec3 = glm::dvec3;
+
+// Relative size of float rounding at the scales of these scenes, with room for a few operations.
+constexpr double kRelative = 1e-5;
+
+struct Scenery {
+  std::vector<rp_sphere> spheres;
+  std::vector<rp_aabb> aabbs;
+  std::vector<rp_obb> obbs;
+  std::vector<glm::dmat3> obb_axes;  // reference rotation of each OBB, from its normalised quaternion
+  struct Mesh {
+    std::vector<float> vertices;
+    std::vector<uint32_t> indices;
+    rp_id id;
+  };
+  std::vector<Mesh> meshes;
+};
+
+struct Candidate {
+  rp_id id = RP_INVALID_ID;
+  uint32_t primitive = 0;
+  double t = INFINITY;
+  dvec3 normal{0};
+  bool ambiguous = false;         // a graze: raypick may hit or miss this object
+  bool normal_ambiguous = false;  // on an edge between two faces
+};
+
+inline double length_scale(const dvec3& origin, const dvec3& where) {
+  return 1.0 + glm::length(origin) + glm::length(where);
+}
+
+// Nearest root in [tmin, tmax] of the ray against the sphere of radius r; false if none.
+inline bool sphere_root(const dvec3& o, const dvec3& d, const dvec3& c, double r, double tmin, double tmax, double& t) {
+  const dvec3 f = o - c;
+  const double b = glm::dot(f, d);
+  const dvec3 perpendicular = f - b * d;
+  const double h2 = r * r - glm::dot(perpendicular, perpendicular);
+  if (h2 < 0) return false;
+  const double h = std::sqrt(h2);
+  if (-b - h >= tmin && -b - h <= tmax) t = -b - h;
+  else if (-b + h >= tmin && -b + h <= tmax) t = -b + h;
+  else return false;
+  return true;
+}
+
+// Slab test in double; returns the face axis in `axis` and whether the entry/exit was nearly tied
+// between two axes.
+inline bool box_hit(const dvec3& o, const dvec3& d, const dvec3& lo, const dvec3& hi, double tmin, double tmax,
+             double& t, int& axis, double& tie) {
+  double enter = -INFINITY, leave = INFINITY, enter2 = -INFINITY, leave2 = INFINITY;
+  int enter_axis = 0, leave_axis = 0;
+  for (int k = 0; k < 3; ++k) {
+    if (d[k] == 0) {
+      if (o[k] < lo[k] || o[k] > hi[k]) return false;
+      continue;
+    }
+    double a = (lo[k] - o[k]) / d[k], b = (hi[k] - o[k]) / d[k];
+    if (a > b) std::swap(a, b);
+    if (a > enter) { enter2 = enter; enter = a; enter_axis = k; } else enter2 = std::max(enter2, a);
+    if (b < leave) { leave2 = leave; leave = b; leave_axis = k; } else leave2 = std::min(leave2, b);
+  }
+  if (enter > leave) return false;
+  if (enter >= tmin) { t = enter; axis = enter_axis; tie = enter - enter2; }
+  else { t = leave; axis = leave_axis; tie = leave2 - leave; }
+  return t >= tmin && t <= tmax;
+}
+
+// Classifies one object from its exact, inflated and deflated tests.
+inline void classify(bool exact, bool inflated, bool deflated, Candidate& c) {
+  c.ambiguous = inflated != deflated || exact != deflated;
+}
+
+class Reference {
+ public:
+  explicit Reference(const Scenery& scenery) : scenery_(scenery) {}
+
+  // All objects the ray may hit, nearest definite first.
+  std::vector<Candidate> trace(dvec3 o, dvec3 d, double tmin, double tmax) const {
+    d = glm::normalize(d);
+    std::vector<Candidate> out;
+    for (const rp_sphere& sp : scenery_.spheres) {
+      const dvec3 c(sp.center[0], sp.center[1], sp.center[2]);
+      const double eps = kRelative * length_scale(o, c);
+      double t = 0, t_in = 0, t_out = 0;
+      const bool exact = sphere_root(o, d, c, sp.radius, tmin, tmax, t);
+      const bool inflated = sphere_root(o, d, c, sp.radius + eps, tmin - eps, tmax + eps, t_in);
+      const bool deflated = sp.radius > eps && sphere_root(o, d, c, sp.radius - eps, tmin + eps, tmax - eps, t_out);
+      if (!exact && !inflated) continue;
+      Candidate cand;
+      cand.id = sp.id;
+      cand.t = exact ? t : t_in;
+      classify(exact, inflated, deflated, cand);
+      // An origin on the surface makes near and far root ambiguous.
+      if (std::fabs(glm::length(o - c) - sp.radius) <= eps) cand.ambiguous = true;
+      const dvec3 n = glm::normalize(o + cand.t * d - c);
+      cand.normal = glm::dot(n, d) > 0 ? -n : n;
+      out.push_back(cand);
+    }
+    for (const rp_aabb& b : scenery_.aabbs)
+      add_box(out, b.id, o, d, tmin, tmax, dvec3(b.min[0], b.min[1], b.min[2]), dvec3(b.max[0], b.max[1], b.max[2]),
+              glm::dmat3(1.0), dvec3(0));
+    for (size_t i = 0; i < scenery_.obbs.size(); ++i) {
+      const rp_obb& b = scenery_.obbs[i];
+      const dvec3 h(b.half_extents[0], b.half_extents[1], b.half_extents[2]);
+      add_box(out, b.id, o, d, tmin, tmax, -h, h, scenery_.obb_axes[i], dvec3(b.center[0], b.center[1], b.center[2]));
+    }
+    for (const Scenery::Mesh& m : scenery_.meshes) add_mesh(out, m, o, d, tmin, tmax);
+    return out;
+  }
+
+ private:
+  // A box [lo, hi] in a frame with the given axes (columns) and centre.
+  static void add_box(std::vector<Candidate>& out, rp_id id, const dvec3& o, const dvec3& d, double tmin,
+                      double tmax, const dvec3& lo, const dvec3& hi, const glm::dmat3& axes, const dvec3& centre) {
+    const glm::dmat3 to_local = glm::transpose(axes);
+    const dvec3 ol = to_local * (o - centre), dl = to_local * d;
+    const double eps = kRelative * length_scale(o, centre + hi);
+    dvec3 shrink;
+    for (int k = 0; k < 3; ++k) shrink[k] = std::min(eps, 0.5 * (hi[k] - lo[k]));
+    double t = 0, t_in = 0, t_out = 0, tie = 0, tie_in = 0, tie_out = 0;
+    int axis = 0, axis_in = 0, axis_out = 0;
+    const bool exact = box_hit(ol, dl, lo, hi, tmin, tmax, t, axis, tie);
+    const bool inflated = box_hit(ol, dl, lo - eps, hi + eps, tmin - eps, tmax + eps, t_in, axis_in, tie_in);
+    const bool deflated = box_hit(ol, dl, lo + shrink, hi - shrink, tmin + eps, tmax - eps, t_out, axis_out, tie_out);
+    if (!exact && !inflated) return;
+    Candidate cand;
+    cand.id = id;
+    cand.t = exact ? t : t_in;
+    classify(exact, inflated, deflated, cand);
+    const int face = exact ? axis : axis_in;
+    dvec3 n(0);
+    n[face] = dl[face] > 0 ? -1 : 1;
+    cand.normal = axes * n;
+    cand.normal_ambiguous = (exact ? tie : tie_in) <= 10 * eps;
+    // An origin on the surface: the entry may count as behind or ahead.
+    if (box_hit(ol, dl, lo - eps, hi + eps, -INFINITY, INFINITY, t_in, axis_in, tie_in) &&
+        !box_hit(ol, dl, lo + shrink, hi - shrink, -eps, eps, t_out, axis_out, tie_out) &&
+        box_hit(ol, dl, lo - eps, hi + eps, -eps, eps, t_in, axis_in, tie_in))
+      cand.ambiguous = true;
+    out.push_back(cand);
+  }
+
+  static void add_mesh(std::vector<Candidate>& out, const Scenery::Mesh& m, const dvec3& o, const dvec3& d,
+                       double tmin, double tmax) {
+    for (size_t tri = 0; tri * 3 < m.indices.size(); ++tri) {
+      dvec3 p[3];
+      for (int k = 0; k < 3; ++k) {
+        const float* v = &m.vertices[3 * m.indices[3 * tri + k]];
+        p[k] = dvec3(v[0], v[1], v[2]);
+      }
+      const dvec3 normal = glm::cross(p[1] - p[0], p[2] - p[0]);
+      const double area2 = glm::length(normal);
+      if (area2 == 0) continue;
+      const dvec3 nhat = normal / area2;
+      const double denominator = glm::dot(nhat, d);
+      const double eps = kRelative * length_scale(o, p[0]);
+      if (std::fabs(denominator) < 1e-9) continue;  // parallel to the plane
+      const double t = glm::dot(nhat, p[0] - o) / denominator;
+      const dvec3 x = o + t * d;
+      // Signed distance of x from each edge, inside positive.
+      double edge_distance[3];
+      for (int k = 0; k < 3; ++k) {
+        const dvec3 a = p[k], b = p[(k + 1) % 3];
+        edge_distance[k] = glm::dot(glm::cross(b - a, x - a), nhat) / glm::length(b - a);
+      }
+      const double inside = std::min({edge_distance[0], edge_distance[1], edge_distance[2]});
+      // A ray at a grazing angle turns a small position error into a large distance error.
+      const double slack = eps / std::max(std::fabs(denominator), 1e-3);
+      const bool exact = inside >= 0 && t >= tmin && t <= tmax;
+      const bool inflated = inside >= -slack && t >= tmin - slack && t <= tmax + slack;
+      const bool deflated = inside >= slack && t >= tmin + slack && t <= tmax - slack;
+      if (!inflated) continue;
+      Candidate cand;
+      cand.id = m.id;
+      cand.primitive = static_cast<uint32_t>(tri);
+      cand.t = t;
+      classify(exact, inflated, deflated, cand);
+      cand.normal = denominator > 0 ? -nhat : nhat;
+      out.push_back(cand);
+    }
+  }
+
+  const Scenery& scenery_;
+};
+
+struct Tally {
+  size_t rays = 0, hits = 0, agree = 0, explained = 0, failed = 0;
+  double worst_distance = 0, worst_position = 0, worst_normal = 0;
+};
+
+// Checks one raypick answer against the reference candidates.
+inline void judge(const std::vector<Candidate>& candidates, const rp_hit& hit, const dvec3& o, const dvec3& d_raw,
+           Tally& tally, const char* what) {
+  const dvec3 d = glm::normalize(d_raw);
+  ++tally.rays;
+  const Candidate* nearest = nullptr;  // nearest definite hit
+  for (const Candidate& c : candidates)
+    if (!c.ambiguous && (!nearest || c.t < nearest->t)) nearest = &c;
+  auto tolerance = [&](double t) { return 1e-4 * (t + 1.0 + glm::length(o) * 1e-1); };
+
+  if (hit.id == RP_INVALID_ID) {
+    if (!nearest) {
+      ++tally.agree;
+      return;
+    }
+    ++tally.failed;
+    ADD_FAILURE() << what << ": raypick missed, reference hits id " << nearest->id << " at t=" << nearest->t;
+    return;
+  }
+  ++tally.hits;
+  // Among the candidates for the id raypick reports, the one whose t is closest to its distance.
+  const Candidate* same = nullptr;
+  for (const Candidate& c : candidates)
+    if (c.id == hit.id && (!same || std::fabs(c.t - hit.distance) < std::fabs(same->t - hit.distance)))
+      same = &c;
+  if (!same || std::fabs(same->t - hit.distance) > tolerance(same->t)) {
+    ++tally.failed;
+    ADD_FAILURE() << what << ": raypick hit id " << hit.id << " at " << hit.distance
+                  << ", which the reference does not hit there" << (same ? " (reference t " : "")
+                  << (same ? std::to_string(same->t) + ")" : "");
+    return;
+  }
+  const bool nearest_agrees = nearest && nearest->id == hit.id && std::fabs(nearest->t - hit.distance) <= tolerance(nearest->t);
+  if (!nearest_agrees) {
+    // Explained only if nothing definite lies clearly in front of what raypick reports.
+    if (nearest && nearest->t < hit.distance - tolerance(nearest->t)) {
+      ++tally.failed;
+      ADD_FAILURE() << what << ": raypick hit id " << hit.id << " at " << hit.distance << " but id " << nearest->id
+                    << " is definitely nearer at " << nearest->t;
+      return;
+    }
+    ++tally.explained;
+  } else {
+    ++tally.agree;
+  }
+  // Values of the hit, against the candidate it matched.
+  const double distance_error = std::fabs(same->t - hit.distance) / (same->t + 1.0);
+  const dvec3 position = o + same->t * d;
+  const double position_error = glm::length(dvec3(hit.position[0], hit.position[1], hit.position[2]) - position) /
+                                (glm::length(position) + 1.0);
+  tally.worst_distance = std::max(tally.worst_distance, distance_error);
+  tally.worst_position = std::max(tally.worst_position, position_error);
+  EXPECT_LE(position_error, 1e-4) << what;
+  const dvec3 normal(hit.normal[0], hit.normal[1], hit.normal[2]);
+  EXPECT_NEAR(glm::length(normal), 1.0, 1e-5) << what;
+  if (!same->normal_ambiguous && !same->ambiguous) {
+    const double normal_error = glm::length(normal - same->normal);
+    tally.worst_normal = std::max(tally.worst_normal, normal_error);
+    EXPECT_LE(normal_error, 1e-2) << what << " id " << hit.id;
+  }
+}
+
+struct CameraCase {
+  rp_camera camera;
+  double near_depth, far_depth;
+  bool infinite;
+  const char* name;
+};
+
+inline CameraCase random_camera(std::mt19937_64& rng, int kind) {
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  auto uniform = [&](float a, float b) { return a + (b - a) * unit(rng); };
+  const float width = uniform(200, 1920), height = uniform(200, 1080);
+  const float aspect = width / height;
+  const float distance = uniform(30, 120), azimuth = uniform(0, 6.2831853f), elevation = uniform(-1.0f, 1.0f);
+  const glm::vec3 target(uniform(-10, 10), uniform(-10, 10), uniform(-10, 10));
+  const glm::vec3 eye = target + distance * glm::vec3(std::cos(elevation) * std::cos(azimuth), std::sin(elevation),
+                                                      std::cos(elevation) * std::sin(azimuth));
+  const float fov = glm::radians(uniform(30, 100));
+  const float n = uniform(0.05f, 2.0f), f = uniform(150, 400);
+  const float extent = uniform(20, 60);
+  const glm::mat4 rh = glm::lookAt(eye, target, glm::vec3(0, 1, 0));
+  CameraCase c;
+  c.infinite = false;
+  uint32_t flags = unit(rng) < 0.5f ? RP_CAMERA_Y_UP : 0;
+  glm::mat4 view = rh, projection;
+  switch (kind) {
+    case 0: projection = glm::perspective(fov, aspect, n, f); c.near_depth = -1; c.far_depth = 1; c.name = "perspective"; break;
+    case 1: projection = glm::perspectiveZO(fov, aspect, n, f); c.near_depth = 0; c.far_depth = 1; flags |= RP_CAMERA_DEPTH_ZERO_TO_ONE; c.name = "perspective [0,1]"; break;
+    case 2: projection = glm::perspectiveZO(fov, aspect, f, n); c.near_depth = 1; c.far_depth = 0; flags |= RP_CAMERA_DEPTH_ZERO_TO_ONE; c.name = "reversed-Z"; break;
+    case 3: projection = glm::infinitePerspective(fov, aspect, n); c.near_depth = -1; c.far_depth = 1; c.infinite = true; c.name = "infinite far"; break;
+    case 4: {
+      const float focal = 1.0f / std::tan(fov / 2);
+      projection = glm::mat4(0.0f);
+      projection[0][0] = focal / aspect;
+      projection[1][1] = focal;
+      projection[2][3] = -1;
+      projection[3][2] = n;
+      c.near_depth = 1; c.far_depth = 0; c.infinite = true; flags |= RP_CAMERA_DEPTH_ZERO_TO_ONE; c.name = "reversed-Z infinite";
+      break;
+    }
+    case 5: projection = glm::ortho(-extent * aspect, extent * aspect, -extent, extent, n, f); c.near_depth = -1; c.far_depth = 1; c.name = "orthographic"; break;
+    case 6: projection = glm::orthoZO(-extent * aspect, extent * aspect, -extent, extent, f, n); c.near_depth = 1; c.far_depth = 0; flags |= RP_CAMERA_DEPTH_ZERO_TO_ONE; c.name = "orthographic reversed-Z"; break;
+    case 7: {
+      const float top = n * std::tan(fov / 2), shift = uniform(-0.5f, 0.5f) * top;
+      projection = glm::frustum(-top * aspect + shift, top * aspect + shift, -top - shift, top - shift, n, f);
+      c.near_depth = -1; c.far_depth = 1; c.name = "off-axis";
+      break;
+    }
+    default:
+      view = glm::lookAtLH(eye, target, glm::vec3(0, 1, 0));
+      projection = glm::perspectiveLH_ZO(fov, aspect, n, f);
+      c.near_depth = 0; c.far_depth = 1; flags |= RP_CAMERA_DEPTH_ZERO_TO_ONE; c.name = "left-handed [0,1]";
+      break;
+  }
+  c.camera = make_camera(view, projection, width, height, flags, std::floor(uniform(0, 200)), std::floor(uniform(0, 200)));
+  return c;
+}
+constexpr int kCameraKinds = 9;
+
+// The camera ray computed the obvious way, in double, from conventions the test knows.
+inline void reference_camera_ray(const CameraCase& c, double x, double y, dvec3& origin, dvec3& direction, double& tmax) {
+  const glm::dmat4 clip_to_world =
+      glm::inverse(glm::dmat4(glm::make_mat4(c.camera.projection)) * glm::dmat4(glm::make_mat4(c.camera.view)));
+  const float* vp = c.camera.viewport;
+  const double nx = 2 * (x - vp[0]) / vp[2] - 1;
+  double ny = 2 * (y - vp[1]) / vp[3] - 1;
+  if (!(c.camera.flags & RP_CAMERA_Y_UP)) ny = -ny;
+  auto point = [&](double depth) {
+    const glm::dvec4 h = clip_to_world * glm::dvec4(nx, ny, depth, 1);
+    return dvec3(h) / h.w;
+  };
+  origin = point(c.near_depth);
+  const double toward_far = c.far_depth > c.near_depth ? 1 : -1;
+  const dvec3 far_point = c.infinite ? point(c.far_depth - toward_far * 1e-9) : point(c.far_depth);
+  direction = glm::normalize(far_point - origin);
+  tmax = c.infinite ? INFINITY : glm::length(far_point - origin);
+}
+
+inline Scenery random_scenery(std::mt19937_64& rng) {
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  auto uniform = [&](float a, float b) { return a + (b - a) * unit(rng); };
+  auto point = [&](float r) { return glm::vec3(uniform(-r, r), uniform(-r, r), uniform(-r, r)); };
+  Scenery s;
+  rp_id next = 1;
+  for (int i = 0; i < 40; ++i) {
+    const glm::vec3 c = point(40);
+    s.spheres.push_back(rp_sphere{{c.x, c.y, c.z}, uniform(0.05f, 6.0f), next++});
+  }
+  for (int i = 0; i < 40; ++i) {
+    const glm::vec3 c = point(40), h(uniform(0.05f, 5), uniform(0.05f, 5), uniform(0.05f, 5));
+    rp_aabb b = {{c.x - h.x, c.y - h.y, c.z - h.z}, {c.x + h.x, c.y + h.y, c.z + h.z}, next++};
+    if (i % 8 == 0) b.max[i % 3] = b.min[i % 3];  // some flat boxes
+    s.aabbs.push_back(b);
+  }
+  for (int i = 0; i < 40; ++i) {
+    const glm::vec3 c = point(40);
+    glm::vec4 q(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
+    if (glm::length(q) < 0.1f) q = glm::vec4(0, 0, 0, 1);
+    q *= uniform(0.5f, 3.0f);  // raypick normalises; the reference does the same in double
+    rp_obb b = {{c.x, c.y, c.z}, {uniform(0.05f, 5), uniform(0.05f, 5), uniform(0.05f, 5)}, {q.x, q.y, q.z, q.w}, next++};
+    s.obbs.push_back(b);
+    const glm::dquat dq(q.w, q.x, q.y, q.z);
+    s.obb_axes.push_back(glm::mat3_cast(dq / glm::length(dq)));
+  }
+  for (int m = 0; m < 3; ++m) {
+    Scenery::Mesh mesh;
+    mesh.id = next++;
+    if (m == 0) {  // a bumpy terrain grid under everything
+      const int n = 8;
+      for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) {
+          mesh.vertices.push_back(-60 + 120.0f * i / n);
+          mesh.vertices.push_back(-45 + uniform(-3, 3));
+          mesh.vertices.push_back(-60 + 120.0f * j / n);
+        }
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          const uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+          mesh.indices.insert(mesh.indices.end(), {a, b, d, a, d, c});
+        }
+    } else {  // a random triangle soup
+      for (int t = 0; t < 30; ++t) {
+        const glm::vec3 c = point(40);
+        for (int k = 0; k < 3; ++k) {
+          const glm::vec3 v = c + point(6);
+          mesh.vertices.insert(mesh.vertices.end(), {v.x, v.y, v.z});
+          mesh.indices.push_back(static_cast<uint32_t>(3 * t + k));
+        }
+      }
+    }
+    s.meshes.push_back(mesh);
+  }
+  return s;
+}
+
+// Adds every object of s to a scene (rp_scene_add_*) or a prototype (rp_prototype_add_*), then commits.
+template <class Target, class AddSpheres, class AddAabbs, class AddObbs, class AddMesh, class Commit>
+void add_scenery(const Scenery& s, Target target, AddSpheres add_spheres, AddAabbs add_aabbs, AddObbs add_obbs,
+                 AddMesh add_mesh, Commit commit) {
+  EXPECT_EQ(add_spheres(target, s.spheres.data(), s.spheres.size()), RP_OK);
+  EXPECT_EQ(add_aabbs(target, s.aabbs.data(), s.aabbs.size()), RP_OK);
+  EXPECT_EQ(add_obbs(target, s.obbs.data(), s.obbs.size()), RP_OK);
+  for (const Scenery::Mesh& m : s.meshes) {
+    const rp_mesh mesh = {m.vertices.data(), m.vertices.size() / 3, 0, m.indices.data(), m.indices.size() / 3, m.id};
+    EXPECT_EQ(add_mesh(target, &mesh), RP_OK) << rp_last_error();
+  }
+  EXPECT_EQ(commit(target), RP_OK);
+}
+
+inline void add_scenery(const Scenery& s, rp_scene scene) {
+  add_scenery(s, scene, rp_scene_add_spheres, rp_scene_add_aabbs, rp_scene_add_obbs, rp_scene_add_mesh,
+              rp_scene_commit);
+}
+
+inline void add_scenery(const Scenery& s, rp_prototype prototype) {
+  add_scenery(s, prototype, rp_prototype_add_spheres, rp_prototype_add_aabbs, rp_prototype_add_obbs,
+              rp_prototype_add_mesh, rp_prototype_commit);
+}
+
+// A random scenery, added to scene and committed.
+inline Scenery random_scenery(std::mt19937_64& rng, rp_scene scene) {
+  Scenery s = random_scenery(rng);
+  add_scenery(s, scene);
+  return s;
+}
+
+inline void report(const char* what, const Tally& t) {
+  std::printf("[ differential ] %s: %zu rays, %zu hits; %zu agree (%.4f%%), %zu near-ties or grazes, %zu failed; "
+              "worst relative error: distance %.2e, position %.2e; worst normal error %.2e\n",
+              what, t.rays, t.hits, t.agree, 100.0 * t.agree / std::max<size_t>(t.rays, 1), t.explained, t.failed,
+              t.worst_distance, t.worst_position, t.worst_normal);
+}
+
+}  // namespace rptest
