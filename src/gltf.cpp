@@ -304,6 +304,11 @@ std::shared_ptr<const MeshData> primitive_mesh(const Model& model, const Problem
   data->triangle_count = indices.size() / 3;
   if (data->triangle_count > std::numeric_limits<uint32_t>::max())
     problems.fail(RP_ERROR_PARSE, where + ": " + std::to_string(data->triangle_count) + " triangles overflow 32 bits");
+  try {
+    check_triangle_spans(*data, where + ":");
+  } catch (const Error& error) {
+    problems.fail(error.code, error.message);
+  }
   return data;
 }
 

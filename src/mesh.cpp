@@ -24,6 +24,21 @@ void find_bounds(MeshData& data, const std::string& vertices) {
     }
 }
 
+void check_triangle_spans(const MeshData& data, const std::string& where) {
+  const float* v = data.vertices.data();
+  for (size_t t = 0; t < data.triangle_count; ++t) {
+    const uint32_t* corner = &data.indices[3 * t];
+    for (int k = 0; k < 3; ++k) {
+      const float a = v[3 * corner[0] + k], b = v[3 * corner[1] + k], c = v[3 * corner[2] + k];
+      const double span = double(std::max({a, b, c})) - double(std::min({a, b, c}));
+      if (span > kMaxTriangleSpan)
+        fail(RP_ERROR_INVALID_ARGUMENT, where + " triangle " + std::to_string(t) + " spans " + show(span) +
+                                            " along " + "xyz"[k] + "; a triangle may span at most " +
+                                            kMaxTriangleSpanText + " (Embree's float arithmetic overflows beyond)");
+    }
+  }
+}
+
 MeshData make_mesh_data(const rp_mesh& mesh) {
   const size_t stride = mesh.vertex_stride ? mesh.vertex_stride : 3 * sizeof(float);
   if (stride < 3 * sizeof(float) || stride % 4 != 0)
@@ -40,10 +55,17 @@ MeshData make_mesh_data(const rp_mesh& mesh) {
     fail(RP_ERROR_INVALID_ARGUMENT, "mesh.triangle_count is " +
                                         show(static_cast<unsigned long long>(mesh.triangle_count)) +
                                         "; at most 4294967295 triangles fit in one mesh");
-  if (mesh.vertex_count > (std::numeric_limits<size_t>::max() / 4) / sizeof(float) ||
-      (mesh.vertex_count > 0 && (mesh.vertex_count - 1) > (std::numeric_limits<size_t>::max() - 12) / stride))
+  if (mesh.vertex_count > (std::numeric_limits<size_t>::max() / 4) / sizeof(float))
     fail(RP_ERROR_INVALID_ARGUMENT,
          "mesh.vertex_count is " + show(static_cast<unsigned long long>(mesh.vertex_count)) + "; that is too large");
+  if (mesh.vertex_count > 0 && (mesh.vertex_count - 1) > (std::numeric_limits<size_t>::max() - 12) / stride)
+    fail(RP_ERROR_INVALID_ARGUMENT, "mesh.vertex_stride is " + show(static_cast<unsigned long long>(stride)) +
+                                        " with vertex_count " +
+                                        show(static_cast<unsigned long long>(mesh.vertex_count)) +
+                                        "; the vertices would span more bytes than memory has");
+  if (mesh.triangle_count > std::numeric_limits<size_t>::max() / (3 * sizeof(uint32_t)))
+    fail(RP_ERROR_INVALID_ARGUMENT, "mesh.triangle_count is " +
+                                        show(static_cast<unsigned long long>(mesh.triangle_count)) + "; that is too large");
 
   MeshData data;
   data.vertex_count = mesh.vertex_count;
@@ -68,6 +90,7 @@ MeshData make_mesh_data(const rp_mesh& mesh) {
                                         ") is " + std::to_string(data.indices[i]) + " but vertex_count is " +
                                         std::to_string(mesh.vertex_count));
   }
+  check_triangle_spans(data, "mesh");
   return data;
 }
 

@@ -26,6 +26,15 @@ struct MeshData {
 // lies beyond Embree's range, naming it "<vertices>[12]".
 void find_bounds(MeshData& data, const std::string& vertices);
 
+// Embree's triangle test multiplies an edge by an edge by the distance to the ray origin in
+// float: a triangle wider than this, seen from as far as origins may be, reaches infinity.
+constexpr float kMaxTriangleSpan = 1e9f;
+constexpr const char* kMaxTriangleSpanText = "1e9";
+
+// Throws rp::Error (RP_ERROR_INVALID_ARGUMENT) for the first triangle spanning more than
+// kMaxTriangleSpan along an axis, naming it "<where> triangle 3".
+void check_triangle_spans(const MeshData& data, const std::string& where);
+
 // Validates the caller's mesh (stride, finiteness of every vertex, index range) and copies it;
 // throws rp::Error naming the field ("mesh.indices[7] is 12 but vertex_count is 8").
 MeshData make_mesh_data(const rp_mesh& mesh);

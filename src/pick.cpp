@@ -79,11 +79,21 @@ void write_hit(const Snapshot& snapshot, const float origin[3], const float dire
   hit.flags = 0;
   hit.distance = t;
   for (int k = 0; k < 3; ++k) hit.position[k] = origin[k] + t * direction[k];
-  // Embree's triangle normal is unnormalised and faces whichever way the winding says; under an
-  // instance, the transform may have scaled and turned it.
-  float scale = 1.0f / std::sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
-  if (normal[0] * direction[0] + normal[1] * direction[1] + normal[2] * direction[2] > 0.0f) scale = -scale;
-  for (int k = 0; k < 3; ++k) hit.normal[k] = normal[k] * scale;
+  // Embree's triangle normal is unnormalised (its square overflows a float for a triangle 1e10
+  // wide and underflows for one 1e-12 wide, hence double) and faces whichever way the winding
+  // says; under an instance, the transform may have scaled and turned it.
+  const double gx = normal[0], gy = normal[1], gz = normal[2];
+  const double length = std::sqrt(gx * gx + gy * gy + gz * gz);
+  if (length > 0.0 && length < INFINITY) {
+    double scale = 1.0 / length;
+    if (gx * direction[0] + gy * direction[1] + gz * direction[2] > 0.0) scale = -scale;
+    hit.normal[0] = static_cast<float>(gx * scale);
+    hit.normal[1] = static_cast<float>(gy * scale);
+    hit.normal[2] = static_cast<float>(gz * scale);
+  } else {
+    // No direction to be had (a surface too small for float): the one facing the ray.
+    for (int k = 0; k < 3; ++k) hit.normal[k] = -direction[k];
+  }
   hit.uv[0] = resolved.triangle ? u : 0.0f;
   hit.uv[1] = resolved.triangle ? v : 0.0f;
   hit.part = resolved.part;

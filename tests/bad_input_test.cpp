@@ -494,3 +494,49 @@ TEST(Lifetime, EmbreeConfigForAMissingInstructionSetIsUnsupported) {
   else
     unsetenv("RAYPICK_EMBREE_CONFIG");
 }
+
+// Every field of every hit is finite, with a unit normal, across sizes and distances that float
+// arithmetic makes hard: small spheres far away, tiny and huge triangles seen from far. A triangle
+// wider than Embree can trace from every origin is refused when added.
+TEST_F(BadInput, HitFieldsAreFiniteAtEveryScale) {
+  auto expect_sane = [](const rp_hit& hit, rp_id id, double distance, const std::string& what) {
+    ASSERT_EQ(hit.id, id) << what;
+    EXPECT_NEAR(hit.distance, distance, 1e-6 * distance) << what;
+    const float fields[] = {hit.distance, hit.position[0], hit.position[1], hit.position[2], hit.normal[0],
+                            hit.normal[1], hit.normal[2], hit.uv[0], hit.uv[1]};
+    for (float field : fields) EXPECT_TRUE(std::isfinite(field)) << what;
+    const double length = std::sqrt(double(hit.normal[0]) * hit.normal[0] + double(hit.normal[1]) * hit.normal[1] +
+                                    double(hit.normal[2]) * hit.normal[2]);
+    EXPECT_NEAR(length, 1.0, 1e-5) << what;
+    EXPECT_GT(hit.normal[2], 0.0f) << what << ": the normal must face the ray origin";
+  };
+  for (double distance : {1.0, 1e3, 1e6, 1e12, 1e18}) {
+    for (double width : {1e-12, 1e-6, 1.0, 1e6, 5e8}) {  // half-widths
+      Scene far(context);
+      const float w = float(width), d = float(-distance);
+      const float vertices[] = {-w, -w, d, w, -w, d, 0, w, d};
+      const uint32_t indices[] = {0, 1, 2};
+      const rp_mesh mesh = {vertices, 3, 0, indices, 1, 7};
+      ASSERT_EQ(rp_scene_add_mesh(far, &mesh), RP_OK) << rp_last_error();
+      ASSERT_EQ(rp_scene_commit(far), RP_OK);
+      EXPECT_EQ(intersect_one(far, {0, 0, 0}, {0, 0, 1}).id, RP_INVALID_ID);
+      const std::string what = "triangle " + std::to_string(width) + " wide at " + std::to_string(distance);
+      expect_sane(intersect_one(far, {0, 0, 0}, {0, 0, -1}), 7, distance, what);
+    }
+    for (double radius : {1e-9, 1e-6, 1e-3, 1e-2, 1.0}) {
+      if (distance > 1e12) continue;
+      Scene far(context);
+      const rp_sphere sphere = {{0, 0, float(-distance)}, float(radius), 5};
+      ASSERT_EQ(rp_scene_add_spheres(far, &sphere, 1), RP_OK);
+      ASSERT_EQ(rp_scene_commit(far), RP_OK);
+      const std::string what = "sphere of radius " + std::to_string(radius) + " at " + std::to_string(distance);
+      expect_sane(intersect_one(far, {0, 0, 0}, {0, 0, -1}), 5, float(-distance) * -1.0 - radius, what);
+    }
+  }
+  const float vertices[] = {-1e10f, 0, -5, 1e10f, 0, -5, 0, 1, -5};
+  const uint32_t indices[] = {0, 1, 2};
+  const rp_mesh wide = {vertices, 3, 0, indices, 1, 70};
+  expect_error(rp_scene_add_mesh(scene, &wide), RP_ERROR_INVALID_ARGUMENT,
+               "mesh triangle 0 spans 2e+10 along x; a triangle may span at most 1e9");
+  expect_unchanged();
+}

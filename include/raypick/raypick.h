@@ -139,8 +139,10 @@ typedef struct rp_mesh   { const float* vertices;       /* xyz per vertex, world
    then be NULL); a mesh with 0 triangles is RP_OK and takes its id. Added objects are seen by
    queries from the next rp_scene_commit on.
    Errors: RP_ERROR_INVALID_ARGUMENT for a NULL scene or array, a non-finite value, a radius <= 0,
-   min > max, negative half extents, a zero quaternion, a bad stride or an index >= vertex_count, or
-   a shape or vertex reaching beyond +-1.844e18 in any coordinate (the range Embree traces in);
+   min > max, negative half extents, a zero quaternion, a bad stride or an index >= vertex_count,
+   a shape or vertex reaching beyond +-1.844e18 in any coordinate (the range Embree traces in), or
+   a triangle spanning more than 1e9 along an axis (wider ones overflow Embree's float arithmetic
+   when seen from far away, and would be hit at distance infinity);
    RP_ERROR_INVALID_OPERATION for an id already in the scene, repeated within the call, or equal to
    RP_INVALID_ID. The message names the element and the field. */
 RP_API rp_result rp_scene_add_spheres(rp_scene scene, const rp_sphere* spheres, size_t count);
@@ -195,7 +197,9 @@ typedef struct rp_hit {
   uint32_t flags;        /* RP_HIT_* */
   float    distance;     /* along the unit ray from its origin; INFINITY on a miss */
   float    position[3];  /* world-space hit point */
-  float    normal[3];    /* unit geometric normal, facing the ray origin */
+  float    normal[3];    /* unit geometric normal, facing the ray origin (every field of a hit is
+                            finite; where float cannot resolve a surface's direction, as on a sphere
+                            far smaller than its distance, the normal is still unit and facing) */
   float    uv[2];        /* barycentric u, v on triangles: point = (1-u-v) v0 + u v1 + v v2 (Embree's
                             convention); 0 otherwise */
   uint32_t part;         /* which part of a composite object was hit (e.g. a glTF mesh primitive); 0 otherwise */
@@ -305,7 +309,7 @@ typedef struct rp_gltf_info {
    Errors: missing or unreadable file or buffer: RP_ERROR_IO; malformed JSON or binary,
    out-of-range accessor, buffer view or index, a node graph with a cycle or a node with two
    parents, counts that overflow: RP_ERROR_PARSE; a position or a node's placement beyond
-   +-1.844e18: RP_ERROR_INVALID_ARGUMENT; a required extension raypick does not implement
+   +-1.844e18, or a triangle spanning more than 1e9: RP_ERROR_INVALID_ARGUMENT; a required extension raypick does not implement
    (EXT_meshopt_compression, KHR_draco_mesh_compression, ...): RP_ERROR_UNSUPPORTED; a node id that
    is taken or would reach RP_INVALID_ID: RP_ERROR_INVALID_OPERATION. The message names the file
    and what is wrong in it. info may be NULL; it is written only on RP_OK. */

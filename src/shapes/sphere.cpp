@@ -62,7 +62,10 @@ __attribute__((always_inline)) inline bool sphere_hit(const SpherePrim& s, const
   const bool first = (t0 >= r.tnear) & (t0 <= r.tfar), second = (t1 >= r.tnear) & (t1 <= r.tfar);
   if (early_out && !(first || second)) return false;
   const float t = first ? t0 : t1;
-  const float nx = fx + t * dx, ny = fy + t * dy, nz = fz + t * dz;
+  // The normal from the perpendicular and the half chord, not from f + t d: its length is the
+  // radius however far the origin is (f + t d cancels to nothing for a small sphere far away).
+  const float half_chord = std::sqrt(h2 / a), along_chord = first ? -half_chord : half_chord;
+  const float nx = px + along_chord * dx, ny = py + along_chord * dy, nz = pz + along_chord * dz;
   const float len = std::sqrt(nx * nx + ny * ny + nz * nz);
   const float facing = (nx * dx + ny * dy + nz * dz) > 0.0f ? -1.0f : 1.0f;
   const float scale = len > 0.0f ? facing / len : 0.0f;
