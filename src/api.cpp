@@ -13,6 +13,7 @@
 #include <cmath>
 #include <exception>
 #include <new>
+#include <stdexcept>
 #include <string>
 
 namespace {
@@ -35,6 +36,12 @@ rp_result guarded(const char* function, Body&& body) noexcept {
     } catch (...) {
     }
     return RP_ERROR_OUT_OF_MEMORY;
+  } catch (const std::length_error&) {  // a container asked for more than it can address
+    try {
+      rp::report_error(RP_ERROR_OUT_OF_MEMORY, std::string(function) + ": out of memory (more than can be addressed)");
+    } catch (...) {
+    }
+    return RP_ERROR_OUT_OF_MEMORY;
   } catch (const std::exception& error) {
     try {
       rp::report_error(RP_ERROR_INTERNAL, std::string(function) + ": internal error: " + error.what());
@@ -54,10 +61,13 @@ void require(const void* pointer, const char* name) {
   if (!pointer) rp::fail(RP_ERROR_INVALID_ARGUMENT, std::string(name) + " is NULL");
 }
 
-// An array may be NULL only when it is empty.
-void require_array(const void* pointer, size_t count, const char* name) {
+// An array may be NULL only when it is empty, and its size in bytes must fit a size_t.
+void require_array(const void* pointer, size_t count, size_t element_size, const char* name) {
   if (!pointer && count > 0)
     rp::fail(RP_ERROR_INVALID_ARGUMENT, std::string(name) + " is NULL but count is " + std::to_string(count));
+  if (count > SIZE_MAX / element_size)
+    rp::fail(RP_ERROR_INVALID_ARGUMENT, std::string(name) + ": count " + std::to_string(count) + " of " +
+                                            std::to_string(element_size) + "-byte elements overflows the address space");
 }
 
 float max_distance_of(const rp_query* query) {
@@ -124,7 +134,7 @@ void rp_scene_destroy(rp_scene scene) { delete scene; }
 rp_result rp_scene_add_spheres(rp_scene scene, const rp_sphere* spheres, size_t count) {
   return guarded(__func__, [&] {
     require(scene, "scene");
-    require_array(spheres, count, "spheres");
+    require_array(spheres, count, sizeof(rp_sphere), "spheres");
     scene->scene.add_spheres(spheres, count);
   });
 }
@@ -132,7 +142,7 @@ rp_result rp_scene_add_spheres(rp_scene scene, const rp_sphere* spheres, size_t 
 rp_result rp_scene_add_aabbs(rp_scene scene, const rp_aabb* boxes, size_t count) {
   return guarded(__func__, [&] {
     require(scene, "scene");
-    require_array(boxes, count, "boxes");
+    require_array(boxes, count, sizeof(rp_aabb), "boxes");
     scene->scene.add_aabbs(boxes, count);
   });
 }
@@ -140,7 +150,7 @@ rp_result rp_scene_add_aabbs(rp_scene scene, const rp_aabb* boxes, size_t count)
 rp_result rp_scene_add_obbs(rp_scene scene, const rp_obb* boxes, size_t count) {
   return guarded(__func__, [&] {
     require(scene, "scene");
-    require_array(boxes, count, "boxes");
+    require_array(boxes, count, sizeof(rp_obb), "boxes");
     scene->scene.add_obbs(boxes, count);
   });
 }
@@ -173,7 +183,7 @@ void rp_prototype_destroy(rp_prototype p) { delete p; }
 rp_result rp_prototype_add_spheres(rp_prototype p, const rp_sphere* spheres, size_t count) {
   return guarded(__func__, [&] {
     require(p, "prototype");
-    require_array(spheres, count, "spheres");
+    require_array(spheres, count, sizeof(rp_sphere), "spheres");
     p->prototype.add_spheres(spheres, count);
   });
 }
@@ -181,7 +191,7 @@ rp_result rp_prototype_add_spheres(rp_prototype p, const rp_sphere* spheres, siz
 rp_result rp_prototype_add_aabbs(rp_prototype p, const rp_aabb* boxes, size_t count) {
   return guarded(__func__, [&] {
     require(p, "prototype");
-    require_array(boxes, count, "boxes");
+    require_array(boxes, count, sizeof(rp_aabb), "boxes");
     p->prototype.add_aabbs(boxes, count);
   });
 }
@@ -189,7 +199,7 @@ rp_result rp_prototype_add_aabbs(rp_prototype p, const rp_aabb* boxes, size_t co
 rp_result rp_prototype_add_obbs(rp_prototype p, const rp_obb* boxes, size_t count) {
   return guarded(__func__, [&] {
     require(p, "prototype");
-    require_array(boxes, count, "boxes");
+    require_array(boxes, count, sizeof(rp_obb), "boxes");
     p->prototype.add_obbs(boxes, count);
   });
 }
@@ -235,7 +245,7 @@ rp_result rp_scene_set_transform(rp_scene scene, rp_id id, const float transform
 rp_result rp_scene_update_spheres(rp_scene scene, const rp_sphere* spheres, size_t count) {
   return guarded(__func__, [&] {
     require(scene, "scene");
-    require_array(spheres, count, "spheres");
+    require_array(spheres, count, sizeof(rp_sphere), "spheres");
     scene->scene.update_spheres(spheres, count);
   });
 }
@@ -243,7 +253,7 @@ rp_result rp_scene_update_spheres(rp_scene scene, const rp_sphere* spheres, size
 rp_result rp_scene_update_aabbs(rp_scene scene, const rp_aabb* boxes, size_t count) {
   return guarded(__func__, [&] {
     require(scene, "scene");
-    require_array(boxes, count, "boxes");
+    require_array(boxes, count, sizeof(rp_aabb), "boxes");
     scene->scene.update_aabbs(boxes, count);
   });
 }
@@ -251,7 +261,7 @@ rp_result rp_scene_update_aabbs(rp_scene scene, const rp_aabb* boxes, size_t cou
 rp_result rp_scene_update_obbs(rp_scene scene, const rp_obb* boxes, size_t count) {
   return guarded(__func__, [&] {
     require(scene, "scene");
-    require_array(boxes, count, "boxes");
+    require_array(boxes, count, sizeof(rp_obb), "boxes");
     scene->scene.update_obbs(boxes, count);
   });
 }
@@ -296,7 +306,7 @@ rp_result rp_scene_add_gltf_memory(rp_scene scene, const void* data, size_t size
                                    const rp_gltf_desc* desc, rp_gltf_info* info) {
   return guarded(__func__, [&] {
     require(scene, "scene");
-    require_array(data, size, "data");
+    require_array(data, size, 1, "data");
     if (size == 0) rp::fail(RP_ERROR_PARSE, "glTF in memory: the data is empty");
     rp::GltfSource source;
     source.data = data;
@@ -338,8 +348,8 @@ rp_result rp_pick(rp_scene scene, const rp_camera* camera, const float* xy, size
   return guarded(__func__, [&] {
     require(scene, "scene");
     require(camera, "camera");
-    require_array(xy, count, "xy");
-    require_array(hits, count, "hits");
+    require_array(xy, count, 2 * sizeof(float), "xy");
+    require_array(hits, count, sizeof(rp_hit), "hits");
     const float max_distance = max_distance_of(query);
     const rp::Camera rays(*camera);
     rp::pick(scene->scene, rays, xy, count, hits, max_distance);
@@ -349,8 +359,8 @@ rp_result rp_pick(rp_scene scene, const rp_camera* camera, const float* xy, size
 rp_result rp_intersect(rp_scene scene, const rp_ray* rays, size_t count, rp_hit* hits, const rp_query* query) {
   return guarded(__func__, [&] {
     require(scene, "scene");
-    require_array(rays, count, "rays");
-    require_array(hits, count, "hits");
+    require_array(rays, count, sizeof(rp_ray), "rays");
+    require_array(hits, count, sizeof(rp_hit), "hits");
     const float max_distance = max_distance_of(query);
     rp::intersect(scene->scene, rays, count, hits, max_distance);
   });

@@ -4,6 +4,10 @@
 
 #include <gmock/gmock.h>
 
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <thread>
 #include <cstdlib>
 #include <limits>
 #include <string>
@@ -272,6 +276,29 @@ TEST_F(BadInput, Queries) {
   expect_unchanged();
 }
 
+// A count whose byte size overflows is invalid in every call, before anything is read.
+TEST_F(BadInput, CountsWhoseByteSizeOverflows) {
+  const rp_camera camera = look_at_camera({0, 0, 0}, {0, 0, -1});
+  const float xy[2] = {400, 300};
+  rp_hit hit;
+  const rp_sphere sphere = {{0, 0, -3}, 1, 90};
+  const rp_aabb aabb = {{0, 0, 0}, {1, 1, 1}, 91};
+  const rp_obb obb = {{0, 0, 0}, {1, 1, 1}, {0, 0, 0, 1}, 92};
+  expect_error(rp_scene_add_spheres(scene, &sphere, SIZE_MAX), RP_ERROR_INVALID_ARGUMENT,
+               "spheres: count 18446744073709551615 of 24-byte elements overflows the address space");
+  expect_error(rp_scene_add_aabbs(scene, &aabb, SIZE_MAX / 8), RP_ERROR_INVALID_ARGUMENT, "32-byte elements overflows");
+  expect_error(rp_scene_update_obbs(scene, &obb, SIZE_MAX / 4), RP_ERROR_INVALID_ARGUMENT, "48-byte elements overflows");
+  expect_error(rp_pick(scene, &camera, xy, SIZE_MAX / 8 + 1, &hit, nullptr), RP_ERROR_INVALID_ARGUMENT,
+               "xy: count 2305843009213693952 of 8-byte elements overflows");
+  expect_error(rp_pick(scene, &camera, xy, SIZE_MAX / 56 + 1, &hit, nullptr), RP_ERROR_INVALID_ARGUMENT,
+               "hits: count 329406144173384851 of 56-byte elements overflows");
+  expect_error(rp_intersect(scene, probes.data(), SIZE_MAX / 32 + 1, &hit, nullptr), RP_ERROR_INVALID_ARGUMENT,
+               "rays: count 576460752303423488 of 32-byte elements overflows");
+  // Within size_t but beyond any memory: out of memory, not an internal error.
+  EXPECT_EQ(rp_scene_add_spheres(scene, &sphere, SIZE_MAX / 24), RP_ERROR_OUT_OF_MEMORY) << rp_last_error();
+  expect_unchanged();
+}
+
 // A non-finite click is a flagged miss; the rest of the batch is answered, on both the short
 // path (small batches) and the sorted parallel path.
 TEST_F(BadInput, NonFiniteClicksAreFlaggedMisses) {
@@ -443,6 +470,65 @@ TEST_F(BadInput, ErrorCallbackSeesEveryFailure) {
   EXPECT_EQ(log.message, "rp_scene_add_spheres: spheres[0].radius is -2; a radius must be > 0");
   EXPECT_STREQ(rp_last_error(), log.message.c_str());  // success left the message alone
   expect_unchanged();
+}
+
+// A callback that itself makes a failing call still reads its own message intact afterwards
+// (it used to point into the thread's message, which the inner failure replaced).
+TEST_F(BadInput, ErrorCallbackMessageOutlivesFailuresInsideIt) {
+  struct Log {
+    int depth = 0;
+    std::vector<std::string> messages;
+  } log;
+  rp_set_error_callback(
+      [](void* user, rp_result, const char* message) {
+        Log& log = *static_cast<Log*>(user);
+        if (log.depth++ == 0) EXPECT_EQ(rp_scene_add_spheres(nullptr, nullptr, 0), RP_ERROR_INVALID_ARGUMENT);
+        log.messages.push_back(message);  // read after the inner failure
+        --log.depth;
+      },
+      &log);
+  const rp_sphere sphere = {{0, 0, 0}, -2, 100};
+  EXPECT_EQ(rp_scene_add_spheres(scene, &sphere, 1), RP_ERROR_INVALID_ARGUMENT);
+  rp_set_error_callback(nullptr, nullptr);
+  ASSERT_EQ(log.messages.size(), 2u);
+  EXPECT_EQ(log.messages[0], "rp_scene_add_spheres: scene is NULL");
+  EXPECT_EQ(log.messages[1], "rp_scene_add_spheres: spheres[0].radius is -2; a radius must be > 0");
+}
+
+// Once rp_set_error_callback(NULL) has returned, the old callback never runs again, even while
+// another thread keeps failing: its user data may be freed at once.
+TEST(ErrorCallback, RemovedCallbackIsNeverCalledAfterwards) {
+  struct Watch {
+    std::atomic<int> inside{0};
+    std::atomic<long> calls{0};
+  };
+  auto watch = std::make_unique<Watch>();
+  std::atomic<bool> stop{false};
+  std::atomic<long> calls_at_removal{-1};
+  auto slow = [](void* user, rp_result, const char*) {
+    Watch& w = *static_cast<Watch*>(user);
+    ++w.inside;
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+    ++w.calls;
+    --w.inside;
+  };
+  for (int round = 0; round < 20; ++round) {
+    rp_set_error_callback(slow, watch.get());
+    std::thread failing([&] {
+      while (!stop) EXPECT_EQ(rp_scene_commit(nullptr), RP_ERROR_INVALID_ARGUMENT);
+    });
+    const JoinOnExit join(failing, &stop);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    rp_set_error_callback(nullptr, nullptr);
+    EXPECT_EQ(watch->inside.load(), 0) << "a callback was still running after its removal returned";
+    calls_at_removal = watch->calls.load();
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    EXPECT_EQ(watch->calls.load(), calls_at_removal.load());
+    stop = true;
+    failing.join();
+    stop = false;
+  }
+  EXPECT_GT(watch->calls.load(), 0);
 }
 
 TEST(Lifetime, SceneOutlivesItsContext) {

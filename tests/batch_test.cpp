@@ -220,6 +220,7 @@ TEST(Batch, PicksDuringCommitsSeeOneWholeState) {
       ++batches;
     }
   });
+  const JoinOnExit join(picker, &done);
   for (int k = 1; k <= commits; ++k) {
     const rp_sphere wall = {{float(k * 7 - 20), 0, -10.0f - k}, 4.0f, 100000u + k};
     ASSERT_EQ(rp_scene_add_spheres(scene, &wall, 1), RP_OK);

@@ -615,6 +615,7 @@ TEST(Changes, PicksDuringMovingCommitsSeeOneWholeState) {
       std::this_thread::sleep_for(std::chrono::microseconds(300));
     }
   });
+  const JoinOnExit join(picker, &done);
   for (int k = 0; k < steps; ++k) {
     ASSERT_EQ(rp_scene_update_spheres(live, sphere_steps[k].data(), sphere_steps[k].size()), RP_OK);
     ASSERT_EQ(rp_scene_update_obbs(live, obb_steps[k].data(), obb_steps[k].size()), RP_OK);

@@ -9,8 +9,10 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstring>
+#include <thread>
 #include <vector>
 
 namespace rptest {
@@ -65,6 +67,24 @@ inline rp_hit intersect_one(rp_scene scene, glm::vec3 origin, glm::vec3 directio
   EXPECT_EQ(rp_intersect(scene, &ray, 1, &hit, query), RP_OK) << rp_last_error();
   return hit;
 }
+
+// Joins a thread however the scope is left, first raising its stop flag if it has one: an
+// ASSERT_* that returns while a std::thread is still joinable would end in std::terminate, and a
+// test failure would look like a crash (or, without the flag, hang).
+class JoinOnExit {
+ public:
+  explicit JoinOnExit(std::thread& thread, std::atomic<bool>* stop = nullptr) : thread_(thread), stop_(stop) {}
+  ~JoinOnExit() {
+    if (stop_) *stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  JoinOnExit(const JoinOnExit&) = delete;
+  JoinOnExit& operator=(const JoinOnExit&) = delete;
+
+ private:
+  std::thread& thread_;
+  std::atomic<bool>* stop_;
+};
 
 inline glm::vec3 vec(const float* v) { return glm::vec3(v[0], v[1], v[2]); }
 

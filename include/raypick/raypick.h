@@ -77,7 +77,11 @@ RP_API const char* rp_last_error(void);
 
 /* Called on the failing thread, after rp_last_error() is set, for every failed call. NULL removes
    the callback. Process-wide; may be set from any thread at any time. The callback must not throw
-   (C++) or longjmp out; it may call any raypick function. */
+   (C++) or longjmp out; it may call any raypick function. message is valid until the callback
+   returns, even if the callback itself makes a failing raypick call. rp_set_error_callback returns
+   once no other thread is still running the previous callback, so after it returns the previous
+   callback is never called again and its user_data may be freed (called from inside a callback,
+   it does not wait). */
 typedef void (*rp_error_callback)(void* user_data, rp_result result, const char* message);
 RP_API void rp_set_error_callback(rp_error_callback callback, void* user_data);
 
