@@ -23,13 +23,18 @@ void require_finite_matrix(const float* m, const char* name) {
 glm::dmat4 to_dmat4(const float* m) { return glm::dmat4(glm::make_mat4(m)); }
 
 // True when inverse * matrix is the identity to within rounding: glm::inverse of a singular
-// matrix returns garbage rather than failing.
+// matrix returns garbage rather than failing. Each element's tolerance scales with the terms of
+// its dot product, so that a camera far from the origin (a view translation of 1e6 times a
+// projection's 1e4) is not mistaken for a singular one; a condition number beyond about 1e9
+// still fails.
 bool is_inverse(const glm::dmat4& matrix, const glm::dmat4& inverse) {
   const glm::dmat4 product = inverse * matrix;
   for (int c = 0; c < 4; ++c)
     for (int r = 0; r < 4; ++r) {
+      double magnitude = 0.0;
+      for (int k = 0; k < 4; ++k) magnitude += std::fabs(inverse[k][r]) * std::fabs(matrix[c][k]);
       const double expected = c == r ? 1.0 : 0.0;
-      if (!(std::fabs(product[c][r] - expected) <= 1e-6)) return false;
+      if (!(std::fabs(product[c][r] - expected) <= 1e-7 * magnitude)) return false;
     }
   return true;
 }

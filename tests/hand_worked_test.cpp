@@ -4,6 +4,8 @@
 
 #include <glm/ext/matrix_clip_space.hpp>
 
+#include <random>
+
 using namespace rptest;
 
 namespace {
@@ -465,4 +467,33 @@ TEST(Api, VersionAndResultStrings) {
   EXPECT_STREQ(rp_result_string(RP_ERROR_INVALID_ARGUMENT), "invalid argument");
   EXPECT_STREQ(rp_result_string(static_cast<rp_result>(1234)), "unknown result");
   EXPECT_NE(rp_last_error(), nullptr);
+}
+
+// Ordinary lookAt cameras far from the origin (up to 1,000 km) pick what they look at: the
+// invertibility check once used an absolute tolerance on projection * view and refused about half
+// of those within 1e5 of the origin.
+TEST(FarCameras, PickTheObjectTheyLookAt) {
+  rptest::Context context;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  int cameras = 0;
+  for (double reach : {1e3, 1e4, 1e5, 1e6}) {
+    for (int i = 0; i < 50; ++i) {
+      const glm::dvec3 eye(reach * unit(rng), reach * unit(rng), reach * unit(rng));
+      const glm::dvec3 ahead = glm::normalize(glm::dvec3(unit(rng), unit(rng), unit(rng)));
+      const glm::dvec3 target = eye + 20.0 * ahead;
+      rptest::Scene scene(context);
+      const rp_sphere ball = {{float(target.x), float(target.y), float(target.z)}, 2.0f, 77};
+      ASSERT_EQ(rp_scene_add_spheres(scene, &ball, 1), RP_OK);
+      ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+      const glm::mat4 view = glm::lookAt(glm::vec3(eye), glm::vec3(target), glm::vec3(0, 1, 0));
+      const glm::mat4 projection = glm::perspective(glm::radians(60.0f), 1920.0f / 1080.0f, 0.1f, 5000.0f);
+      const rp_camera camera = rptest::make_camera(view, projection, 1920, 1080);
+      const rp_hit hit = rptest::pick_one(scene, camera, 960, 540);
+      EXPECT_EQ(hit.id, 77u) << "eye " << eye.x << ", " << eye.y << ", " << eye.z << ": " << rp_last_error();
+      if (hit.id == 77u) EXPECT_NEAR(hit.distance, 18.0, 0.5) << "eye at reach " << reach;
+      ++cameras;
+    }
+  }
+  EXPECT_EQ(cameras, 200);
 }
