@@ -33,6 +33,7 @@ raypick_sources = files(
   'src/context.cpp',
   'src/error.cpp',
   'src/gltf.cpp',
+  'src/gltf_schema.cpp',
   'src/level.cpp',
   'src/mesh.cpp',
   'src/pick.cpp',

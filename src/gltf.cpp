@@ -1,6 +1,7 @@
 #include "gltf.hpp"
 
 #include "error.hpp"
+#include "gltf_schema.hpp"
 
 #include "tinygltf_config.hpp"
 
@@ -14,6 +15,8 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+
+#include <sys/stat.h>
 
 namespace rp {
 
@@ -37,15 +40,23 @@ struct FileLog {
   std::string unreadable;
 };
 
+bool regular_file(const std::string& path);
+
 bool file_exists(const std::string& path, void* user) {
-  if (std::ifstream(path, std::ios::binary).good()) return true;
+  if (regular_file(path) && std::ifstream(path, std::ios::binary).good()) return true;
   auto* log = static_cast<FileLog*>(user);
   if (log->unreadable.empty()) log->unreadable = path;
   return false;
 }
 std::string expand_path(const std::string& path, void*) { return path; }
+bool regular_file(const std::string& path) {
+  struct stat info;
+  return ::stat(path.c_str(), &info) == 0 && S_ISREG(info.st_mode);
+}
+
 bool read_whole_file(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in;
+  if (regular_file(path)) in.open(path, std::ios::binary);  // a directory opens, then "reads" 2^63 bytes
   if (in) {
     in.seekg(0, std::ios::end);
     const std::streamoff size = in.tellg();
@@ -172,6 +183,10 @@ Span checked_span(const Model& model, const Problems& problems, const std::strin
   return Span{buffer.data() + view.byteOffset + offset, stride};
 }
 
+// An accessor without a bufferView is zeros (plus any sparse values), all of them allocated: a
+// few bytes of JSON must not claim gigabytes.
+constexpr size_t kMaxElementsWithoutData = size_t(1) << 24;
+
 // Every element of accessor `index` as `components` doubles each, sparse values applied.
 std::vector<double> read_accessor(const Model& model, const Problems& problems, int index, int components,
                                   const std::string& role) {
@@ -191,11 +206,16 @@ std::vector<double> read_accessor(const Model& model, const Problems& problems, 
   // 32-bit indices address no more; and an accessor without data must not allocate without bound.
   if (count > std::numeric_limits<uint32_t>::max())
     problems.fail(RP_ERROR_PARSE, what + ": count " + std::to_string(count) + " exceeds 4294967295");
-  std::vector<double> values(count * size_t(components), 0.0);
+  if (accessor.bufferView < 0 && count > kMaxElementsWithoutData)
+    problems.fail(RP_ERROR_PARSE, what + ": count " + std::to_string(count) + " without a bufferView exceeds " +
+                                      std::to_string(kMaxElementsWithoutData) + " (its zeros would all be allocated)");
   const size_t element = size * size_t(components);
-  if (accessor.bufferView >= 0) {
-    const Span span =
-        checked_span(model, problems, what, accessor.bufferView, accessor.byteOffset, count, element, 0);
+  // The data is bounds-checked before anything is allocated for it.
+  Span span{nullptr, 0};
+  if (accessor.bufferView >= 0)
+    span = checked_span(model, problems, what, accessor.bufferView, accessor.byteOffset, count, element, 0);
+  std::vector<double> values(count * size_t(components), 0.0);
+  if (span.data) {
     for (size_t i = 0; i < count; ++i)
       for (int k = 0; k < components; ++k)
         values[i * components + k] =
@@ -322,7 +342,11 @@ glm::dmat4 local_transform(const tinygltf::Node& node, const Problems& problems,
     if (node.matrix.size() != 16)
       problems.fail(RP_ERROR_PARSE, where + ".matrix has " + std::to_string(node.matrix.size()) + " values, not 16");
     require_finite(node.matrix, "matrix");
-    return glm::make_mat4(node.matrix.data());
+    const double* m = node.matrix.data();
+    if (m[3] != 0.0 || m[7] != 0.0 || m[11] != 0.0 || m[15] != 1.0)
+      problems.fail(RP_ERROR_PARSE, where + ".matrix has last row " + show(m[3]) + " " + show(m[7]) + " " + show(m[11]) +
+                                        " " + show(m[15]) + "; glTF node matrices are affine (0 0 0 1)");
+    return glm::make_mat4(m);
   }
   glm::dmat4 m(1.0);
   if (!node.translation.empty()) {
@@ -400,10 +424,21 @@ rp_gltf_info add_gltf(Scene& scene, const GltfSource& source, rp_id base_id) {
   std::string err, warn;
   const bool binary = size >= 4 && std::memcmp(bytes, "glTF", 4) == 0;
   const std::string base_dir = source.base_dir.empty() ? (source.path.empty() ? "." : directory_of(source.path)) : source.base_dir;
-  const bool loaded =
-      binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, bytes, static_cast<unsigned int>(size), base_dir)
-             : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes),
-                                          static_cast<unsigned int>(size), base_dir);
+  try {
+    check_gltf_json(bytes, size, binary, extension_supported);
+  } catch (const Error& error) {
+    problems.fail(error.code, error.message);
+  }
+  bool loaded = false;
+  try {
+    loaded = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, bytes, static_cast<unsigned int>(size), base_dir)
+                    : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes),
+                                                 static_cast<unsigned int>(size), base_dir);
+  } catch (const std::bad_alloc&) {
+    throw;
+  } catch (const std::exception& error) {  // tinygltf's own conversions (std::out_of_range...)
+    problems.fail(RP_ERROR_PARSE, std::string("tinygltf could not read it: ") + error.what());
+  }
   if (!loaded && !log.unreadable.empty()) problems.fail(RP_ERROR_IO, "cannot read " + log.unreadable);
   if (!loaded) {
     while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();

@@ -36,10 +36,11 @@ enum class RayStatus { ok, invalid, empty };
 struct WorldRaySource {
   const rp_ray* rays;
   float limit;
+  float origin_limit;  // Snapshot::origin_limit
 
   RayStatus make(size_t i, Ray& ray) const {
     const rp_ray& in = rays[i];
-    if (!traceable_origin(in.origin)) return RayStatus::invalid;
+    if (!traceable_origin(in.origin, origin_limit)) return RayStatus::invalid;
     for (int k = 0; k < 3; ++k)
       if (!std::isfinite(in.direction[k])) return RayStatus::invalid;
     if (std::isnan(in.tmin) || in.tmin < 0.0f || std::isnan(in.tmax)) return RayStatus::invalid;
@@ -56,8 +57,8 @@ struct WorldRaySource {
   }
 };
 
-RayStatus click_ray(const Camera& camera, float x, float y, float limit, Ray& ray) {
-  if (!camera.ray(x, y, ray)) return RayStatus::invalid;
+RayStatus click_ray(const Camera& camera, float x, float y, float limit, float origin_limit, Ray& ray) {
+  if (!camera.ray(x, y, ray) || !traceable_origin(ray.origin, origin_limit)) return RayStatus::invalid;
   ray.tfar = std::min(ray.tfar, limit);
   return RayStatus::ok;
 }
@@ -226,6 +227,11 @@ void trace_click_packet(const Snapshot& snapshot, const Camera& camera, const fl
   alignas(64) RTCRayHit16 rh;
   RayPacket rays;
   camera.rays(xy, static_cast<int>(n), rays, valid);
+  if (snapshot.origin_limit < kMaxCoordinate)  // instances that cannot take far-out rays
+    for (size_t lane = 0; lane < n; ++lane) {
+      const float origin[3] = {rays.org_x[lane], rays.org_y[lane], rays.org_z[lane]};
+      if (!traceable_origin(origin, snapshot.origin_limit)) valid[lane] = 0;
+    }
   // Every lane, valid or not, so that the loop is straight vector code.
   for (size_t lane = 0; lane < kPacket; ++lane) {
     const float origin[3] = {rays.org_x[lane], rays.org_y[lane], rays.org_z[lane]};
@@ -262,7 +268,7 @@ void trace_click_packet(const Snapshot& snapshot, const Camera& camera, const fl
 void trace_ray_packet(const Snapshot& snapshot, const rp_ray* in, size_t n, float limit, float spread, rp_hit* hits,
                       uint8_t* outcome, PhaseTicks* ticks) {
   const uint64_t t0 = ticks ? __rdtsc() : 0;
-  const WorldRaySource source{in, limit};
+  const WorldRaySource source{in, limit, snapshot.origin_limit};
   alignas(64) int valid[kPacket];
   alignas(64) RTCRayHit16 rh;
   Ray rays[kPacket];
@@ -550,8 +556,10 @@ void pick(const Scene& scene, const Camera& camera, const float* xy, size_t coun
   const float limit = limit_of(max_distance);
   const std::shared_ptr<const Snapshot> snapshot = scene.snapshot();
   if (count <= kSmallBatch || !snapshot || !snapshot->top) {
+    const float origin_limit = snapshot ? snapshot->origin_limit : kMaxCoordinate;
     trace_single(
-        snapshot.get(), 0, count, [&](size_t j, Ray& ray) { return click_ray(camera, xy[2 * j], xy[2 * j + 1], limit, ray); },
+        snapshot.get(), 0, count,
+        [&](size_t j, Ray& ray) { return click_ray(camera, xy[2 * j], xy[2 * j + 1], limit, origin_limit, ray); },
         [&](size_t j) -> rp_hit& { return hits[j]; });
     return;
   }
@@ -568,8 +576,8 @@ void pick(const Scene& scene, const Camera& camera, const float* xy, size_t coun
 
 void intersect(const Scene& scene, const rp_ray* rays, size_t count, rp_hit* hits, float max_distance) {
   const float limit = limit_of(max_distance);
-  const WorldRaySource source{rays, limit};
   const std::shared_ptr<const Snapshot> snapshot = scene.snapshot();
+  const WorldRaySource source{rays, limit, snapshot ? snapshot->origin_limit : kMaxCoordinate};
   auto make = [&](size_t j, Ray& ray) { return source.make(j, ray); };
   auto out = [&](size_t j) -> rp_hit& { return hits[j]; };
   if (count <= kSmallBatch || !snapshot || !snapshot->top) {

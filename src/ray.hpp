@@ -10,8 +10,8 @@ namespace rp {
 // missed or hit wrongly, so adding it is an error.
 constexpr float kMaxCoordinate = 1.844e18f;
 constexpr const char* kMaxCoordinateText = "1.844e18";  // for messages
-inline bool traceable_origin(const float o[3]) {  // false for NaN and infinities too
-  return std::fabs(o[0]) <= kMaxCoordinate && std::fabs(o[1]) <= kMaxCoordinate && std::fabs(o[2]) <= kMaxCoordinate;
+inline bool traceable_origin(const float o[3], float limit = kMaxCoordinate) {  // false for NaN and infinities too
+  return std::fabs(o[0]) <= limit && std::fabs(o[1]) <= limit && std::fabs(o[2]) <= limit;
 }
 
 struct Ray {

@@ -361,6 +361,7 @@ void Scene::commit() {
     if (level->contents.empty()) return;
     Placement placement{level, id, own, {}};
     normal_matrix(transform, placement.normal);
+    if (!own) next->origin_limit = std::min(next->origin_limit, static_cast<float>(origin_limit(transform)));
     next->placements.push_back(std::move(placement));
     transforms.push_back(transform);
   };

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "level.hpp"
+#include "ray.hpp"
 
 #include <raypick/raypick.h>
 
@@ -37,6 +38,9 @@ struct Snapshot {
   std::vector<Placement> placements;  // by top-level geometry id; empty when there are no instances
   RTCScene top = nullptr;             // what queries trace; nullptr for an empty scene
   RTCScene owned_top = nullptr;       // set when the top level is a scene of instances of its own
+  // Rays must start within this of the origin in every coordinate: within Embree's range, and
+  // within it still once taken into every placement's local space (see origin_limit).
+  float origin_limit = kMaxCoordinate;
 
   Snapshot() = default;
   Snapshot(const Snapshot&) = delete;

@@ -1,6 +1,7 @@
 #include "transform.hpp"
 
 #include "error.hpp"
+#include "ray.hpp"
 #include "validate.hpp"
 
 #include <glm/gtc/type_ptr.hpp>
@@ -42,19 +43,38 @@ void normal_matrix(const glm::dmat4& transform, float out[9]) {
     for (int r = 0; r < 3; ++r) out[c * 3 + r] = static_cast<float>(normals[c][r]);
 }
 
+double origin_limit(const glm::dmat4& transform) {
+  const glm::dmat3 inverse = glm::inverse(glm::dmat3(transform));
+  double norm = 0.0;  // the largest factor by which the inverse stretches a coordinate
+  for (int r = 0; r < 3; ++r)
+    norm = std::fmax(norm, std::fabs(inverse[0][r]) + std::fabs(inverse[1][r]) + std::fabs(inverse[2][r]));
+  const glm::dvec3 world_origin = inverse * -glm::dvec3(transform[3]);  // where the world origin lands
+  const double offset = std::fmax(std::fabs(world_origin.x), std::fmax(std::fabs(world_origin.y), std::fabs(world_origin.z)));
+  const double limit = (double(kMaxCoordinate) - offset) / norm;
+  return limit > 0.0 ? limit : 0.0;  // NaN too
+}
+
 void require_placed_in_range(const float lo[3], const float hi[3], const glm::dmat4& transform,
                              const std::string& what) {
-  for (int k = 0; k < 3; ++k)
-    if (!(lo[k] <= hi[k])) return;
-  glm::dvec3 low(INFINITY), high(-INFINITY);
-  for (int corner = 0; corner < 8; ++corner) {
-    const glm::dvec4 local(corner & 1 ? hi[0] : lo[0], corner & 2 ? hi[1] : lo[1], corner & 4 ? hi[2] : lo[2], 1.0);
-    const glm::dvec3 world(transform * local);
-    low = glm::min(low, world);
-    high = glm::max(high, world);
+  bool empty = false;
+  for (int k = 0; k < 3; ++k) empty = empty || !(lo[k] <= hi[k]);
+  if (!empty) {
+    glm::dvec3 low(INFINITY), high(-INFINITY);
+    for (int corner = 0; corner < 8; ++corner) {
+      const glm::dvec4 local(corner & 1 ? hi[0] : lo[0], corner & 2 ? hi[1] : lo[1], corner & 4 ? hi[2] : lo[2], 1.0);
+      const glm::dvec3 world(transform * local);
+      low = glm::min(low, world);
+      high = glm::max(high, world);
+    }
+    for (int k = 0; k < 3; ++k)
+      if (!in_range(low[k], high[k])) fail_out_of_range(low[k], high[k], k, what);
   }
-  for (int k = 0; k < 3; ++k)
-    if (!in_range(low[k], high[k])) fail_out_of_range(low[k], high[k], k, what);
+  const double limit = origin_limit(transform);
+  if (!(limit >= kMinOriginLimit))
+    fail(RP_ERROR_INVALID_ARGUMENT,
+         what + " shrinks space so much (or lies so far out for its scale) that a ray taken into its local space "
+                "leaves Embree's range unless it starts within " + show(limit) + " of the origin; a placement must "
+                "allow rays from within " + kMinOriginLimitText);
 }
 
 void to_floats(const glm::dmat4& transform, float out[16]) {

@@ -15,8 +15,17 @@ glm::dmat4 affine_transform(const float* m, const char* name);
 // part), column-major 3x3.
 void normal_matrix(const glm::dmat4& transform, float out[9]);
 
-// The world box that `transform` puts the local box [lo, hi] in must lie within Embree's range;
-// throws rp::Error (RP_ERROR_INVALID_ARGUMENT) naming `what` otherwise. An empty box passes.
+// Embree traces an instance in its local space: a ray's origin becomes M^-1 (o - t) and its
+// direction M^-1 d, and both must stay within Embree's range. This is how far from the world
+// origin (in every coordinate) a ray may start for that to hold under `transform`.
+double origin_limit(const glm::dmat4& transform);
+// Every placement leaves at least this much (a placement that shrinks by 1e-9 at the origin).
+constexpr double kMinOriginLimit = 1e9;
+constexpr const char* kMinOriginLimitText = "1e9";
+
+// The world box that `transform` puts the local box [lo, hi] in must lie within Embree's range,
+// and the transform must let rays from within kMinOriginLimit into its space; throws rp::Error
+// (RP_ERROR_INVALID_ARGUMENT) naming `what` otherwise. An empty box passes the first check.
 void require_placed_in_range(const float lo[3], const float hi[3], const glm::dmat4& transform,
                              const std::string& what);
 

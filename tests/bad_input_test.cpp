@@ -626,3 +626,56 @@ TEST_F(BadInput, HitFieldsAreFiniteAtEveryScale) {
                "mesh triangle 0 spans 2e+10 along x; a triangle may span at most 1e9");
   expect_unchanged();
 }
+
+// Embree traces an instance in its own space, where a far-out ray under a small scale leaves its
+// range and aborts Debian's build: such placements are refused, and rays from beyond what the
+// committed placements allow are flagged misses on every path instead of reaching Embree.
+TEST(Placements, ShrinkingInstancesNeverAbortTheTrace) {
+  Context context;
+  Scene scene(context);
+  rp_prototype proto = nullptr;
+  ASSERT_EQ(rp_prototype_create(context, &proto), RP_OK);
+  const rp_sphere ball = {{0, 0, 0}, 1, 0};
+  ASSERT_EQ(rp_prototype_add_spheres(proto, &ball, 1), RP_OK);
+  ASSERT_EQ(rp_prototype_commit(proto), RP_OK);
+  const glm::mat4 tiny = glm::scale(glm::mat4(1), glm::vec3(1e-12f));
+  EXPECT_EQ(rp_scene_add_instance(scene, proto, glm::value_ptr(tiny), 1), RP_ERROR_INVALID_ARGUMENT);
+  EXPECT_THAT(rp_last_error(), HasSubstr("instance id 1 under its transform shrinks space so much"));
+  // Scaled 1e-6 at 20 units ahead: rays may start within about 1.8e12 of the origin.
+  const glm::mat4 small = glm::scale(glm::translate(glm::mat4(1), glm::vec3(0, 0, -20)), glm::vec3(1e-6f));
+  ASSERT_EQ(rp_scene_add_instance(scene, proto, glm::value_ptr(small), 2), RP_OK) << rp_last_error();
+  const glm::mat4 shrink = glm::scale(glm::mat4(1), glm::vec3(1e-12f));
+  EXPECT_EQ(rp_scene_set_transform(scene, 2, glm::value_ptr(shrink)), RP_ERROR_INVALID_ARGUMENT);
+  const rp_sphere near_ball = {{0, 0, -10}, 1, 3};
+  ASSERT_EQ(rp_scene_add_spheres(scene, &near_ball, 1), RP_OK);
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  EXPECT_EQ(intersect_one(scene, {0, 0, 0}, {0, 0, -1}).id, 3u);
+  EXPECT_EQ(intersect_one(scene, {0, 0, -15}, {0, 0, -1}).id, 2u);
+  for (size_t count : {size_t(1), size_t(4096), size_t(300000)}) {  // the short, sorted and packet paths
+    std::vector<rp_ray> rays(count);
+    for (size_t i = 0; i < count; ++i) {
+      const float far = i % 2 ? 1e15f : 0.0f;  // half of them from 1e15 out, beyond what the instance allows
+      rays[i] = rp_ray{{far, 0, 0}, {0, 0, -1}, 0, INFINITY};
+    }
+    std::vector<rp_hit> hits(count);
+    ASSERT_EQ(rp_intersect(scene, rays.data(), count, hits.data(), nullptr), RP_OK);
+    for (size_t i = 0; i < count; ++i) {
+      if (i % 2) {
+        EXPECT_EQ(hits[i].id, RP_INVALID_ID);
+        EXPECT_EQ(hits[i].flags, RP_HIT_INVALID_INPUT);
+      } else {
+        EXPECT_EQ(hits[i].id, 3u);
+      }
+    }
+  }
+  // Camera rays from far out: the same, through rp_pick's paths.
+  const rp_camera far_camera = look_at_camera({1e15f, 0, 0}, {1e15f, 0, -1});
+  std::vector<float> xy;
+  for (int i = 0; i < 3000; ++i) xy.insert(xy.end(), {400.0f + i % 7, 300.0f});
+  std::vector<rp_hit> hits(xy.size() / 2);
+  ASSERT_EQ(rp_pick(scene, &far_camera, xy.data(), hits.size(), hits.data(), nullptr), RP_OK);
+  for (const rp_hit& hit : hits) EXPECT_EQ(hit.flags, RP_HIT_INVALID_INPUT);
+  ASSERT_EQ(rp_pick(scene, &far_camera, xy.data(), 1, hits.data(), nullptr), RP_OK);
+  EXPECT_EQ(hits[0].flags, RP_HIT_INVALID_INPUT);
+  rp_prototype_destroy(proto);
+}

@@ -7,10 +7,13 @@
 
 #include <tiny_gltf.h>
 
+#include <nlohmann/json.hpp>
+
 #include <glm/gtc/quaternion.hpp>
 
 #include <gmock/gmock.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -18,6 +21,7 @@
 #include <set>
 #include <random>
 #include <sstream>
+#include <pthread.h>
 #include <sys/stat.h>
 
 using namespace rptest;
@@ -615,4 +619,171 @@ TEST(GltfWritten, BadFilesGetClearErrorsAndChangeNothing) {
   ASSERT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_ERROR_INVALID_OPERATION);
   desc.base_id = 50;
   ASSERT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_OK);
+}
+
+namespace {
+
+// The triangle file's JSON, edited as JSON: for the schema violations tinygltf itself would
+// never write.
+std::string edited_json(const std::function<void(nlohmann::json&)>& edit) {
+  nlohmann::json file = nlohmann::json::parse(triangle_file([](tinygltf::Model&) {}));
+  edit(file);
+  return file.dump();
+}
+
+}  // namespace
+
+// glTF that is wrong in ways tinygltf tolerates, or that is hostile: each gets the right code and
+// a message naming the property, and the scene stays as it was.
+TEST(GltfWritten, SchemaViolationsAndHostileFilesAreRefused) {
+  using nlohmann::json;
+  Context context;
+  Scene scene(context);
+  const std::string good = triangle_file([](tinygltf::Model&) {});
+  rp_gltf_desc desc = {50, 0};
+  ASSERT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_OK) << rp_last_error();
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  const rp_hit before = intersect_one(scene, {0, 0, 0}, {0, 0, -1});
+  ASSERT_EQ(before.id, 50u);
+
+  std::string deep = "[";
+  for (int i = 0; i < 3000; ++i) deep += "[";
+  for (int i = 0; i < 3001; ++i) deep += "]";
+  json chain_nodes = json::array();  // 420 nodes in a chain, each scaled 0.9: 0.9^420 = 6e-20
+  for (int i = 0; i < 420; ++i) {
+    json node = {{"scale", {0.9, 0.9, 0.9}}};
+    if (i + 1 < 420) node["children"] = {i + 1};
+    else node["mesh"] = 0;
+    chain_nodes.push_back(node);
+  }
+  struct Bad {
+    const char* name;
+    std::string file;
+    rp_result expected;
+    const char* words;
+  };
+  const Bad cases[] = {
+      {"primitives as an object", edited_json([](json& j) { j["meshes"][0]["primitives"] = json::object(); }),
+       RP_ERROR_PARSE, "meshes[0].primitives is an object; it must be an array"},
+      {"no primitives", edited_json([](json& j) { j["meshes"][0]["primitives"] = json::array(); }), RP_ERROR_PARSE,
+       "meshes[0].primitives has 0 items; it needs at least 1"},
+      {"attributes missing", edited_json([](json& j) { j["meshes"][0]["primitives"][0].erase("attributes"); }),
+       RP_ERROR_PARSE, "meshes[0].primitives[0].attributes is missing; it is required"},
+      {"negative bufferView", edited_json([](json& j) { j["accessors"][0]["bufferView"] = -5; }), RP_ERROR_PARSE,
+       "accessors[0].bufferView is -5; it must be an integer >= 0"},
+      {"negative byteOffset", edited_json([](json& j) { j["accessors"][1]["byteOffset"] = -4; }), RP_ERROR_PARSE,
+       "accessors[1].byteOffset is -4"},
+      {"negative indices", edited_json([](json& j) { j["meshes"][0]["primitives"][0]["indices"] = -1; }),
+       RP_ERROR_PARSE, "meshes[0].primitives[0].indices is -1"},
+      {"negative mesh", edited_json([](json& j) { j["nodes"][0]["mesh"] = -2; }), RP_ERROR_PARSE,
+       "nodes[0].mesh is -2"},
+      {"negative scene", edited_json([](json& j) { j["scene"] = -1; }), RP_ERROR_PARSE, "scene is -1"},
+      {"fractional count", edited_json([](json& j) { j["accessors"][0]["count"] = 2.5; }), RP_ERROR_PARSE,
+       "accessors[0].count is 2.5; it must be an integer"},
+      {"count as a string", edited_json([](json& j) { j["accessors"][0]["count"] = "3"; }), RP_ERROR_PARSE,
+       "accessors[0].count is a string; it must be an integer"},
+      {"unknown componentType", edited_json([](json& j) { j["accessors"][0]["componentType"] = 5124; }),
+       RP_ERROR_PARSE, "accessors[0].componentType is 5124; it must be one of 5120, 5121, 5122, 5123, 5125, 5126"},
+      {"unknown accessor type", edited_json([](json& j) { j["accessors"][0]["type"] = "VEC5"; }), RP_ERROR_PARSE,
+       "accessors[0].type is a string; it must be SCALAR, VEC2"},
+      {"bad mode", edited_json([](json& j) { j["meshes"][0]["primitives"][0]["mode"] = 9; }), RP_ERROR_PARSE,
+       "meshes[0].primitives[0].mode is 9; it must be from 0 to 6"},
+      {"byteStride not a multiple of 4", edited_json([](json& j) { j["bufferViews"][0]["byteStride"] = 13; }),
+       RP_ERROR_PARSE, "bufferViews[0].byteStride is 13; it must be a multiple of 4"},
+      {"buffer without byteLength", edited_json([](json& j) { j["buffers"][0].erase("byteLength"); }),
+       RP_ERROR_PARSE, "buffers[0].byteLength is missing; it is required"},
+      {"matrix of 15 values", edited_json([](json& j) { j["nodes"][0]["matrix"] = std::vector<double>(15, 0.0); }),
+       RP_ERROR_PARSE, "nodes[0].matrix has 15 values; it must have 16"},
+      {"children not integers", edited_json([](json& j) { j["nodes"][1]["children"] = {"two"}; }), RP_ERROR_PARSE,
+       "nodes[1].children[0] is a string; it must be an integer >= 0"},
+      {"no asset", edited_json([](json& j) { j.erase("asset"); }), RP_ERROR_PARSE, "asset is missing"},
+      {"projective matrix", edited_json([](json& j) {
+         j["nodes"][0]["matrix"] = {1, 0, 0, 0.5, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+       }), RP_ERROR_PARSE, "node 0.matrix has last row 0.5 0 0 1; glTF node matrices are affine"},
+      {"matrix with a zero last row", edited_json([](json& j) {
+         j["nodes"][0]["matrix"] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0};
+       }), RP_ERROR_PARSE, "last row 0 0 0 0"},
+      {"JSON nested 3000 deep", edited_json([&](json& j) { j["nodes"][0]["extras"] = "DEEP"; }), RP_ERROR_PARSE,
+       "nests arrays and objects deeper than 128 levels"},
+      {"2e9 indices over a 6-byte view", edited_json([](json& j) { j["accessors"][1]["count"] = 2000000000; }),
+       RP_ERROR_PARSE, "2000000000 elements need 4000000000 bytes but bufferView 1 has"},
+      {"zeros without a view", edited_json([](json& j) {
+         j["accessors"][0].erase("bufferView");
+         j["accessors"][0]["count"] = 100000000;
+       }), RP_ERROR_PARSE, "count 100000000 without a bufferView exceeds 16777216"},
+      {"meshopt required, data unreadable without it", edited_json([](json& j) {
+         j["extensionsUsed"] = {"EXT_meshopt_compression"};
+         j["extensionsRequired"] = {"EXT_meshopt_compression"};
+         j["buffers"][0]["byteLength"] = 999999;  // what tinygltf used to fail on first
+         j["accessors"][0]["bufferView"] = 99;
+       }), RP_ERROR_UNSUPPORTED, "requires extension EXT_meshopt_compression, which raypick does not implement"},
+      {"draco required, before any schema check", edited_json([](json& j) {
+         j["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+         j["meshes"][0]["primitives"] = json::object();
+       }), RP_ERROR_UNSUPPORTED, "KHR_draco_mesh_compression"},
+      {"buffer uri of a directory", edited_json([](json& j) { j["buffers"][0]["uri"] = "."; }), RP_ERROR_IO,
+       "cannot read"},
+      {"scaled 1e-20 along one axis", edited_json([](json& j) { j["nodes"][0]["scale"] = {1.0, 1e-20, 1.0}; }),
+       RP_ERROR_INVALID_ARGUMENT, "node id 1000 under its transform shrinks space so much"},
+      {"a chain of 420 nodes scaled 0.9", edited_json([&](json& j) {
+         j["nodes"] = chain_nodes;
+         j["scenes"][0]["nodes"] = {0};
+       }), RP_ERROR_INVALID_ARGUMENT, "shrinks space so much"},
+  };
+  desc.base_id = 1000;
+  for (const Bad& bad : cases) {
+    std::string file = bad.file;
+    const size_t deep_at = file.find("\"DEEP\"");
+    if (deep_at != std::string::npos) file = file.substr(0, deep_at) + deep + file.substr(deep_at + 6);
+    rp_gltf_info info = {7, 7, 7, 7};
+    const auto start = std::chrono::steady_clock::now();
+    EXPECT_EQ(rp_scene_add_gltf_memory(scene, file.data(), file.size(), ".", &desc, &info), bad.expected)
+        << bad.name << ": " << rp_last_error();
+    EXPECT_THAT(rp_last_error(), HasSubstr(bad.words)) << bad.name;
+    EXPECT_EQ(info.instance_count, 7u) << "info is written only on success";
+    // Refused from what the file says, not after allocating what it claims (that took 15 GB).
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 2.0) << bad.name;
+  }
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  EXPECT_TRUE(same_hit_bits(before, intersect_one(scene, {0, 0, 0}, {0, 0, -1})));
+}
+
+// A load on a thread with a small stack, as engines load assets: deep JSON is refused before any
+// recursive walk could overflow it.
+TEST(GltfWritten, DeepJsonOnASmallStackIsRefused) {
+  Context context;
+  Scene scene(context);
+  std::string file = edited_json([](nlohmann::json& j) { j["nodes"][0]["extras"] = "DEEP"; });
+  std::string deep;
+  for (int i = 0; i < 3000; ++i) deep += "{\"a\":";
+  deep += "1";
+  for (int i = 0; i < 3000; ++i) deep += "}";
+  const size_t at = file.find("\"DEEP\"");
+  file = file.substr(0, at) + deep + file.substr(at + 6);
+  rp_result result = RP_OK;
+  std::string message;
+  pthread_attr_t attributes;
+  pthread_attr_init(&attributes);
+  pthread_attr_setstacksize(&attributes, 1 << 20);
+  struct Job {
+    rp_scene scene;
+    const std::string* file;
+    rp_result* result;
+    std::string* message;
+  } job{scene, &file, &result, &message};
+  pthread_t thread;
+  ASSERT_EQ(pthread_create(&thread, &attributes,
+                           [](void* argument) -> void* {
+                             Job& j = *static_cast<Job*>(argument);
+                             *j.result = rp_scene_add_gltf_memory(j.scene, j.file->data(), j.file->size(), nullptr,
+                                                                  nullptr, nullptr);
+                             *j.message = rp_last_error();
+                             return nullptr;
+                           },
+                           &job),
+            0);
+  pthread_join(thread, nullptr);
+  pthread_attr_destroy(&attributes);
+  EXPECT_EQ(result, RP_ERROR_PARSE);
+  EXPECT_THAT(message, HasSubstr("deeper than 128 levels"));
 }

@@ -261,9 +261,14 @@ RP_API void      rp_prototype_destroy(rp_prototype p);  /* instances keep what t
 
 /* Places a committed prototype in the scene under `id` (unique like any object's id). transform is
    16 floats, column-major, world from local; any invertible affine matrix (its last row must be
-   0 0 0 1). Hit distances, points and normals are in world space. Errors: NULL scene, prototype or
-   transform, a non-finite, singular or projective transform, or one that places the prototype
-   beyond +-1.844e18: RP_ERROR_INVALID_ARGUMENT; a prototype never committed, or one made on another
+   0 0 0 1). Hit distances, points and normals are in world space. Embree traces an instance in its
+   local space, where a ray's origin and direction must stay within +-1.844e18 too: a transform
+   that shrinks so much (or lies so far out for its scale) that rays from within 1e9 of the world
+   origin would leave that range is refused, and once committed, rays starting farther out than
+   every placement allows (about 1.844e18 times the smallest scale, less the placement's offset)
+   are RP_HIT_INVALID_INPUT misses. Errors: NULL scene, prototype or transform, a non-finite,
+   singular or projective transform, one that places the prototype beyond +-1.844e18 or that
+   shrinks as above: RP_ERROR_INVALID_ARGUMENT; a prototype never committed, or one made on another
    context, or a taken id: RP_ERROR_INVALID_OPERATION. */
 RP_API rp_result rp_scene_add_instance(rp_scene scene, rp_prototype p, const float transform[16] /* column-major,
                                        world from local; any invertible affine */, rp_id id);
@@ -310,12 +315,18 @@ typedef struct rp_gltf_info {
    KHR_mesh_quantization included), byteStride and sparse accessors. Points and lines are skipped
    and counted; images are never decoded. Nodes can be moved, hidden and removed by id like any
    instance. Atomic: on any error the scene is exactly as before.
-   Errors: missing or unreadable file or buffer: RP_ERROR_IO; malformed JSON or binary,
-   out-of-range accessor, buffer view or index, a node graph with a cycle or a node with two
-   parents, counts that overflow: RP_ERROR_PARSE; a position or a node's placement beyond
-   +-1.844e18, or a triangle spanning more than 1e9: RP_ERROR_INVALID_ARGUMENT; a required extension raypick does not implement
-   (EXT_meshopt_compression, KHR_draco_mesh_compression, ...): RP_ERROR_UNSUPPORTED; a node id that
-   is taken or would reach RP_INVALID_ID: RP_ERROR_INVALID_OPERATION. The message names the file
+   Errors: missing or unreadable file or buffer: RP_ERROR_IO; malformed JSON or binary, a
+   violation of the glTF 2.0 schema in any property raypick reads (required, type, minimum; the
+   message names the property, e.g. "meshes[0].primitives is an object; it must be an array"),
+   JSON nested deeper than 128 levels, out-of-range accessor, buffer view or index, a projective
+   node matrix, a node graph with a cycle or a node with two parents, counts that overflow or
+   exceed their buffer view, an accessor without a bufferView of more than 16,777,216 elements:
+   RP_ERROR_PARSE; a position or a node's placement beyond +-1.844e18, a placement that shrinks
+   as rp_scene_add_instance refuses, or a triangle spanning more than 1e9:
+   RP_ERROR_INVALID_ARGUMENT; a required extension raypick does not implement
+   (EXT_meshopt_compression, KHR_draco_mesh_compression, ...): RP_ERROR_UNSUPPORTED, checked before
+   anything else in the file; a node id that is taken or would reach RP_INVALID_ID:
+   RP_ERROR_INVALID_OPERATION. The message names the file
    and what is wrong in it. info may be NULL; it is written only on RP_OK. */
 RP_API rp_result rp_scene_add_gltf(rp_scene scene, const char* path, const rp_gltf_desc* desc /* NULL = defaults */,
                                    rp_gltf_info* info /* may be NULL */);

@@ -1,0 +1,18 @@
+// glTF 2.0's schema for the properties raypick reads, checked on the file's JSON before it is
+// parsed into a model.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <string>
+
+namespace rp {
+
+// Throws rp::Error: RP_ERROR_PARSE naming the property ("meshes[0].primitives is an object; it
+// must be an array") for a schema violation or JSON nested too deep to walk safely,
+// RP_ERROR_UNSUPPORTED for a required extension that extension_supported refuses (checked before
+// any other property). JSON that does not parse is left for the parser to report.
+void check_gltf_json(const unsigned char* bytes, size_t size, bool binary,
+                     const std::function<bool(const std::string&)>& extension_supported);
+
+}  // namespace rp
