@@ -67,7 +67,8 @@ raypick_core = static_library('raypick_core', raypick_sources,
   # No fused multiply-adds: every code path and every ISA clone rounds alike (bit-identical hits).
   # errno and the floating-point exception flags are never read, so sqrt may vectorise and a
   # conditional conversion may be if-converted (else GCC leaves the camera's lane loop scalar).
-  cpp_args: ['-DRAYPICK_BUILDING_LIBRARY', '-ffp-contract=off', '-fno-math-errno', '-fno-trapping-math'],
+  cpp_args: ['-DRAYPICK_BUILDING_LIBRARY', '-ffp-contract=off', '-fno-math-errno', '-fno-trapping-math'] +
+    (get_option('target_clones') ? [] : ['-DRAYPICK_NO_TARGET_CLONES']),
   gnu_symbol_visibility: 'hidden',
   pic: true,
   install: false)
@@ -100,4 +101,7 @@ if get_option('tests')
 endif
 if get_option('bench')
   subdir('bench')
+endif
+if get_option('fuzz')
+  subdir('tests/fuzz')
 endif

@@ -1,6 +1,7 @@
 #include "camera.hpp"
 
 #include "error.hpp"
+#include "target_clones.hpp"
 
 #include <glm/gtc/type_ptr.hpp>
 #include <glm/matrix.hpp>
@@ -160,9 +161,8 @@ bool Camera::ray(float x, float y, Ray& out) const {
 }
 
 // Always all 16 lanes (unused ones from pixel 0, 0), so the loop has no remainder; the clones for
-// wider vector units give the same bits as the scalar path. Clones are chosen by instruction set,
-// not by CPU model, so that every AVX-512 machine gets the widest one.
-__attribute__((target_clones("default", "avx2", "avx512f")))
+// wider vector units give the same bits as the scalar path.
+RAYPICK_TARGET_CLONES
 void Camera::rays(const float* xy, int n, RayPacket& __restrict out, int* __restrict valid) const {
   constexpr int kLanes = RayPacket::kLanes;
   alignas(64) float x[kLanes], y[kLanes];

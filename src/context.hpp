@@ -1,9 +1,13 @@
 // The Embree device and the worker threads that batches and commits run on.
 #pragma once
 
+#include "handover.hpp"
+
 #include <raypick/raypick.h>
 
 #include <embree3/rtcore.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 #include <tbb/task_arena.h>
 
 #include <cstdint>
@@ -39,10 +43,37 @@ class Context {
   // The instruction set Embree traces with: "sse2", "sse4.2", "avx", "avx2" or "avx512".
   const std::string& isa() const { return isa_; }
 
-  // Runs f on this context's threads (the calling thread joins them).
+  // Runs f on this context's threads (the calling thread joins them, or hands f to one of them).
   template <class F>
-  void run(F&& f) {
-    arena_.execute(std::forward<F>(f));
+  void run(const F& f) {
+    const Handed<F> handed{f};
+    hand_over(&handed);
+    arena_.execute(handed);
+    take_over(&handed);
+  }
+
+  // tbb::parallel_for(range, body) on this context's threads, each piece handed over as
+  // handover.hpp says.
+  template <class Range, class Body>
+  void parallel_for(const Range& range, const Body& body) {
+    const char token = 0;
+    const Piece<Range, Body> piece{&body, &token};
+    hand_over(&token);
+    run([&] { tbb::parallel_for(range, piece); });
+    take_over(&token);
+  }
+
+  // tbb::parallel_reduce(range, identity, reduce, join) the same way.
+  template <class Range, class Value, class Reduce, class Join>
+  Value parallel_reduce(const Range& range, const Value& identity, const Reduce& reduce, const Join& join) {
+    const char token = 0;
+    const ReducePiece<Range, Value, Reduce> piece{&reduce, &token};
+    const JoinPieces<Value, Join> joined{&join, &token};
+    Value result = identity;
+    hand_over(&token);
+    run([&] { result = tbb::parallel_reduce(range, identity, piece, joined); });
+    take_over(&token);
+    return result;
   }
 
   // A scratch block for one batch; give it back with release_scratch.
@@ -50,6 +81,51 @@ class Context {
   void release_scratch(std::unique_ptr<Scratch> scratch);
 
  private:
+  // Work as TBB runs it, handed over (handover.hpp). Its own address is the token of a function
+  // given to the arena, so that taking it over reads no memory another thread wrote; pieces of a
+  // parallel loop are copied by TBB and carry their loop's token.
+  template <class F>
+  struct Handed {
+    const F& f;
+    void operator()() const {
+      take_over(this);
+      f();
+      hand_over(this);
+    }
+  };
+  template <class Range, class Body>
+  struct Piece {
+    const Body* body;
+    const char* token;
+    void operator()(const Range& range) const {
+      take_over(token);
+      (*body)(range);
+      hand_over(token);
+    }
+  };
+  template <class Range, class Value, class Reduce>
+  struct ReducePiece {
+    const Reduce* reduce;
+    const char* token;
+    Value operator()(const Range& range, Value value) const {
+      take_over(token);
+      Value reduced = (*reduce)(range, std::move(value));
+      hand_over(token);
+      return reduced;
+    }
+  };
+  template <class Value, class Join>
+  struct JoinPieces {
+    const Join* join;
+    const char* token;
+    Value operator()(Value a, const Value& b) const {
+      take_over(token);
+      Value joined = (*join)(std::move(a), b);
+      hand_over(token);
+      return joined;
+    }
+  };
+
   RTCDevice device_ = nullptr;
   unsigned thread_count_;
   tbb::task_arena arena_;

@@ -83,10 +83,12 @@ void take_values(ShapeSet<Prim>& stored, const ShapeSet<Prim>& given) {
 }  // namespace
 
 void commit_scene(Context& context, RTCScene scene, const char* what) {
+  hand_over(build_token());
   context.run([scene, what] {
     rtcCommitScene(scene);
     check_embree(what);
   });
+  take_over(build_token());
 }
 
 std::shared_ptr<const Level> build_level(const std::shared_ptr<Context>& context, LevelContents contents,

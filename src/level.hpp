@@ -69,7 +69,8 @@ struct Level {
 std::shared_ptr<const Level> build_level(const std::shared_ptr<Context>& context, LevelContents contents,
                                          bool dynamic = false);
 
-// Builds `scene` on the context's threads; `what` names it in an Embree error.
+// Builds `scene` on the context's threads; `what` names it in an Embree error. The callbacks
+// Embree calls from its build threads take over build_token() first and hand it over last.
 void commit_scene(Context& context, RTCScene scene, const char* what);
 
 // Takes new values for a dynamic level's shapes from `given`, whose shapes must have the ids, in

@@ -365,8 +365,8 @@ void counting_sort(Context& context, size_t n, size_t keys, Scratch& scratch, co
   start.assign(blocks * keys, 0);
   uint32_t* const key_data = scratch.key.data();
   uint32_t* const rank_data = scratch.rank.data();
-  context.run([&] {
-    tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
+  context.parallel_for(tbb::blocked_range<size_t>(0, blocks, 1), [&](const tbb::blocked_range<size_t>& blocks_here) {
+    for (size_t b = blocks_here.begin(); b < blocks_here.end(); ++b) {
       const KeyOf key_of_local = key_of;
       uint32_t* const key = key_data;
       uint32_t* count = &start[b * keys];
@@ -375,7 +375,7 @@ void counting_sort(Context& context, size_t n, size_t keys, Scratch& scratch, co
         key[i] = k;
         ++count[k];
       }
-    });
+    }
   });
   uint32_t position = 0;
   for (size_t k = 0; k < keys; ++k)
@@ -384,8 +384,8 @@ void counting_sort(Context& context, size_t n, size_t keys, Scratch& scratch, co
       start[b * keys + k] = position;
       position += count;
     }
-  context.run([&] {
-    tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
+  context.parallel_for(tbb::blocked_range<size_t>(0, blocks, 1), [&](const tbb::blocked_range<size_t>& blocks_here) {
+    for (size_t b = blocks_here.begin(); b < blocks_here.end(); ++b) {
       const Place place_local = place;
       const Destination destination_local = destination;
       const uint32_t* const key = key_data;
@@ -402,7 +402,7 @@ void counting_sort(Context& context, size_t n, size_t keys, Scratch& scratch, co
         rank[i] = at;
         place_local(i, at);
       }
-    });
+    }
   });
 }
 
@@ -440,8 +440,7 @@ constexpr size_t kGatherAhead = 32;
 
 void unpermute(Context& context, const rp_hit* sorted_hits, const uint8_t* sorted_outcome, const uint32_t* ranks,
                size_t n, rp_hit* input_order_hits) {
-  context.run([&] {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
+  context.parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
       const rp_hit* const sorted = sorted_hits;
       const uint8_t* const outcome = sorted_outcome;
       const uint32_t* const rank = ranks;
@@ -463,7 +462,6 @@ void unpermute(Context& context, const rp_hit* sorted_hits, const uint8_t* sorte
         else
           write_miss(hits[i], what == kInvalid ? RP_HIT_INVALID_INPUT : 0);
       }
-    });
   });
 }
 
@@ -492,9 +490,8 @@ class ScratchLease {
 template <class TracePacket>
 void trace_parallel(Context& context, size_t n, PickStats* stats, const TracePacket& trace_packet) {
   std::atomic<uint64_t> setup{0}, trace{0}, write{0};
-  context.run([&] {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, (n + kPacket - 1) / kPacket, kRaysPerTask / kPacket),
-                      [&](const tbb::blocked_range<size_t>& r) {
+  context.parallel_for(tbb::blocked_range<size_t>(0, (n + kPacket - 1) / kPacket, kRaysPerTask / kPacket),
+                       [&](const tbb::blocked_range<size_t>& r) {
                         PhaseTicks ticks;
                         for (size_t p = r.begin(); p < r.end(); ++p) {
                           const size_t begin = p * kPacket;
@@ -505,8 +502,7 @@ void trace_parallel(Context& context, size_t n, PickStats* stats, const TracePac
                           trace += ticks.trace;
                           write += ticks.write;
                         }
-                      });
-  });
+                       });
   if (stats) {
     const double tick = seconds_per_tick();
     stats->setup += tick * double(setup.load());
@@ -554,7 +550,8 @@ float limit_of(float max_distance) { return max_distance > 0.0f ? max_distance :
 void pick(const Scene& scene, const Camera& camera, const float* xy, size_t count, rp_hit* hits,
           float max_distance, Context* threads, PickStats* stats) {
   const float limit = limit_of(max_distance);
-  const std::shared_ptr<const Snapshot> snapshot = scene.snapshot();
+  QueryState state = scene.begin_query();
+  const std::shared_ptr<const Snapshot>& snapshot = state.snapshot;
   if (count <= kSmallBatch || !snapshot || !snapshot->top) {
     const float origin_limit = snapshot ? snapshot->origin_limit : kMaxCoordinate;
     trace_single(
@@ -576,7 +573,8 @@ void pick(const Scene& scene, const Camera& camera, const float* xy, size_t coun
 
 void intersect(const Scene& scene, const rp_ray* rays, size_t count, rp_hit* hits, float max_distance) {
   const float limit = limit_of(max_distance);
-  const std::shared_ptr<const Snapshot> snapshot = scene.snapshot();
+  QueryState state = scene.begin_query();
+  const std::shared_ptr<const Snapshot>& snapshot = state.snapshot;
   const WorldRaySource source{rays, limit, snapshot ? snapshot->origin_limit : kMaxCoordinate};
   auto make = [&](size_t j, Ray& ray) { return source.make(j, ray); };
   auto out = [&](size_t j) -> rp_hit& { return hits[j]; };
@@ -592,10 +590,8 @@ void intersect(const Scene& scene, const rp_ray* rays, size_t count, rp_hit* hit
   const RayOrdering ordering = plan_ray_order(context, rays, count, std::sqrt(dx * dx + dy * dy + dz * dz));
   if (ordering.order == RayOrder::input) {
     // No order that would pay for sorting: one by one, in parallel blocks.
-    context.run([&] {
-      tbb::parallel_for(tbb::blocked_range<size_t>(0, count, kRaysPerTask), [&](const tbb::blocked_range<size_t>& r) {
-        trace_single(snapshot.get(), r.begin(), r.end(), make, out);
-      });
+    context.parallel_for(tbb::blocked_range<size_t>(0, count, kRaysPerTask), [&](const tbb::blocked_range<size_t>& r) {
+      trace_single(snapshot.get(), r.begin(), r.end(), make, out);
     });
     return;
   }

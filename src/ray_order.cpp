@@ -57,29 +57,25 @@ struct Extent {
 };
 
 Extent origin_extent(Context& context, const rp_ray* rays, size_t n) {
-  Extent all;
-  context.run([&] {
-    all = tbb::parallel_reduce(
-        tbb::blocked_range<size_t>(0, n, 65536), Extent{},
-        [&](const tbb::blocked_range<size_t>& r, Extent e) {
-          for (size_t i = r.begin(); i < r.end(); ++i) {
-            if (!traceable_origin(rays[i].origin)) continue;  // invalid: it goes anywhere
-            for (int k = 0; k < 3; ++k) {
-              e.lo[k] = std::min(e.lo[k], rays[i].origin[k]);
-              e.hi[k] = std::max(e.hi[k], rays[i].origin[k]);
-            }
-          }
-          return e;
-        },
-        [](Extent a, const Extent& b) {
+  return context.parallel_reduce(
+      tbb::blocked_range<size_t>(0, n, 65536), Extent{},
+      [&](const tbb::blocked_range<size_t>& r, Extent e) {
+        for (size_t i = r.begin(); i < r.end(); ++i) {
+          if (!traceable_origin(rays[i].origin)) continue;  // invalid: it goes anywhere
           for (int k = 0; k < 3; ++k) {
-            a.lo[k] = std::min(a.lo[k], b.lo[k]);
-            a.hi[k] = std::max(a.hi[k], b.hi[k]);
+            e.lo[k] = std::min(e.lo[k], rays[i].origin[k]);
+            e.hi[k] = std::max(e.hi[k], rays[i].origin[k]);
           }
-          return a;
-        });
-  });
-  return all;
+        }
+        return e;
+      },
+      [](Extent a, const Extent& b) {
+        for (int k = 0; k < 3; ++k) {
+          a.lo[k] = std::min(a.lo[k], b.lo[k]);
+          a.hi[k] = std::max(a.hi[k], b.hi[k]);
+        }
+        return a;
+      });
 }
 
 }  // namespace

@@ -304,10 +304,15 @@ std::shared_ptr<const Level> Scene::build_own_level(bool dynamic) {
 }
 
 bool Scene::refit_own_level() {
+  if (!own_ || !own_->dynamic) return false;
+  // No query is tracing while the gate is held whole, and queries that start meanwhile wait for
+  // it; the gate's release orders the refit's writes before their reads.
+  std::unique_lock<std::shared_mutex> gate(refit_gate_, std::try_to_lock);
+  if (!gate.owns_lock()) return false;
   std::lock_guard<std::mutex> snapshot_lock(snapshot_mutex_);
   // Every holder of the own level must be this scene or its current snapshot, and the snapshot
-  // must be held by nobody else: then no query can be tracing it. New queries wait on the lock.
-  if (!own_ || !own_->dynamic || (snapshot_ && snapshot_.use_count() != 1)) return false;
+  // must be held by nobody else (a query's snapshot is released before its share of the gate).
+  if (snapshot_ && snapshot_.use_count() != 1) return false;
   long holders = 1;
   if (snapshot_) {
     holders += snapshot_->own == own_;
@@ -403,6 +408,13 @@ void Scene::commit() {
 std::shared_ptr<const Snapshot> Scene::snapshot() const {
   std::lock_guard<std::mutex> lock(snapshot_mutex_);
   return snapshot_;
+}
+
+QueryState Scene::begin_query() const {
+  QueryState state;
+  state.gate = std::shared_lock<std::shared_mutex>(refit_gate_);
+  state.snapshot = snapshot();
+  return state;
 }
 
 }  // namespace rp

@@ -10,6 +10,7 @@
 
 #include <memory>
 #include <mutex>
+#include <shared_mutex>
 #include <unordered_map>
 #include <vector>
 
@@ -58,6 +59,13 @@ struct NewInstance {
   rp_id id;
 };
 
+// A query's hold on the last committed state: the snapshot, and a share of its scene's refit
+// gate, so that an in-place refit never writes shapes while a query reads them.
+struct QueryState {
+  std::shared_lock<std::shared_mutex> gate;
+  std::shared_ptr<const Snapshot> snapshot;  // nullptr before the first commit
+};
+
 class Scene {
  public:
   explicit Scene(std::shared_ptr<Context> context);
@@ -80,6 +88,8 @@ class Scene {
 
   // The last committed state; nullptr before the first commit.
   std::shared_ptr<const Snapshot> snapshot() const;
+  // The same for a query, which holds it (and so holds off in-place refits) until it is done.
+  QueryState begin_query() const;
   Context& context() const { return *context_; }
   const std::shared_ptr<Context>& shared_context() const { return context_; }
 
@@ -145,6 +155,9 @@ class Scene {
   bool top_changed_ = true;  // instances or placed meshes changed
   std::shared_ptr<const Level> own_;  // the own level of the last commit
 
+  // Queries share it while they trace; an in-place refit takes it whole, or rebuilds instead.
+  // Taken before snapshot_mutex_ where both are.
+  mutable std::shared_mutex refit_gate_;
   mutable std::mutex snapshot_mutex_;
   std::shared_ptr<const Snapshot> snapshot_;
 };

@@ -679,3 +679,25 @@ TEST(Placements, ShrinkingInstancesNeverAbortTheTrace) {
   EXPECT_EQ(hits[0].flags, RP_HIT_INVALID_INPUT);
   rp_prototype_destroy(proto);
 }
+
+// Each thread has its own last error, and failures on other threads at the same time never
+// change it.
+TEST(ErrorCallback, LastErrorIsPerThread) {
+  std::atomic<int> wrong{0};
+  auto fail_repeatedly = [&](float radius) {
+    const rp_sphere sphere = {{0, 0, 0}, radius, 1};
+    const std::string expected =
+        "rp_scene_add_spheres: spheres[0].radius is " + std::to_string(int(radius)) + "; a radius must be > 0";
+    Context context;
+    Scene scene(context);
+    for (int i = 0; i < 2000; ++i) {
+      if (rp_scene_add_spheres(scene, &sphere, 1) != RP_ERROR_INVALID_ARGUMENT) ++wrong;
+      if (expected != rp_last_error()) ++wrong;
+    }
+  };
+  std::thread first(fail_repeatedly, -1.0f), second(fail_repeatedly, -2.0f);
+  const JoinOnExit join_first(first), join_second(second);
+  first.join();
+  second.join();
+  EXPECT_EQ(wrong.load(), 0);
+}

@@ -3,6 +3,9 @@
 #include "shapes.hpp"
 #include "user_geometry.hpp"
 
+#include "../handover.hpp"
+#include "../target_clones.hpp"
+
 #include "../validate.hpp"
 
 #include <glm/gtc/quaternion.hpp>
@@ -72,6 +75,7 @@ std::vector<ObbPrim> make_obb_prims(const rp_obb* boxes, size_t count, const cha
 namespace {
 
 void aabb_bounds(const RTCBoundsFunctionArguments* args) {
+  take_over(build_token());
   const AabbPrim& b = static_cast<const AabbPrim*>(args->geometryUserPtr)[args->primID];
   RTCBounds* o = args->bounds_o;
   o->lower_x = b.min[0];
@@ -80,12 +84,13 @@ void aabb_bounds(const RTCBoundsFunctionArguments* args) {
   o->upper_x = b.max[0];
   o->upper_y = b.max[1];
   o->upper_z = b.max[2];
+  hand_over(build_token());
 }
 
 // Boxes test a packet's lanes in one vector pass: on 100k boxes (half AABBs, half OBBs) it measured
 // x1.05 over lane by lane with only the OBB pass vectorised (median of 31 alternated batches), and
 // about x1.12 with both (alternated runs of the two builds).
-__attribute__((target_clones("default", "avx2", "avx512f")))
+RAYPICK_TARGET_CLONES
 void aabb_intersect(const RTCIntersectFunctionNArguments* args) {
   const AabbPrim& b = static_cast<const AabbPrim*>(args->geometryUserPtr)[args->primID];
   intersect_lanes<true>(args, [&b](const LaneRay& r, LaneHit& hit, bool early_out) {
@@ -102,6 +107,7 @@ void aabb_intersect(const RTCIntersectFunctionNArguments* args) {
 }
 
 void obb_bounds(const RTCBoundsFunctionArguments* args) {
+  take_over(build_token());
   const ObbPrim& b = static_cast<const ObbPrim*>(args->geometryUserPtr)[args->primID];
   RTCBounds* o = args->bounds_o;
   float extent[3];
@@ -116,9 +122,10 @@ void obb_bounds(const RTCBoundsFunctionArguments* args) {
   o->upper_x = b.center[0] + extent[0];
   o->upper_y = b.center[1] + extent[1];
   o->upper_z = b.center[2] + extent[2];
+  hand_over(build_token());
 }
 
-__attribute__((target_clones("default", "avx2", "avx512f")))
+RAYPICK_TARGET_CLONES
 void obb_intersect(const RTCIntersectFunctionNArguments* args) {
   const ObbPrim& b = static_cast<const ObbPrim*>(args->geometryUserPtr)[args->primID];
   const float lo[3] = {-b.half_extents[0], -b.half_extents[1], -b.half_extents[2]};

@@ -2,6 +2,8 @@
 #include "shapes.hpp"
 #include "user_geometry.hpp"
 
+#include "../handover.hpp"
+
 #include "../validate.hpp"
 
 #include <cmath>
@@ -29,6 +31,7 @@ std::vector<SpherePrim> make_sphere_prims(const rp_sphere* spheres, size_t count
 namespace {
 
 void sphere_bounds(const RTCBoundsFunctionArguments* args) {
+  take_over(build_token());
   const SpherePrim& s = static_cast<const SpherePrim*>(args->geometryUserPtr)[args->primID];
   RTCBounds* b = args->bounds_o;
   b->lower_x = s.center[0] - s.radius;
@@ -37,6 +40,7 @@ void sphere_bounds(const RTCBoundsFunctionArguments* args) {
   b->upper_x = s.center[0] + s.radius;
   b->upper_y = s.center[1] + s.radius;
   b->upper_z = s.center[2] + s.radius;
+  hand_over(build_token());
 }
 
 // Roots of |f + t d|^2 = r^2 with f = origin - center, in the numerically stable form: the
