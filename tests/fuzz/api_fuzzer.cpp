@@ -1,0 +1,414 @@
+// libFuzzer target: the bytes decode to a sequence of raypick calls with hostile values (NaN,
+// infinities, 1e30, denormals, values beyond Embree's range, duplicate ids, RP_INVALID_ID):
+// adds of every kind, updates, removes, set_enabled, set_transform, instances of prototypes,
+// commits, and small picks and intersects. A simple model says which ids exist and are enabled,
+// and what every call must return; every return code must match it, and every hit must name an
+// object that is enabled at the last commit.
+#include <raypick/raypick.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace {
+
+[[noreturn]] void mismatch(const std::string& what) {
+  std::fprintf(stderr, "api fuzzer: %s (last error: %s)\n", what.c_str(), rp_last_error());
+  std::abort();
+}
+
+void expect(rp_result got, rp_result wanted, const char* call) {
+  if (got != wanted)
+    mismatch(std::string(call) + " returned " + rp_result_string(got) + ", the model says " + rp_result_string(wanted));
+}
+
+// Reads the fuzzer's bytes; past the end, zeros.
+class Bytes {
+ public:
+  Bytes(const uint8_t* data, size_t size) : data_(data), size_(size) {}
+  bool done() const { return at_ >= size_; }
+  uint8_t byte() { return at_ < size_ ? data_[at_++] : 0; }
+  size_t below(size_t n) { return n ? byte() % n : 0; }
+
+ private:
+  const uint8_t* data_;
+  size_t size_, at_ = 0;
+};
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+const float kNaN = std::numeric_limits<float>::quiet_NaN();
+// Coordinates: ordinary, large, a denormal, and invalid ones (non-finite, beyond 1.844e18).
+const float kCoordinates[] = {0.0f, 1.0f, -3.5f, 20.0f, -100.0f, 1e6f, 1e-40f, 1e30f, kNaN, kInf, -kInf, 5e18f};
+// Sizes (radii, half extents): valid ones, then 0 and invalid ones.
+const float kSizes[] = {0.5f, 2.0f, 1e3f, 1e-40f, 0.0f, -1.0f, kNaN, kInf, 1e30f};
+
+bool finite(float v) { return std::isfinite(v); }
+bool within(double lo, double hi) { return lo >= -1.844e18 && hi <= 1.844e18; }
+
+// Ids from a small pool, so that duplicates and unknown ids are common; RP_INVALID_ID too.
+rp_id pick_id(Bytes& in) {
+  const size_t k = in.below(18);
+  return k == 17 ? RP_INVALID_ID : rp_id(k);
+}
+
+enum class Kind { sphere, aabb, obb, mesh, instance };
+
+struct Object {
+  Kind kind;
+  bool enabled = true;
+  float lo[3], hi[3];  // bounds of a mesh's vertices, for placements
+};
+
+struct Model {
+  std::map<rp_id, Object> objects;   // what exists now
+  std::set<rp_id> committed_enabled;  // what a pick may hit
+  bool committed = false;
+};
+
+// The transforms set_transform and instances are given: valid ones first, then invalid ones.
+void transform_of(size_t k, float m[16]) {
+  for (int i = 0; i < 16; ++i) m[i] = (i % 5 == 0) ? 1.0f : 0.0f;
+  switch (k) {
+    case 0: break;                                           // identity
+    case 1: m[12] = 10; m[13] = -4; m[14] = 2; break;       // a translation
+    case 2: m[0] = m[5] = m[10] = 3; break;                  // a scale
+    case 3: m[0] = 0; m[1] = 1; m[4] = -1; m[5] = 0; break;  // a rotation
+    case 4: m[0] = m[5] = m[10] = 1e-12f; break;             // shrinks too much: invalid placement
+    case 5: m[12] = 5e18f; break;                            // placed beyond the range
+    case 6: m[5] = 0; break;                                 // singular
+    case 7: m[3] = 0.5f; break;                              // projective
+    default: m[6] = kNaN; break;                             // not finite
+  }
+}
+bool transform_well_formed(size_t k) { return k <= 5; }  // finite, affine and invertible
+bool placement_valid(size_t k, const float lo[3], const float hi[3]) {
+  if (k == 4 || k == 5) return false;
+  if (k == 2)
+    for (int a = 0; a < 3; ++a)
+      if (!within(3.0 * lo[a], 3.0 * hi[a])) return false;
+  if (k == 1) {
+    const double t[3] = {10, -4, 2};
+    for (int a = 0; a < 3; ++a)
+      if (!within(lo[a] + t[a], hi[a] + t[a])) return false;
+  }
+  return true;
+}
+
+class Run {
+ public:
+  explicit Run(rp_context context) {
+    if (rp_scene_create(context, &scene_) != RP_OK) mismatch("rp_scene_create failed");
+    // Two prototypes: a unit sphere and box, and one never committed.
+    rp_prototype_create(context, &prototype_);
+    const rp_sphere ball = {{0, 0, 0}, 1, 0};
+    const rp_aabb box = {{-1, -1, -1}, {1, 1, 1}, 0};
+    rp_prototype_add_spheres(prototype_, &ball, 1);
+    rp_prototype_add_aabbs(prototype_, &box, 1);
+    if (rp_prototype_commit(prototype_) != RP_OK) mismatch("rp_prototype_commit failed");
+    rp_prototype_create(context, &uncommitted_);
+  }
+  ~Run() {
+    rp_prototype_destroy(prototype_);
+    rp_prototype_destroy(uncommitted_);
+    rp_scene_destroy(scene_);
+  }
+
+  void step(Bytes& in) {
+    switch (in.below(14)) {
+      case 0: add_spheres(in); break;
+      case 1: add_aabbs(in); break;
+      case 2: add_obbs(in); break;
+      case 3: add_mesh(in); break;
+      case 4: update_spheres(in); break;
+      case 5: update_aabbs(in); break;
+      case 6: remove(in); break;
+      case 7: set_enabled(in); break;
+      case 8: set_transform(in); break;
+      case 9: add_instance(in); break;
+      case 10: case 11: commit(); break;
+      case 12: pick(in); break;
+      default: intersect(in); break;
+    }
+  }
+
+ private:
+  // The result an add of these ids must give once its values are valid.
+  rp_result ids_result(const std::vector<rp_id>& ids) const {
+    std::set<rp_id> seen;
+    for (rp_id id : ids)
+      if (id == RP_INVALID_ID || model_.objects.count(id) || !seen.insert(id).second) return RP_ERROR_INVALID_OPERATION;
+    return RP_OK;
+  }
+  rp_result update_result(const std::vector<rp_id>& ids, Kind kind) const {
+    std::set<rp_id> seen;
+    for (rp_id id : ids) {
+      auto it = model_.objects.find(id);
+      if (it == model_.objects.end() || it->second.kind != kind || !seen.insert(id).second)
+        return RP_ERROR_INVALID_OPERATION;
+    }
+    return RP_OK;
+  }
+  void added(const std::vector<rp_id>& ids, Kind kind) {
+    for (rp_id id : ids) model_.objects[id] = Object{kind, true, {0, 0, 0}, {0, 0, 0}};
+  }
+
+  rp_sphere sphere(Bytes& in, bool& valid) {
+    rp_sphere s;
+    for (float& c : s.center) c = kCoordinates[in.below(12)];
+    s.radius = kSizes[in.below(9)];
+    s.id = pick_id(in);
+    valid = valid && finite(s.center[0]) && finite(s.center[1]) && finite(s.center[2]) && finite(s.radius) &&
+            s.radius > 0;
+    for (int k = 0; k < 3 && valid; ++k) valid = within(double(s.center[k]) - s.radius, double(s.center[k]) + s.radius);
+    return s;
+  }
+  rp_aabb aabb(Bytes& in, bool& valid) {
+    rp_aabb b;
+    for (int k = 0; k < 3; ++k) {
+      b.min[k] = kCoordinates[in.below(12)];
+      b.max[k] = in.below(4) == 0 ? b.min[k] - 1.0f : b.min[k] + kSizes[in.below(4)];  // sometimes min > max
+    }
+    b.id = pick_id(in);
+    for (int k = 0; k < 3; ++k)
+      valid = valid && finite(b.min[k]) && finite(b.max[k]) && b.min[k] <= b.max[k] && within(b.min[k], b.max[k]);
+    return b;
+  }
+
+  void add_spheres(Bytes& in) {
+    const size_t n = 1 + in.below(3);
+    std::vector<rp_sphere> spheres;
+    std::vector<rp_id> ids;
+    bool valid = true;
+    for (size_t i = 0; i < n; ++i) {
+      spheres.push_back(sphere(in, valid));
+      ids.push_back(spheres.back().id);
+    }
+    const rp_result wanted = valid ? ids_result(ids) : RP_ERROR_INVALID_ARGUMENT;
+    expect(rp_scene_add_spheres(scene_, spheres.data(), n), wanted, "rp_scene_add_spheres");
+    if (wanted == RP_OK) added(ids, Kind::sphere);
+  }
+  void add_aabbs(Bytes& in) {
+    const size_t n = 1 + in.below(3);
+    std::vector<rp_aabb> boxes;
+    std::vector<rp_id> ids;
+    bool valid = true;
+    for (size_t i = 0; i < n; ++i) {
+      boxes.push_back(aabb(in, valid));
+      ids.push_back(boxes.back().id);
+    }
+    const rp_result wanted = valid ? ids_result(ids) : RP_ERROR_INVALID_ARGUMENT;
+    expect(rp_scene_add_aabbs(scene_, boxes.data(), n), wanted, "rp_scene_add_aabbs");
+    if (wanted == RP_OK) added(ids, Kind::aabb);
+  }
+  void add_obbs(Bytes& in) {
+    rp_obb b;
+    bool valid = true;
+    for (float& c : b.center) c = kCoordinates[in.below(12)];
+    for (float& h : b.half_extents) h = kSizes[in.below(9)];
+    const float quaternions[4][4] = {{0, 0, 0, 1}, {0.3f, 0.1f, 0, 2}, {0, 0, 0, 0}, {kNaN, 0, 0, 1}};
+    const size_t q = in.below(4);
+    std::memcpy(b.rotation, quaternions[q], sizeof b.rotation);
+    b.id = pick_id(in);
+    for (int k = 0; k < 3; ++k)
+      valid = valid && finite(b.center[k]) && finite(b.half_extents[k]) && b.half_extents[k] >= 0;
+    valid = valid && q < 2;
+    // A rotated box reaches at most its half diagonal from its centre; these stay far inside
+    // the range or far outside it (5e18, 1e30), so the exact reach does not matter here.
+    for (int k = 0; k < 3 && valid; ++k) {
+      const double reach = double(b.half_extents[0]) + b.half_extents[1] + b.half_extents[2];
+      valid = within(b.center[k] - reach, b.center[k] + reach);
+    }
+    const rp_result wanted = valid ? ids_result({b.id}) : RP_ERROR_INVALID_ARGUMENT;
+    expect(rp_scene_add_obbs(scene_, &b, 1), wanted, "rp_scene_add_obbs");
+    if (wanted == RP_OK) added({b.id}, Kind::obb);
+  }
+  void add_mesh(Bytes& in) {
+    const size_t vertex_count = in.below(5);
+    std::vector<float> vertices;
+    bool valid = true;
+    float lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
+    for (size_t v = 0; v < vertex_count; ++v)
+      for (int k = 0; k < 3; ++k) {
+        // Mostly small coordinates, so that triangles stay within the span Embree traces.
+        const float c = in.below(4) ? kCoordinates[in.below(6)] : kCoordinates[in.below(12)];
+        vertices.push_back(c);
+        valid = valid && finite(c) && within(c, c);
+        lo[k] = std::fmin(lo[k], c);
+        hi[k] = std::fmax(hi[k], c);
+      }
+    const size_t triangles = in.below(3);
+    std::vector<uint32_t> indices;
+    for (size_t i = 0; i < 3 * triangles; ++i) {
+      indices.push_back(uint32_t(in.below(vertex_count + 1)));  // vertex_count itself is out of range
+      valid = valid && indices.back() < vertex_count;
+    }
+    for (size_t t = 0; t < triangles && valid; ++t)
+      for (int k = 0; k < 3; ++k) {
+        float a = vertices[3 * indices[3 * t] + k], b = vertices[3 * indices[3 * t + 1] + k],
+              c = vertices[3 * indices[3 * t + 2] + k];
+        valid = valid && double(std::fmax(a, std::fmax(b, c))) - double(std::fmin(a, std::fmin(b, c))) <= 1e9;
+      }
+    const rp_mesh mesh = {vertices.empty() ? nullptr : vertices.data(), vertex_count, 0,
+                          indices.empty() ? nullptr : indices.data(), triangles, pick_id(in)};
+    const rp_result wanted = valid ? ids_result({mesh.id}) : RP_ERROR_INVALID_ARGUMENT;
+    expect(rp_scene_add_mesh(scene_, &mesh), wanted, "rp_scene_add_mesh");
+    if (wanted == RP_OK) {
+      Object& object = model_.objects[mesh.id] = Object{Kind::mesh, true, {0, 0, 0}, {0, 0, 0}};
+      for (int k = 0; k < 3; ++k) {
+        object.lo[k] = vertex_count ? lo[k] : 0.0f;
+        object.hi[k] = vertex_count ? hi[k] : 0.0f;
+      }
+    }
+  }
+  void update_spheres(Bytes& in) {
+    const size_t n = 1 + in.below(2);
+    std::vector<rp_sphere> spheres;
+    std::vector<rp_id> ids;
+    bool valid = true;
+    for (size_t i = 0; i < n; ++i) {
+      spheres.push_back(sphere(in, valid));
+      ids.push_back(spheres.back().id);
+    }
+    const rp_result wanted = valid ? update_result(ids, Kind::sphere) : RP_ERROR_INVALID_ARGUMENT;
+    expect(rp_scene_update_spheres(scene_, spheres.data(), n), wanted, "rp_scene_update_spheres");
+  }
+  void update_aabbs(Bytes& in) {
+    bool valid = true;
+    const rp_aabb box = aabb(in, valid);
+    const rp_result wanted = valid ? update_result({box.id}, Kind::aabb) : RP_ERROR_INVALID_ARGUMENT;
+    expect(rp_scene_update_aabbs(scene_, &box, 1), wanted, "rp_scene_update_aabbs");
+  }
+  void remove(Bytes& in) {
+    const rp_id id = pick_id(in);
+    const bool known = model_.objects.count(id) > 0;
+    expect(rp_scene_remove(scene_, id), known ? RP_OK : RP_ERROR_INVALID_OPERATION, "rp_scene_remove");
+    model_.objects.erase(id);
+  }
+  void set_enabled(Bytes& in) {
+    const rp_id id = pick_id(in);
+    const bool enabled = in.below(2) != 0;
+    auto it = model_.objects.find(id);
+    expect(rp_scene_set_enabled(scene_, id, enabled), it != model_.objects.end() ? RP_OK : RP_ERROR_INVALID_OPERATION,
+           "rp_scene_set_enabled");
+    if (it != model_.objects.end()) it->second.enabled = enabled;
+  }
+  void set_transform(Bytes& in) {
+    const rp_id id = pick_id(in);
+    const size_t k = in.below(9);
+    float m[16];
+    transform_of(k, m);
+    rp_result wanted = RP_OK;
+    auto it = model_.objects.find(id);
+    if (!transform_well_formed(k)) {
+      wanted = RP_ERROR_INVALID_ARGUMENT;
+    } else if (it == model_.objects.end() || (it->second.kind != Kind::mesh && it->second.kind != Kind::instance)) {
+      wanted = RP_ERROR_INVALID_OPERATION;
+    } else {
+      const float unit_lo[3] = {-1, -1, -1}, unit_hi[3] = {1, 1, 1};
+      const bool mesh = it->second.kind == Kind::mesh;
+      wanted = placement_valid(k, mesh ? it->second.lo : unit_lo, mesh ? it->second.hi : unit_hi)
+                   ? RP_OK
+                   : RP_ERROR_INVALID_ARGUMENT;
+    }
+    expect(rp_scene_set_transform(scene_, id, m), wanted, "rp_scene_set_transform");
+  }
+  void add_instance(Bytes& in) {
+    const rp_id id = pick_id(in);
+    const size_t k = in.below(9);
+    const bool committed = in.below(4) != 0;
+    float m[16];
+    transform_of(k, m);
+    const float unit_lo[3] = {-1, -1, -1}, unit_hi[3] = {1, 1, 1};
+    rp_result wanted = RP_OK;
+    if (!transform_well_formed(k)) wanted = RP_ERROR_INVALID_ARGUMENT;
+    else if (!committed) wanted = RP_ERROR_INVALID_OPERATION;
+    else if (ids_result({id}) != RP_OK) wanted = RP_ERROR_INVALID_OPERATION;
+    else if (!placement_valid(k, unit_lo, unit_hi)) wanted = RP_ERROR_INVALID_ARGUMENT;
+    expect(rp_scene_add_instance(scene_, committed ? prototype_ : uncommitted_, m, id), wanted, "rp_scene_add_instance");
+    if (wanted == RP_OK) added({id}, Kind::instance);
+  }
+  void commit() {
+    expect(rp_scene_commit(scene_), RP_OK, "rp_scene_commit");
+    model_.committed = true;
+    model_.committed_enabled.clear();
+    for (const auto& [id, object] : model_.objects)
+      if (object.enabled) model_.committed_enabled.insert(id);
+  }
+  void check_hits(const std::vector<rp_hit>& hits) const {
+    for (const rp_hit& hit : hits) {
+      if (hit.id == RP_INVALID_ID) {
+        if (!(hit.distance == kInf) || (hit.flags & ~RP_HIT_INVALID_INPUT)) mismatch("a miss is not written as one");
+        continue;
+      }
+      if (!model_.committed_enabled.count(hit.id))
+        mismatch("a hit on id " + std::to_string(hit.id) + ", which is not enabled at the last commit");
+      const float fields[] = {hit.distance, hit.position[0], hit.position[1], hit.position[2], hit.normal[0],
+                              hit.normal[1], hit.normal[2], hit.uv[0], hit.uv[1]};
+      for (float field : fields)
+        if (!std::isfinite(field)) mismatch("a hit field is not finite");
+    }
+  }
+  void pick(Bytes& in) {
+    rp_camera camera = {};
+    for (int i = 0; i < 16; ++i) camera.view[i] = camera.projection[i] = (i % 5 == 0) ? 1.0f : 0.0f;
+    camera.view[14] = -float(in.below(200));  // the world 0 to 200 ahead of the eye
+    camera.projection[10] = -0.01f;           // an orthographic box 2 wide, 200 deep
+    camera.viewport[2] = camera.viewport[3] = 64;
+    if (in.below(8) == 0) camera.view[in.below(16)] = kCoordinates[in.below(12)];  // maybe garbage
+    const size_t n = in.below(6);
+    std::vector<float> xy;
+    for (size_t i = 0; i < n; ++i) {
+      xy.push_back(in.below(8) ? float(in.below(64)) : kCoordinates[in.below(12)]);
+      xy.push_back(float(in.below(64)));
+    }
+    std::vector<rp_hit> hits(n);
+    const rp_result result = rp_pick(scene_, &camera, xy.empty() ? nullptr : xy.data(), n, hits.data(), nullptr);
+    if (result == RP_OK) check_hits(hits);
+    else if (result != RP_ERROR_INVALID_ARGUMENT) mismatch("rp_pick failed other than on its camera");
+  }
+  void intersect(Bytes& in) {
+    const size_t n = in.below(6);
+    std::vector<rp_ray> rays;
+    for (size_t i = 0; i < n; ++i) {
+      rp_ray r;
+      for (float& o : r.origin) o = in.below(4) ? float(in.below(64)) - 32.0f : kCoordinates[in.below(12)];
+      for (float& d : r.direction) d = in.below(4) ? float(in.below(5)) - 2.0f : kCoordinates[in.below(12)];
+      r.tmin = in.below(4) ? 0.0f : kCoordinates[in.below(12)];
+      r.tmax = in.below(2) ? kInf : kSizes[in.below(9)];
+      rays.push_back(r);
+    }
+    std::vector<rp_hit> hits(n);
+    expect(rp_intersect(scene_, rays.empty() ? nullptr : rays.data(), n, hits.data(), nullptr), RP_OK, "rp_intersect");
+    check_hits(hits);
+  }
+
+  rp_scene scene_ = nullptr;
+  rp_prototype prototype_ = nullptr, uncommitted_ = nullptr;
+  Model model_;
+};
+
+rp_context shared_context() {
+  static rp_context context = [] {
+    rp_context_desc desc = {1, nullptr};
+    rp_context made = nullptr;
+    if (rp_context_create(&desc, &made) != RP_OK) mismatch("rp_context_create failed");
+    return made;
+  }();
+  return context;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  Bytes in(data, size);
+  Run run(shared_context());
+  for (int steps = 0; steps < 64 && !in.done(); ++steps) run.step(in);
+  return 0;
+}
