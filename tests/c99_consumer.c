@@ -25,6 +25,9 @@ int main(void) {
   float xy[4] = {50.0f, 50.0f, 0.0f, 0.0f};
   rp_hit hits[2];
   rp_sphere bad = {{0.0f, 0.0f, 0.0f}, -1.0f, 13};
+  static float many_xy[2 * 1000];  /* a batch large enough to be sorted and traced on the threads */
+  static rp_hit many_hits[1000];
+  int i, many_hit = 0;
   /* Camera at the origin looking down -Z, 90 degrees, near 0.1, far 100 (column-major). */
   const float n = 0.1f, f = 100.0f;
   memset(&camera, 0, sizeof camera);
@@ -50,6 +53,13 @@ int main(void) {
   check(fabsf(hits[0].distance - 3.9f) < 1e-5f, "distance from the near plane");
   check(fabsf(hits[0].normal[2] - 1.0f) < 1e-5f, "normal faces the camera");
   check(hits[1].id == RP_INVALID_ID && isinf(hits[1].distance), "the corner click misses");
+  for (i = 0; i < 1000; ++i) {
+    many_xy[2 * i] = 45.0f + (float)(i % 10);
+    many_xy[2 * i + 1] = 45.0f + (float)(i / 100);
+  }
+  check(rp_pick(scene, &camera, many_xy, 1000, many_hits, NULL) == RP_OK, "rp_pick of 1000 clicks");
+  for (i = 0; i < 1000; ++i) many_hit += many_hits[i].id == 11;
+  check(many_hit == 1000, "every click near the centre hits sphere 11");
   printf("c99 consumer: %s (raypick %u, %s)\n", failures ? "FAILED" : "ok", (unsigned)rp_version(),
          rp_result_string(RP_OK));
   rp_scene_destroy(scene);
