@@ -787,3 +787,95 @@ TEST(GltfWritten, DeepJsonOnASmallStackIsRefused) {
   EXPECT_EQ(result, RP_ERROR_PARSE);
   EXPECT_THAT(message, HasSubstr("deeper than 128 levels"));
 }
+
+// What the real files in ../shared test, on files written here, so that a clone without ../shared
+// tests it too: images and textures (never read, even when missing or named with spaces), morph
+// targets, a skin whose skeleton is no scene root, cameras, a .glb with its buffer in the BIN chunk, files
+// without scenes or with an empty scene, the BoundsChecking cases and a missing file.
+TEST(GltfWritten, CoversWhatTheSharedFilesTest) {
+  using nlohmann::json;
+  Context context;
+  struct Loads {
+    const char* name;
+    std::string file;
+    size_t instances, triangles;
+  };
+  auto with_triangle_json = [](const std::function<void(json&)>& edit) { return edited_json(edit); };
+  const Loads loads[] = {
+      {"images and textures", with_triangle_json([](json& j) {
+         j["images"] = {{{"uri", "no such image.png"}}, {{"uri", "2x2 image has spaces.png"}}};
+         j["samplers"] = {json::object()};
+         j["textures"] = {{{"source", 0}, {"sampler", 0}}, {{"source", 1}}};
+         j["materials"] = {{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}};
+         j["meshes"][0]["primitives"][0]["material"] = 0;
+       }), 1, 1},
+      {"morph targets", with_triangle_json([](json& j) {
+         j["meshes"][0]["primitives"][0]["targets"] = {{{"POSITION", 0}}};
+         j["meshes"][0]["weights"] = {0.5};
+       }), 1, 1},
+      {"a skin whose skeleton is no root", with_triangle_json([](json& j) {
+         j["skins"] = {{{"joints", {1}}, {"skeleton", 2}}};
+         j["nodes"][0]["skin"] = 0;
+       }), 1, 1},
+      {"cameras", with_triangle_json([](json& j) {
+         j["cameras"] = {{{"type", "perspective"}, {"perspective", {{"yfov", 1.0}, {"znear", 0.1}}}}};
+         j["nodes"][1]["camera"] = 0;
+         j["scenes"][0]["nodes"] = {0, 1};
+       }), 1, 1},
+      {"a .glb whose buffer is its BIN chunk", triangle_file([](tinygltf::Model&) {}, true), 1, 1},
+      {"no scenes", with_triangle_json([](json& j) {
+         j.erase("scenes");
+         j.erase("scene");
+       }), 0, 0},
+      {"a scene without nodes", with_triangle_json([](json& j) { j["scenes"][0].erase("nodes"); }), 0, 0},
+  };
+  for (const Loads& l : loads) {
+    Scene scene(context);
+    rp_gltf_desc desc = {0, 0};
+    rp_gltf_info info = {};
+    ASSERT_EQ(rp_scene_add_gltf_memory(scene, l.file.data(), l.file.size(), "/nonexistent-dir", &desc, &info), RP_OK)
+        << l.name << ": " << rp_last_error();
+    EXPECT_EQ(info.instance_count, l.instances) << l.name;
+    EXPECT_EQ(info.triangle_count, l.triangles) << l.name;
+    ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+    EXPECT_EQ(intersect_one(scene, {0, 0, 0}, {0, 0, -1}).id, l.instances ? 0u : RP_INVALID_ID) << l.name;
+  }
+
+  Scene scene(context);
+  const std::string good = triangle_file([](tinygltf::Model&) {});
+  rp_gltf_desc desc = {50, 0};
+  ASSERT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_OK);
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  const rp_hit before = intersect_one(scene, {0, 0, 0}, {0, 0, -1});
+  struct Broken {
+    const char* name;
+    std::string file;
+    rp_result expected;
+    const char* words;
+  };
+  const Broken broken[] = {
+      {"a buffer view past its buffer (integer-out-of-bounds)", with_triangle_json([](json& j) {
+         j["bufferViews"][0]["byteLength"] = 4000000000u;
+       }), RP_ERROR_PARSE, "bufferView 0 (bytes 0 + 4000000000) runs past the end of buffer 0"},
+      {"an invalid buffer index", with_triangle_json([](json& j) { j["bufferViews"][0]["buffer"] = 7; }),
+       RP_ERROR_PARSE, "buffer"},
+      {"an invalid buffer view index", with_triangle_json([](json& j) { j["accessors"][0]["bufferView"] = 9; }),
+       RP_ERROR_PARSE, "bufferView"},
+      {"invalid primitive indices", with_triangle_json([](json& j) {
+         j["meshes"][0]["primitives"][0]["indices"] = 12;
+       }), RP_ERROR_PARSE, "indices"},
+  };
+  desc.base_id = 500;
+  for (const Broken& b : broken) {
+    EXPECT_EQ(rp_scene_add_gltf_memory(scene, b.file.data(), b.file.size(), nullptr, &desc, nullptr), b.expected)
+        << b.name << ": " << rp_last_error();
+    EXPECT_THAT(rp_last_error(), HasSubstr(b.words)) << b.name;
+    EXPECT_THAT(rp_last_error(), HasSubstr("glTF in memory")) << "the message names the source";
+  }
+  EXPECT_EQ(rp_scene_add_gltf(scene, "/nonexistent-dir/does-not-exist.gltf", &desc, nullptr), RP_ERROR_IO);
+  EXPECT_THAT(rp_last_error(), HasSubstr("/nonexistent-dir/does-not-exist.gltf: cannot open or read the file"));
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  EXPECT_TRUE(same_hit_bits(before, intersect_one(scene, {0, 0, 0}, {0, 0, -1})));
+  // The ids the failed loads would have taken are free.
+  EXPECT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_OK);
+}
