@@ -35,6 +35,7 @@ raypick_sources = files(
   'src/gltf.cpp',
   'src/gltf_schema.cpp',
   'src/level.cpp',
+  'src/memory_budget.cpp',
   'src/mesh.cpp',
   'src/pick.cpp',
   'src/prototype.cpp',

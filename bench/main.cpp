@@ -119,7 +119,7 @@ struct Progress {
 class Bench {
  public:
   explicit Bench(const Options& options) : options_(options), s_(settings_for(options.quick)) {
-    rp_context_desc all = {0, nullptr}, one = {1, nullptr};
+    rp_context_desc all = {0, nullptr, 0}, one = {1, nullptr, 0};
     check(rp_context_create(&all, &context_), "creating the context");
     check(rp_context_create(&one, &one_thread_), "creating the one-thread context");
     report_.quick = options.quick;

@@ -114,12 +114,21 @@ rp_result rp_context_create(const rp_context_desc* desc, rp_context* out) {
     require(out, "out");
     const uint32_t threads = desc ? desc->thread_count : 0;
     auto handle = std::make_unique<rp_context_s>();
-    handle->context = std::make_shared<rp::Context>(threads, rp::embree_config(desc ? desc->embree_config : nullptr));
+    handle->context = std::make_shared<rp::Context>(threads, rp::embree_config(desc ? desc->embree_config : nullptr),
+                                                    desc ? desc->memory_limit : 0);
     *out = handle.release();
   });
 }
 
 void rp_context_destroy(rp_context context) { delete context; }
+
+rp_result rp_context_memory_usage(rp_context context, size_t* bytes) {
+  return guarded(__func__, [&] {
+    require(context, "context");
+    require(bytes, "bytes");
+    *bytes = context->context->budget()->used();
+  });
+}
 
 rp_result rp_scene_create(rp_context context, rp_scene* out) {
   return guarded(__func__, [&] {

@@ -24,6 +24,19 @@ void on_embree_error(void*, RTCError code, const char* message) {
   embree_failure.message = message ? message : "";
 }
 
+// Embree's allocations count against the context's budget; one that would go over it is
+// refused before it happens (post false), or counted and the operation cancelled (post true).
+bool monitor_embree_memory(void* user, ssize_t bytes, bool post) {
+  MemoryBudget& budget = *static_cast<MemoryBudget*>(user);
+  if (bytes <= 0) {
+    budget.give_back(size_t(-bytes));
+    return true;
+  }
+  if (budget.try_take(size_t(bytes))) return true;
+  if (post) budget.take_anyway(size_t(bytes));
+  return false;
+}
+
 unsigned resolve_thread_count(uint32_t requested) {
   if (requested) return requested;
   unsigned hardware = std::thread::hardware_concurrency();
@@ -97,9 +110,9 @@ void check_embree(const char* what) {
 
 // Embree's own "threads=N" would set a process-wide TBB limit; instead every Embree build and
 // every batch runs inside this context's arena, which caps it at thread_count threads.
-Context::Context(uint32_t thread_count, const std::string& config)
+Context::Context(uint32_t thread_count, const std::string& config, size_t memory_limit)
     : thread_count_(resolve_thread_count(thread_count)), arena_(static_cast<int>(thread_count_)),
-      isa_(selected_isa(config)) {
+      isa_(selected_isa(config)), budget_(std::make_shared<MemoryBudget>(memory_limit)) {
   embree_failure = EmbreeFailure{};
   device_ = rtcNewDevice(config.c_str());
   if (!device_) {
@@ -113,6 +126,7 @@ Context::Context(uint32_t thread_count, const std::string& config)
     fail(RP_ERROR_INTERNAL, with + " (Embree error " + std::to_string(static_cast<int>(code)) + ")");
   }
   rtcSetDeviceErrorFunction(device_, on_embree_error, nullptr);
+  rtcSetDeviceMemoryMonitorFunction(device_, monitor_embree_memory, budget_.get());
 }
 
 Context::~Context() { rtcReleaseDevice(device_); }

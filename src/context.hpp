@@ -2,6 +2,7 @@
 #pragma once
 
 #include "handover.hpp"
+#include "memory_budget.hpp"
 
 #include <raypick/raypick.h>
 
@@ -32,8 +33,9 @@ struct Scratch {
 
 class Context {
  public:
-  // config is Embree's device config (see embree_config); throws rp::Error if Embree refuses it.
-  Context(uint32_t thread_count, const std::string& config);
+  // config is Embree's device config (see embree_config); memory_limit is in bytes (0: none).
+  // Throws rp::Error if Embree refuses the config.
+  Context(uint32_t thread_count, const std::string& config, size_t memory_limit);
   ~Context();
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;
@@ -42,6 +44,8 @@ class Context {
   unsigned thread_count() const { return thread_count_; }
   // The instruction set Embree traces with: "sse2", "sse4.2", "avx", "avx2" or "avx512".
   const std::string& isa() const { return isa_; }
+  // What the context's objects hold, Embree's memory included, against memory_limit.
+  const std::shared_ptr<MemoryBudget>& budget() const { return budget_; }
 
   // Runs f on this context's threads (the calling thread joins them, or hands f to one of them).
   template <class F>
@@ -130,6 +134,7 @@ class Context {
   unsigned thread_count_;
   tbb::task_arena arena_;
   std::string isa_;
+  std::shared_ptr<MemoryBudget> budget_;
   std::mutex scratch_mutex_;
   std::vector<std::unique_ptr<Scratch>> free_scratch_;
 };

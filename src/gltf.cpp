@@ -27,11 +27,23 @@ using tinygltf::Model;
 // Thrown as rp::Error with the file's name in front.
 class Problems {
  public:
-  explicit Problems(std::string file) : file_(std::move(file)) {}
+  Problems(std::string file, std::shared_ptr<MemoryBudget> budget) : file_(std::move(file)), budget_(std::move(budget)) {}
   [[noreturn]] void fail(rp_result code, const std::string& what) const { rp::fail(code, file_ + ": " + what); }
+  // Charges bytes to the context's budget for what the load holds; out of memory names the file.
+  void charge(MemoryCharge& charge, size_t bytes, const char* what) const {
+    try {
+      if (charge.active())
+        charge.set(bytes, what);
+      else
+        charge = MemoryCharge(budget_, bytes, what);
+    } catch (const Error& error) {
+      fail(error.code, error.message);
+    }
+  }
 
  private:
   std::string file_;
+  std::shared_ptr<MemoryBudget> budget_;
 };
 
 // What the file system callbacks saw: when a load fails after a file was missing or unreadable,
@@ -189,7 +201,7 @@ constexpr size_t kMaxElementsWithoutData = size_t(1) << 24;
 
 // Every element of accessor `index` as `components` doubles each, sparse values applied.
 std::vector<double> read_accessor(const Model& model, const Problems& problems, int index, int components,
-                                  const std::string& role) {
+                                  const std::string& role, MemoryCharge& charge) {
   const std::string what = role + " accessor " + std::to_string(index);
   if (index < 0 || size_t(index) >= model.accessors.size())
     problems.fail(RP_ERROR_PARSE, role + " accessor " + std::to_string(index) + " is out of range (the file has " +
@@ -214,6 +226,7 @@ std::vector<double> read_accessor(const Model& model, const Problems& problems, 
   Span span{nullptr, 0};
   if (accessor.bufferView >= 0)
     span = checked_span(model, problems, what, accessor.bufferView, accessor.byteOffset, count, element, 0);
+  problems.charge(charge, count * size_t(components) * sizeof(double), "a glTF accessor's values");
   std::vector<double> values(count * size_t(components), 0.0);
   if (span.data) {
     for (size_t i = 0; i < count; ++i)
@@ -267,7 +280,9 @@ std::shared_ptr<const MeshData> primitive_mesh(const Model& model, const Problem
   auto position = primitive.attributes.find("POSITION");
   if (position == primitive.attributes.end())
     problems.fail(RP_ERROR_PARSE, where + " has no POSITION attribute");
-  const std::vector<double> xyz = read_accessor(model, problems, position->second, 3, where + " POSITION");
+  MemoryCharge xyz_charge, index_charge, order_charge;
+  const std::vector<double> xyz =
+      read_accessor(model, problems, position->second, 3, where + " POSITION", xyz_charge);
   const size_t vertices = xyz.size() / 3;
 
   std::vector<uint32_t> order;  // vertex of each corner, in drawing order
@@ -277,7 +292,9 @@ std::shared_ptr<const MeshData> primitive_mesh(const Model& model, const Problem
         type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT && type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
       problems.fail(RP_ERROR_PARSE, where + ": indices have componentType " + std::to_string(type) +
                                         "; they must be an unsigned integer type");
-    const std::vector<double> values = read_accessor(model, problems, primitive.indices, 1, where + " indices");
+    const std::vector<double> values =
+        read_accessor(model, problems, primitive.indices, 1, where + " indices", index_charge);
+    problems.charge(order_charge, values.size() * sizeof(uint32_t), "a glTF primitive's indices");
     order.resize(values.size());
     for (size_t i = 0; i < values.size(); ++i) {
       if (!(values[i] < double(vertices)))
@@ -288,11 +305,14 @@ std::shared_ptr<const MeshData> primitive_mesh(const Model& model, const Problem
   } else {
     if (vertices > std::numeric_limits<uint32_t>::max())
       problems.fail(RP_ERROR_PARSE, where + ": " + std::to_string(vertices) + " vertices overflow 32-bit indices");
+    problems.charge(order_charge, vertices * sizeof(uint32_t), "a glTF primitive's indices");
     order.resize(vertices);
     for (size_t i = 0; i < vertices; ++i) order[i] = static_cast<uint32_t>(i);
   }
 
   auto data = std::make_shared<MeshData>();
+  const size_t corners = mode == TINYGLTF_MODE_TRIANGLES ? order.size() / 3 * 3 : 3 * (order.size() > 2 ? order.size() - 2 : 0);
+  problems.charge(data->charge, mesh_bytes(vertices, corners / 3), "a glTF mesh");
   data->vertex_count = vertices;
   data->vertices.resize(3 * vertices + 1, 0.0f);
   for (size_t i = 0; i < 3 * vertices; ++i) {
@@ -404,7 +424,8 @@ void check_node_graph(const Model& model, const Problems& problems) {
 }  // namespace
 
 rp_gltf_info add_gltf(Scene& scene, const GltfSource& source, rp_id base_id) {
-  const Problems problems(source.path.empty() ? std::string("glTF in memory") : source.path);
+  const Problems problems(source.path.empty() ? std::string("glTF in memory") : source.path,
+                          scene.shared_context()->budget());
   std::vector<unsigned char> file;
   const unsigned char* bytes = static_cast<const unsigned char*>(source.data);
   size_t size = source.size;
@@ -444,6 +465,11 @@ rp_gltf_info add_gltf(Scene& scene, const GltfSource& source, rp_id base_id) {
     while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
     problems.fail(RP_ERROR_PARSE, err.empty() ? std::string("tinygltf could not parse it") : err);
   }
+  // What tinygltf holds of the file: its buffers (and the file itself, when it was read here).
+  MemoryCharge file_charge;
+  size_t held = file.size();
+  for (const tinygltf::Buffer& buffer : model.buffers) held += buffer.data.size();
+  problems.charge(file_charge, held, "the glTF file's buffers");
   for (const std::string& extension : model.extensionsRequired)
     if (!extension_supported(extension))
       problems.fail(RP_ERROR_UNSUPPORTED, "requires extension " + extension + ", which raypick does not implement");

@@ -95,6 +95,7 @@ std::shared_ptr<const Level> build_level(const std::shared_ptr<Context>& context
                                          bool dynamic) {
   auto level = std::make_shared<Level>();
   level->context = context;
+  level->charge = MemoryCharge(context->budget(), contents.stored_shape_bytes(), "the committed shapes");
   level->contents = std::move(contents);
   level->dynamic = dynamic;
   store_spatially(*context, level->contents.spheres);

@@ -32,6 +32,12 @@ struct ShapeSet {
   std::vector<uint32_t> source;
 };
 
+// The bytes a set keeps (its shapes, their ids and their stored order).
+template <class Prim>
+size_t bytes_of(const ShapeSet<Prim>& set) {
+  return set.prims.size() * sizeof(Prim) + set.ids.size() * sizeof(rp_id) + set.source.size() * sizeof(uint32_t);
+}
+
 struct MeshEntry {
   std::shared_ptr<const MeshData> data;  // shared, never copied
   rp_id id;                              // an object id, or a part index in a prototype
@@ -43,6 +49,11 @@ struct LevelContents {
   ShapeSet<ObbPrim> obbs;
   std::vector<MeshEntry> meshes;
   bool empty() const { return spheres.prims.empty() && aabbs.prims.empty() && obbs.prims.empty() && meshes.empty(); }
+  // What the shapes keep (meshes carry charges of their own), once stored in spatial order.
+  size_t stored_shape_bytes() const {
+    return bytes_of(spheres) + bytes_of(aabbs) + bytes_of(obbs) +
+           (spheres.prims.size() + aabbs.prims.size() + obbs.prims.size()) * sizeof(uint32_t);
+  }
 };
 
 struct Level {
@@ -52,6 +63,7 @@ struct Level {
   // Built for moving shapes: a two-level structure whose shape geometries can be refitted in
   // place when only their values change (see Scene::commit), at some cost in tracing speed.
   bool dynamic = false;
+  MemoryCharge charge;  // for the shapes' copies in contents
 
   Level() = default;
   Level(const Level&) = delete;

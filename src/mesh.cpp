@@ -39,7 +39,7 @@ void check_triangle_spans(const MeshData& data, const std::string& where) {
   }
 }
 
-MeshData make_mesh_data(const rp_mesh& mesh) {
+MeshData make_mesh_data(const rp_mesh& mesh, const std::shared_ptr<MemoryBudget>& budget) {
   const size_t stride = mesh.vertex_stride ? mesh.vertex_stride : 3 * sizeof(float);
   if (stride < 3 * sizeof(float) || stride % 4 != 0)
     fail(RP_ERROR_INVALID_ARGUMENT, "mesh.vertex_stride is " + show(static_cast<unsigned long long>(stride)) +
@@ -68,6 +68,7 @@ MeshData make_mesh_data(const rp_mesh& mesh) {
                                         show(static_cast<unsigned long long>(mesh.triangle_count)) + "; that is too large");
 
   MeshData data;
+  data.charge = MemoryCharge(budget, mesh_bytes(mesh.vertex_count, mesh.triangle_count), "the mesh");
   data.vertex_count = mesh.vertex_count;
   data.triangle_count = mesh.triangle_count;
   data.vertices.resize(3 * mesh.vertex_count + 1, 0.0f);

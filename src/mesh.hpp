@@ -2,6 +2,8 @@
 // Embree's triangle geometry reads.
 #pragma once
 
+#include "memory_budget.hpp"
+
 #include <raypick/raypick.h>
 
 #include <embree3/rtcore.h>
@@ -20,7 +22,13 @@ struct MeshData {
   size_t triangle_count = 0;
   // Of every vertex, referenced or not (lo > hi without vertices): for checking placements.
   float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  MemoryCharge charge;  // for the vertices and indices, while anything holds this mesh
 };
+
+// The bytes MeshData keeps for these counts.
+inline size_t mesh_bytes(size_t vertex_count, size_t triangle_count) {
+  return (3 * vertex_count + 1) * sizeof(float) + 3 * triangle_count * sizeof(uint32_t);
+}
 
 // Sets data's bounds from its vertices; throws rp::Error (RP_ERROR_INVALID_ARGUMENT) when one
 // lies beyond Embree's range, naming it "<vertices>[12]".
@@ -35,9 +43,10 @@ constexpr const char* kMaxTriangleSpanText = "1e9";
 // kMaxTriangleSpan along an axis, naming it "<where> triangle 3".
 void check_triangle_spans(const MeshData& data, const std::string& where);
 
-// Validates the caller's mesh (stride, finiteness of every vertex, index range) and copies it;
-// throws rp::Error naming the field ("mesh.indices[7] is 12 but vertex_count is 8").
-MeshData make_mesh_data(const rp_mesh& mesh);
+// Validates the caller's mesh (stride, finiteness of every vertex, index range) and copies it,
+// charging budget first; throws rp::Error naming the field ("mesh.indices[7] is 12 but
+// vertex_count is 8").
+MeshData make_mesh_data(const rp_mesh& mesh, const std::shared_ptr<MemoryBudget>& budget);
 
 // A committed two-sided triangle geometry sharing data's buffers; nullptr for a mesh with no
 // triangles. data must outlive the geometry.

@@ -10,8 +10,15 @@ template <class Prim>
 void Prototype::append(ShapeSet<Prim>& set, const std::vector<Prim>& prims) {
   if (next_part_ + prims.size() > std::numeric_limits<uint32_t>::max())
     fail(RP_ERROR_INVALID_ARGUMENT, "a prototype holds at most 4294967295 members (rp_hit.part is 32 bits)");
-  set.prims.reserve(set.prims.size() + prims.size());
-  set.ids.reserve(set.ids.size() + prims.size());
+  const size_t charged = bytes_of(pending_.spheres) + bytes_of(pending_.aabbs) + bytes_of(pending_.obbs);
+  shapes_charge_.set(charged + prims.size() * (sizeof(Prim) + sizeof(rp_id)), "the prototype's shapes");
+  try {
+    set.prims.reserve(set.prims.size() + prims.size());
+    set.ids.reserve(set.ids.size() + prims.size());
+  } catch (...) {
+    shapes_charge_.set(charged, "the prototype's shapes");  // less: never fails
+    throw;
+  }
   set.prims.insert(set.prims.end(), prims.begin(), prims.end());
   for (size_t i = 0; i < prims.size(); ++i) set.ids.push_back(next_part_ + i);
   next_part_ += prims.size();
@@ -37,7 +44,7 @@ void Prototype::add_obbs(const rp_obb* boxes, size_t count) {
 }
 
 void Prototype::add_mesh(const rp_mesh& mesh) {
-  auto data = std::make_shared<const MeshData>(make_mesh_data(mesh));
+  auto data = std::make_shared<const MeshData>(make_mesh_data(mesh, context_->budget()));
   std::lock_guard<std::mutex> lock(mutex_);
   if (next_part_ >= std::numeric_limits<uint32_t>::max())
     fail(RP_ERROR_INVALID_ARGUMENT, "a prototype holds at most 4294967295 members (rp_hit.part is 32 bits)");

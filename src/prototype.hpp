@@ -13,7 +13,8 @@ namespace rp {
 
 class Prototype {
  public:
-  explicit Prototype(std::shared_ptr<Context> context) : context_(std::move(context)) {}
+  explicit Prototype(std::shared_ptr<Context> context)
+      : context_(std::move(context)), shapes_charge_(context_->budget(), 0, "shapes") {}
 
   // Atomic like the scene's adds.
   void add_spheres(const rp_sphere* spheres, size_t count);
@@ -32,6 +33,7 @@ class Prototype {
   std::shared_ptr<Context> context_;
   mutable std::mutex mutex_;
   LevelContents pending_;
+  MemoryCharge shapes_charge_;  // for pending_'s shapes
   rp_id next_part_ = 0;
   bool changed_ = true;
   std::shared_ptr<const Level> committed_;

@@ -31,7 +31,16 @@ void Snapshot::resolve(unsigned instance, unsigned geometry, unsigned primitive,
   ng[2] = m[2] * x + m[5] * y + m[8] * z;
 }
 
-Scene::Scene(std::shared_ptr<Context> context) : context_(std::move(context)) {}
+Scene::Scene(std::shared_ptr<Context> context)
+    : context_(std::move(context)), shapes_charge_(context_->budget(), 0, "shapes") {}
+
+// An id's entry in the registry (where_): a hash node and its share of the buckets, about.
+constexpr size_t kRegistryBytes = 48;
+
+size_t Scene::shape_bytes() const {
+  const size_t shapes = spheres_.enabled.size() + aabbs_.enabled.size() + obbs_.enabled.size();
+  return bytes_of(spheres_.set) + bytes_of(aabbs_.set) + bytes_of(obbs_.set) + shapes * (1 + kRegistryBytes);
+}
 
 template <class IdOf, class Where>
 void Scene::check_new_ids(size_t count, const IdOf& id_of, const Where& where) const {
@@ -66,11 +75,18 @@ template <class Prim, class Item>
 void Scene::append(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, const Item* items, size_t count,
                    const char* name) {
   check_new_ids(count, [&](size_t i) { return items[i].id; }, [&](size_t i) { return element_field(name, i, "id"); });
-  // Reserve first so that nothing can fail once the ids are taken.
-  shapes.set.prims.reserve(shapes.set.prims.size() + count);
-  shapes.set.ids.reserve(shapes.set.ids.size() + count);
-  shapes.enabled.reserve(shapes.enabled.size() + count);
-  insert_locations(count, [&](size_t i) { return items[i].id; }, kind, shapes.set.prims.size());
+  const size_t charged = shape_bytes();
+  shapes_charge_.set(charged + count * (sizeof(Prim) + sizeof(rp_id) + 1 + kRegistryBytes), name);
+  try {
+    // Reserve first so that nothing can fail once the ids are taken.
+    shapes.set.prims.reserve(shapes.set.prims.size() + count);
+    shapes.set.ids.reserve(shapes.set.ids.size() + count);
+    shapes.enabled.reserve(shapes.enabled.size() + count);
+    insert_locations(count, [&](size_t i) { return items[i].id; }, kind, shapes.set.prims.size());
+  } catch (...) {
+    shapes_charge_.set(charged, name);  // less: never fails
+    throw;
+  }
   shapes.set.prims.insert(shapes.set.prims.end(), prims.begin(), prims.end());
   for (size_t i = 0; i < count; ++i) {
     shapes.set.ids.push_back(items[i].id);
@@ -98,7 +114,7 @@ void Scene::add_obbs(const rp_obb* boxes, size_t count) {
 }
 
 void Scene::add_mesh(const rp_mesh& mesh) {
-  auto data = std::make_shared<const MeshData>(make_mesh_data(mesh));
+  auto data = std::make_shared<const MeshData>(make_mesh_data(mesh, context_->budget()));
   std::lock_guard<std::mutex> lock(edit_mutex_);
   check_new_ids(1, [&](size_t) { return mesh.id; }, [](size_t) { return std::string("mesh.id"); });
   meshes_.reserve(meshes_.size() + 1);
@@ -233,6 +249,7 @@ void Scene::remove_shape(Shapes<Prim>& shapes, size_t index) {
   shapes.set.prims.pop_back();
   shapes.set.ids.pop_back();
   shapes.enabled.pop_back();
+  shapes_charge_.set(shape_bytes(), "shapes");  // less: never fails
   own_changed_ = true;
 }
 

@@ -154,6 +154,8 @@ class Scene {
   bool own_moved_ = false;   // shape values updated since the last commit
   bool top_changed_ = true;  // instances or placed meshes changed
   std::shared_ptr<const Level> own_;  // the own level of the last commit
+  MemoryCharge shapes_charge_;        // for spheres_, aabbs_ and obbs_
+  size_t shape_bytes() const;
 
   // Queries share it while they trace; an in-place refit takes it whole, or rebuilds instead.
   // Taken before snapshot_mutex_ where both are.

@@ -193,3 +193,71 @@ TEST(Memory, AddRemoveCommitCyclesLeaveResidentMemoryFlat) {
               end / 1048576.0);
   EXPECT_LT(end, warm + (size_t(16) << 20)) << "the resident set grew by more than 16 MiB";
 }
+
+// rp_context_memory_usage follows what scenes hold, and a context's memory_limit refuses an add,
+// a load or a commit that would go over it, changing nothing.
+TEST(Memory, UsageIsReportedAndTheLimitIsKept) {
+  auto usage = [](rp_context context) {
+    size_t bytes = 0;
+    EXPECT_EQ(rp_context_memory_usage(context, &bytes), RP_OK);
+    return bytes;
+  };
+  EXPECT_EQ(rp_context_memory_usage(nullptr, nullptr), RP_ERROR_INVALID_ARGUMENT);
+  std::vector<rp_sphere> spheres(200000);
+  for (size_t i = 0; i < spheres.size(); ++i)
+    spheres[i] = rp_sphere{{float(i % 500) - 250, float(i / 500) - 200, -50}, 0.4f, rp_id(10 + i)};
+  {
+    Context context(1);
+    const size_t empty = usage(context);
+    Scene scene(context);
+    ASSERT_EQ(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), RP_OK);
+    const size_t added = usage(context);
+    EXPECT_GE(added, empty + spheres.size() * 24);  // the shapes and their ids at least
+    ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+    const size_t committed = usage(context);
+    EXPECT_GT(committed, added + spheres.size() * 24) << "the level's copy and Embree's structure";
+    std::printf("[ memory       ] 200k spheres: %.1f MiB added, %.1f MiB committed\n", (added - empty) / 1048576.0,
+                (committed - empty) / 1048576.0);
+    for (const rp_sphere& s : spheres) ASSERT_EQ(rp_scene_remove(scene, s.id), RP_OK);
+    ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+    EXPECT_LT(usage(context), empty + (size_t(1) << 20)) << "what the removed spheres held is given back";
+  }
+  // A limit a little above an empty scene's usage: 200k spheres do not fit.
+  Context probe(1);
+  const size_t base = usage(probe);
+  rp_context_desc desc = {1, nullptr, base + (size_t(4) << 20)};
+  rp_context limited = nullptr;
+  ASSERT_EQ(rp_context_create(&desc, &limited), RP_OK);
+  {
+    Scene scene(limited);
+    const rp_sphere ball = {{0, 0, -5}, 1, 1};
+    ASSERT_EQ(rp_scene_add_spheres(scene, &ball, 1), RP_OK);
+    ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+    const rp_hit before = intersect_one(scene, {0, 0, 0}, {0, 0, -1});
+    const size_t held = usage(limited);
+    EXPECT_EQ(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), RP_ERROR_OUT_OF_MEMORY);
+    EXPECT_NE(std::string(rp_last_error()).find("memory_limit"), std::string::npos) << rp_last_error();
+    EXPECT_EQ(usage(limited), held);
+    // 40k spheres fit as shapes (about 3 MiB with their registry entries), and their commit, which
+    // copies them and builds Embree's structure, does not.
+    ASSERT_EQ(rp_scene_add_spheres(scene, spheres.data(), 40000), RP_OK) << rp_last_error();
+    EXPECT_EQ(rp_scene_commit(scene), RP_ERROR_OUT_OF_MEMORY);
+    EXPECT_TRUE(same_hit_bits(before, intersect_one(scene, {0, 0, 0}, {0, 0, -1})));
+    EXPECT_EQ(intersect_one(scene, {-250, -200, 0}, {0, 0, -1}).id, RP_INVALID_ID) << "the failed commit published";
+    // An accessor without data (zeros) claiming 10M vertices counts against the limit too.
+    const std::string zeros =
+        "{\"asset\":{\"version\":\"2.0\"},\"accessors\":[{\"componentType\":5126,\"count\":10000000,"
+        "\"type\":\"VEC3\"}],\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}}]}],"
+        "\"nodes\":[{\"mesh\":0}],\"scenes\":[{\"nodes\":[0]}]}";
+    rp_gltf_desc gltf = {100, 0};
+    EXPECT_EQ(rp_scene_add_gltf_memory(scene, zeros.data(), zeros.size(), nullptr, &gltf, nullptr),
+              RP_ERROR_OUT_OF_MEMORY);
+    EXPECT_NE(std::string(rp_last_error()).find("glTF in memory: out of memory: a glTF accessor's values"),
+              std::string::npos)
+        << rp_last_error();
+    for (int i = 0; i < 40000; ++i) ASSERT_EQ(rp_scene_remove(scene, rp_id(10 + i)), RP_OK);
+    ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+    EXPECT_TRUE(same_hit_bits(before, intersect_one(scene, {0, 0, 0}, {0, 0, -1})));
+  }
+  rp_context_destroy(limited);
+}

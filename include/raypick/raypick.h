@@ -98,6 +98,8 @@ typedef struct rp_context_desc {
   uint32_t thread_count;                        /* 0 = all hardware threads */
   const char* embree_config;                    /* appended to Embree's device config, e.g. "isa=avx2"
                                                    or "max_isa=sse4.2"; NULL or "" = Embree's defaults */
+  size_t memory_limit;                          /* bytes the context's scenes and prototypes may hold,
+                                                   Embree's structures included; 0 = no limit */
 } rp_context_desc;
 
 /* Creates a context: an Embree device plus the worker threads that batches and commits run on.
@@ -108,6 +110,14 @@ typedef struct rp_context_desc {
    Errors: an instruction set this CPU lacks: RP_ERROR_UNSUPPORTED; a config Embree rejects:
    RP_ERROR_INVALID_ARGUMENT; the message quotes the config. */
 RP_API rp_result rp_context_create(const rp_context_desc* desc /* NULL = defaults */, rp_context* out);
+
+/* What the context's scenes, prototypes and their committed states hold now, in bytes: Embree's
+   allocations (through its memory monitor) and raypick's copies of shapes, meshes and glTF data
+   (not the scratch memory of batches: about 100 bytes per click of a sorted chunk of up to 512k
+   clicks, some 50 MiB per batch in flight, kept for the next batch). With rp_context_desc.memory_limit set, an add, load or
+   commit that would take it over the limit fails with RP_ERROR_OUT_OF_MEMORY and changes nothing.
+   Errors: NULL context or bytes: RP_ERROR_INVALID_ARGUMENT. */
+RP_API rp_result rp_context_memory_usage(rp_context context, size_t* bytes);
 
 /* Destroys the context. NULL is a no-op. Scenes should be destroyed first; a scene still alive
    keeps what it needs of the context alive and stays usable until it is destroyed. */
