@@ -26,15 +26,19 @@ void on_embree_error(void*, RTCError code, const char* message) {
 
 // Embree's allocations count against the context's budget; one that would go over it is
 // refused before it happens (post false), or counted and the operation cancelled (post true).
+// Embree's build threads call it, as they call the bounds callbacks (handover.hpp).
 bool monitor_embree_memory(void* user, ssize_t bytes, bool post) {
+  take_over(build_token());
   MemoryBudget& budget = *static_cast<MemoryBudget*>(user);
+  bool granted = true;
   if (bytes <= 0) {
     budget.give_back(size_t(-bytes));
-    return true;
+  } else if (!budget.try_take(size_t(bytes))) {
+    if (post) budget.take_anyway(size_t(bytes));
+    granted = false;
   }
-  if (budget.try_take(size_t(bytes))) return true;
-  if (post) budget.take_anyway(size_t(bytes));
-  return false;
+  hand_over(build_token());
+  return granted;
 }
 
 unsigned resolve_thread_count(uint32_t requested) {

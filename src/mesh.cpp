@@ -24,12 +24,14 @@ void find_bounds(MeshData& data, const std::string& vertices) {
     }
 }
 
-void check_triangle_spans(const MeshData& data, const std::string& where) {
+void check_triangle_spans(MeshData& data, const std::string& where) {
   const float* v = data.vertices.data();
+  bool collapsed = true;
   for (size_t t = 0; t < data.triangle_count; ++t) {
     const uint32_t* corner = &data.indices[3 * t];
     for (int k = 0; k < 3; ++k) {
       const float a = v[3 * corner[0] + k], b = v[3 * corner[1] + k], c = v[3 * corner[2] + k];
+      collapsed = collapsed && a == b && b == c && a == v[3 * data.indices[0] + k];
       const double span = double(std::max({a, b, c})) - double(std::min({a, b, c}));
       if (span > kMaxTriangleSpan)
         fail(RP_ERROR_INVALID_ARGUMENT, where + " triangle " + std::to_string(t) + " spans " + show(span) +
@@ -37,6 +39,7 @@ void check_triangle_spans(const MeshData& data, const std::string& where) {
                                             kMaxTriangleSpanText + " (Embree's float arithmetic overflows beyond)");
     }
   }
+  data.collapsed = collapsed && data.triangle_count > 0;
 }
 
 MeshData make_mesh_data(const rp_mesh& mesh, const std::shared_ptr<MemoryBudget>& budget) {
@@ -96,7 +99,7 @@ MeshData make_mesh_data(const rp_mesh& mesh, const std::shared_ptr<MemoryBudget>
 }
 
 RTCGeometry new_mesh_geometry(RTCDevice device, const MeshData& data) {
-  if (data.triangle_count == 0) return nullptr;
+  if (data.triangle_count == 0 || data.collapsed) return nullptr;
   RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
   check_embree("creating a triangle geometry");
   rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, data.vertices.data(), 0,

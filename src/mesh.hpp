@@ -23,6 +23,9 @@ struct MeshData {
   // Of every vertex, referenced or not (lo > hi without vertices): for checking placements.
   float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   MemoryCharge charge;  // for the vertices and indices, while anything holds this mesh
+  // Every triangle's corners are one and the same point: nothing to hit, and bounds of a single
+  // point, which Embree's two-level builder asserts on. Such a mesh is not given to Embree.
+  bool collapsed = false;
 };
 
 // The bytes MeshData keeps for these counts.
@@ -40,8 +43,8 @@ constexpr float kMaxTriangleSpan = 1e9f;
 constexpr const char* kMaxTriangleSpanText = "1e9";
 
 // Throws rp::Error (RP_ERROR_INVALID_ARGUMENT) for the first triangle spanning more than
-// kMaxTriangleSpan along an axis, naming it "<where> triangle 3".
-void check_triangle_spans(const MeshData& data, const std::string& where);
+// kMaxTriangleSpan along an axis, naming it "<where> triangle 3"; sets data.collapsed.
+void check_triangle_spans(MeshData& data, const std::string& where);
 
 // Validates the caller's mesh (stride, finiteness of every vertex, index range) and copies it,
 // charging budget first; throws rp::Error naming the field ("mesh.indices[7] is 12 but
@@ -49,7 +52,7 @@ void check_triangle_spans(const MeshData& data, const std::string& where);
 MeshData make_mesh_data(const rp_mesh& mesh, const std::shared_ptr<MemoryBudget>& budget);
 
 // A committed two-sided triangle geometry sharing data's buffers; nullptr for a mesh with no
-// triangles. data must outlive the geometry.
+// triangles or a collapsed one. data must outlive the geometry.
 RTCGeometry new_mesh_geometry(RTCDevice device, const MeshData& data);
 
 }  // namespace rp

@@ -701,3 +701,40 @@ TEST(ErrorCallback, LastErrorIsPerThread) {
   second.join();
   EXPECT_EQ(wrong.load(), 0);
 }
+
+// Found by the API fuzzer: a level of moved shapes whose objects all lie at one point (a point
+// AABB and a sphere of denormal radius; a mesh whose triangles are all one point) aborted the
+// commit inside Embree's two-level builder. Such levels build, and what can be hit is hit.
+TEST(Placements, LevelsWhoseShapesAllLieAtOnePointBuild) {
+  Context context;
+  Scene scene(context);
+  const rp_sphere tiny = {{0, 0, -5}, 1e-40f, 1};
+  const rp_aabb point = {{0, 0, -5}, {0, 0, -5}, 2};
+  const float vertices[] = {0, 0, -5, 0, 0, -5, 0, 0, -5};
+  const uint32_t indices[] = {0, 1, 2};
+  const rp_mesh collapsed = {vertices, 3, 0, indices, 1, 3};
+  ASSERT_EQ(rp_scene_add_spheres(scene, &tiny, 1), RP_OK);
+  ASSERT_EQ(rp_scene_add_aabbs(scene, &point, 1), RP_OK);
+  ASSERT_EQ(rp_scene_add_mesh(scene, &collapsed), RP_OK);
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  for (int move = 0; move < 3; ++move) {  // moved shapes: the level becomes dynamic, then is refitted
+    ASSERT_EQ(rp_scene_update_spheres(scene, &tiny, 1), RP_OK);
+    ASSERT_EQ(rp_scene_update_aabbs(scene, &point, 1), RP_OK);
+    ASSERT_EQ(rp_scene_commit(scene), RP_OK) << rp_last_error();
+  }
+  const rp_hit hit = intersect_one(scene, {0, 0, 0}, {0, 0, -1});
+  EXPECT_TRUE(hit.id == RP_INVALID_ID || hit.id == 1u || hit.id == 2u) << hit.id;
+  // A sphere of size beside them, moved with them: the dynamic level traces it.
+  const rp_sphere ball = {{3, 0, -5}, 1, 4};
+  ASSERT_EQ(rp_scene_add_spheres(scene, &ball, 1), RP_OK);
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  ASSERT_EQ(rp_scene_update_spheres(scene, &ball, 1), RP_OK);
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  EXPECT_EQ(intersect_one(scene, {3, 0, 0}, {0, 0, -1}).id, 4u);
+  EXPECT_FLOAT_EQ(intersect_one(scene, {3, 0, 0}, {0, 0, -1}).distance, 4.0f);
+  // The collapsed mesh alone, placed by a transform.
+  const glm::mat4 moved = glm::translate(glm::mat4(1), glm::vec3(1, 0, 0));
+  ASSERT_EQ(rp_scene_set_transform(scene, 3, glm::value_ptr(moved)), RP_OK);
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  EXPECT_EQ(intersect_one(scene, {1, 0, 0}, {0, 0, -1}).id, RP_INVALID_ID);
+}

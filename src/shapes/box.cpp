@@ -77,13 +77,7 @@ namespace {
 void aabb_bounds(const RTCBoundsFunctionArguments* args) {
   take_over(build_token());
   const AabbPrim& b = static_cast<const AabbPrim*>(args->geometryUserPtr)[args->primID];
-  RTCBounds* o = args->bounds_o;
-  o->lower_x = b.min[0];
-  o->lower_y = b.min[1];
-  o->lower_z = b.min[2];
-  o->upper_x = b.max[0];
-  o->upper_y = b.max[1];
-  o->upper_z = b.max[2];
+  write_bounds(args->bounds_o, b.min, b.max);
   hand_over(build_token());
 }
 
@@ -109,19 +103,15 @@ void aabb_intersect(const RTCIntersectFunctionNArguments* args) {
 void obb_bounds(const RTCBoundsFunctionArguments* args) {
   take_over(build_token());
   const ObbPrim& b = static_cast<const ObbPrim*>(args->geometryUserPtr)[args->primID];
-  RTCBounds* o = args->bounds_o;
   float extent[3];
   for (int j = 0; j < 3; ++j)
     extent[j] = std::fabs(b.axes[0][j]) * b.half_extents[0] + std::fabs(b.axes[1][j]) * b.half_extents[1] +
                 std::fabs(b.axes[2][j]) * b.half_extents[2];
   // Rounding in the rotated extents must never cut a corner off the box.
   for (int j = 0; j < 3; ++j) extent[j] = extent[j] * (1.0f + 4e-7f) + 1e-30f;
-  o->lower_x = b.center[0] - extent[0];
-  o->lower_y = b.center[1] - extent[1];
-  o->lower_z = b.center[2] - extent[2];
-  o->upper_x = b.center[0] + extent[0];
-  o->upper_y = b.center[1] + extent[1];
-  o->upper_z = b.center[2] + extent[2];
+  const float lo[3] = {b.center[0] - extent[0], b.center[1] - extent[1], b.center[2] - extent[2]};
+  const float hi[3] = {b.center[0] + extent[0], b.center[1] + extent[1], b.center[2] + extent[2]};
+  write_bounds(args->bounds_o, lo, hi);
   hand_over(build_token());
 }
 

@@ -33,13 +33,9 @@ namespace {
 void sphere_bounds(const RTCBoundsFunctionArguments* args) {
   take_over(build_token());
   const SpherePrim& s = static_cast<const SpherePrim*>(args->geometryUserPtr)[args->primID];
-  RTCBounds* b = args->bounds_o;
-  b->lower_x = s.center[0] - s.radius;
-  b->lower_y = s.center[1] - s.radius;
-  b->lower_z = s.center[2] - s.radius;
-  b->upper_x = s.center[0] + s.radius;
-  b->upper_y = s.center[1] + s.radius;
-  b->upper_z = s.center[2] + s.radius;
+  const float lo[3] = {s.center[0] - s.radius, s.center[1] - s.radius, s.center[2] - s.radius};
+  const float hi[3] = {s.center[0] + s.radius, s.center[1] + s.radius, s.center[2] + s.radius};
+  write_bounds(args->bounds_o, lo, hi);
   hand_over(build_token());
 }
 

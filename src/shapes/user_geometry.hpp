@@ -10,6 +10,19 @@ namespace rp {
 RTCGeometry new_user_geometry(RTCDevice device, const void* prims, size_t count,
                               RTCBoundsFunction bounds, RTCIntersectFunctionN intersect);
 
+// Writes the box [lo, hi] widened by two float steps of each bound's own size (and 1e-30 at zero):
+// never a single point, which Embree's two-level builder (that of dynamic levels) asserts on when
+// the shapes of a level all lie at one point. A wider box only costs a test.
+inline void write_bounds(RTCBounds* out, const float lo[3], const float hi[3]) {
+  auto widen = [](float v) { return (v < 0.0f ? -v : v) * 2.4e-7f + 1e-30f; };
+  out->lower_x = lo[0] - widen(lo[0]);
+  out->lower_y = lo[1] - widen(lo[1]);
+  out->lower_z = lo[2] - widen(lo[2]);
+  out->upper_x = hi[0] + widen(hi[0]);
+  out->upper_y = hi[1] + widen(hi[1]);
+  out->upper_z = hi[2] + widen(hi[2]);
+}
+
 // One ray of a packet as a shape's lane test reads it.
 struct LaneRay {
   float origin[3], direction[3], tnear, tfar;
