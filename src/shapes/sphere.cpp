@@ -56,7 +56,8 @@ __attribute__((always_inline)) inline bool sphere_hit(const SpherePrim& s, const
   const float h2 = r2 - (px * px + py * py + pz * pz);
   if (early_out && h2 < 0.0f) return false;
   const float c = fx * fx + fy * fy + fz * fz - r2;
-  const float q = -(b + std::copysign(std::sqrt(a * h2), b));  // NaN where h2 < 0: no hit then
+  const float root = std::sqrt(a * h2);  // NaN where h2 < 0: no hit then
+  const float q = -(b + std::copysign(root, b));
   const float root0 = q == 0.0f ? along : c / q, root1 = q == 0.0f ? along : q / a;
   const float t0 = root0 > root1 ? root1 : root0, t1 = root0 > root1 ? root0 : root1;
   const bool first = (t0 >= r.tnear) & (t0 <= r.tfar), second = (t1 >= r.tnear) & (t1 <= r.tfar);
@@ -64,7 +65,7 @@ __attribute__((always_inline)) inline bool sphere_hit(const SpherePrim& s, const
   const float t = first ? t0 : t1;
   // The normal from the perpendicular and the half chord, not from f + t d: its length is the
   // radius however far the origin is (f + t d cancels to nothing for a small sphere far away).
-  const float half_chord = std::sqrt(h2 / a), along_chord = first ? -half_chord : half_chord;
+  const float half_chord = root / a, along_chord = first ? -half_chord : half_chord;
   const float nx = px + along_chord * dx, ny = py + along_chord * dy, nz = pz + along_chord * dz;
   const float len = std::sqrt(nx * nx + ny * ny + nz * nz);
   const float facing = (nx * dx + ny * dy + nz * dz) > 0.0f ? -1.0f : 1.0f;
