@@ -181,31 +181,28 @@ class Run {
     return b;
   }
 
-  void add_spheres(Bytes& in) {
+  // One to three shapes made by make(in, valid), added by add(scene, shapes, n) as `call`.
+  template <class Shape, class Make, class Add>
+  void add_shapes(Bytes& in, const Make& make, const Add& add, Kind kind, const char* call) {
     const size_t n = 1 + in.below(3);
-    std::vector<rp_sphere> spheres;
+    std::vector<Shape> shapes;
     std::vector<rp_id> ids;
     bool valid = true;
     for (size_t i = 0; i < n; ++i) {
-      spheres.push_back(sphere(in, valid));
-      ids.push_back(spheres.back().id);
+      shapes.push_back(make(in, valid));
+      ids.push_back(shapes.back().id);
     }
     const rp_result wanted = valid ? ids_result(ids) : RP_ERROR_INVALID_ARGUMENT;
-    expect(rp_scene_add_spheres(scene_, spheres.data(), n), wanted, "rp_scene_add_spheres");
-    if (wanted == RP_OK) added(ids, Kind::sphere);
+    expect(add(scene_, shapes.data(), n), wanted, call);
+    if (wanted == RP_OK) added(ids, kind);
+  }
+  void add_spheres(Bytes& in) {
+    add_shapes<rp_sphere>(in, [this](Bytes& b, bool& valid) { return sphere(b, valid); }, rp_scene_add_spheres,
+                          Kind::sphere, "rp_scene_add_spheres");
   }
   void add_aabbs(Bytes& in) {
-    const size_t n = 1 + in.below(3);
-    std::vector<rp_aabb> boxes;
-    std::vector<rp_id> ids;
-    bool valid = true;
-    for (size_t i = 0; i < n; ++i) {
-      boxes.push_back(aabb(in, valid));
-      ids.push_back(boxes.back().id);
-    }
-    const rp_result wanted = valid ? ids_result(ids) : RP_ERROR_INVALID_ARGUMENT;
-    expect(rp_scene_add_aabbs(scene_, boxes.data(), n), wanted, "rp_scene_add_aabbs");
-    if (wanted == RP_OK) added(ids, Kind::aabb);
+    add_shapes<rp_aabb>(in, [this](Bytes& b, bool& valid) { return aabb(b, valid); }, rp_scene_add_aabbs, Kind::aabb,
+                        "rp_scene_add_aabbs");
   }
   void add_obbs(Bytes& in) {
     rp_obb b;
