@@ -15,6 +15,12 @@ bool MemoryBudget::try_take(size_t bytes) {
   return true;
 }
 
+void MemoryBudget::give_back(size_t bytes) {
+  size_t used = used_.load(std::memory_order_relaxed);
+  while (!used_.compare_exchange_weak(used, used > bytes ? used - bytes : 0, std::memory_order_relaxed)) {
+  }
+}
+
 void MemoryBudget::take(size_t bytes, const char* what) {
   if (try_take(bytes)) return;
   fail(RP_ERROR_OUT_OF_MEMORY, std::string("out of memory: ") + what + " needs " + std::to_string(bytes) +

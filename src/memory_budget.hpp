@@ -19,7 +19,8 @@ class MemoryBudget {
   void take(size_t bytes, const char* what);
   // For Embree's monitor: takes bytes unless they would go over the limit; false then.
   bool try_take(size_t bytes);
-  void give_back(size_t bytes) { used_.fetch_sub(bytes, std::memory_order_relaxed); }
+  // Never below zero: Embree may free memory it took before the monitor was set.
+  void give_back(size_t bytes);
   // Bytes already allocated, over the limit or not (Embree's monitor after the fact).
   void take_anyway(size_t bytes) { used_.fetch_add(bytes, std::memory_order_relaxed); }
   size_t used() const { return used_.load(std::memory_order_relaxed); }
