@@ -11,8 +11,8 @@ namespace rp {
 
 namespace {
 
-// Sorts blocks of values on the context's threads, then merges neighbouring blocks in rounds: as
-// fast as tbb::parallel_sort on two threads, and its tasks are handed over (handover.hpp).
+// Sorts blocks of values on the context's threads, then merges neighbouring blocks in rounds; its
+// tasks are handed over as handover.hpp says, which tbb::parallel_sort's cannot be.
 void sort_in_parallel(Context& context, std::vector<uint64_t>& values) {
   const size_t n = values.size();
   const size_t blocks = std::max<size_t>(1, std::min<size_t>(context.thread_count(), n / 65536));
