@@ -114,9 +114,10 @@ RP_API rp_result rp_context_create(const rp_context_desc* desc /* NULL = default
 /* What the context's scenes, prototypes and their committed states hold now, in bytes: Embree's
    allocations (through its memory monitor) and raypick's copies of shapes, meshes and glTF data
    (not the scratch memory of batches: about 100 bytes per click of a sorted chunk of up to 512k
-   clicks, some 50 MiB per batch in flight, kept for the next batch). With rp_context_desc.memory_limit set, an add, load or
-   commit that would take it over the limit fails with RP_ERROR_OUT_OF_MEMORY and changes nothing.
-   Errors: NULL context or bytes: RP_ERROR_INVALID_ARGUMENT. */
+   clicks, some 50 MiB per batch in flight, kept for the next batch). With
+   rp_context_desc.memory_limit set, an add, load or commit that would take it over the limit fails
+   with RP_ERROR_OUT_OF_MEMORY and changes nothing. Errors: NULL context or bytes:
+   RP_ERROR_INVALID_ARGUMENT. */
 RP_API rp_result rp_context_memory_usage(rp_context context, size_t* bytes);
 
 /* Destroys the context. NULL is a no-op. Scenes should be destroyed first; a scene still alive
