@@ -429,8 +429,12 @@ std::shared_ptr<const Snapshot> Scene::snapshot() const {
 
 QueryState Scene::begin_query() const {
   QueryState state;
-  state.gate = std::shared_lock<std::shared_mutex>(refit_gate_);
   state.snapshot = snapshot();
+  // Only a dynamic own level is ever refitted in place. A refit that began before the snapshot was
+  // taken has finished (it holds snapshot_mutex_ throughout); one that begins after it sees this
+  // query hold the snapshot and rebuilds instead, or waits for the gate's share taken here.
+  if (state.snapshot && state.snapshot->own && state.snapshot->own->dynamic)
+    state.gate = std::shared_lock<std::shared_mutex>(refit_gate_);
   return state;
 }
 
