@@ -27,15 +27,16 @@ glm::dmat4 to_dmat4(const float* m) { return glm::dmat4(glm::make_mat4(m)); }
 // matrix returns garbage rather than failing. Each element's tolerance scales with the terms of
 // its dot product, so that a camera far from the origin (a view translation of 1e6 times a
 // projection's 1e4) is not mistaken for a singular one; a condition number beyond about 1e9
-// still fails.
+// still fails. Elements within 1e-7 of the identity pass at once (every pick makes a camera).
 bool is_inverse(const glm::dmat4& matrix, const glm::dmat4& inverse) {
   const glm::dmat4 product = inverse * matrix;
   for (int c = 0; c < 4; ++c)
     for (int r = 0; r < 4; ++r) {
+      const double error = std::fabs(product[c][r] - (c == r ? 1.0 : 0.0));
+      if (error <= 1e-7) continue;
       double magnitude = 0.0;
       for (int k = 0; k < 4; ++k) magnitude += std::fabs(inverse[k][r]) * std::fabs(matrix[c][k]);
-      const double expected = c == r ? 1.0 : 0.0;
-      if (!(std::fabs(product[c][r] - expected) <= 1e-7 * magnitude)) return false;
+      if (!(error <= 1e-7 * magnitude)) return false;
     }
   return true;
 }
