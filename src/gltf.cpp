@@ -52,7 +52,10 @@ struct FileLog {
   std::string unreadable;
 };
 
-bool regular_file(const std::string& path);
+bool regular_file(const std::string& path) {
+  struct stat info;
+  return ::stat(path.c_str(), &info) == 0 && S_ISREG(info.st_mode);
+}
 
 bool file_exists(const std::string& path, void* user) {
   if (regular_file(path) && std::ifstream(path, std::ios::binary).good()) return true;
@@ -61,11 +64,6 @@ bool file_exists(const std::string& path, void* user) {
   return false;
 }
 std::string expand_path(const std::string& path, void*) { return path; }
-bool regular_file(const std::string& path) {
-  struct stat info;
-  return ::stat(path.c_str(), &info) == 0 && S_ISREG(info.st_mode);
-}
-
 bool read_whole_file(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
   std::ifstream in;
   if (regular_file(path)) in.open(path, std::ios::binary);  // a directory opens, then "reads" 2^63 bytes
@@ -470,10 +468,6 @@ rp_gltf_info add_gltf(Scene& scene, const GltfSource& source, rp_id base_id) {
   size_t held = file.size();
   for (const tinygltf::Buffer& buffer : model.buffers) held += buffer.data.size();
   problems.charge(file_charge, held, "the glTF file's buffers");
-  for (const std::string& extension : model.extensionsRequired)
-    if (!extension_supported(extension))
-      problems.fail(RP_ERROR_UNSUPPORTED, "requires extension " + extension + ", which raypick does not implement");
-
   check_node_graph(model, problems);
   rp_gltf_info info = {};
   if (model.scenes.empty()) return info;  // nothing to place
