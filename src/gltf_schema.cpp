@@ -75,19 +75,19 @@ bool is_integer(const json& value) {
   return std::isfinite(v) && v == std::floor(v);
 }
 
-const json* member(const json& object, const char* key) {
+// The property, or nullptr when it is absent; absent and required is a violation.
+const json* member(const json& object, const std::string& where, const char* key, bool required = false) {
   const auto found = object.find(key);
-  return found == object.end() ? nullptr : &*found;
+  if (found != object.end()) return &*found;
+  if (required) fail(RP_ERROR_PARSE, at(where, key) + " is missing; it is required");
+  return nullptr;
 }
 
 // An integer property >= minimum (and <= maximum); absent is fine unless required.
 void integer(const json& object, const std::string& where, const char* key, double minimum, bool required = false,
              double maximum = INFINITY) {
-  const json* value = member(object, key);
-  if (!value) {
-    if (required) fail(RP_ERROR_PARSE, at(where, key) + " is missing; it is required");
-    return;
-  }
+  const json* value = member(object, where, key, required);
+  if (!value) return;
   if (!is_integer(*value)) wrong(at(where, key), "an integer", *value);
   const double v = value->get<double>();
   if (v < minimum || v > maximum)
@@ -97,8 +97,7 @@ void integer(const json& object, const std::string& where, const char* key, doub
 }
 
 void one_of(const json& object, const std::string& where, const char* key, std::initializer_list<int> allowed) {
-  const json* value = member(object, key);
-  if (!value) fail(RP_ERROR_PARSE, at(where, key) + " is missing; it is required");
+  const json* value = member(object, where, key, true);
   if (is_integer(*value))
     for (int a : allowed)
       if (value->get<double>() == a) return;
@@ -110,11 +109,8 @@ void one_of(const json& object, const std::string& where, const char* key, std::
 // A property that must be an array; returns it, or nullptr if absent.
 const json* array(const json& object, const std::string& where, const char* key, bool required = false,
                   size_t min_items = 0) {
-  const json* value = member(object, key);
-  if (!value) {
-    if (required) fail(RP_ERROR_PARSE, at(where, key) + " is missing; it is required");
-    return nullptr;
-  }
+  const json* value = member(object, where, key, required);
+  if (!value) return nullptr;
   if (!value->is_array()) wrong(at(where, key), "an array", *value);
   if (value->size() < min_items)
     fail(RP_ERROR_PARSE, at(where, key) + " has " + std::to_string(value->size()) + " items; it needs at least " +
@@ -164,20 +160,14 @@ void strings(const json& object, const std::string& where, const char* key) {
 }
 
 void string_property(const json& object, const std::string& where, const char* key, bool required) {
-  const json* value = member(object, key);
-  if (!value) {
-    if (required) fail(RP_ERROR_PARSE, at(where, key) + " is missing; it is required");
-    return;
-  }
+  const json* value = member(object, where, key, required);
+  if (!value) return;
   if (!value->is_string()) wrong(at(where, key), "a string", *value);
 }
 
 void object_property(const json& object, const std::string& where, const char* key, bool required) {
-  const json* value = member(object, key);
-  if (!value) {
-    if (required) fail(RP_ERROR_PARSE, at(where, key) + " is missing; it is required");
-    return;
-  }
+  const json* value = member(object, where, key, required);
+  if (!value) return;
   if (!value->is_object()) wrong(at(where, key), "an object", *value);
 }
 
@@ -185,17 +175,16 @@ void check_accessor(const json& a, const std::string& where) {
   integer(a, where, "bufferView", 0);
   integer(a, where, "byteOffset", 0);
   one_of(a, where, "componentType", {5120, 5121, 5122, 5123, 5125, 5126});
-  if (const json* normalized = member(a, "normalized"))
+  if (const json* normalized = member(a, where, "normalized"))
     if (!normalized->is_boolean()) wrong(at(where, "normalized"), "a boolean", *normalized);
   integer(a, where, "count", 1, true);
-  const json* type = member(a, "type");
-  if (!type) fail(RP_ERROR_PARSE, at(where, "type") + " is missing; it is required");
+  const json* type = member(a, where, "type", true);
   static const char* const types[] = {"SCALAR", "VEC2", "VEC3", "VEC4", "MAT2", "MAT3", "MAT4"};
   bool known = false;
   if (type->is_string())
     for (const char* t : types) known = known || type->get<std::string>() == t;
   if (!known) wrong(at(where, "type"), "SCALAR, VEC2, VEC3, VEC4, MAT2, MAT3 or MAT4", *type);
-  if (const json* sparse = member(a, "sparse")) {
+  if (const json* sparse = member(a, where, "sparse")) {
     const std::string s = at(where, "sparse");
     if (!sparse->is_object()) wrong(s, "an object", *sparse);
     integer(*sparse, s, "count", 1, true);
@@ -240,7 +229,7 @@ void check_buffer_view(const json& view, const std::string& where) {
   integer(view, where, "byteOffset", 0);
   integer(view, where, "byteLength", 1, true);
   integer(view, where, "byteStride", 4, false, 252);
-  if (const json* stride = member(view, "byteStride"))
+  if (const json* stride = member(view, where, "byteStride"))
     if (std::fmod(stride->get<double>(), 4.0) != 0.0) wrong(at(where, "byteStride"), "a multiple of 4", *stride);
 }
 
@@ -280,7 +269,7 @@ void check_gltf_json(const unsigned char* bytes, size_t size, bool binary,
 
   // Before anything else: a required extension may change what every other property means.
   strings(root, "", "extensionsRequired");
-  if (const json* required = member(root, "extensionsRequired"))
+  if (const json* required = member(root, "", "extensionsRequired"))
     for (const json& name : *required)
       if (!extension_supported(name.get<std::string>()))
         fail(RP_ERROR_UNSUPPORTED, "requires extension " + name.get<std::string>() + ", which raypick does not implement");

@@ -551,9 +551,7 @@ TEST(Lifetime, EmbreeConfigForAMissingInstructionSetIsUnsupported) {
   const bool has_avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
                           __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl") &&
                           __builtin_cpu_supports("avx512cd");
-  const char* saved = std::getenv("RAYPICK_EMBREE_CONFIG");
-  const std::string saved_value = saved ? saved : "";
-  unsetenv("RAYPICK_EMBREE_CONFIG");
+  const WithoutConfigVariable without;
   rp_context_desc desc = {1, "isa=avx512"};
   rp_context context = reinterpret_cast<rp_context>(&desc);  // must stay untouched on failure
   const rp_result through_desc = rp_context_create(&desc, &context);
@@ -575,10 +573,6 @@ TEST(Lifetime, EmbreeConfigForAMissingInstructionSetIsUnsupported) {
     EXPECT_EQ(through_environment, RP_ERROR_UNSUPPORTED);
     EXPECT_THAT(rp_last_error(), HasSubstr("\"isa=sse4.2,isa=avx512\""));
   }
-  if (saved)
-    setenv("RAYPICK_EMBREE_CONFIG", saved_value.c_str(), 1);
-  else
-    unsetenv("RAYPICK_EMBREE_CONFIG");
 }
 
 // Every field of every hit is finite, with a unit normal, across sizes and distances that float

@@ -14,21 +14,6 @@ using namespace rptest;
 
 namespace {
 
-// The environment's RAYPICK_EMBREE_CONFIG would override the ISA each context asks for.
-class WithoutConfigVariable {
- public:
-  WithoutConfigVariable() {
-    if (const char* value = std::getenv("RAYPICK_EMBREE_CONFIG")) saved_ = std::make_unique<std::string>(value);
-    unsetenv("RAYPICK_EMBREE_CONFIG");
-  }
-  ~WithoutConfigVariable() {
-    if (saved_) setenv("RAYPICK_EMBREE_CONFIG", saved_->c_str(), 1);
-  }
-
- private:
-  std::unique_ptr<std::string> saved_;
-};
-
 struct Placed {
   glm::dmat3 rotation;
   double scale;
@@ -62,7 +47,7 @@ std::vector<Candidate> trace_all(const Reference& reference, const std::vector<P
 }  // namespace
 
 TEST(CrossIsa, EveryInstructionSetPathGivesTheSameAnswers) {
-  const WithoutConfigVariable without;
+  const WithoutConfigVariable without;  // it would override the ISA each context asks for
   const char* const isas[] = {"sse2", "sse4.2", "avx", "avx2", "avx512"};
   struct Path {
     std::string isa;

@@ -11,7 +11,10 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <memory>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -67,6 +70,27 @@ inline rp_hit intersect_one(rp_scene scene, glm::vec3 origin, glm::vec3 directio
   EXPECT_EQ(rp_intersect(scene, &ray, 1, &hit, query), RP_OK) << rp_last_error();
   return hit;
 }
+
+// RAYPICK_EMBREE_CONFIG unset for the scope, and as it was afterwards: tests that choose
+// Embree's config themselves run inside tests/run's per-ISA passes, which set it.
+class WithoutConfigVariable {
+ public:
+  WithoutConfigVariable() {
+    if (const char* value = std::getenv("RAYPICK_EMBREE_CONFIG")) saved_ = std::make_unique<std::string>(value);
+    unsetenv("RAYPICK_EMBREE_CONFIG");
+  }
+  ~WithoutConfigVariable() {
+    if (saved_)
+      setenv("RAYPICK_EMBREE_CONFIG", saved_->c_str(), 1);
+    else
+      unsetenv("RAYPICK_EMBREE_CONFIG");
+  }
+  WithoutConfigVariable(const WithoutConfigVariable&) = delete;
+  WithoutConfigVariable& operator=(const WithoutConfigVariable&) = delete;
+
+ private:
+  std::unique_ptr<std::string> saved_;
+};
 
 // Joins a thread however the scope is left, first raising its stop flag if it has one: an
 // ASSERT_* that returns while a std::thread is still joinable would end in std::terminate, and a
