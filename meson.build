@@ -29,19 +29,22 @@ inc = include_directories('include')
 
 raypick_sources = files(
   'src/api.cpp',
+  'src/batch.cpp',
   'src/camera.cpp',
   'src/context.cpp',
   'src/error.cpp',
   'src/gltf.cpp',
   'src/gltf_schema.cpp',
-  'src/level.cpp',
+  'src/blas.cpp',
   'src/memory_budget.cpp',
   'src/mesh.cpp',
-  'src/pick.cpp',
+  'src/packet_trace.cpp',
   'src/prototype.cpp',
-  'src/ray_order.cpp',
-  'src/spatial_order.cpp',
+  'src/ray_sort.cpp',
   'src/scene.cpp',
+  'src/scene_commit.cpp',
+  'src/spatial_order.cpp',
+  'src/stats.cpp',
   'src/shapes/box.cpp',
   'src/shapes/sphere.cpp',
   'src/shapes/user_geometry.cpp',
@@ -59,8 +62,8 @@ tinygltf_impl = static_library('raypick_tinygltf', 'src/tinygltf.cpp',
   pic: true,
   install: false)
 
-# Everything but the export rules, so that the benchmark can reach inside (it times the naive
-# loop on the very Embree scene raypick built).
+# Everything but the export rules: the shared library links it whole, and the fuzzers link it
+# statically to be instrumented with it.
 raypick_core = static_library('raypick_core', raypick_sources,
   include_directories: inc,
   dependencies: raypick_deps,
@@ -73,8 +76,6 @@ raypick_core = static_library('raypick_core', raypick_sources,
   gnu_symbol_visibility: 'hidden',
   pic: true,
   install: false)
-raypick_core_dep = declare_dependency(link_with: raypick_core, include_directories: [inc, include_directories('src')],
-  dependencies: raypick_deps)
 
 symbol_map = meson.current_source_dir() / 'src' / 'raypick.map'
 raypick_lib = shared_library('raypick',

@@ -1,7 +1,12 @@
+# The benchmark links the installed-style shared library and uses only raypick.h; the naive
+# baseline builds its own Embree scene.
 executable('raypick_bench',
   'main.cpp',
   'alloc_counter.cpp',
-  'baselines.cpp',
+  'commits.cpp',
+  'naive.cpp',
+  'picking.cpp',
   'report.cpp',
   'scenes.cpp',
-  dependencies: [raypick_core_dep])
+  'world_rays.cpp',
+  dependencies: [raypick_dep, embree_dep, glm_dep])

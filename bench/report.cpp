@@ -31,18 +31,18 @@ void print_table(const Report& r) {
   std::printf("\nraypick benchmark: %zu clicks per batch, median of %d batches, %u threads%s\n", r.clicks_per_batch,
               r.batches, r.threads, r.quick ? " (quick smoke run: small scenes, figures mean little)" : "");
   std::printf("CPU: %s; Embree path: %s\n", r.cpu.c_str(), r.isa.c_str());
-  std::printf("Ratios are against the naive loop (input order, one rtcIntersect1 per click, one thread), "
-              "measured alternately in this run.\n\n");
-  std::printf("%-16s %-10s %9s | %8s %7s %7s %7s | %8s %7s | %8s %6s | %6s %6s %6s %6s\n", "scene", "clicks",
-              "prims", "Mclick/s", "min", "max", "ns/clk", "naive", "ratio", "1 thread", "scale", "setup", "sort",
-              "trace", "write");
+  std::printf("Ratios are against the naive loop (input order, one rtcIntersect1 per click, one thread, over an "
+              "Embree scene of its own), measured alternately in this run.\n\n");
+  std::printf("%-16s %-10s %9s | %8s %7s %7s %7s | %8s %7s | %8s %6s | %6s %6s %6s\n", "scene", "clicks",
+              "prims", "Mclick/s", "min", "max", "ns/clk", "naive", "ratio", "1 thread", "scale", "sort", "trace",
+              "unsort");
   for (const Row& row : r.rows) {
-    std::printf("%-16s %-10s %9zu | %8.2f %7.2f %7.2f %7.1f | %8.2f %6.2fx | %8.2f %5.2fx | %5.1f%% %5.1f%% %5.1f%% %5.1f%%\n",
+    std::printf("%-16s %-10s %9zu | %8.2f %7.2f %7.2f %7.1f | %8.2f %6.2fx | %8.2f %5.2fx | %5.1f%% %5.1f%% %5.1f%%\n",
                 row.scene.c_str(), row.distribution.c_str(), row.primitives, row.raypick.median / 1e6,
                 row.raypick.min / 1e6, row.raypick.max / 1e6, 1e9 / row.raypick.median, row.naive.median / 1e6,
                 ratio(row.raypick.median, row.naive.median), row.raypick_one_thread.median / 1e6,
-                ratio(row.raypick.median, row.raypick_one_thread.median), 100 * row.breakdown.setup,
-                100 * row.breakdown.sort, 100 * row.breakdown.trace, 100 * row.breakdown.write);
+                ratio(row.raypick.median, row.raypick_one_thread.median), 100 * row.breakdown.sort,
+                100 * row.breakdown.trace, 100 * row.breakdown.unsort);
   }
   bool any_brute = false;
   for (const Row& row : r.rows) any_brute = any_brute || row.brute_force > 0;
@@ -85,10 +85,10 @@ void write_json(const Report& r, const std::string& path) {
     char numbers[512];
     std::snprintf(numbers, sizeof numbers,
                   "\"ns_per_click\": %.2f, \"ratio_to_naive\": %.3f, \"thread_scaling\": %.3f, \"brute_force\": %.0f, "
-                  "\"breakdown\": {\"setup\": %.4f, \"sort\": %.4f, \"trace\": %.4f, \"write\": %.4f}",
+                  "\"breakdown\": {\"sort\": %.4f, \"trace\": %.4f, \"unsort\": %.4f}",
                   1e9 / row.raypick.median, ratio(row.raypick.median, row.naive.median),
-                  ratio(row.raypick.median, row.raypick_one_thread.median), row.brute_force, row.breakdown.setup,
-                  row.breakdown.sort, row.breakdown.trace, row.breakdown.write);
+                  ratio(row.raypick.median, row.raypick_one_thread.median), row.brute_force, row.breakdown.sort,
+                  row.breakdown.trace, row.breakdown.unsort);
     out << "    {\"scene\": " << json_string(row.scene) << ", \"distribution\": " << json_string(row.distribution)
         << ", \"primitives\": " << row.primitives << ", \"scaling_series\": " << (row.scaling ? "true" : "false")
         << ", \"clicks_per_second\": " << json_spread(row.raypick)

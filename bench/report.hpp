@@ -12,7 +12,7 @@ struct Spread {
 };
 
 struct Breakdown {
-  double setup = 0, sort = 0, trace = 0, write = 0;  // shares of one batch's CPU time
+  double sort = 0, trace = 0, unsort = 0;  // shares of one batch's wall-clock time (rp_stats)
 };
 
 struct Row {

@@ -50,10 +50,47 @@ Grid make_grid(int columns, float size, float height, uint64_t seed) {
   return g;
 }
 
-void add_terrain(rp_scene scene, int grid, rp_id id) {
-  const Grid g = make_grid(grid, 1000, 20, 0);
-  const rp_mesh mesh = {g.vertices.data(), g.vertices.size() / 3, 0, g.indices.data(), g.indices.size() / 3, id};
-  check(rp_scene_add_mesh(scene, &mesh), "adding the terrain");
+Grid make_terrain(int grid) { return make_grid(grid, 1000, 20, 0); }
+
+size_t SceneData::primitives() const {
+  size_t n = spheres.size() + aabbs.size() + obbs.size() + instances.transforms.size() * instances.grid.indices.size() / 3;
+  for (const MeshObject& mesh : meshes) n += mesh.grid.indices.size() / 3;
+  return n;
+}
+
+void add_to(const SceneData& data, rp_context context, rp_scene scene) {
+  check(rp_scene_add_spheres(scene, data.spheres.data(), data.spheres.size()), "adding spheres");
+  check(rp_scene_add_aabbs(scene, data.aabbs.data(), data.aabbs.size()), "adding AABBs");
+  check(rp_scene_add_obbs(scene, data.obbs.data(), data.obbs.size()), "adding OBBs");
+  for (const MeshObject& object : data.meshes) {
+    const Grid& g = object.grid;
+    const rp_mesh mesh = {g.vertices.data(), g.vertices.size() / 3, 0, g.indices.data(), g.indices.size() / 3,
+                          object.id};
+    check(rp_scene_add_mesh(scene, &mesh), "adding a mesh");
+  }
+  const InstancedMesh& instances = data.instances;
+  if (instances.transforms.empty()) return;
+  rp_prototype prototype;
+  check(rp_prototype_create(context, &prototype), "creating a prototype");
+  const Grid& g = instances.grid;
+  const rp_mesh mesh = {g.vertices.data(), g.vertices.size() / 3, 0, g.indices.data(), g.indices.size() / 3, 0};
+  check(rp_prototype_add_mesh(prototype, &mesh), "adding the prototype's mesh");
+  check(rp_prototype_commit(prototype), "committing the prototype");
+  for (size_t i = 0; i < instances.transforms.size(); ++i)
+    check(rp_scene_add_instance(scene, prototype, glm::value_ptr(instances.transforms[i]), instances.first_id + i),
+          "adding an instance");
+  rp_prototype_destroy(prototype);  // the instances keep it alive
+}
+
+std::vector<glm::mat4> random_placements(size_t count, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> xz(-kSpread, kSpread), y(0, kTop), angle(0, 6.2831853f), scale(0.5f, 1.5f);
+  std::vector<glm::mat4> placements(count);
+  for (glm::mat4& m : placements)
+    m = glm::scale(glm::rotate(glm::translate(glm::mat4(1), glm::vec3(xz(rng), y(rng), xz(rng))), angle(rng),
+                               glm::normalize(glm::vec3(0.3f, 1, 0.2f))),
+                   glm::vec3(scale(rng)));
+  return placements;
 }
 
 std::string make_glb(const Grid& grid) {

@@ -3,6 +3,8 @@
 
 #include <raypick/raypick.h>
 
+#include <glm/mat4x4.hpp>
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -16,7 +18,7 @@ struct Grid {
 };
 Grid make_grid(int columns, float size, float height, uint64_t seed);
 // Terrain: the grid over [-1000, 1000]^2.
-void add_terrain(rp_scene scene, int grid, rp_id id);
+Grid make_terrain(int grid);
 // The grid as a one-mesh, one-node .glb file.
 std::string make_glb(const Grid& grid);
 // Shapes scattered through the volume above the terrain, ids from first_id, sized so that any
@@ -25,6 +27,30 @@ std::vector<rp_sphere> make_spheres(size_t count, uint64_t seed, rp_id first_id)
 std::vector<rp_aabb> make_aabbs(size_t count, uint64_t seed, rp_id first_id);
 std::vector<rp_obb> make_obbs(size_t count, uint64_t seed, rp_id first_id);
 void check(rp_result result, const char* what);  // exits with the message on failure
+
+// A benchmark scene as data, so that raypick and the naive loop's own Embree scene are built from
+// the same values.
+struct MeshObject {
+  Grid grid;
+  rp_id id;
+};
+struct InstancedMesh {
+  Grid grid;                           // the prototype's one mesh
+  std::vector<glm::mat4> transforms;   // world from local; instance i has id first_id + i
+  rp_id first_id = 1;
+};
+struct SceneData {
+  std::vector<rp_sphere> spheres;
+  std::vector<rp_aabb> aabbs;
+  std::vector<rp_obb> obbs;
+  std::vector<MeshObject> meshes;
+  InstancedMesh instances;             // none when transforms is empty
+  size_t primitives() const;           // shapes and triangles, an instanced one counted per instance
+};
+// Adds the scene's objects to `scene` (a prototype on `context` for the instances); no commit.
+void add_to(const SceneData& data, rp_context context, rp_scene scene);
+// count random placements (rotated, scaled 0.5-1.5) over the scene's volume.
+std::vector<glm::mat4> random_placements(size_t count, uint64_t seed);
 
 // 1920 x 1080, 60 degree perspective, looking down over the scene: from (0, 450, 650), or from
 // another eye at the middle of the scene.

@@ -7,10 +7,12 @@
 #include "error.hpp"
 #include "gltf.hpp"
 #include "handles.hpp"
-#include "pick.hpp"
+#include "batch.hpp"
 #include "transform.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <new>
 #include <stdexcept>
@@ -130,6 +132,32 @@ rp_result rp_context_memory_usage(rp_context context, size_t* bytes) {
   });
 }
 
+rp_result rp_context_get_info(rp_context context, rp_context_info* info) {
+  return guarded(__func__, [&] {
+    require(context, "context");
+    require(info, "info");
+    const rp::Context& inside = *context->context;
+    *info = rp_context_info{inside.thread_count(), inside.isa().c_str(), inside.budget()->limit()};
+  });
+}
+
+rp_result rp_context_enable_stats(rp_context context, int enabled) {
+  return guarded(__func__, [&] {
+    require(context, "context");
+    context->context->stats().enable(enabled != 0);
+  });
+}
+
+rp_result rp_context_get_stats(rp_context context, rp_stats* stats, size_t stats_size) {
+  return guarded(__func__, [&] {
+    require(context, "context");
+    require(stats, "stats");
+    if (stats_size == 0) rp::fail(RP_ERROR_INVALID_ARGUMENT, "stats_size is 0; pass sizeof(rp_stats)");
+    const rp_stats now = context->context->stats().read();
+    std::memcpy(stats, &now, std::min(stats_size, sizeof now));  // an older, smaller rp_stats gets its prefix
+  });
+}
+
 rp_result rp_scene_create(rp_context context, rp_scene* out) {
   return guarded(__func__, [&] {
     require(context, "context");
@@ -234,7 +262,7 @@ rp_result rp_scene_add_instance(rp_scene scene, rp_prototype p, const float tran
     require(p, "prototype");
     require(transform, "transform");
     const glm::dmat4 placed = rp::affine_transform(transform, "transform");
-    std::shared_ptr<const rp::Level> level = p->prototype.committed();
+    std::shared_ptr<const rp::Blas> level = p->prototype.committed();
     if (!level)
       rp::fail(RP_ERROR_INVALID_OPERATION, "the prototype was never committed; call rp_prototype_commit first");
     if (p->prototype.context() != scene->scene.shared_context())
@@ -333,9 +361,9 @@ rp_result rp_camera_ray(const rp_camera* camera, float x, float y, rp_ray* out) 
     if (!std::isfinite(x) || !std::isfinite(y))
       rp::fail(RP_ERROR_INVALID_ARGUMENT,
                "the pixel position (" + rp::show(x) + ", " + rp::show(y) + ") is not finite");
-    const rp::Camera rays(*camera);
+    const rp::Camera checked_camera(*camera);
     rp::Ray ray;
-    if (!rays.ray(x, y, ray)) {
+    if (!checked_camera.ray(x, y, ray)) {
       const std::string at = "the camera maps pixel position (" + rp::show(x) + ", " + rp::show(y) + ")";
       const bool finite = std::isfinite(ray.origin[0]) && std::isfinite(ray.origin[1]) && std::isfinite(ray.origin[2]);
       if (finite && !rp::traceable_origin(ray.origin))
@@ -360,8 +388,8 @@ rp_result rp_pick(rp_scene scene, const rp_camera* camera, const float* xy, size
     require_array(xy, count, 2 * sizeof(float), "xy");
     require_array(hits, count, sizeof(rp_hit), "hits");
     const float max_distance = max_distance_of(query);
-    const rp::Camera rays(*camera);
-    rp::pick(scene->scene, rays, xy, count, hits, max_distance);
+    const rp::Camera checked_camera(*camera);
+    rp::pick(scene->scene, checked_camera, xy, count, hits, max_distance);
   });
 }
 

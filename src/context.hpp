@@ -2,7 +2,9 @@
 #pragma once
 
 #include "handover.hpp"
+#include "counting_sort.hpp"
 #include "memory_budget.hpp"
+#include "stats.hpp"
 
 #include <raypick/raypick.h>
 
@@ -22,9 +24,7 @@ namespace rp {
 // Memory a batch needs beyond its inputs and outputs, kept between batches so that a warm
 // context allocates nothing per batch.
 struct Scratch {
-  std::vector<uint32_t> key;            // each query's sort key: a click's tile, a world ray's cell
-  std::vector<uint32_t> rank;           // each query's position in sorted order
-  std::vector<uint32_t> bucket_start;   // counting-sort offsets, one per key and input block
+  CountingSortBuffers sort;             // keys and ranks: a click's tile, a world ray's cell
   std::vector<float> sorted_xy;         // clicks in tile order
   std::vector<rp_ray> sorted_rays;      // world rays in key order
   std::vector<rp_hit> sorted_hits;      // hits in sorted order, before they go back to input order
@@ -46,6 +46,8 @@ class Context {
   const std::string& isa() const { return isa_; }
   // What the context's objects hold, Embree's memory included, against memory_limit.
   const std::shared_ptr<MemoryBudget>& budget() const { return budget_; }
+  // What batches and commits on this context did, when the engine asked (rp_context_enable_stats).
+  Stats& stats() { return stats_; }
 
   // Runs f on this context's threads (the calling thread joins them, or hands f to one of them).
   template <class F>
@@ -135,6 +137,7 @@ class Context {
   tbb::task_arena arena_;
   std::string isa_;
   std::shared_ptr<MemoryBudget> budget_;
+  Stats stats_;
   std::mutex scratch_mutex_;
   std::vector<std::unique_ptr<Scratch>> free_scratch_;
 };

@@ -503,7 +503,7 @@ rp_gltf_info add_gltf(Scene& scene, const GltfSource& source, rp_id base_id) {
   }
 
   // Each mesh once, as a level whose parts are its primitives.
-  std::vector<std::shared_ptr<const Level>> levels(model.meshes.size());
+  std::vector<std::shared_ptr<const Blas>> levels(model.meshes.size());
   std::vector<NewInstance> instances;
   for (const Reached& r : reached) {
     const int mesh = model.nodes[r.node].mesh;
@@ -511,7 +511,7 @@ rp_gltf_info add_gltf(Scene& scene, const GltfSource& source, rp_id base_id) {
       problems.fail(RP_ERROR_PARSE, "node " + std::to_string(r.node) + " names mesh " + std::to_string(mesh) +
                                         ", which is out of range (the file has " + std::to_string(model.meshes.size()) + ")");
     if (!levels[size_t(mesh)]) {
-      LevelContents contents;
+      BlasContents contents;
       for (size_t p = 0; p < model.meshes[size_t(mesh)].primitives.size(); ++p) {
         std::shared_ptr<const MeshData> data = primitive_mesh(model, problems, size_t(mesh), p);
         if (!data) {
@@ -521,7 +521,7 @@ rp_gltf_info add_gltf(Scene& scene, const GltfSource& source, rp_id base_id) {
         info.triangle_count += data->triangle_count;
         if (data->triangle_count) contents.meshes.push_back(MeshEntry{std::move(data), p});
       }
-      levels[size_t(mesh)] = build_level(scene.shared_context(), std::move(contents));
+      levels[size_t(mesh)] = build_blas(scene.shared_context(), std::move(contents));
       ++info.mesh_count;
     }
     // Node ids must not wrap or reach RP_INVALID_ID.

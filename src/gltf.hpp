@@ -2,7 +2,7 @@
 // uses it an instance of that level placed by the node's world transform.
 #pragma once
 
-#include "level.hpp"
+#include "blas.hpp"
 #include "scene.hpp"
 
 #include <raypick/raypick.h>

@@ -1,4 +1,4 @@
-// What the C API's opaque handles are. Only api.cpp and the in-tree benchmark look inside.
+// What the C API's opaque handles are. Only api.cpp looks inside.
 #pragma once
 
 #include "context.hpp"

@@ -56,12 +56,12 @@ void Prototype::add_mesh(const rp_mesh& mesh) {
 void Prototype::commit() {
   std::lock_guard<std::mutex> lock(mutex_);
   if (!changed_ && committed_) return;
-  std::shared_ptr<const Level> level = build_level(context_, pending_);
+  std::shared_ptr<const Blas> level = build_blas(context_, pending_);
   committed_ = std::move(level);
   changed_ = false;
 }
 
-std::shared_ptr<const Level> Prototype::committed() const {
+std::shared_ptr<const Blas> Prototype::committed() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return committed_;
 }

@@ -2,7 +2,7 @@
 // numbered in the order added; that number comes back as rp_hit.part.
 #pragma once
 
-#include "level.hpp"
+#include "blas.hpp"
 
 #include <raypick/raypick.h>
 
@@ -23,7 +23,7 @@ class Prototype {
   void add_mesh(const rp_mesh& mesh);
   void commit();
 
-  std::shared_ptr<const Level> committed() const;  // nullptr before the first commit
+  std::shared_ptr<const Blas> committed() const;  // nullptr before the first commit
   const std::shared_ptr<Context>& context() const { return context_; }
 
  private:
@@ -32,11 +32,11 @@ class Prototype {
 
   std::shared_ptr<Context> context_;
   mutable std::mutex mutex_;
-  LevelContents pending_;
+  BlasContents pending_;
   MemoryCharge shapes_charge_;  // for pending_'s shapes
   rp_id next_part_ = 0;
   bool changed_ = true;
-  std::shared_ptr<const Level> committed_;
+  std::shared_ptr<const Blas> committed_;
 };
 
 }  // namespace rp

@@ -1,7 +1,7 @@
 // The object registry of one scene and the snapshots that commits publish to queries.
 #pragma once
 
-#include "level.hpp"
+#include "blas.hpp"
 #include "ray.hpp"
 
 #include <raypick/raypick.h>
@@ -16,12 +16,12 @@
 
 namespace rp {
 
-// One instance in a snapshot's top level: a level placed by a transform.
+// One instance in a snapshot's top level: a BLAS placed by a transform.
 struct Placement {
-  std::shared_ptr<const Level> level;
-  rp_id id;        // what a hit reports; unused for the scene's own level
-  bool own;        // the scene's own objects, at identity: ids come from the level itself
-  float normal[9]; // local -> world for normals, column-major 3x3
+  std::shared_ptr<const Blas> blas;
+  rp_id id;             // what a hit reports; unused for the world geometry
+  bool world_geometry;  // the scene's world BLAS, at identity: ids come from the BLAS itself
+  float normal[9];      // local -> world for normals, column-major 3x3
 };
 
 // What a hit on Embree's (instance, geometry, primitive) means in the caller's terms.
@@ -35,10 +35,11 @@ struct ResolvedHit {
 // data from under a running query.
 struct Snapshot {
   std::shared_ptr<Context> context;
-  std::shared_ptr<const Level> own;   // the scene's own shapes and meshes; may be null
+  std::shared_ptr<const Blas> world;  // the scene's world geometry: shapes and unplaced meshes; may be null
   std::vector<Placement> placements;  // by top-level geometry id; empty when there are no instances
   RTCScene top = nullptr;             // what queries trace; nullptr for an empty scene
-  RTCScene owned_top = nullptr;       // set when the top level is a scene of instances of its own
+  RTCScene instance_top = nullptr;    // the scene of instances this snapshot built and releases;
+                                      // null when top is the world BLAS itself
   // Rays must start within this of the origin in every coordinate: within Embree's range, and
   // within it still once taken into every placement's local space (see origin_limit).
   float origin_limit = kMaxCoordinate;
@@ -50,17 +51,19 @@ struct Snapshot {
 
   // Fills `out` and turns the normal ng from the hit object's space into world space.
   void resolve(unsigned instance, unsigned geometry, unsigned primitive, float ng[3], ResolvedHit& out) const;
+  // Whether a commit may refit this snapshot's world BLAS in place, so queries must hold the gate.
+  bool world_is_refittable() const { return world && world->dynamic; }
 };
 
-// A level placed by a transform, for rp_scene_add_instance and glTF nodes.
+// A BLAS placed by a transform, for rp_scene_add_instance and glTF nodes.
 struct NewInstance {
-  std::shared_ptr<const Level> level;
+  std::shared_ptr<const Blas> blas;
   glm::dmat4 transform;
   rp_id id;
 };
 
-// A query's hold on the last committed state: the snapshot, and a share of its scene's refit
-// gate, so that an in-place refit never writes shapes while a query reads them.
+// A query's hold on the last committed state: the snapshot and, when its world BLAS is
+// refittable, a share of the scene's refit gate, so that no refit writes shapes while it traces.
 struct QueryState {
   std::shared_lock<std::shared_mutex> gate;
   std::shared_ptr<const Snapshot> snapshot;  // nullptr before the first commit
@@ -86,9 +89,8 @@ class Scene {
   void remove(rp_id id);
   void commit();
 
-  // The last committed state; nullptr before the first commit.
-  std::shared_ptr<const Snapshot> snapshot() const;
-  // The same for a query, which holds it (and so holds off in-place refits) until it is done.
+  // The last committed state (snapshot nullptr before the first commit), for a query, which
+  // holds it, and so holds off in-place refits, until it is done.
   QueryState begin_query() const;
   Context& context() const { return *context_; }
   const std::shared_ptr<Context>& shared_context() const { return context_; }
@@ -110,10 +112,10 @@ class Scene {
     bool enabled;
     bool placed;           // given a transform: traced as an instance of `alone`
     glm::dmat4 transform;  // world from local, when placed
-    std::shared_ptr<const Level> alone;  // this mesh as a level of its own, built when first placed
+    std::shared_ptr<const Blas> alone;  // this mesh as a BLAS of its own, built when first placed
   };
   struct InstanceItem {
-    std::shared_ptr<const Level> level;
+    std::shared_ptr<const Blas> blas;
     glm::dmat4 transform;
     rp_id id;
     bool enabled;
@@ -136,10 +138,14 @@ class Scene {
   const Location& find(rp_id id) const;  // throws RP_ERROR_INVALID_OPERATION for an unknown id
   template <class Prim>
   void remove_shape(Shapes<Prim>& shapes, size_t index);
-  std::shared_ptr<const Level> build_own_level(bool dynamic);
-  // When only shape values changed and nothing but this scene holds its own level: refits that
-  // level in place (blocking new queries meanwhile) and returns true.
-  bool refit_own_level();
+  // The world geometry's new BLAS; null when there is none.
+  std::shared_ptr<Blas> build_world_blas(bool dynamic);
+  // When only shape values changed and no query holds the world BLAS: refits it in place
+  // (blocking new queries meanwhile) and returns true.
+  bool refit_world_blas();
+  // The top level of the snapshot being published: instances, placed meshes, and the world BLAS
+  // at identity when there are any of those.
+  void build_top(Snapshot& next);
 
   std::shared_ptr<Context> context_;
 
@@ -150,15 +156,19 @@ class Scene {
   std::vector<MeshItem> meshes_;
   std::vector<InstanceItem> instances_;
   std::unordered_map<rp_id, Location> where_;
-  bool own_changed_ = true;  // shapes or unplaced meshes added, removed, enabled or disabled since the last commit
-  bool own_moved_ = false;   // shape values updated since the last commit
-  bool top_changed_ = true;  // instances or placed meshes changed
-  std::shared_ptr<const Level> own_;  // the own level of the last commit
+  // Since the last commit: shapes or unplaced meshes added, removed, enabled or disabled; shape
+  // values updated; instances or placed meshes changed.
+  bool world_changed_ = true;
+  bool world_moved_ = false;
+  bool top_changed_ = true;
+  // The world BLAS of the last commit. Not const: the scene alone refits a dynamic one in place.
+  std::shared_ptr<Blas> world_;
   MemoryCharge shapes_charge_;        // for spheres_, aabbs_ and obbs_
   size_t shape_bytes() const;
 
-  // Queries share it while they trace; an in-place refit takes it whole, or rebuilds instead.
-  // Taken before snapshot_mutex_ where both are.
+  // The refit gate: queries on a refittable world BLAS share it while they trace, taking their
+  // share under snapshot_mutex_ together with the snapshot; a refit holds snapshot_mutex_ and
+  // tries to take the gate whole, and rebuilds instead if any query holds a share.
   mutable std::shared_mutex refit_gate_;
   mutable std::mutex snapshot_mutex_;
   std::shared_ptr<const Snapshot> snapshot_;

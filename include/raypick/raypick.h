@@ -120,6 +120,43 @@ RP_API rp_result rp_context_create(const rp_context_desc* desc /* NULL = default
    RP_ERROR_INVALID_ARGUMENT. */
 RP_API rp_result rp_context_memory_usage(rp_context context, size_t* bytes);
 
+typedef struct rp_context_info {
+  uint32_t    thread_count;  /* threads batches and commits run on, the calling thread's included */
+  const char* isa;           /* Embree's instruction-set path: "sse2", "sse4.2", "avx", "avx2" or "avx512";
+                                valid while the context lives */
+  size_t      memory_limit;  /* rp_context_desc.memory_limit; 0 = none */
+} rp_context_info;
+
+/* Writes what the context runs on to *info. Errors: NULL context or info: RP_ERROR_INVALID_ARGUMENT. */
+RP_API rp_result rp_context_get_info(rp_context context, rp_context_info* info);
+
+/* What the context's batches and commits did since stats were last enabled: counters for an
+   engine's profiler, and for tests that must see which path a batch took. Off by default; while
+   off nothing is counted (a batch then pays one relaxed load). */
+typedef struct rp_stats {
+  uint32_t enabled;         /* 1 while counting */
+  uint32_t reserved;        /* 0 */
+  uint64_t batches;         /* rp_pick and rp_intersect calls on the context's scenes */
+  uint64_t queries;         /* clicks and rays in them */
+  uint64_t sorted_queries;  /* of which sorted and traced in packets (large coherent batches); the rest
+                               were traced one at a time */
+  uint64_t packets;         /* packets of up to 16 rays traced for the sorted queries */
+  uint64_t commits;         /* rp_scene_commit calls that published a new state */
+  uint64_t refits;          /* of which refitted moved spheres and boxes in place */
+  uint64_t rebuilds;        /* of which rebuilt the scene's own (non-instanced) geometry */
+  double   sort_seconds;    /* wall-clock time of the sorted batches' three phases, summed over */
+  double   trace_seconds;   /*   batches (concurrent batches each count their own) */
+  double   unsort_seconds;
+} rp_stats;
+
+/* enabled != 0 starts counting, 0 stops; either way the counters restart from zero.
+   Errors: NULL context: RP_ERROR_INVALID_ARGUMENT. */
+RP_API rp_result rp_context_enable_stats(rp_context context, int enabled);
+/* Copies the counters to *stats; stats_size is sizeof(rp_stats) as the caller knows it (a program
+   built against an older, shorter rp_stats gets its prefix). Errors: NULL context or stats,
+   stats_size 0: RP_ERROR_INVALID_ARGUMENT. */
+RP_API rp_result rp_context_get_stats(rp_context context, rp_stats* stats, size_t stats_size);
+
 /* Destroys the context. NULL is a no-op. Scenes should be destroyed first; a scene still alive
    keeps what it needs of the context alive and stays usable until it is destroyed. */
 RP_API void rp_context_destroy(rp_context context);

@@ -1,7 +1,10 @@
-// A level: one Embree scene of plain geometry (shapes and meshes, no instances) together with
-// the data its geometries read. A scene's own objects form one level; every prototype and every
-// glTF mesh is another, placed by instances. Levels are immutable once built and shared by
-// shared_ptr, so a query never sees one change under it.
+// A BLAS (bottom-level acceleration structure): one Embree scene of plain geometry (shapes and
+// meshes, no instances) together with the data its geometries read. A scene's world geometry
+// (what was added to it directly, at world coordinates) is one BLAS; every prototype and every
+// glTF mesh is another, placed by instances. A BLAS is immutable once built and shared by
+// shared_ptr, so that a query never sees one change under it, with one exception: the shape
+// values of a dynamic BLAS, which only the scene that built it refits in place (refit_shapes),
+// while it holds the scene's refit gate (scene.hpp).
 #pragma once
 
 #include "context.hpp"
@@ -15,7 +18,7 @@
 
 namespace rp {
 
-// Embree geometry ids within a level.
+// Embree geometry ids within a BLAS.
 enum : unsigned {
   kSphereGeometry = 0,
   kAabbGeometry = 1,
@@ -27,8 +30,8 @@ template <class Prim>
 struct ShapeSet {
   std::vector<Prim> prims;
   std::vector<rp_id> ids;  // ids[i] belongs to prims[i]: an object id, or a part index in a prototype
-  // In a built level, which it stores in spatial order: prims[i] was element source[i] of the set
-  // build_level was given. Empty in a set given to it.
+  // In a built BLAS, which stores them in spatial order: prims[i] was element source[i] of the set
+  // build_blas was given. Empty in a set given to it.
   std::vector<uint32_t> source;
 };
 
@@ -43,7 +46,7 @@ struct MeshEntry {
   rp_id id;                              // an object id, or a part index in a prototype
 };
 
-struct LevelContents {
+struct BlasContents {
   ShapeSet<SpherePrim> spheres;
   ShapeSet<AabbPrim> aabbs;
   ShapeSet<ObbPrim> obbs;
@@ -56,38 +59,37 @@ struct LevelContents {
   }
 };
 
-struct Level {
+struct Blas {
   std::shared_ptr<Context> context;  // keeps the device alive as long as the Embree scene
-  LevelContents contents;
+  BlasContents contents;
   RTCScene scene = nullptr;
   // Built for moving shapes: a two-level structure whose shape geometries can be refitted in
-  // place when only their values change (see Scene::commit), at some cost in tracing speed.
+  // place when only their values change (Scene::commit), at some cost in tracing speed.
   bool dynamic = false;
   MemoryCharge charge;  // for the shapes' copies in contents
 
-  Level() = default;
-  Level(const Level&) = delete;
-  Level& operator=(const Level&) = delete;
-  ~Level();
+  Blas() = default;
+  Blas(const Blas&) = delete;
+  Blas& operator=(const Blas&) = delete;
+  ~Blas();
 
-  // The box around everything in the level (lo > hi when it is empty).
+  // The box around everything in the BLAS (lo > hi when it is empty).
   void bounds(float lo[3], float hi[3]) const;
   // The id (or part) stored for a hit on (geometry, primitive).
   rp_id object_id(unsigned geometry, unsigned primitive) const;
   static bool is_mesh(unsigned geometry) { return geometry >= kFirstMeshGeometry; }
 };
 
-// Builds and commits a level on the context's threads.
-std::shared_ptr<const Level> build_level(const std::shared_ptr<Context>& context, LevelContents contents,
-                                         bool dynamic = false);
+// Builds and commits a BLAS on the context's threads.
+std::shared_ptr<Blas> build_blas(const std::shared_ptr<Context>& context, BlasContents contents, bool dynamic = false);
 
 // Builds `scene` on the context's threads; `what` names it in an Embree error. The callbacks
 // Embree calls from its build threads take over build_token() first and hand it over last.
 void commit_scene(Context& context, RTCScene scene, const char* what);
 
-// Takes new values for a dynamic level's shapes from `given`, whose shapes must have the ids, in
-// the order, that build_level was given, and refits the level; false, changing nothing, when the
-// ids differ. Only for a level that no query can be using.
-bool refit_shapes(Level& level, const LevelContents& given);
+// Takes new values for a dynamic BLAS's shapes from `given`, whose shapes must have the ids, in
+// the order, that build_blas was given, and refits it; false, changing nothing, when the ids
+// differ. Only for a BLAS that no query can be using.
+bool refit_shapes(Blas& blas, const BlasContents& given);
 
 }  // namespace rp

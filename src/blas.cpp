@@ -1,14 +1,14 @@
-#include "level.hpp"
+#include "blas.hpp"
 
 #include "spatial_order.hpp"
 
 namespace rp {
 
-Level::~Level() {
+Blas::~Blas() {
   if (scene) rtcReleaseScene(scene);
 }
 
-void Level::bounds(float lo[3], float hi[3]) const {
+void Blas::bounds(float lo[3], float hi[3]) const {
   RTCBounds b;
   rtcGetSceneBounds(scene, &b);
   const float low[3] = {b.lower_x, b.lower_y, b.lower_z}, high[3] = {b.upper_x, b.upper_y, b.upper_z};
@@ -18,7 +18,7 @@ void Level::bounds(float lo[3], float hi[3]) const {
   }
 }
 
-rp_id Level::object_id(unsigned geometry, unsigned primitive) const {
+rp_id Blas::object_id(unsigned geometry, unsigned primitive) const {
   switch (geometry) {
     case kSphereGeometry: return contents.spheres.ids[primitive];
     case kAabbGeometry: return contents.aabbs.ids[primitive];
@@ -41,7 +41,7 @@ void attach(RTCScene scene, RTCGeometry geometry, unsigned id) {
 
 namespace {
 
-// In a dynamic level, shape geometries are refitted rather than rebuilt when they move.
+// In a dynamic BLAS, shape geometries are refitted rather than rebuilt when they move.
 RTCGeometry refittable(RTCGeometry geometry, bool dynamic) {
   if (dynamic && geometry) {
     rtcSetGeometryBuildQuality(geometry, RTC_BUILD_QUALITY_REFIT);
@@ -91,40 +91,39 @@ void commit_scene(Context& context, RTCScene scene, const char* what) {
   take_over(build_token());
 }
 
-std::shared_ptr<const Level> build_level(const std::shared_ptr<Context>& context, LevelContents contents,
+std::shared_ptr<Blas> build_blas(const std::shared_ptr<Context>& context, BlasContents contents,
                                          bool dynamic) {
-  auto level = std::make_shared<Level>();
-  level->context = context;
-  level->charge = MemoryCharge(context->budget(), contents.stored_shape_bytes(), "the committed shapes");
-  level->contents = std::move(contents);
-  level->dynamic = dynamic;
-  store_spatially(*context, level->contents.spheres);
-  store_spatially(*context, level->contents.aabbs);
-  store_spatially(*context, level->contents.obbs);
-  const LevelContents& c = level->contents;
+  auto blas = std::make_shared<Blas>();
+  blas->context = context;
+  blas->charge = MemoryCharge(context->budget(), contents.stored_shape_bytes(), "the committed shapes");
+  blas->contents = std::move(contents);
+  blas->dynamic = dynamic;
+  store_spatially(*context, blas->contents.spheres);
+  store_spatially(*context, blas->contents.aabbs);
+  store_spatially(*context, blas->contents.obbs);
+  const BlasContents& c = blas->contents;
   RTCDevice device = context->device();
-  level->scene = rtcNewScene(device);
+  blas->scene = rtcNewScene(device);
   check_embree("creating a scene");
   // Robust traversal: rays that graze a bounding box edge, or a shared triangle edge, are not lost.
-  rtcSetSceneFlags(level->scene, dynamic ? RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC : RTC_SCENE_FLAG_ROBUST);
-  // Embree honours per-geometry refitting only in its two-level (low quality) scene mode. Its
-  // per-geometry builder puts several shapes in a leaf (2.6 on average for 100k spheres; a static
-  // level has one), so a dynamic level traces at x0.60-0.63 of a static one, moved or not.
-  if (dynamic) rtcSetSceneBuildQuality(level->scene, RTC_BUILD_QUALITY_LOW);
+  rtcSetSceneFlags(blas->scene, dynamic ? RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC : RTC_SCENE_FLAG_ROBUST);
+  // Embree honours per-geometry refitting only in its two-level (low quality) scene mode, whose
+  // builder puts several shapes in a leaf: a dynamic BLAS traces slower than a static one.
+  if (dynamic) rtcSetSceneBuildQuality(blas->scene, RTC_BUILD_QUALITY_LOW);
   if (!c.spheres.prims.empty())
-    attach(level->scene, refittable(new_sphere_geometry(device, c.spheres.prims), dynamic), kSphereGeometry);
+    attach(blas->scene, refittable(new_sphere_geometry(device, c.spheres.prims), dynamic), kSphereGeometry);
   if (!c.aabbs.prims.empty())
-    attach(level->scene, refittable(new_aabb_geometry(device, c.aabbs.prims), dynamic), kAabbGeometry);
+    attach(blas->scene, refittable(new_aabb_geometry(device, c.aabbs.prims), dynamic), kAabbGeometry);
   if (!c.obbs.prims.empty())
-    attach(level->scene, refittable(new_obb_geometry(device, c.obbs.prims), dynamic), kObbGeometry);
+    attach(blas->scene, refittable(new_obb_geometry(device, c.obbs.prims), dynamic), kObbGeometry);
   for (size_t i = 0; i < c.meshes.size(); ++i)
-    attach(level->scene, new_mesh_geometry(device, *c.meshes[i].data), kFirstMeshGeometry + static_cast<unsigned>(i));
-  commit_scene(*context, level->scene, "building the scene");
-  return level;
+    attach(blas->scene, new_mesh_geometry(device, *c.meshes[i].data), kFirstMeshGeometry + static_cast<unsigned>(i));
+  commit_scene(*context, blas->scene, "building the scene");
+  return blas;
 }
 
-bool refit_shapes(Level& level, const LevelContents& given) {
-  LevelContents& c = level.contents;
+bool refit_shapes(Blas& blas, const BlasContents& given) {
+  BlasContents& c = blas.contents;
   if (!same_ids(c.spheres, given.spheres) || !same_ids(c.aabbs, given.aabbs) || !same_ids(c.obbs, given.obbs))
     return false;
   take_values(c.spheres, given.spheres);
@@ -133,9 +132,9 @@ bool refit_shapes(Level& level, const LevelContents& given) {
   const bool present[3] = {!c.spheres.prims.empty(), !c.aabbs.prims.empty(), !c.obbs.prims.empty()};
   const unsigned ids[3] = {kSphereGeometry, kAabbGeometry, kObbGeometry};
   for (int k = 0; k < 3; ++k)
-    if (present[k]) rtcCommitGeometry(rtcGetGeometry(level.scene, ids[k]));
+    if (present[k]) rtcCommitGeometry(rtcGetGeometry(blas.scene, ids[k]));
   check_embree("refitting shapes");
-  commit_scene(*level.context, level.scene, "refitting the scene");
+  commit_scene(*blas.context, blas.scene, "refitting the scene");
   return true;
 }
 

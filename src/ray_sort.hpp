@@ -13,19 +13,19 @@
 
 namespace rp {
 
-enum class RayOrder {
-  input,         // incoherent: traced one by one in input order, as sorting would not pay
-  by_direction,  // origins close together (rays from one eye): keyed by direction
-  by_origin,     // nearly parallel rays from spread origins: keyed by origin
-  by_eye,        // rays from a few points apart (several cameras): keyed by point, then direction
+enum class RaySortKey {
+  none,                // incoherent: traced one by one in input order, as sorting would not pay
+  direction,           // origins close together (rays from one eye): keyed by direction
+  origin,              // nearly parallel rays from spread origins: keyed by origin
+  eye_then_direction,  // rays from a few points apart (several cameras): keyed by point, then direction
 };
 
-struct RayOrdering {
+struct RaySortPlan {
   static constexpr unsigned kMaxEyes = 8;
-  RayOrder order = RayOrder::input;
-  float lo[3] = {0, 0, 0}, cells_per_unit[3] = {0, 0, 0};  // the origins' grid, for by_origin
+  RaySortKey key_kind = RaySortKey::none;
+  float lo[3] = {0, 0, 0}, cells_per_unit[3] = {0, 0, 0};  // the origins' grid, for origin keys
   float spread = 0;  // how far apart a coherent packet's origins may be, in every axis
-  // by_eye: the points rays start from (found in a sample), and how near a ray's origin must be.
+  // eye_then_direction: the points rays start from (found in a sample), and how near a ray's origin must be.
   float eyes[kMaxEyes][3] = {};
   unsigned eye_count = 0;
   float eye_radius = 0;
@@ -39,11 +39,11 @@ struct RayOrdering {
 
 // Looks at the batch (its origins' extent, and a sample of its rays) to choose an order.
 // scene_size is the diagonal of the scene's bounds.
-RayOrdering plan_ray_order(Context& context, const rp_ray* rays, size_t n, float scene_size);
+RaySortPlan plan_ray_sort(Context& context, const rp_ray* rays, size_t n, float scene_size);
 
 // Whether the valid lanes of a packet (valid[i] == -1; unit directions) point within about two
-// degrees of each other and start within `spread` of each other: incoherent packets measured
-// 1.7-2.8x slower than the same rays traced one by one.
+// degrees of each other and start within `spread` of each other: an incoherent packet is slower
+// than its rays traced one by one.
 bool packet_coherent(const Ray* rays, const int* valid, size_t n, float spread);
 
 }  // namespace rp

@@ -1,4 +1,4 @@
-#include "ray_order.hpp"
+#include "ray_sort.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>
@@ -20,13 +20,13 @@ constexpr uint32_t kOriginCells = 64;
 // The coarse grids that a sample of the batch is counted on to judge its coherence.
 constexpr uint32_t kCoarseDirectionCells = 16, kCoarseOriginCells = 16;
 constexpr size_t kCoarseDirectionCount = 6 * kCoarseDirectionCells * kCoarseDirectionCells;
-// by_eye: each eye's directions binned finer than the coarse grid, coarser than by_direction's (one
-// camera of several has fewer rays; 96 keeps the key space near by_direction's).
+// eye_then_direction: each eye's directions binned finer than the coarse grid and coarser than
+// direction keys (one camera of several has fewer rays; 96 keeps the key space near theirs).
 constexpr uint32_t kEyeDirectionCells = 96;
 constexpr size_t kEyeDirectionCount = 6 * kEyeDirectionCells * kEyeDirectionCells;
 constexpr size_t kSample = 4096;
-// Smaller batches are not sorted: the key space is large (393k direction cells), and 64k camera
-// rays sorted measured x0.70-1.19 of the same traced one by one, 256k x0.94-1.81, 1M x0.99-2.03.
+// Smaller batches are not sorted: the key space is large (393k direction cells), and below this
+// sorting did not pay (bench/PERFORMANCE.md).
 constexpr size_t kMinSorted = size_t(1) << 18;
 static_assert(kMinSorted >= 2 * kSample, "the sample of pairs is sized for batches this large");
 
@@ -80,14 +80,14 @@ Extent origin_extent(Context& context, const rp_ray* rays, size_t n) {
 
 }  // namespace
 
-size_t RayOrdering::key_count() const {
-  if (order == RayOrder::by_direction) return 6 * kDirectionCells * kDirectionCells;
-  if (order == RayOrder::by_origin) return size_t(kOriginCells) * kOriginCells * kOriginCells;
-  if (order == RayOrder::by_eye) return (kMaxEyes + 1) * kEyeDirectionCount;
+size_t RaySortPlan::key_count() const {
+  if (key_kind == RaySortKey::direction) return 6 * kDirectionCells * kDirectionCells;
+  if (key_kind == RaySortKey::origin) return size_t(kOriginCells) * kOriginCells * kOriginCells;
+  if (key_kind == RaySortKey::eye_then_direction) return (kMaxEyes + 1) * kEyeDirectionCount;
   return 1;
 }
 
-unsigned RayOrdering::eye_of(const float origin[3]) const {
+unsigned RaySortPlan::eye_of(const float origin[3]) const {
   for (unsigned e = 0; e < eye_count; ++e)
     if (std::fabs(origin[0] - eyes[e][0]) <= eye_radius && std::fabs(origin[1] - eyes[e][1]) <= eye_radius &&
         std::fabs(origin[2] - eyes[e][2]) <= eye_radius)
@@ -95,11 +95,11 @@ unsigned RayOrdering::eye_of(const float origin[3]) const {
   return eye_count;  // also for NaN
 }
 
-uint32_t RayOrdering::key(const rp_ray& ray) const {
-  if (order == RayOrder::by_direction) return direction_cell(ray.direction, kDirectionCells);
-  if (order == RayOrder::by_eye)
+uint32_t RaySortPlan::key(const rp_ray& ray) const {
+  if (key_kind == RaySortKey::direction) return direction_cell(ray.direction, kDirectionCells);
+  if (key_kind == RaySortKey::eye_then_direction)
     return eye_of(ray.origin) * uint32_t(kEyeDirectionCount) + direction_cell(ray.direction, kEyeDirectionCells);
-  if (order != RayOrder::by_origin) return 0;
+  if (key_kind != RaySortKey::origin) return 0;
   uint32_t key = 0;
   for (int k = 0; k < 3; ++k)
     key |= morton_spread(grid_cell((ray.origin[k] - lo[k]) * cells_per_unit[k], kOriginCells), 6) << k;
@@ -112,8 +112,8 @@ uint32_t RayOrdering::key(const rp_ray& ray) const {
 // and many to each region of origins; or rays from at most kMaxEyes points (several cameras'
 // rays in one batch: every sampled origin within 1% of the batch's extent of one of them) and
 // many to each point and direction. Anything else, random rays above all, is traced in input order.
-RayOrdering plan_ray_order(Context& context, const rp_ray* rays, size_t n, float scene_size) {
-  RayOrdering plan;
+RaySortPlan plan_ray_sort(Context& context, const rp_ray* rays, size_t n, float scene_size) {
+  RaySortPlan plan;
   if (n < kMinSorted) return plan;
   const Extent extent = origin_extent(context, rays, n);
   float widest = 0.0f;
@@ -145,7 +145,7 @@ RayOrdering plan_ray_order(Context& context, const rp_ray* rays, size_t n, float
     origins.set(cell);
     unsigned eye = plan.eye_of(r.origin);
     if (eye == plan.eye_count) {
-      if (plan.eye_count == RayOrdering::kMaxEyes) {
+      if (plan.eye_count == RaySortPlan::kMaxEyes) {
         few_eyes = false;
         continue;
       }
@@ -159,16 +159,16 @@ RayOrdering plan_ray_order(Context& context, const rp_ray* rays, size_t n, float
   const double direction_cells = double(std::max<size_t>(directions.count(), 1));
   const double origin_cells = double(std::max<size_t>(origins.count(), 1));
   if (widest <= 0.01f * scene_size || widest == 0.0f) {
-    if (double(n) / direction_cells >= 1000.0) plan.order = RayOrder::by_direction;
+    if (double(n) / direction_cells >= 1000.0) plan.key_kind = RaySortKey::direction;
   } else if (direction_cells <= 4 && double(n) / origin_cells >= 1024.0) {
-    plan.order = RayOrder::by_origin;
+    plan.key_kind = RaySortKey::origin;
     for (int k = 0; k < 3; ++k) {
       const float size = extent.hi[k] - extent.lo[k];
       plan.lo[k] = extent.lo[k];
       plan.cells_per_unit[k] = size > 0.0f ? float(kOriginCells) / size : 0.0f;
     }
   } else if (few_eyes && double(n) / double(std::max<size_t>(eye_directions, 1)) >= 1000.0) {
-    plan.order = RayOrder::by_eye;
+    plan.key_kind = RaySortKey::eye_then_direction;
   }
   return plan;
 }

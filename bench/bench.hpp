@@ -1,0 +1,85 @@
+// The million-click benchmark's driver: what it measures, shared by main.cpp (the run and its
+// scenes), picking.cpp (rp_pick rows, latency, allocations), world_rays.cpp (rp_intersect) and
+// commits.cpp (scenes in motion, instancing memory, glTF loading). Only raypick's public API.
+#pragma once
+
+#include "naive.hpp"
+#include "report.hpp"
+#include "scenes.hpp"
+
+#include <raypick/raypick.h>
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+namespace bench {
+
+using Clock = std::chrono::steady_clock;
+inline double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+double median(std::vector<double> values);
+double percentile(std::vector<double> values, double p);
+Spread spread_of(const std::vector<double>& clicks_per_second);
+// Resident memory after handing freed heap back to the system, so that a scene's growth is not
+// hidden by memory an earlier scene freed.
+double resident_mib();
+
+struct Options {
+  bool quick = false;
+  std::string out = "bench-report";
+};
+
+struct Settings {
+  size_t clicks;
+  int batches;
+  int terrain_grid, mixed_grid;
+  size_t shapes, mixed_spheres;
+  std::vector<size_t> scaling;
+  int latency_samples;
+};
+
+struct Progress {
+  int done = 0, total = 0;
+  void step(const std::string& what);
+};
+
+class Bench {
+ public:
+  explicit Bench(const Options& options);
+  ~Bench();
+  Bench(const Bench&) = delete;
+  Bench& operator=(const Bench&) = delete;
+  void run();
+
+ private:
+  // picking.cpp: builds the scene and measures it: every distribution (all_distributions) or
+  // uniform only, the brute force for a sphere scene of the scaling series, latency and
+  // allocations on the main scenes.
+  void scene_rows(const std::string& name, const SceneData& data, bool all_distributions, bool scaling);
+  Row measure(rp_scene scene, rp_scene one_thread_scene, const NaiveScene& naive, const std::string& name,
+              size_t primitives, const std::vector<float>& xy, Distribution distribution);
+  double brute_force(const std::vector<rp_sphere>& spheres);
+  void latency(rp_scene scene, const NaiveScene& naive, const std::string& name);
+  void allocations(rp_scene scene);
+  // world_rays.cpp
+  void world_rays();
+  // commits.cpp
+  void moving_spheres();
+  void instancing_memory();
+  void gltf_loading();
+
+  rp_scene build(rp_context context, const SceneData& data);
+
+  Options options_;
+  Settings settings_;
+  rp_context context_ = nullptr, one_thread_ = nullptr;
+  rp_camera camera_;
+  std::vector<std::vector<float>> clicks_;
+  std::vector<rp_hit> hits_;
+  Report report_;
+  Progress progress_;
+};
+
+}  // namespace bench

@@ -1,0 +1,148 @@
+// Scenes that change: a commit after moving 10% of the spheres against a full rebuild; memory of
+// many instances against one; a glTF file of about 1M triangles.
+#include "bench.hpp"
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+namespace bench {
+
+void Bench::moving_spheres() {
+  progress_.step("commit after moving 10% of the spheres");
+  const size_t n = settings_.shapes;
+  SceneData data;
+  data.spheres = make_spheres(n, 7, 1);
+  std::vector<rp_sphere>& spheres = data.spheres;
+  rp_scene scene = build(context_, data);
+  std::vector<double> refit, rebuild;
+  std::vector<rp_sphere> moved;
+  double first_move = 0;
+  check(rp_context_enable_stats(context_, 1), "enabling stats");
+  for (int round = 0; round < 6; ++round) {
+    moved.clear();
+    for (size_t i = size_t(round); i < n; i += 10) {
+      spheres[i].center[1] += 0.5f;
+      moved.push_back(spheres[i]);
+    }
+    check(rp_scene_update_spheres(scene, moved.data(), moved.size()), "moving spheres");
+    Clock::time_point start = Clock::now();
+    check(rp_scene_commit(scene), "committing the move");
+    const double ms = 1e3 * seconds_since(start);
+    if (round == 0)
+      first_move = ms;  // the first move rebuilds once into a refittable structure
+    else
+      refit.push_back(ms);
+    start = Clock::now();
+    rp_scene fresh = build(context_, data);
+    rebuild.push_back(1e3 * seconds_since(start));
+    if (round == 5) {
+      // What the refittable structure costs in tracing, against the freshly built one.
+      std::vector<double> moving, still;
+      for (int b = 0; b < settings_.batches; ++b) {
+        start = Clock::now();
+        rp_pick(scene, &camera_, clicks_[0].data(), settings_.clicks, hits_.data(), nullptr);
+        moving.push_back(double(settings_.clicks) / seconds_since(start) / 1e6);
+        start = Clock::now();
+        rp_pick(fresh, &camera_, clicks_[0].data(), settings_.clicks, hits_.data(), nullptr);
+        still.push_back(double(settings_.clicks) / seconds_since(start) / 1e6);
+      }
+      report_.figures.push_back({"rp_pick on the moved (refittable) spheres", median(moving), "Mclk/s",
+                                 "the same spheres built fresh", median(still)});
+    }
+    rp_scene_destroy(fresh);
+  }
+  rp_stats stats;
+  check(rp_context_get_stats(context_, &stats, sizeof stats), "reading stats");
+  check(rp_context_enable_stats(context_, 0), "disabling stats");
+  report_.figures.push_back({"commit after moving 10% of " + std::to_string(n) + " spheres (refit, median)",
+                             median(refit), "ms", "full rebuild of the same scene", median(rebuild)});
+  report_.figures.push_back({"first commit after a move (rebuilds as refittable)", first_move, "ms",
+                             "full rebuild of the same scene", median(rebuild)});
+  report_.figures.push_back({"of the 5 later moves' commits, refitted in place (rp_stats)", double(stats.refits),
+                             "commits", "", 0});
+  rp_scene_destroy(scene);
+}
+
+void Bench::instancing_memory() {
+  progress_.step("memory of instances");
+  const int columns = options_.quick ? 20 : 72;  // 2 * 71^2 = 10,082 triangles
+  const size_t count = options_.quick ? 100 : 10000;
+  SceneData one, many;
+  one.instances.grid = many.instances.grid = make_grid(columns, 8, 2, 5);
+  one.instances.transforms = random_placements(1, 21);
+  many.instances.transforms = random_placements(count, 22);
+  const size_t triangles = one.instances.grid.indices.size() / 3;
+  const double before = resident_mib();
+  rp_scene one_scene = build(context_, one);
+  const double with_one = resident_mib();
+  rp_scene many_scene;
+  check(rp_scene_create(context_, &many_scene), "creating a scene");
+  add_to(many, context_, many_scene);
+  Clock::time_point start = Clock::now();
+  check(rp_scene_commit(many_scene), "committing");
+  const double commit_ms = 1e3 * seconds_since(start);
+  const double with_many = resident_mib();
+  const std::string label = std::to_string(count) + " instances of a " + std::to_string(triangles) + "-triangle mesh";
+  report_.figures.push_back({"memory of " + label, with_many - with_one + (with_one - before), "MiB",
+                             "one copy of the mesh (prototype + 1 instance)", with_one - before});
+  report_.figures.push_back({"memory per instance", (with_many - with_one) * 1024 * 1024 / double(count), "bytes",
+                             "memory per triangle of one copy", (with_one - before) * 1024 * 1024 / double(triangles)});
+  // Moving every instance touches only the top level.
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<float> jitter(-1, 1);
+  for (size_t i = 0; i < count; ++i) {
+    const glm::mat4 m =
+        glm::translate(glm::mat4(1), glm::vec3(jitter(rng) * 400, jitter(rng) * 75 + 75, jitter(rng) * 400));
+    check(rp_scene_set_transform(many_scene, 1 + i, glm::value_ptr(m)), "moving an instance");
+  }
+  start = Clock::now();
+  check(rp_scene_commit(many_scene), "committing the moves");
+  report_.figures.push_back({"commit after moving all " + std::to_string(count) + " instances",
+                             1e3 * seconds_since(start), "ms", "first commit of those instances", commit_ms});
+  rp_scene_destroy(many_scene);
+  rp_scene_destroy(one_scene);
+}
+
+void Bench::gltf_loading() {
+  progress_.step("loading a glTF file");
+  const int columns = options_.quick ? 100 : 708;
+  const Grid grid = make_grid(columns, 1000, 20, 0);
+  const std::string glb = make_glb(grid);
+  const size_t triangles = grid.indices.size() / 3;
+  std::filesystem::create_directories(options_.out);
+  const std::string path = options_.out + "/terrain.glb";
+  std::ofstream(path, std::ios::binary).write(glb.data(), std::streamsize(glb.size()));
+  const double before = resident_mib();
+  rp_scene scene;
+  check(rp_scene_create(context_, &scene), "creating a scene");
+  Clock::time_point start = Clock::now();
+  rp_gltf_info info;
+  check(rp_scene_add_gltf(scene, path.c_str(), nullptr, &info), "loading the glTF file");
+  const double load_ms = 1e3 * seconds_since(start);
+  start = Clock::now();
+  check(rp_scene_commit(scene), "committing");
+  const double commit_ms = 1e3 * seconds_since(start);
+  const double after = resident_mib();
+  // The same triangles added directly, for comparison.
+  SceneData direct_data;
+  direct_data.meshes.push_back({grid, 0});
+  start = Clock::now();
+  rp_scene direct = build(context_, direct_data);
+  const double direct_ms = 1e3 * seconds_since(start);
+  const std::string label = "glTF of " + std::to_string(info.triangle_count) + " triangles (" +
+                            std::to_string(glb.size() / (1024 * 1024)) + " MiB .glb)";
+  report_.figures.push_back({"load + commit of a " + label, load_ms + commit_ms, "ms",
+                             "rp_scene_add_mesh + commit of the same", direct_ms});
+  report_.figures.push_back({"of which rp_scene_add_gltf (read, check, build the mesh)", load_ms, "ms", "", 0});
+  report_.figures.push_back({"memory of the loaded glTF scene, per triangle",
+                             (after - before) * 1024 * 1024 / double(triangles), "bytes", "", 0});
+  rp_scene_destroy(direct);
+  rp_scene_destroy(scene);
+  std::filesystem::remove(path);
+}
+
+}  // namespace bench

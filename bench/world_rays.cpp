@@ -1,0 +1,63 @@
+// rp_intersect against the naive loop over the same rays, alternating batch by batch: the
+// uniform clicks' camera rays handed over as world rays, the same clicks shared out among four
+// cameras in turn (four viewports' clicks in one batch), parallel rays straight down from random
+// points above the scene, and random rays (which raypick traces one by one, unsorted).
+#include "bench.hpp"
+
+#include <cmath>
+#include <random>
+#include <utility>
+
+namespace bench {
+
+void Bench::world_rays() {
+  const size_t n = settings_.clicks;
+  std::vector<rp_ray> camera_rays(n), four_cameras(n), parallel(n), random_rays(n);
+  const rp_camera cameras[4] = {camera_from(0, 450, 650), camera_from(650, 450, -50), camera_from(0, 450, -750),
+                                camera_from(-650, 450, -50)};
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<float> across(-500, 500), height(0, 150), unit(-1, 1);
+  for (size_t i = 0; i < n; ++i) {
+    check(rp_camera_ray(&camera_, clicks_[0][2 * i], clicks_[0][2 * i + 1], &camera_rays[i]), "making a world ray");
+    check(rp_camera_ray(&cameras[i % 4], clicks_[0][2 * i], clicks_[0][2 * i + 1], &four_cameras[i]),
+          "making a world ray");
+    parallel[i] = rp_ray{{across(rng), 400, across(rng)}, {0, -1, 0}, 0, INFINITY};
+    random_rays[i] = rp_ray{{across(rng), height(rng), across(rng)}, {unit(rng), unit(rng), unit(rng)}, 0, INFINITY};
+  }
+  struct Case {
+    std::string name;
+    SceneData data;
+    std::vector<std::pair<std::string, const std::vector<rp_ray>*>> rays;
+  };
+  std::vector<Case> cases(2);
+  cases[0].name = "terrain";
+  cases[0].data.meshes.push_back({make_terrain(settings_.terrain_grid), 1});
+  cases[0].rays = {{"the uniform clicks as world rays", &camera_rays},
+                   {"the same clicks from four cameras", &four_cameras},
+                   {"parallel rays from above", &parallel},
+                   {"random rays", &random_rays}};
+  cases[1].name = "spheres";
+  cases[1].data.spheres = make_spheres(settings_.shapes, 7, 1);
+  cases[1].rays = {{"the uniform clicks as world rays", &camera_rays}};
+  for (const Case& c : cases) {
+    progress_.step("rp_intersect on " + c.name);
+    rp_scene scene = build(context_, c.data);
+    const NaiveScene naive(c.data);
+    for (const auto& [what, rays] : c.rays) {
+      std::vector<double> ours, theirs;
+      for (int b = 0; b < settings_.batches; ++b) {
+        Clock::time_point start = Clock::now();
+        check(rp_intersect(scene, rays->data(), rays->size(), hits_.data(), nullptr), "rp_intersect");
+        ours.push_back(double(rays->size()) / seconds_since(start) / 1e6);
+        start = Clock::now();
+        naive.intersect(rays->data(), rays->size(), hits_.data());
+        theirs.push_back(double(rays->size()) / seconds_since(start) / 1e6);
+      }
+      report_.figures.push_back({"rp_intersect on " + c.name + ", " + what, median(ours), "Mray/s",
+                                 "the naive loop over the same rays", median(theirs)});
+    }
+    rp_scene_destroy(scene);
+  }
+}
+
+}  // namespace bench
