@@ -1,5 +1,5 @@
-// glTF 2.0 files through tinygltf: every mesh becomes a level (built once), every node that
-// uses it an instance of that level placed by the node's world transform.
+// glTF 2.0 files through tinygltf: every mesh becomes a BLAS (built once), every node that uses
+// it an instance of that BLAS placed by the node's world transform.
 #pragma once
 
 #include "blas.hpp"
