@@ -179,7 +179,7 @@ rp_result rp_scene_add_spheres(rp_scene scene, const rp_sphere* spheres, size_t 
 rp_result rp_scene_add_aabbs(rp_scene scene, const rp_aabb* boxes, size_t count) {
   return guarded(__func__, [&] {
     require(scene, "scene");
-    require_array(boxes, count, sizeof(rp_aabb), "boxes");
+    require_array(boxes, count, sizeof(rp_aabb), "aabbs");
     scene->scene.add_aabbs(boxes, count);
   });
 }
@@ -187,7 +187,7 @@ rp_result rp_scene_add_aabbs(rp_scene scene, const rp_aabb* boxes, size_t count)
 rp_result rp_scene_add_obbs(rp_scene scene, const rp_obb* boxes, size_t count) {
   return guarded(__func__, [&] {
     require(scene, "scene");
-    require_array(boxes, count, sizeof(rp_obb), "boxes");
+    require_array(boxes, count, sizeof(rp_obb), "obbs");
     scene->scene.add_obbs(boxes, count);
   });
 }
@@ -215,59 +215,59 @@ rp_result rp_prototype_create(rp_context context, rp_prototype* out) {
   });
 }
 
-void rp_prototype_destroy(rp_prototype p) { delete p; }
+void rp_prototype_destroy(rp_prototype prototype) { delete prototype; }
 
-rp_result rp_prototype_add_spheres(rp_prototype p, const rp_sphere* spheres, size_t count) {
+rp_result rp_prototype_add_spheres(rp_prototype prototype, const rp_sphere* spheres, size_t count) {
   return guarded(__func__, [&] {
-    require(p, "prototype");
+    require(prototype, "prototype");
     require_array(spheres, count, sizeof(rp_sphere), "spheres");
-    p->prototype.add_spheres(spheres, count);
+    prototype->prototype.add_spheres(spheres, count);
   });
 }
 
-rp_result rp_prototype_add_aabbs(rp_prototype p, const rp_aabb* boxes, size_t count) {
+rp_result rp_prototype_add_aabbs(rp_prototype prototype, const rp_aabb* boxes, size_t count) {
   return guarded(__func__, [&] {
-    require(p, "prototype");
-    require_array(boxes, count, sizeof(rp_aabb), "boxes");
-    p->prototype.add_aabbs(boxes, count);
+    require(prototype, "prototype");
+    require_array(boxes, count, sizeof(rp_aabb), "aabbs");
+    prototype->prototype.add_aabbs(boxes, count);
   });
 }
 
-rp_result rp_prototype_add_obbs(rp_prototype p, const rp_obb* boxes, size_t count) {
+rp_result rp_prototype_add_obbs(rp_prototype prototype, const rp_obb* boxes, size_t count) {
   return guarded(__func__, [&] {
-    require(p, "prototype");
-    require_array(boxes, count, sizeof(rp_obb), "boxes");
-    p->prototype.add_obbs(boxes, count);
+    require(prototype, "prototype");
+    require_array(boxes, count, sizeof(rp_obb), "obbs");
+    prototype->prototype.add_obbs(boxes, count);
   });
 }
 
-rp_result rp_prototype_add_mesh(rp_prototype p, const rp_mesh* mesh) {
+rp_result rp_prototype_add_mesh(rp_prototype prototype, const rp_mesh* mesh) {
   return guarded(__func__, [&] {
-    require(p, "prototype");
+    require(prototype, "prototype");
     require(mesh, "mesh");
-    p->prototype.add_mesh(*mesh);
+    prototype->prototype.add_mesh(*mesh);
   });
 }
 
-rp_result rp_prototype_commit(rp_prototype p) {
+rp_result rp_prototype_commit(rp_prototype prototype) {
   return guarded(__func__, [&] {
-    require(p, "prototype");
-    p->prototype.commit();
+    require(prototype, "prototype");
+    prototype->prototype.commit();
   });
 }
 
-rp_result rp_scene_add_instance(rp_scene scene, rp_prototype p, const float transform[16], rp_id id) {
+rp_result rp_scene_add_instance(rp_scene scene, rp_prototype prototype, const float transform[16], rp_id id) {
   return guarded(__func__, [&] {
     require(scene, "scene");
-    require(p, "prototype");
+    require(prototype, "prototype");
     require(transform, "transform");
     const glm::dmat4 placed = rp::affine_transform(transform, "transform");
-    std::shared_ptr<const rp::Blas> level = p->prototype.committed();
-    if (!level)
+    std::shared_ptr<const rp::Blas> blas = prototype->prototype.committed();
+    if (!blas)
       rp::fail(RP_ERROR_INVALID_OPERATION, "the prototype was never committed; call rp_prototype_commit first");
-    if (p->prototype.context() != scene->scene.shared_context())
+    if (prototype->prototype.context() != scene->scene.shared_context())
       rp::fail(RP_ERROR_INVALID_OPERATION, "the prototype belongs to another context than the scene");
-    scene->scene.add_instances({rp::NewInstance{std::move(level), placed, id}}, "instance");
+    scene->scene.add_instances({rp::NewInstance{std::move(blas), placed, id}}, "instance");
   });
 }
 
@@ -290,7 +290,7 @@ rp_result rp_scene_update_spheres(rp_scene scene, const rp_sphere* spheres, size
 rp_result rp_scene_update_aabbs(rp_scene scene, const rp_aabb* boxes, size_t count) {
   return guarded(__func__, [&] {
     require(scene, "scene");
-    require_array(boxes, count, sizeof(rp_aabb), "boxes");
+    require_array(boxes, count, sizeof(rp_aabb), "aabbs");
     scene->scene.update_aabbs(boxes, count);
   });
 }
@@ -298,7 +298,7 @@ rp_result rp_scene_update_aabbs(rp_scene scene, const rp_aabb* boxes, size_t cou
 rp_result rp_scene_update_obbs(rp_scene scene, const rp_obb* boxes, size_t count) {
   return guarded(__func__, [&] {
     require(scene, "scene");
-    require_array(boxes, count, sizeof(rp_obb), "boxes");
+    require_array(boxes, count, sizeof(rp_obb), "obbs");
     scene->scene.update_obbs(boxes, count);
   });
 }

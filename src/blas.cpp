@@ -54,9 +54,9 @@ RTCGeometry refittable(RTCGeometry geometry, bool dynamic) {
 template <class Prim>
 void store_spatially(Context& context, ShapeSet<Prim>& set) {
   const size_t n = set.prims.size();
-  std::vector<float> centres(3 * n);
-  for (size_t i = 0; i < n; ++i) centre_of(set.prims[i], &centres[3 * i]);
-  set.source = spatial_order(context, centres.data(), n);
+  std::vector<float> centers(3 * n);
+  for (size_t i = 0; i < n; ++i) center_of(set.prims[i], &centers[3 * i]);
+  set.source = spatial_order(context, centers.data(), n);
   std::vector<Prim> prims(n);
   std::vector<rp_id> ids(n);
   for (size_t i = 0; i < n; ++i) {

@@ -32,13 +32,13 @@ void Prototype::add_spheres(const rp_sphere* spheres, size_t count) {
 }
 
 void Prototype::add_aabbs(const rp_aabb* boxes, size_t count) {
-  const std::vector<AabbPrim> prims = make_aabb_prims(boxes, count, "boxes");
+  const std::vector<AabbPrim> prims = make_aabb_prims(boxes, count, "aabbs");
   std::lock_guard<std::mutex> lock(mutex_);
   append(pending_.aabbs, prims);
 }
 
 void Prototype::add_obbs(const rp_obb* boxes, size_t count) {
-  const std::vector<ObbPrim> prims = make_obb_prims(boxes, count, "boxes");
+  const std::vector<ObbPrim> prims = make_obb_prims(boxes, count, "obbs");
   std::lock_guard<std::mutex> lock(mutex_);
   append(pending_.obbs, prims);
 }

@@ -80,15 +80,15 @@ void Scene::add_spheres(const rp_sphere* spheres, size_t count) {
 }
 
 void Scene::add_aabbs(const rp_aabb* boxes, size_t count) {
-  std::vector<AabbPrim> prims = make_aabb_prims(boxes, count, "boxes");
+  std::vector<AabbPrim> prims = make_aabb_prims(boxes, count, "aabbs");
   std::lock_guard<std::mutex> lock(edit_mutex_);
-  append(aabbs_, Kind::aabb, std::move(prims), boxes, count, "boxes");
+  append(aabbs_, Kind::aabb, std::move(prims), boxes, count, "aabbs");
 }
 
 void Scene::add_obbs(const rp_obb* boxes, size_t count) {
-  std::vector<ObbPrim> prims = make_obb_prims(boxes, count, "boxes");
+  std::vector<ObbPrim> prims = make_obb_prims(boxes, count, "obbs");
   std::lock_guard<std::mutex> lock(edit_mutex_);
-  append(obbs_, Kind::obb, std::move(prims), boxes, count, "boxes");
+  append(obbs_, Kind::obb, std::move(prims), boxes, count, "obbs");
 }
 
 void Scene::add_mesh(const rp_mesh& mesh) {
@@ -186,15 +186,15 @@ void Scene::update_spheres(const rp_sphere* spheres, size_t count) {
 }
 
 void Scene::update_aabbs(const rp_aabb* boxes, size_t count) {
-  std::vector<AabbPrim> prims = make_aabb_prims(boxes, count, "boxes");
+  std::vector<AabbPrim> prims = make_aabb_prims(boxes, count, "aabbs");
   std::lock_guard<std::mutex> lock(edit_mutex_);
-  update(aabbs_, Kind::aabb, std::move(prims), boxes, count, "boxes");
+  update(aabbs_, Kind::aabb, std::move(prims), boxes, count, "aabbs");
 }
 
 void Scene::update_obbs(const rp_obb* boxes, size_t count) {
-  std::vector<ObbPrim> prims = make_obb_prims(boxes, count, "boxes");
+  std::vector<ObbPrim> prims = make_obb_prims(boxes, count, "obbs");
   std::lock_guard<std::mutex> lock(edit_mutex_);
-  update(obbs_, Kind::obb, std::move(prims), boxes, count, "boxes");
+  update(obbs_, Kind::obb, std::move(prims), boxes, count, "obbs");
 }
 
 void Scene::set_enabled(rp_id id, bool enabled) {

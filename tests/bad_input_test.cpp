@@ -84,8 +84,8 @@ TEST_F(BadInput, NullHandlesAndArrays) {
   const rp_sphere sphere = {{0, 0, 0}, 1, 100};
   expect_error(rp_scene_add_spheres(nullptr, &sphere, 1), RP_ERROR_INVALID_ARGUMENT, "scene is NULL");
   expect_error(rp_scene_add_spheres(scene, nullptr, 3), RP_ERROR_INVALID_ARGUMENT, "spheres is NULL but count is 3");
-  expect_error(rp_scene_add_aabbs(scene, nullptr, 1), RP_ERROR_INVALID_ARGUMENT, "boxes is NULL");
-  expect_error(rp_scene_add_obbs(scene, nullptr, 1), RP_ERROR_INVALID_ARGUMENT, "boxes is NULL");
+  expect_error(rp_scene_add_aabbs(scene, nullptr, 1), RP_ERROR_INVALID_ARGUMENT, "aabbs is NULL");
+  expect_error(rp_scene_add_obbs(scene, nullptr, 1), RP_ERROR_INVALID_ARGUMENT, "obbs is NULL");
   expect_error(rp_scene_add_mesh(scene, nullptr), RP_ERROR_INVALID_ARGUMENT, "mesh is NULL");
   expect_error(rp_scene_commit(nullptr), RP_ERROR_INVALID_ARGUMENT, "scene is NULL");
   rp_scene out = nullptr;
@@ -147,22 +147,22 @@ TEST_F(BadInput, FailureOnTheLastOfTenThousandAddsNothing) {
 TEST_F(BadInput, BoxValues) {
   rp_aabb aabbs[2] = {{{0, 0, 0}, {1, 1, 1}, 100}, {{0, 2, 0}, {1, 1, 1}, 101}};
   expect_error(rp_scene_add_aabbs(scene, aabbs, 2), RP_ERROR_INVALID_ARGUMENT,
-               "boxes[1].min[1] is 2, greater than max[1] 1");
+               "aabbs[1].min[1] is 2, greater than max[1] 1");
   aabbs[1].min[1] = 0;
   aabbs[1].max[0] = kNaN;
-  expect_error(rp_scene_add_aabbs(scene, aabbs, 2), RP_ERROR_INVALID_ARGUMENT, "boxes[1].max[0] is nan");
+  expect_error(rp_scene_add_aabbs(scene, aabbs, 2), RP_ERROR_INVALID_ARGUMENT, "aabbs[1].max[0] is nan");
 
   rp_obb obbs[2] = {{{0, 0, 0}, {1, 1, 1}, {0, 0, 0, 1}, 100}, {{0, 0, 0}, {1, 1, 1}, {0, 0, 0, 0}, 101}};
-  expect_error(rp_scene_add_obbs(scene, obbs, 2), RP_ERROR_INVALID_ARGUMENT, "boxes[1].rotation is a zero quaternion");
+  expect_error(rp_scene_add_obbs(scene, obbs, 2), RP_ERROR_INVALID_ARGUMENT, "obbs[1].rotation is a zero quaternion");
   obbs[1].rotation[3] = 1;
   obbs[0].half_extents[2] = -0.5f;
-  expect_error(rp_scene_add_obbs(scene, obbs, 2), RP_ERROR_INVALID_ARGUMENT, "boxes[0].half_extents[2] is -0.5");
+  expect_error(rp_scene_add_obbs(scene, obbs, 2), RP_ERROR_INVALID_ARGUMENT, "obbs[0].half_extents[2] is -0.5");
   obbs[0].half_extents[2] = 1;
   obbs[1].rotation[0] = kInf;
-  expect_error(rp_scene_add_obbs(scene, obbs, 2), RP_ERROR_INVALID_ARGUMENT, "boxes[1].rotation[0] is inf");
+  expect_error(rp_scene_add_obbs(scene, obbs, 2), RP_ERROR_INVALID_ARGUMENT, "obbs[1].rotation[0] is inf");
   obbs[1].rotation[0] = 0;
   obbs[1].center[0] = kNaN;
-  expect_error(rp_scene_add_obbs(scene, obbs, 2), RP_ERROR_INVALID_ARGUMENT, "boxes[1].center[0] is nan");
+  expect_error(rp_scene_add_obbs(scene, obbs, 2), RP_ERROR_INVALID_ARGUMENT, "obbs[1].center[0] is nan");
   expect_unchanged();
 }
 
@@ -206,7 +206,7 @@ TEST_F(BadInput, Ids) {
   expect_error(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), RP_ERROR_INVALID_OPERATION,
                "spheres[2].id is RP_INVALID_ID");
   const rp_aabb aabb = {{0, 0, 0}, {1, 1, 1}, 1};  // the sphere's id, on another kind
-  expect_error(rp_scene_add_aabbs(scene, &aabb, 1), RP_ERROR_INVALID_OPERATION, "boxes[0].id 1 is already used");
+  expect_error(rp_scene_add_aabbs(scene, &aabb, 1), RP_ERROR_INVALID_OPERATION, "aabbs[0].id 1 is already used");
   const float vertices[] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
   const uint32_t indices[] = {0, 1, 2};
   const rp_mesh mesh = {vertices, 3, 0, indices, 1, 2};
@@ -215,7 +215,7 @@ TEST_F(BadInput, Ids) {
   const rp_sphere pending = {{0, 0, 50}, 1, 500};
   ASSERT_EQ(rp_scene_add_spheres(scene, &pending, 1), RP_OK);
   const rp_obb clash = {{0, 0, 0}, {1, 1, 1}, {0, 0, 0, 1}, 500};
-  expect_error(rp_scene_add_obbs(scene, &clash, 1), RP_ERROR_INVALID_OPERATION, "boxes[0].id 500 is already used");
+  expect_error(rp_scene_add_obbs(scene, &clash, 1), RP_ERROR_INVALID_OPERATION, "obbs[0].id 500 is already used");
   expect_unchanged();  // the pending sphere is behind the probes
 }
 
@@ -374,11 +374,11 @@ TEST_F(BadInput, GeometryBeyondEmbreesRangeIsRefused) {
   expect_error(rp_scene_add_spheres(scene, &far_sphere, 1), RP_ERROR_INVALID_ARGUMENT, "spheres[0] reaches 1.9e+18");
   expect_error(rp_scene_add_spheres(scene, &far_sphere, 1), RP_ERROR_INVALID_ARGUMENT, "on axis 0" + beyond);
   const rp_aabb far_box = {{0, 0, 0}, {1, 3e18f, 1}, 51};
-  expect_error(rp_scene_add_aabbs(scene, &far_box, 1), RP_ERROR_INVALID_ARGUMENT, "boxes[0] reaches 3e+18");
+  expect_error(rp_scene_add_aabbs(scene, &far_box, 1), RP_ERROR_INVALID_ARGUMENT, "aabbs[0] reaches 3e+18");
   expect_error(rp_scene_add_aabbs(scene, &far_box, 1), RP_ERROR_INVALID_ARGUMENT, "on axis 1" + beyond);
-  // Its centre is in range, its turned corners are not.
+  // Its center is in range, its turned corners are not.
   const rp_obb far_obb = {{0, 0, -1.74e18f}, {1e17f, 1e17f, 1e17f}, {0.38268343f, 0, 0, 0.92387953f}, 52};
-  expect_error(rp_scene_add_obbs(scene, &far_obb, 1), RP_ERROR_INVALID_ARGUMENT, "boxes[0] reaches -1.881e+18 on axis 2");
+  expect_error(rp_scene_add_obbs(scene, &far_obb, 1), RP_ERROR_INVALID_ARGUMENT, "obbs[0] reaches -1.881e+18 on axis 2");
   const float vertices[] = {0, 0, -1, 1, 0, -1, 0, 1, -5e18f};
   const uint32_t indices[] = {0, 1, 2};
   const rp_mesh far_mesh = {vertices, 3, 0, indices, 1, 53};

@@ -130,8 +130,8 @@ TEST(GltfFiles, UnitCubeFacesByHand) {
   load(square, kData + "/assimp/cameras/Cameras.gltf", 0);
   ASSERT_EQ(rp_scene_commit(square), RP_OK);
   const glm::quat q = glm::normalize(glm::quat(0.92375f, -0.383f, 0.0f, 0.0f));
-  const glm::vec3 centre = q * glm::vec3(0.5f, 0.5f, 0), normal = q * glm::vec3(0, 0, 1);
-  const glm::vec3 from = centre + 5.0f * normal;
+  const glm::vec3 center = q * glm::vec3(0.5f, 0.5f, 0), normal = q * glm::vec3(0, 0, 1);
+  const glm::vec3 from = center + 5.0f * normal;
   const rp_hit hit = intersect_one(square, from, -normal);
   EXPECT_EQ(hit.id, 0u);
   EXPECT_NEAR(hit.distance, 5.0f, 1e-5f);

@@ -130,12 +130,12 @@ class Reference {
   }
 
  private:
-  // A box [lo, hi] in a frame with the given axes (columns) and centre.
+  // A box [lo, hi] in a frame with the given axes (columns) and center.
   static void add_box(std::vector<Candidate>& out, rp_id id, const dvec3& o, const dvec3& d, double tmin,
-                      double tmax, const dvec3& lo, const dvec3& hi, const glm::dmat3& axes, const dvec3& centre) {
+                      double tmax, const dvec3& lo, const dvec3& hi, const glm::dmat3& axes, const dvec3& center) {
     const glm::dmat3 to_local = glm::transpose(axes);
-    const dvec3 ol = to_local * (o - centre), dl = to_local * d;
-    const double eps = kRelative * length_scale(o, centre + hi);
+    const dvec3 ol = to_local * (o - center), dl = to_local * d;
+    const double eps = kRelative * length_scale(o, center + hi);
     dvec3 shrink;
     for (int k = 0; k < 3; ++k) shrink[k] = std::min(eps, 0.5 * (hi[k] - lo[k]));
     double t = 0, t_in = 0, t_out = 0, tie = 0, tie_in = 0, tie_out = 0;

@@ -31,7 +31,7 @@ float depth_of(int g, int c) { return 10.0f + float((g * 7 + c) % 13); }
 bool enabled_in(int g, int c) { return (g + c) % 5 != 0; }
 rp_id readded_id(int g, int c) { return (rp_id(g) << 16) | rp_id(c); }
 bool readded_present(int g, int c) { return (g + c) % 3 != 0; }
-glm::vec2 cell_centre(int c) { return glm::vec2(float(c % kSide) * 2.0f - 7.0f, float(c / kSide) * 2.0f - 7.0f); }
+glm::vec2 cell_center(int c) { return glm::vec2(float(c % kSide) * 2.0f - 7.0f, float(c / kSide) * 2.0f - 7.0f); }
 
 Expected expected(int g, int c) {
   const float depth = depth_of(g, c);
@@ -52,16 +52,16 @@ Expected expected(int g, int c) {
 }
 
 rp_sphere sphere_at(int g, int c, rp_id id) {
-  const glm::vec2 p = cell_centre(c);
+  const glm::vec2 p = cell_center(c);
   return rp_sphere{{p.x, p.y, -depth_of(g, c)}, 0.5f, id};
 }
 rp_aabb box_at(int g, int c) {
-  const glm::vec2 p = cell_centre(c);
+  const glm::vec2 p = cell_center(c);
   const float z = -depth_of(g, c);
   return rp_aabb{{p.x - 0.5f, p.y - 0.5f, z - 0.5f}, {p.x + 0.5f, p.y + 0.5f, z + 0.5f}, rp_id(2000 + c)};
 }
 glm::mat4 instance_at(int g, int c) {
-  const glm::vec2 p = cell_centre(c);
+  const glm::vec2 p = cell_center(c);
   return glm::translate(glm::mat4(1), glm::vec3(p.x, p.y, -depth_of(g, c)));
 }
 
@@ -124,13 +124,13 @@ TEST(Stress, PicksWhileEverythingChangesSeeOneCommittedState) {
   ASSERT_EQ(rp_prototype_commit(square), RP_OK);
   advance(scene, square, 0);
 
-  // Looking straight down -z from the origin, orthographic: one pixel per cell centre.
+  // Looking straight down -z from the origin, orthographic: one pixel per cell center.
   const rp_camera camera =
       make_camera(glm::mat4(1), glm::ortho(-8.0f, 8.0f, -8.0f, 8.0f, kNear, 100.0f), 800, 800, RP_CAMERA_Y_UP);
   std::vector<float> cell_xy;
   std::vector<rp_ray> cell_rays;
   for (int c = 0; c < kCells; ++c) {
-    const glm::vec2 p = cell_centre(c);
+    const glm::vec2 p = cell_center(c);
     cell_xy.push_back((p.x + 8.0f) * 50.0f);
     cell_xy.push_back((p.y + 8.0f) * 50.0f);
     cell_rays.push_back(rp_ray{{p.x, p.y, -kNear}, {0, 0, -1}, 0, INFINITY});

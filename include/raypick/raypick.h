@@ -198,8 +198,8 @@ typedef struct rp_mesh   { const float* vertices;       /* xyz per vertex, world
    RP_ERROR_INVALID_OPERATION for an id already in the scene, repeated within the call, or equal to
    RP_INVALID_ID. The message names the element and the field. */
 RP_API rp_result rp_scene_add_spheres(rp_scene scene, const rp_sphere* spheres, size_t count);
-RP_API rp_result rp_scene_add_aabbs(rp_scene scene, const rp_aabb* boxes, size_t count);
-RP_API rp_result rp_scene_add_obbs(rp_scene scene, const rp_obb* boxes, size_t count);
+RP_API rp_result rp_scene_add_aabbs(rp_scene scene, const rp_aabb* aabbs, size_t count);
+RP_API rp_result rp_scene_add_obbs(rp_scene scene, const rp_obb* obbs, size_t count);
 /* Triangles are two-sided. vertices must hold vertex_count vertices at vertex_stride bytes apart
    (the last one needs only 12 bytes); indices holds 3 * triangle_count values. */
 RP_API rp_result rp_scene_add_mesh(rp_scene scene, const rp_mesh* mesh);
@@ -220,7 +220,7 @@ typedef struct rp_camera {
 /* Pixel coordinates are continuous: x = viewport[0] is the viewport's left edge and
    x = viewport[0] + viewport[2] its right edge; by default y = viewport[1] is its top edge and y grows
    downward; with RP_CAMERA_Y_UP, y = viewport[1] is its bottom edge and y grows upward. No half-pixel
-   offset is added: the centre of pixel (i, j) is (i + 0.5, j + 0.5). */
+   offset is added: the center of pixel (i, j) is (i + 0.5, j + 0.5). */
 #define RP_CAMERA_DEPTH_ZERO_TO_ONE 1u  /* clip depth is [0,1] (D3D, Vulkan, reversed-Z) rather than [-1,1] */
 #define RP_CAMERA_Y_UP              2u  /* pixel y grows upward from the viewport's bottom edge;
                                            default: downward from its top edge, as mouse coordinates */
@@ -235,7 +235,7 @@ typedef struct rp_ray { float origin[3]; float direction[3]; float tmin; float t
    RP_ERROR_INVALID_ARGUMENT. So is a pixel whose point on the near plane has a coordinate beyond
    +-1.844e18, the farthest out Embree traces a ray from; rp_pick flags such a click RP_HIT_INVALID_INPUT.
    How near is told from far: the two depth ends (clip depth -1 and 1, or 0 and 1) are unprojected
-   into eye space; near is the one closer to the eye (the centre of projection of a perspective
+   into eye space; near is the one closer to the eye (the center of projection of a perspective
    camera), and on an exact tie (an orthographic camera with near = -far) the smaller depth. All
    unprojection is done in double precision, and a point at w = 0 (an infinite far plane) is never
    divided by its w. Flags other than RP_CAMERA_* are RP_ERROR_INVALID_ARGUMENT. */
@@ -297,15 +297,15 @@ typedef struct rp_prototype_s* rp_prototype;  /* geometry defined once, placed m
    the instance's id in rp_hit.id and the member's index in the order added (counting every kind,
    from 0) in rp_hit.part; rp_hit.primitive is the triangle index within a mesh member. */
 RP_API rp_result rp_prototype_create(rp_context context, rp_prototype* out);
-RP_API rp_result rp_prototype_add_spheres(rp_prototype p, const rp_sphere* spheres, size_t count);
-RP_API rp_result rp_prototype_add_aabbs(rp_prototype p, const rp_aabb* boxes, size_t count);
-RP_API rp_result rp_prototype_add_obbs(rp_prototype p, const rp_obb* boxes, size_t count);
-RP_API rp_result rp_prototype_add_mesh(rp_prototype p, const rp_mesh* mesh);
+RP_API rp_result rp_prototype_add_spheres(rp_prototype prototype, const rp_sphere* spheres, size_t count);
+RP_API rp_result rp_prototype_add_aabbs(rp_prototype prototype, const rp_aabb* aabbs, size_t count);
+RP_API rp_result rp_prototype_add_obbs(rp_prototype prototype, const rp_obb* obbs, size_t count);
+RP_API rp_result rp_prototype_add_mesh(rp_prototype prototype, const rp_mesh* mesh);
 /* Builds the prototype's acceleration structure. Instances place the prototype as it was at its
    last commit: members added later show only in instances added after the next commit. */
-RP_API rp_result rp_prototype_commit(rp_prototype p);
+RP_API rp_result rp_prototype_commit(rp_prototype prototype);
 /* NULL is a no-op. Instances keep what they need alive. */
-RP_API void      rp_prototype_destroy(rp_prototype p);  /* instances keep what they need alive */
+RP_API void      rp_prototype_destroy(rp_prototype prototype);  /* instances keep what they need alive */
 
 /* Places a committed prototype in the scene under `id` (unique like any object's id). transform is
    16 floats, column-major, world from local; any invertible affine matrix (its last row must be
@@ -318,7 +318,7 @@ RP_API void      rp_prototype_destroy(rp_prototype p);  /* instances keep what t
    singular or projective transform, one that places the prototype beyond +-1.844e18 or that
    shrinks as above: RP_ERROR_INVALID_ARGUMENT; a prototype never committed, or one made on another
    context, or a taken id: RP_ERROR_INVALID_OPERATION. */
-RP_API rp_result rp_scene_add_instance(rp_scene scene, rp_prototype p, const float transform[16] /* column-major,
+RP_API rp_result rp_scene_add_instance(rp_scene scene, rp_prototype prototype, const float transform[16] /* column-major,
                                        world from local; any invertible affine */, rp_id id);
 
 /* ---- Objects that move, hide and go away -------------------------------------------------- */
@@ -332,8 +332,8 @@ RP_API rp_result rp_scene_add_instance(rp_scene scene, rp_prototype p, const flo
 RP_API rp_result rp_scene_set_transform(rp_scene scene, rp_id id, const float transform[16]); /* instances, glTF nodes and meshes */
 /* Replace the shapes with these ids (which must already be shapes of that kind) by the values given. */
 RP_API rp_result rp_scene_update_spheres(rp_scene scene, const rp_sphere* spheres, size_t count); /* matched by id */
-RP_API rp_result rp_scene_update_aabbs(rp_scene scene, const rp_aabb* boxes, size_t count);
-RP_API rp_result rp_scene_update_obbs(rp_scene scene, const rp_obb* boxes, size_t count);
+RP_API rp_result rp_scene_update_aabbs(rp_scene scene, const rp_aabb* aabbs, size_t count);
+RP_API rp_result rp_scene_update_obbs(rp_scene scene, const rp_obb* obbs, size_t count);
 /* A disabled object is not hit; enabled is a boolean (0 = disabled, anything else = enabled). */
 RP_API rp_result rp_scene_set_enabled(rp_scene scene, rp_id id, int enabled);  /* a disabled object is not hit */
 /* Removes the object; its id is free again at once. */

@@ -28,13 +28,13 @@ struct ObbPrim {
 };
 
 // The point a level's spatial order keys a shape by.
-inline void centre_of(const SpherePrim& s, float c[3]) {
+inline void center_of(const SpherePrim& s, float c[3]) {
   for (int k = 0; k < 3; ++k) c[k] = s.center[k];
 }
-inline void centre_of(const AabbPrim& b, float c[3]) {
+inline void center_of(const AabbPrim& b, float c[3]) {
   for (int k = 0; k < 3; ++k) c[k] = 0.5f * b.min[k] + 0.5f * b.max[k];  // halves first: no overflow
 }
-inline void centre_of(const ObbPrim& b, float c[3]) {
+inline void center_of(const ObbPrim& b, float c[3]) {
   for (int k = 0; k < 3; ++k) c[k] = b.center[k];
 }
 

@@ -40,7 +40,7 @@ void sphere_bounds(const RTCBoundsFunctionArguments* args) {
 }
 
 // Roots of |f + t d|^2 = r^2 with f = origin - center, in the numerically stable form: the
-// discriminant comes from the ray's perpendicular distance to the centre (not b^2 - ac, which
+// discriminant comes from the ray's perpendicular distance to the center (not b^2 - ac, which
 // cancels catastrophically for small spheres far away), and the two roots from q = -(b + sign(b)
 // sqrt(disc)) so that neither is a difference of nearly equal numbers. A lane test as
 // intersect_lanes wants it.

@@ -216,7 +216,7 @@ class Run {
     for (int k = 0; k < 3; ++k)
       valid = valid && finite(b.center[k]) && finite(b.half_extents[k]) && b.half_extents[k] >= 0;
     valid = valid && q < 2;
-    // A rotated box reaches at most its half diagonal from its centre; these stay far inside
+    // A rotated box reaches at most its half diagonal from its center; these stay far inside
     // the range or far outside it (5e18, 1e30), so the exact reach does not matter here.
     for (int k = 0; k < 3 && valid; ++k) {
       const double reach = double(b.half_extents[0]) + b.half_extents[1] + b.half_extents[2];

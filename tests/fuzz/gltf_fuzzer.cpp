@@ -37,7 +37,7 @@ std::vector<rp_ray> probes() {
   for (int i = 0; i < kProbes; ++i) {
     const float a = 0.7f * float(i), b = 0.3f * float(i % 11);
     const float o[3] = {50.0f * std::cos(a) * std::cos(b), 50.0f * std::sin(b), 50.0f * std::sin(a) * std::cos(b)};
-    const float aim = i % 2 ? 0.0f : 3.0f;  // odd rays at the centre, even ones past it
+    const float aim = i % 2 ? 0.0f : 3.0f;  // odd rays at the center, even ones past it
     rays.push_back(rp_ray{{o[0], o[1], o[2]}, {aim - o[0], -o[1], -o[2]}, 0.0f, INFINITY});
   }
   return rays;
