@@ -11,9 +11,7 @@ namespace rp {
 
 // The indices of `count` points (x, y, z each, finite) in Morton order of a 1024^3 grid over their
 // bounds, ties in index order, sorted on the context's threads. Shapes stored so, in whatever order
-// they were added, are read from fewer cache lines by a coherent packet's intersect callbacks:
-// 100k spheres or boxes added in random order traced x1.04-1.13 faster (fastest batches, across
-// builds), at 0-15% more commit time.
+// they were added, are read from fewer cache lines by a coherent packet's intersect callbacks.
 std::vector<uint32_t> spatial_order(Context& context, const float* points, size_t count);
 
 }  // namespace rp

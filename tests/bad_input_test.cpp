@@ -473,7 +473,7 @@ TEST_F(BadInput, ErrorCallbackSeesEveryFailure) {
 }
 
 // A callback that itself makes a failing call still reads its own message intact afterwards
-// (it used to point into the thread's message, which the inner failure replaced).
+// (a message pointing into the thread's last error would be replaced by the inner failure).
 TEST_F(BadInput, ErrorCallbackMessageOutlivesFailuresInsideIt) {
   struct Log {
     int depth = 0;

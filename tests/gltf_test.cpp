@@ -714,7 +714,7 @@ TEST(GltfWritten, SchemaViolationsAndHostileFilesAreRefused) {
       {"meshopt required, data unreadable without it", edited_json([](json& j) {
          j["extensionsUsed"] = {"EXT_meshopt_compression"};
          j["extensionsRequired"] = {"EXT_meshopt_compression"};
-         j["buffers"][0]["byteLength"] = 999999;  // what tinygltf used to fail on first
+         j["buffers"][0]["byteLength"] = 999999;  // what tinygltf would fail on first
          j["accessors"][0]["bufferView"] = 99;
        }), RP_ERROR_UNSUPPORTED, "requires extension EXT_meshopt_compression, which raypick does not implement"},
       {"draco required, before any schema check", edited_json([](json& j) {

@@ -81,9 +81,7 @@ void aabb_bounds(const RTCBoundsFunctionArguments* args) {
   hand_over(build_token());
 }
 
-// Boxes test a packet's lanes in one vector pass: on 100k boxes (half AABBs, half OBBs) it measured
-// x1.05 over lane by lane with only the OBB pass vectorised (median of 31 alternated batches), and
-// about x1.12 with both (alternated runs of the two builds).
+// Boxes test a packet's lanes in one vector pass: slab tests have no early exit worth keeping.
 RAYPICK_TARGET_CLONES
 void aabb_intersect(const RTCIntersectFunctionNArguments* args) {
   const AabbPrim& b = static_cast<const AabbPrim*>(args->geometryUserPtr)[args->primID];

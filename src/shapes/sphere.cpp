@@ -78,13 +78,8 @@ __attribute__((always_inline)) inline bool sphere_hit(const SpherePrim& s, const
   return real_roots & (first | second);
 }
 
-// Lane by lane, in the default build: on 100k spheres the vectorised pass over all lanes measured
-// x0.94-0.97 of this (most lanes miss a small sphere, and the early exit is cheap), a vector
-// pre-pass rejecting whole packets x0.93, and a vector screen before the per-lane test x0.95-1.01.
-// Compiled as an AVX-512 clone, this same loop ran single rays about 25% slower; the vectorised
-// pass as an AVX-512 clone for packets only measured x0.95. A reject without the division (the
-// cancelling form with a safe margin) cost time: the margin grows with the distance squared, so
-// far from the camera nearly every lane a callback sees needs the stable test as well.
+// Lane by lane, not vectorised: most lanes miss a small sphere and leave early (the variants
+// that lost are in bench/PERFORMANCE.md).
 void sphere_intersect(const RTCIntersectFunctionNArguments* args) {
   const SpherePrim& s = static_cast<const SpherePrim*>(args->geometryUserPtr)[args->primID];
   intersect_lanes<false>(args, [&s](const LaneRay& r, LaneHit& hit, bool early_out) {
