@@ -10,7 +10,7 @@ project('raypick', 'cpp', 'c',
     'b_ndebug=if-release',
   ])
 
-# Bumped only when the ABI breaks (see the header's rules for extending structs).
+# Bumped as raypick.h's ABI rules say.
 soversion = '0'
 
 embree_dep = dependency('embree', version: '>=3.13', method: 'cmake', modules: ['embree'])
@@ -74,7 +74,7 @@ raypick_core = static_library('raypick_core', raypick_sources,
   # No fused multiply-adds: every code path and every ISA clone rounds alike (bit-identical hits).
   # errno and the floating-point exception flags are never read, so sqrt may vectorise and a
   # conditional conversion may be if-converted (else GCC leaves the camera's lane loop scalar).
-  cpp_args: ['-DRAYPICK_BUILDING_LIBRARY', '-ffp-contract=off', '-fno-math-errno', '-fno-trapping-math'] +
+  cpp_args: ['-ffp-contract=off', '-fno-math-errno', '-fno-trapping-math'] +
     (get_option('target_clones') ? [] : ['-DRAYPICK_NO_TARGET_CLONES']),
   gnu_symbol_visibility: 'hidden',
   pic: true,

@@ -19,10 +19,24 @@
  *
  * Threads: every function may be called from any thread. Calls that change one scene (add, update,
  * remove, commit...) are serialised internally, and picks may run concurrently with them and with
- * each other: a pick sees the state of the last commit that finished before it started. (A commit
- * that only moved shapes refits them in place when no pick is running; picks that start meanwhile
- * wait for it, a few milliseconds.) The only calls that must not overlap any other call on the
- * same handle are the destroy functions.
+ * each other: a pick sees the state of the last commit that finished before it started (a pick
+ * that starts during a commit which only moved spheres or boxes may wait for that commit). The
+ * only calls that must not overlap any other call on the same handle are the destroy functions.
+ *
+ * Platforms: Linux on x86-64, built with GCC or Clang (the library uses ifunc-based function
+ * clones, a GNU version script and x86 CPU checks). There is no Windows build.
+ *
+ * ABI rules. The soversion (libraypick.so.N, set in meson.build) goes up whenever a program built
+ * against an earlier header of the same soversion could misbehave with this library:
+ * - functions are only added; an existing function's parameters and meaning never change;
+ * - enum values and #define values never change; new ones are added;
+ * - the element structs of arrays (rp_sphere, rp_aabb, rp_obb, rp_ray, rp_hit) never change;
+ * - a struct written with a size the caller passes (rp_stats) may grow at its end;
+ * - any other struct (rp_context_desc, rp_query, rp_gltf_desc, rp_gltf_info, rp_context_info,
+ *   rp_camera, rp_mesh) only grows by fields appended at its end, whose zero value keeps the
+ *   earlier behaviour, and each such growth bumps the soversion: rebuilding a program that
+ *   zero-initialises its structs is then all it takes.
+ * RAYPICK_VERSION_MINOR goes up with every release that adds anything, PATCH with fixes only.
  */
 #ifndef RAYPICK_RAYPICK_H
 #define RAYPICK_RAYPICK_H
@@ -30,11 +44,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#if defined(_WIN32) && defined(RAYPICK_BUILDING_LIBRARY)
-#define RP_API __declspec(dllexport)
-#elif defined(_WIN32) && !defined(RAYPICK_STATIC)
-#define RP_API __declspec(dllimport)
-#elif defined(__GNUC__)
+#if defined(__GNUC__)
 #define RP_API __attribute__((visibility("default")))
 #else
 #define RP_API
@@ -58,13 +68,13 @@ RP_API uint32_t rp_version(void);
 
 typedef enum rp_result {
   RP_OK = 0,
-  RP_ERROR_INVALID_ARGUMENT,   /* NULL pointer or handle, NaN/Inf, negative radius, min>max, bad index... */
-  RP_ERROR_INVALID_OPERATION,  /* duplicate or unknown id, RP_INVALID_ID used as an id... */
-  RP_ERROR_OUT_OF_MEMORY,
-  RP_ERROR_IO,                 /* file missing or unreadable */
-  RP_ERROR_PARSE,              /* malformed file */
-  RP_ERROR_UNSUPPORTED,        /* e.g. a required glTF extension that is not implemented */
-  RP_ERROR_INTERNAL            /* a bug in raypick or an Embree failure; the message has the details */
+  RP_ERROR_INVALID_ARGUMENT = 1,   /* NULL pointer or handle, NaN/Inf, negative radius, min>max, bad index... */
+  RP_ERROR_INVALID_OPERATION = 2,  /* duplicate or unknown id, RP_INVALID_ID used as an id... */
+  RP_ERROR_OUT_OF_MEMORY = 3,      /* an allocation failed, or rp_context_desc.memory_limit would be exceeded */
+  RP_ERROR_IO = 4,                 /* file missing or unreadable */
+  RP_ERROR_PARSE = 5,              /* malformed file */
+  RP_ERROR_UNSUPPORTED = 6,        /* e.g. a required glTF extension that is not implemented */
+  RP_ERROR_INTERNAL = 7            /* a bug in raypick or an Embree failure; the message has the details */
 } rp_result;
 
 /* A short English name for a result code ("invalid argument"). Static string, never NULL; an
@@ -132,7 +142,7 @@ RP_API rp_result rp_context_get_info(rp_context context, rp_context_info* info);
 
 /* What the context's batches and commits did since stats were last enabled: counters for an
    engine's profiler, and for tests that must see which path a batch took. Off by default; while
-   off nothing is counted (a batch then pays one relaxed load). */
+   off, nothing is counted. */
 typedef struct rp_stats {
   uint32_t enabled;         /* 1 while counting */
   uint32_t reserved;        /* 0 */
@@ -234,11 +244,9 @@ typedef struct rp_ray { float origin[3]; float direction[3]; float tmin; float t
    x/y, a camera with non-finite or non-invertible matrices, or a viewport with width or height <= 0:
    RP_ERROR_INVALID_ARGUMENT. So is a pixel whose point on the near plane has a coordinate beyond
    +-1.844e18, the farthest out Embree traces a ray from; rp_pick flags such a click RP_HIT_INVALID_INPUT.
-   How near is told from far: the two depth ends (clip depth -1 and 1, or 0 and 1) are unprojected
-   into eye space; near is the one closer to the eye (the center of projection of a perspective
-   camera), and on an exact tie (an orthographic camera with near = -far) the smaller depth. All
-   unprojection is done in double precision, and a point at w = 0 (an infinite far plane) is never
-   divided by its w. Flags other than RP_CAMERA_* are RP_ERROR_INVALID_ARGUMENT. */
+   Near is the depth end (clip depth -1 or 0) or the far one (1), whichever unprojects closer to the
+   eye (the center of projection of a perspective camera); on an exact tie (an orthographic camera
+   with near = -far), the smaller depth. Flags other than RP_CAMERA_* are RP_ERROR_INVALID_ARGUMENT. */
 RP_API rp_result rp_camera_ray(const rp_camera* camera, float x, float y, rp_ray* out);
 
 /* ---- Queries ------------------------------------------------------------------------------ */
@@ -281,9 +289,8 @@ RP_API rp_result rp_pick(rp_scene scene, const rp_camera* camera, const float* x
    distance are world units along the normalised direction; tmax may be INFINITY. A ray with a NaN
    or infinite origin or direction, an origin coordinate beyond +-1.844e18 (the farthest out Embree
    traces from), a zero direction, a NaN or negative tmin, or a NaN tmax is a miss flagged
-   RP_HIT_INVALID_INPUT; tmin > tmax is a plain miss. Large batches (from 256k rays) of coherent
-   rays, from about one point, from a few points (several cameras) or nearly parallel, are sorted
-   and traced in packets, as clicks are; others one by one. The hits are the same bits either way. */
+   RP_HIT_INVALID_INPUT; tmin > tmax is a plain miss. As for rp_pick, the same batch on the same
+   committed scene gives bit-identical hits on every run, however it is traced. */
 RP_API rp_result rp_intersect(rp_scene scene, const rp_ray* rays, size_t count,
                               rp_hit* hits, const rp_query* query /* NULL = defaults */);
 
