@@ -5,7 +5,7 @@ project('raypick', 'cpp', 'c',
   default_options: [
     'cpp_std=c++17',
     'c_std=c99',
-    'warning_level=2',
+    'warning_level=3',
     'buildtype=release',
     'b_ndebug=if-release',
   ])

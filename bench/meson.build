@@ -1,6 +1,6 @@
 # The benchmark links the installed-style shared library and uses only raypick.h; the naive
 # baseline builds its own Embree scene.
-executable('raypick_bench',
+raypick_bench = executable('raypick_bench',
   'main.cpp',
   'alloc_counter.cpp',
   'commits.cpp',
@@ -10,3 +10,6 @@ executable('raypick_bench',
   'scenes.cpp',
   'world_rays.cpp',
   dependencies: [raypick_dep, embree_dep, glm_dep])
+
+test('bench-smoke', raypick_bench, args: ['--quick', '--out', meson.current_build_dir() / 'bench-quick'],
+  suite: 'bench-smoke', timeout: 900, is_parallel: false)

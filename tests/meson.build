@@ -22,10 +22,32 @@ unit_tests = executable('raypick_tests',
   link_with: tests_tinygltf,
   include_directories: include_directories('../src'),
   # The real glTF files written by others stay in ../shared beside the project.
-  cpp_args: ['-DRAYPICK_SHARED_DATA="' + (meson.project_source_root() / '..' / 'shared' / 'data') + '"'],
-  override_options: ['warning_level=1'])
-test('unit', unit_tests, timeout: 600)
+  cpp_args: ['-DRAYPICK_SHARED_DATA="' + (meson.project_source_root() / '..' / 'shared' / 'data') + '"'])
+
+# `meson test` runs the suites tests/run runs: unit (the GoogleTest suite, and the cross-ISA
+# comparison, which forces each Embree path itself), c99, symbols and bench-smoke. tests/run adds
+# a run of `unit` per ISA, the valgrind setup, and the sanitizer and fuzz builds.
+test('unit', unit_tests, args: ['--gtest_filter=-CrossIsa.*'], suite: 'unit', timeout: 3600, is_parallel: false)
+test('cross-isa', unit_tests, args: ['--gtest_filter=CrossIsa.*'], suite: 'unit', timeout: 3600,
+  is_parallel: false)
+
+# A C99 program using only the header, strictly compiled.
+c99_consumer = executable('c99_consumer', 'c99_consumer.c',
+  dependencies: raypick_dep,
+  c_args: ['-pedantic', '-Werror'],
+  override_options: ['c_std=c99'])
+test('c99', c99_consumer, suite: 'c99', timeout: 600)
 
 test('symbols', find_program('check_symbols.sh'),
-  args: [raypick_lib.full_path(), meson.project_source_root() / 'include' / 'raypick' / 'raypick.h'],
-  depends: raypick_lib)
+  args: [raypick_lib.full_path(), meson.project_source_root() / 'include' / 'raypick' / 'raypick.h',
+         files('exported_symbols.txt')],
+  depends: raypick_lib, suite: 'symbols')
+
+# meson test --setup valgrind c99: memcheck, no error and no leak. Embree is held to AVX2, which
+# valgrind emulates (it has no AVX-512).
+add_test_setup('valgrind',
+  exe_wrapper: ['valgrind', '--error-exitcode=1', '--suppressions=' + (meson.current_source_dir() / 'valgrind.supp'),
+                '--leak-check=full', '--show-leak-kinds=definite,indirect,possible',
+                '--errors-for-leak-kinds=definite,indirect,possible'],
+  env: ['RAYPICK_EMBREE_CONFIG=max_isa=avx2'],
+  timeout_multiplier: 20)
