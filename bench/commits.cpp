@@ -62,8 +62,8 @@ void Bench::moving_spheres() {
                              median(refit), "ms", "full rebuild of the same scene", median(rebuild)});
   report_.figures.push_back({"first commit after a move (rebuilds as refittable)", first_move, "ms",
                              "full rebuild of the same scene", median(rebuild)});
-  report_.figures.push_back({"of the 5 later moves' commits, refitted in place (rp_stats)", double(stats.refits),
-                             "commits", "", 0});
+  report_.figures.push_back(
+      {"of the 5 later moves' commits, refitted in place (rp_stats)", double(stats.refits), "commits", "", 0});
   rp_scene_destroy(scene);
 }
 
@@ -135,8 +135,8 @@ void Bench::gltf_loading() {
   const double direct_ms = 1e3 * seconds_since(start);
   const std::string label = "glTF of " + std::to_string(info.triangle_count) + " triangles (" +
                             std::to_string(glb.size() / (1024 * 1024)) + " MiB .glb)";
-  report_.figures.push_back({"load + commit of a " + label, load_ms + commit_ms, "ms",
-                             "rp_scene_add_mesh + commit of the same", direct_ms});
+  report_.figures.push_back(
+      {"load + commit of a " + label, load_ms + commit_ms, "ms", "rp_scene_add_mesh + commit of the same", direct_ms});
   report_.figures.push_back({"of which rp_scene_add_gltf (read, check, build the mesh)", load_ms, "ms", "", 0});
   report_.figures.push_back({"memory of the loaded glTF scene, per triangle",
                              (after - before) * 1024 * 1024 / double(triangles), "bytes", "", 0});

@@ -170,10 +170,11 @@ int main(int argc, char** argv) {
     } else if (!std::strcmp(argv[i], "--out") && i + 1 < argc) {
       options.out = argv[++i];
     } else {
-      std::printf("usage: %s [--quick] [--out DIR]\n"
-                  "  --quick    small scenes and batches: a smoke run that checks the benchmark still works\n"
-                  "  --out DIR  where report.json and the charts go (default: bench-report)\n",
-                  argv[0]);
+      std::printf(
+          "usage: %s [--quick] [--out DIR]\n"
+          "  --quick    small scenes and batches: a smoke run that checks the benchmark still works\n"
+          "  --out DIR  where report.json and the charts go (default: bench-report)\n",
+          argv[0]);
       return std::strcmp(argv[i], "--help") ? 2 : 0;
     }
   }

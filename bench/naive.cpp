@@ -26,7 +26,10 @@ struct TutorialCamera {
   float vx, vy, vw, vh;
   explicit TutorialCamera(const rp_camera& c)
       : clip_to_world(glm::inverse(glm::make_mat4(c.projection) * glm::make_mat4(c.view))),
-        vx(c.viewport[0]), vy(c.viewport[1]), vw(c.viewport[2]), vh(c.viewport[3]) {}
+        vx(c.viewport[0]),
+        vy(c.viewport[1]),
+        vw(c.viewport[2]),
+        vh(c.viewport[3]) {}
   void ray(float x, float y, glm::vec3& origin, glm::vec3& direction, float& tfar) const {
     const float nx = 2.0f * (x - vx) / vw - 1.0f, ny = 1.0f - 2.0f * (y - vy) / vh;
     const glm::vec4 near = clip_to_world * glm::vec4(nx, ny, -1.0f, 1.0f);
@@ -65,7 +68,8 @@ void bounds_of<rp_aabb>(const RTCBoundsFunctionArguments* args) {
 template <>
 void bounds_of<Obb>(const RTCBoundsFunctionArguments* args) {
   const Obb& b = static_cast<const Obb*>(args->geometryUserPtr)[args->primID];
-  const glm::vec3 extent = glm::abs(b.axes[0]) * b.half.x + glm::abs(b.axes[1]) * b.half.y + glm::abs(b.axes[2]) * b.half.z;
+  const glm::vec3 extent =
+      glm::abs(b.axes[0]) * b.half.x + glm::abs(b.axes[1]) * b.half.y + glm::abs(b.axes[2]) * b.half.z;
   const glm::vec3 lo = b.center - extent, hi = b.center + extent;
   *args->bounds_o = RTCBounds{lo.x, lo.y, lo.z, 0, hi.x, hi.y, hi.z, 0};
 }
@@ -188,7 +192,8 @@ NaiveScene::NaiveScene(const SceneData& data) : data_(data) {
   attach_shapes(device_, scene_, data.spheres.data(), data.spheres.size(), kSpheres, intersect_sphere);
   attach_shapes(device_, scene_, data.aabbs.data(), data.aabbs.size(), kAabbs, intersect_aabb);
   attach_shapes(device_, scene_, obbs_.data(), obbs_.size(), kObbs, intersect_obb);
-  for (size_t i = 0; i < data.meshes.size(); ++i) attach_mesh(device_, scene_, data.meshes[i].grid, kFirstMesh + unsigned(i));
+  for (size_t i = 0; i < data.meshes.size(); ++i)
+    attach_mesh(device_, scene_, data.meshes[i].grid, kFirstMesh + unsigned(i));
   first_instance_ = kFirstMesh + unsigned(data.meshes.size());
   const InstancedMesh& instances = data.instances;
   if (!instances.transforms.empty()) {
@@ -289,8 +294,8 @@ void NaiveScene::intersect(const rp_ray* rays, size_t count, rp_hit* hits) const
   }
 }
 
-void brute_force_spheres(const std::vector<rp_sphere>& spheres, const rp_camera& camera, const float* xy,
-                         size_t count, rp_hit* hits) {
+void brute_force_spheres(const std::vector<rp_sphere>& spheres, const rp_camera& camera, const float* xy, size_t count,
+                         rp_hit* hits) {
   const TutorialCamera tutorial(camera);
   for (size_t i = 0; i < count; ++i) {
     glm::vec3 o, d;

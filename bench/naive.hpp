@@ -39,14 +39,14 @@ class NaiveScene {
   const SceneData& data_;
   RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr, prototype_ = nullptr;
-  unsigned first_instance_ = 0;             // geometry id of instance 0
-  std::vector<NaiveObb> obbs_;              // the OBBs as frames, which Embree's user geometry reads
-  std::vector<glm::mat3> instance_normals_; // local -> world for normals
+  unsigned first_instance_ = 0;              // geometry id of instance 0
+  std::vector<NaiveObb> obbs_;               // the OBBs as frames, which Embree's user geometry reads
+  std::vector<glm::mat3> instance_normals_;  // local -> world for normals
 };
 
 // Tests every sphere with the textbook float formula (b^2 - c, nearest positive root), as the
 // tutorial does; only the id and distance are written.
-void brute_force_spheres(const std::vector<rp_sphere>& spheres, const rp_camera& camera, const float* xy,
-                         size_t count, rp_hit* hits);
+void brute_force_spheres(const std::vector<rp_sphere>& spheres, const rp_camera& camera, const float* xy, size_t count,
+                         rp_hit* hits);
 
 }  // namespace bench

@@ -31,11 +31,11 @@ void print_table(const Report& r) {
   std::printf("\nraypick benchmark: %zu clicks per batch, median of %d batches, %u threads%s\n", r.clicks_per_batch,
               r.batches, r.threads, r.quick ? " (quick smoke run: small scenes, figures mean little)" : "");
   std::printf("CPU: %s; Embree path: %s\n", r.cpu.c_str(), r.isa.c_str());
-  std::printf("Ratios are against the naive loop (input order, one rtcIntersect1 per click, one thread, over an "
-              "Embree scene of its own), measured alternately in this run.\n\n");
-  std::printf("%-16s %-10s %9s | %8s %7s %7s %7s | %8s %7s | %8s %6s | %6s %6s %6s\n", "scene", "clicks",
-              "prims", "Mclick/s", "min", "max", "ns/clk", "naive", "ratio", "1 thread", "scale", "sort", "trace",
-              "unsort");
+  std::printf(
+      "Ratios are against the naive loop (input order, one rtcIntersect1 per click, one thread, over an "
+      "Embree scene of its own), measured alternately in this run.\n\n");
+  std::printf("%-16s %-10s %9s | %8s %7s %7s %7s | %8s %7s | %8s %6s | %6s %6s %6s\n", "scene", "clicks", "prims",
+              "Mclick/s", "min", "max", "ns/clk", "naive", "ratio", "1 thread", "scale", "sort", "trace", "unsort");
   for (const Row& row : r.rows) {
     std::printf("%-16s %-10s %9zu | %8.2f %7.2f %7.2f %7.1f | %8.2f %6.2fx | %8.2f %5.2fx | %5.1f%% %5.1f%% %5.1f%%\n",
                 row.scene.c_str(), row.distribution.c_str(), row.primitives, row.raypick.median / 1e6,
@@ -56,18 +56,21 @@ void print_table(const Report& r) {
   }
   std::printf("\nScenes: %-16s %10s %12s %14s\n", "", "primitives", "commit ms", "bytes/primitive");
   for (const SceneInfo& s : r.scenes)
-    std::printf("        %-16s %10zu %12.1f %14.1f\n", s.name.c_str(), s.primitives, s.commit_ms, s.bytes_per_primitive);
+    std::printf("        %-16s %10zu %12.1f %14.1f\n", s.name.c_str(), s.primitives, s.commit_ms,
+                s.bytes_per_primitive);
   std::printf("\nSingle-click latency (microseconds, median / p99):\n");
   for (const Latency& l : r.latencies)
-    std::printf("  %-16s rp_pick x1 %6.2f / %6.2f   rp_pick x64 %7.2f / %7.2f   naive x1 %6.2f / %6.2f   "
-                "(x1 ratio %.2f)\n",
-                l.scene.c_str(), l.single_median_us, l.single_p99_us, l.batch64_median_us, l.batch64_p99_us,
-                l.naive_median_us, l.naive_p99_us, ratio(l.single_median_us, l.naive_median_us));
+    std::printf(
+        "  %-16s rp_pick x1 %6.2f / %6.2f   rp_pick x64 %7.2f / %7.2f   naive x1 %6.2f / %6.2f   "
+        "(x1 ratio %.2f)\n",
+        l.scene.c_str(), l.single_median_us, l.single_p99_us, l.batch64_median_us, l.batch64_p99_us, l.naive_median_us,
+        l.naive_p99_us, ratio(l.single_median_us, l.naive_median_us));
   if (!r.figures.empty()) std::printf("\nWorld rays, scenes in motion, instancing and glTF:\n");
   for (const Figure& f : r.figures) {
     std::printf("  %-58s %12.2f %-6s", f.name.c_str(), f.value, f.unit.c_str());
     if (!f.baseline_name.empty())
-      std::printf("  vs %-34s %12.2f %-6s (x%.3f)", f.baseline_name.c_str(), f.baseline, f.unit.c_str(), ratio(f.value, f.baseline));
+      std::printf("  vs %-34s %12.2f %-6s (x%.3f)", f.baseline_name.c_str(), f.baseline, f.unit.c_str(),
+                  ratio(f.value, f.baseline));
     std::printf("\n");
   }
   std::printf("\nHeap allocations per warm batch: %.1f   Peak RSS: %.0f MiB\n", r.allocations_per_warm_batch,
@@ -113,7 +116,8 @@ void write_json(const Report& r, const std::string& path) {
   out << "  ],\n  \"figures\": [\n";
   for (size_t i = 0; i < r.figures.size(); ++i) {
     const Figure& f = r.figures[i];
-    out << "    {\"name\": " << json_string(f.name) << ", \"value\": " << f.value << ", \"unit\": " << json_string(f.unit);
+    out << "    {\"name\": " << json_string(f.name) << ", \"value\": " << f.value
+        << ", \"unit\": " << json_string(f.unit);
     if (!f.baseline_name.empty())
       out << ", \"baseline\": " << json_string(f.baseline_name) << ", \"baseline_value\": " << f.baseline;
     out << "}" << (i + 1 < r.figures.size() ? "," : "") << "\n";
@@ -132,8 +136,9 @@ bool draw_charts(const Report& r, const std::string& dir) {
     data << "# row raypick one_thread naive (Mclicks/s)\n";
     for (const Row& row : r.rows)
       if (!row.scaling || row.primitives == 100000)
-        data << '"' << row.scene << "\\n" << row.distribution << "\" " << row.raypick.median / 1e6 << ' '
-             << row.raypick_one_thread.median / 1e6 << ' ' << row.naive.median / 1e6 << "\n";
+        data << '"' << row.scene << "\\n"
+             << row.distribution << "\" " << row.raypick.median / 1e6 << ' ' << row.raypick_one_thread.median / 1e6
+             << ' ' << row.naive.median / 1e6 << "\n";
   }
   {
     std::ofstream data(dir + "/scaling.dat");
@@ -145,19 +150,28 @@ bool draw_charts(const Report& r, const std::string& dir) {
   }
   std::ofstream script(dir + "/charts.gnuplot");
   script << "set terminal pngcairo size 1400,700 font 'sans,10'\n"
-            "set output '" << dir << "/throughput.png'\n"
-            "set title 'Clicks per second (millions, median; " << r.clicks_per_batch << " clicks per batch, "
-         << r.threads << " threads)'\n"
+            "set output '"
+         << dir
+         << "/throughput.png'\n"
+            "set title 'Clicks per second (millions, median; "
+         << r.clicks_per_batch << " clicks per batch, " << r.threads
+         << " threads)'\n"
             "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.85 border -1\n"
             "set boxwidth 0.9\nset xtics rotate by -35 scale 0 font ',8'\nset grid ytics\nset key top right\n"
             "set ylabel 'million clicks / s'\n"
-            "plot '" << dir << "/throughput.dat' using 2:xtic(1) title 'raypick, all threads', "
+            "plot '"
+         << dir
+         << "/throughput.dat' using 2:xtic(1) title 'raypick, all threads', "
             "'' using 3 title 'raypick, 1 thread', '' using 4 title 'naive loop (rtcIntersect1, input order)'\n"
-            "set output '" << dir << "/scaling.png'\n"
+            "set output '"
+         << dir
+         << "/scaling.png'\n"
             "set title 'Cost per click against scene size (spheres, uniform clicks)'\n"
             "set style data linespoints\nunset xtics\nset xtics auto\nset logscale xy\nset xlabel 'spheres'\n"
             "set ylabel 'ns per click'\nset key top left\n"
-            "plot '" << dir << "/scaling.dat' using 1:2 title 'raypick' lw 2, '' using 1:3 title 'naive loop' lw 2, "
+            "plot '"
+         << dir
+         << "/scaling.dat' using 1:2 title 'raypick' lw 2, '' using 1:3 title 'naive loop' lw 2, "
             "'' using 1:($4 > 0 ? $4 : 1/0) title 'brute force (tutorial, every sphere)' lw 2\n";
   script.close();
   const std::string command = "gnuplot '" + dir + "/charts.gnuplot'";

@@ -32,9 +32,9 @@ struct SceneInfo {
 
 struct Latency {
   std::string scene;
-  double single_median_us = 0, single_p99_us = 0;  // rp_pick, count 1
+  double single_median_us = 0, single_p99_us = 0;    // rp_pick, count 1
   double batch64_median_us = 0, batch64_p99_us = 0;  // rp_pick, count 64
-  double naive_median_us = 0, naive_p99_us = 0;    // ray setup + one rtcIntersect1
+  double naive_median_us = 0, naive_p99_us = 0;      // ray setup + one rtcIntersect1
 };
 
 // A figure with the baseline it is read against (measured in the same run).

@@ -53,7 +53,8 @@ Grid make_grid(int columns, float size, float height, uint64_t seed) {
 Grid make_terrain(int grid) { return make_grid(grid, 1000, 20, 0); }
 
 size_t SceneData::primitives() const {
-  size_t n = spheres.size() + aabbs.size() + obbs.size() + instances.transforms.size() * instances.grid.indices.size() / 3;
+  size_t n =
+      spheres.size() + aabbs.size() + obbs.size() + instances.transforms.size() * instances.grid.indices.size() / 3;
   for (const MeshObject& mesh : meshes) n += mesh.grid.indices.size() / 3;
   return n;
 }
@@ -64,8 +65,8 @@ void add_to(const SceneData& data, rp_context context, rp_scene scene) {
   check(rp_scene_add_obbs(scene, data.obbs.data(), data.obbs.size()), "adding OBBs");
   for (const MeshObject& object : data.meshes) {
     const Grid& g = object.grid;
-    const rp_mesh mesh = {g.vertices.data(), g.vertices.size() / 3, 0, g.indices.data(), g.indices.size() / 3,
-                          object.id};
+    const rp_mesh mesh = {g.vertices.data(), g.vertices.size() / 3, 0,
+                          g.indices.data(),  g.indices.size() / 3,  object.id};
     check(rp_scene_add_mesh(scene, &mesh), "adding a mesh");
   }
   const InstancedMesh& instances = data.instances;
@@ -94,7 +95,8 @@ std::vector<glm::mat4> random_placements(size_t count, uint64_t seed) {
 }
 
 std::string make_glb(const Grid& grid) {
-  const size_t vertex_bytes = grid.vertices.size() * sizeof(float), index_bytes = grid.indices.size() * sizeof(uint32_t);
+  const size_t vertex_bytes = grid.vertices.size() * sizeof(float),
+               index_bytes = grid.indices.size() * sizeof(uint32_t);
   float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   for (size_t i = 0; i < grid.vertices.size(); ++i) {
     lo[i % 3] = std::fmin(lo[i % 3], grid.vertices[i]);
@@ -110,8 +112,8 @@ std::string make_glb(const Grid& grid) {
                 "{\"bufferView\":1,\"componentType\":5125,\"count\":%zu,\"type\":\"SCALAR\"}],"
                 "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"indices\":1}]}],"
                 "\"nodes\":[{\"mesh\":0}],\"scenes\":[{\"nodes\":[0]}],\"scene\":0}",
-                vertex_bytes + index_bytes, vertex_bytes, vertex_bytes, index_bytes, grid.vertices.size() / 3, lo[0], lo[1],
-                lo[2], hi[0], hi[1], hi[2], grid.indices.size());
+                vertex_bytes + index_bytes, vertex_bytes, vertex_bytes, index_bytes, grid.vertices.size() / 3, lo[0],
+                lo[1], lo[2], hi[0], hi[1], hi[2], grid.indices.size());
   std::string chunk_json = json;
   while (chunk_json.size() % 4) chunk_json += ' ';
   std::string bin(vertex_bytes + index_bytes, '\0');
@@ -157,8 +159,10 @@ std::vector<rp_obb> make_obbs(size_t count, uint64_t seed, rp_id first_id) {
   const float size = shape_size(count);
   std::vector<rp_obb> boxes(count);
   for (size_t i = 0; i < count; ++i)
-    boxes[i] = rp_obb{{xz(rng), y(rng), xz(rng)}, {size * e(rng), size * e(rng), size * e(rng)},
-                      {q(rng), q(rng), q(rng), q(rng) + 1.5f}, first_id + i};
+    boxes[i] = rp_obb{{xz(rng), y(rng), xz(rng)},
+                      {size * e(rng), size * e(rng), size * e(rng)},
+                      {q(rng), q(rng), q(rng), q(rng) + 1.5f},
+                      first_id + i};
   return boxes;
 }
 

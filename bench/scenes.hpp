@@ -35,8 +35,8 @@ struct MeshObject {
   rp_id id;
 };
 struct InstancedMesh {
-  Grid grid;                           // the prototype's one mesh
-  std::vector<glm::mat4> transforms;   // world from local; instance i has id first_id + i
+  Grid grid;                          // the prototype's one mesh
+  std::vector<glm::mat4> transforms;  // world from local; instance i has id first_id + i
   rp_id first_id = 1;
 };
 struct SceneData {
@@ -44,8 +44,8 @@ struct SceneData {
   std::vector<rp_aabb> aabbs;
   std::vector<rp_obb> obbs;
   std::vector<MeshObject> meshes;
-  InstancedMesh instances;             // none when transforms is empty
-  size_t primitives() const;           // shapes and triangles, an instanced one counted per instance
+  InstancedMesh instances;    // none when transforms is empty
+  size_t primitives() const;  // shapes and triangles, an instanced one counted per instance
 };
 // Adds the scene's objects to `scene` (a prototype on `context` for the instances); no commit.
 void add_to(const SceneData& data, rp_context context, rp_scene scene);

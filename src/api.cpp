@@ -69,7 +69,8 @@ void require_array(const void* pointer, size_t count, size_t element_size, const
     rp::fail(RP_ERROR_INVALID_ARGUMENT, std::string(name) + " is NULL but count is " + std::to_string(count));
   if (count > SIZE_MAX / element_size)
     rp::fail(RP_ERROR_INVALID_ARGUMENT, std::string(name) + ": count " + std::to_string(count) + " of " +
-                                            std::to_string(element_size) + "-byte elements overflows the address space");
+                                            std::to_string(element_size) +
+                                            "-byte elements overflows the address space");
 }
 
 float max_distance_of(const rp_query* query) {
@@ -78,8 +79,8 @@ float max_distance_of(const rp_query* query) {
     rp::fail(RP_ERROR_INVALID_ARGUMENT,
              "query->flags is " + std::to_string(query->flags) + "; it is reserved and must be 0");
   if (std::isnan(query->max_distance) || query->max_distance < 0.0f)
-    rp::fail(RP_ERROR_INVALID_ARGUMENT, "query->max_distance is " + rp::show(query->max_distance) +
-                                            "; it must be >= 0 (0 = no limit)");
+    rp::fail(RP_ERROR_INVALID_ARGUMENT,
+             "query->max_distance is " + rp::show(query->max_distance) + "; it must be >= 0 (0 = no limit)");
   return query->max_distance;
 }
 
@@ -107,9 +108,7 @@ const char* rp_result_string(rp_result result) {
 
 const char* rp_last_error(void) { return rp::last_error(); }
 
-void rp_set_error_callback(rp_error_callback callback, void* user_data) {
-  rp::set_error_callback(callback, user_data);
-}
+void rp_set_error_callback(rp_error_callback callback, void* user_data) { rp::set_error_callback(callback, user_data); }
 
 rp_result rp_context_create(const rp_context_desc* desc, rp_context* out) {
   return guarded(__func__, [&] {
@@ -322,7 +321,8 @@ namespace {
 rp_id gltf_base_id(const rp_gltf_desc* desc) {
   if (!desc) return 0;
   if (desc->flags != 0)
-    rp::fail(RP_ERROR_INVALID_ARGUMENT, "desc->flags is " + std::to_string(desc->flags) + "; it is reserved and must be 0");
+    rp::fail(RP_ERROR_INVALID_ARGUMENT,
+             "desc->flags is " + std::to_string(desc->flags) + "; it is reserved and must be 0");
   return desc->base_id;
 }
 

@@ -56,8 +56,8 @@ class ScratchLease {
 // ---- 1. sort ----
 
 template <class KeyOf, class Place, class Destination>
-void sort_on_context(Context& context, size_t n, size_t keys, Scratch& scratch, const KeyOf& key_of,
-                     const Place& place, const Destination& destination) {
+void sort_on_context(Context& context, size_t n, size_t keys, Scratch& scratch, const KeyOf& key_of, const Place& place,
+                     const Destination& destination) {
   const auto for_each_block = [&context](size_t blocks, const auto& body) {
     context.parallel_for(tbb::blocked_range<size_t>(0, blocks, 1), [&](const tbb::blocked_range<size_t>& range) {
       for (size_t b = range.begin(); b < range.end(); ++b) body(b);
@@ -109,8 +109,8 @@ void trace_packets(Context& context, size_t n, const TracePacket& trace_packet) 
 // hits[i] = sorted[rank[i]], a gather: random reads, writes in sequence. A miss is rewritten from
 // its outcome byte rather than read back, and only hits are prefetched. The pointers are copied
 // into the task, or they would be reloaded through the lambda's references on every query.
-void unsort(Context& context, const rp_hit* sorted_hits, const uint8_t* sorted_outcome, const uint32_t* ranks,
-            size_t n, rp_hit* input_order_hits) {
+void unsort(Context& context, const rp_hit* sorted_hits, const uint8_t* sorted_outcome, const uint32_t* ranks, size_t n,
+            rp_hit* input_order_hits) {
   context.parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
     const rp_hit* const sorted = sorted_hits;
     const uint8_t* const outcome = sorted_outcome;
@@ -206,10 +206,9 @@ void intersect(const Scene& scene, const rp_ray* rays, size_t count, rp_hit* hit
   const RaySortPlan plan = plan_ray_sort(context, rays, count, std::sqrt(dx * dx + dy * dy + dz * dz));
   if (plan.key_kind == RaySortKey::none) {
     // No order that would pay for sorting: one by one, in parallel blocks.
-    context.parallel_for(tbb::blocked_range<size_t>(0, count, kQueriesPerTask),
-                         [&](const tbb::blocked_range<size_t>& r) {
-                           trace_one_by_one(snapshot, world_rays, r.begin(), r.end(), hits);
-                         });
+    context.parallel_for(
+        tbb::blocked_range<size_t>(0, count, kQueriesPerTask),
+        [&](const tbb::blocked_range<size_t>& r) { trace_one_by_one(snapshot, world_rays, r.begin(), r.end(), hits); });
     return;
   }
   trace_sorted(

@@ -91,8 +91,7 @@ void commit_scene(Context& context, RTCScene scene, const char* what) {
   take_over(build_token());
 }
 
-std::shared_ptr<Blas> build_blas(const std::shared_ptr<Context>& context, BlasContents contents,
-                                         bool dynamic) {
+std::shared_ptr<Blas> build_blas(const std::shared_ptr<Context>& context, BlasContents contents, bool dynamic) {
   auto blas = std::make_shared<Blas>();
   blas->context = context;
   blas->charge = MemoryCharge(context->budget(), contents.stored_shape_bytes(), "the committed shapes");

@@ -17,8 +17,8 @@ namespace {
 void require_finite_matrix(const float* m, const char* name) {
   for (int i = 0; i < 16; ++i)
     if (!std::isfinite(m[i]))
-      fail(RP_ERROR_INVALID_ARGUMENT, std::string("camera.") + name + "[" + std::to_string(i) + "] is " +
-                                          show(m[i]) + "; every matrix element must be finite");
+      fail(RP_ERROR_INVALID_ARGUMENT, std::string("camera.") + name + "[" + std::to_string(i) + "] is " + show(m[i]) +
+                                          "; every matrix element must be finite");
 }
 
 glm::dmat4 to_dmat4(const float* m) { return glm::dmat4(glm::make_mat4(m)); }
@@ -57,24 +57,24 @@ Camera::Camera(const rp_camera& camera) {
   require_finite_matrix(camera.projection, "projection");
   for (int i = 0; i < 4; ++i) {
     if (std::isfinite(camera.viewport[i])) continue;
-    fail(RP_ERROR_INVALID_ARGUMENT, "camera.viewport[" + std::to_string(i) + "] is " + show(camera.viewport[i]) +
-                                        "; the viewport must be finite");
+    fail(RP_ERROR_INVALID_ARGUMENT,
+         "camera.viewport[" + std::to_string(i) + "] is " + show(camera.viewport[i]) + "; the viewport must be finite");
   }
   if (!(camera.viewport[2] > 0.0f) || !(camera.viewport[3] > 0.0f))
     fail(RP_ERROR_INVALID_ARGUMENT, "camera.viewport is " + show(camera.viewport[2]) + " x " +
                                         show(camera.viewport[3]) + " pixels; width and height must be > 0");
   const uint32_t known = RP_CAMERA_DEPTH_ZERO_TO_ONE | RP_CAMERA_Y_UP;
   if (camera.flags & ~known)
-    fail(RP_ERROR_INVALID_ARGUMENT, "camera.flags has unknown bits 0x" + [&] {
-      char text[16];
-      std::snprintf(text, sizeof text, "%x", camera.flags & ~known);
-      return std::string(text);
-    }() + "; only RP_CAMERA_DEPTH_ZERO_TO_ONE and RP_CAMERA_Y_UP are defined");
+    fail(
+        RP_ERROR_INVALID_ARGUMENT, "camera.flags has unknown bits 0x" + [&] {
+          char text[16];
+          std::snprintf(text, sizeof text, "%x", camera.flags & ~known);
+          return std::string(text);
+        }() + "; only RP_CAMERA_DEPTH_ZERO_TO_ONE and RP_CAMERA_Y_UP are defined");
 
   const glm::dmat4 view = to_dmat4(camera.view), projection = to_dmat4(camera.projection);
   const glm::dmat4 view_inverse = glm::inverse(view), projection_inverse = glm::inverse(projection);
-  if (!is_inverse(view, view_inverse))
-    fail(RP_ERROR_INVALID_ARGUMENT, "camera.view is not invertible");
+  if (!is_inverse(view, view_inverse)) fail(RP_ERROR_INVALID_ARGUMENT, "camera.view is not invertible");
   if (!is_inverse(projection, projection_inverse))
     fail(RP_ERROR_INVALID_ARGUMENT, "camera.projection is not invertible");
   const glm::dmat4 clip_to_world = view_inverse * projection_inverse;
@@ -95,8 +95,8 @@ Camera::Camera(const rp_camera& camera) {
   const double scale_x = 2.0 / camera.viewport[2], offset_x = -2.0 * camera.viewport[0] / camera.viewport[2] - 1.0;
   const bool y_up = (camera.flags & RP_CAMERA_Y_UP) != 0;
   const double scale_y = (y_up ? 2.0 : -2.0) / camera.viewport[3];
-  const double offset_y = y_up ? -2.0 * camera.viewport[1] / camera.viewport[3] - 1.0
-                               : 2.0 * camera.viewport[1] / camera.viewport[3] + 1.0;
+  const double offset_y =
+      y_up ? -2.0 * camera.viewport[1] / camera.viewport[3] - 1.0 : 2.0 * camera.viewport[1] / camera.viewport[3] + 1.0;
   for (int k = 0; k < 4; ++k) {
     maps_.per_x[k] = scale_x * clip_to_world[0][k];
     maps_.per_y[k] = scale_y * clip_to_world[1][k];
@@ -135,8 +135,8 @@ __attribute__((always_inline)) inline PixelRay unproject(const Camera::Maps& m, 
                           ((hz + m.at_far[2]) * to_far - pz) * uz;
   // Bitwise & rather than &&: no branches.
   const bool far_finite = ((far_w > 0.0) == (near_w > 0.0)) &
-                          (std::fabs(far_w) > 1e-12 * (std::fabs(near_w) + std::fabs(mid_w))) &
-                          (distance >= 0.0) & (distance < INFINITY);
+                          (std::fabs(far_w) > 1e-12 * (std::fabs(near_w) + std::fabs(mid_w))) & (distance >= 0.0) &
+                          (distance < INFINITY);
   // A finite sum of finite terms: the click, the origin and the direction are all finite.
   const double check = x + y + px + py + pz + ux + uy + uz;
   const double farthest = kMaxCoordinate;

@@ -50,8 +50,8 @@ unsigned resolve_thread_count(uint32_t requested) {
 // The widest instruction set this CPU has of those Embree is built for.
 const char* widest_isa_of_this_cpu() {
   __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512cd") &&
-      __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl"))
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512cd") && __builtin_cpu_supports("avx512dq") &&
+      __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl"))
     return "avx512";
   if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") && __builtin_cpu_supports("bmi2")) return "avx2";
   if (__builtin_cpu_supports("avx")) return "avx";
@@ -108,15 +108,16 @@ void check_embree(const char* what) {
   EmbreeFailure failure = std::move(embree_failure);
   embree_failure = EmbreeFailure{};
   std::string message = std::string("Embree failed while ") + what + ": " + failure.message;
-  fail(failure.code == RTC_ERROR_OUT_OF_MEMORY ? RP_ERROR_OUT_OF_MEMORY : RP_ERROR_INTERNAL,
-       std::move(message));
+  fail(failure.code == RTC_ERROR_OUT_OF_MEMORY ? RP_ERROR_OUT_OF_MEMORY : RP_ERROR_INTERNAL, std::move(message));
 }
 
 // Embree's own "threads=N" would set a process-wide TBB limit; instead every Embree build and
 // every batch runs inside this context's arena, which caps it at thread_count threads.
 Context::Context(uint32_t thread_count, const std::string& config, size_t memory_limit)
-    : thread_count_(resolve_thread_count(thread_count)), arena_(static_cast<int>(thread_count_)),
-      isa_(selected_isa(config)), budget_(std::make_shared<MemoryBudget>(memory_limit)) {
+    : thread_count_(resolve_thread_count(thread_count)),
+      arena_(static_cast<int>(thread_count_)),
+      isa_(selected_isa(config)),
+      budget_(std::make_shared<MemoryBudget>(memory_limit)) {
   embree_failure = EmbreeFailure{};
   device_ = rtcNewDevice(config.c_str());
   if (!device_) {

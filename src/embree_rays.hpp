@@ -112,8 +112,8 @@ inline void write_hit(const Snapshot& snapshot, const float origin[3], const flo
 }
 
 inline void write_hit(const Snapshot& snapshot, const Ray& ray, const RTCRayHit& rh, rp_hit& hit) {
-  write_hit(snapshot, ray.origin, ray.direction, rh.ray.tfar, rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z, rh.hit.u,
-            rh.hit.v, rh.hit.instID[0], rh.hit.geomID, rh.hit.primID, hit);
+  write_hit(snapshot, ray.origin, ray.direction, rh.ray.tfar, rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z, rh.hit.u, rh.hit.v,
+            rh.hit.instID[0], rh.hit.geomID, rh.hit.primID, hit);
 }
 
 inline void write_lane_hit(const Snapshot& snapshot, const RTCRayHit16& rh, size_t lane, const float origin[3],

@@ -31,8 +31,7 @@ std::shared_ptr<const MeshData> primitive_mesh(const Model& model, const GltfFil
   // A compression extension that is used but not required comes with uncompressed data, which is
   // what is read here; a required one was refused before any mesh was read.
   auto position = primitive.attributes.find("POSITION");
-  if (position == primitive.attributes.end())
-    file.fail(RP_ERROR_PARSE, where + " has no POSITION attribute");
+  if (position == primitive.attributes.end()) file.fail(RP_ERROR_PARSE, where + " has no POSITION attribute");
   MemoryCharge xyz_charge, index_charge;
   const std::vector<double> xyz = read_positions(model, file, position->second, where + " POSITION", xyz_charge);
   const size_t vertices = xyz.size() / 3;
@@ -53,7 +52,8 @@ std::shared_ptr<const MeshData> primitive_mesh(const Model& model, const GltfFil
   }
 
   auto data = std::make_shared<MeshData>();
-  const size_t corners = mode == TINYGLTF_MODE_TRIANGLES ? order.size() / 3 * 3 : 3 * (order.size() > 2 ? order.size() - 2 : 0);
+  const size_t corners =
+      mode == TINYGLTF_MODE_TRIANGLES ? order.size() / 3 * 3 : 3 * (order.size() > 2 ? order.size() - 2 : 0);
   file.charge(data->charge, mesh_bytes(vertices, corners / 3), "a glTF mesh");
   data->vertex_count = vertices;
   data->vertices.resize(3 * vertices + 1, 0.0f);

@@ -14,8 +14,8 @@ namespace rp {
 struct GltfSource {
   const void* data = nullptr;  // the file's bytes, or nullptr to read `path`
   size_t size = 0;
-  std::string path;            // for messages and, when data is nullptr, the file to read
-  std::string base_dir;        // where external buffers are looked up
+  std::string path;      // for messages and, when data is nullptr, the file to read
+  std::string base_dir;  // where external buffers are looked up
 };
 
 // Loads the file's default scene (scene 0 when none is named) and adds one instance per node with

@@ -147,8 +147,8 @@ std::vector<T> read_accessor(const Model& model, const GltfFile& file, int index
   if (!accessor.sparse.isSparse) return values;
   const auto& sparse = accessor.sparse;
   if (sparse.count < 0 || size_t(sparse.count) > count)
-    file.fail(RP_ERROR_PARSE, what + ": sparse count " + std::to_string(sparse.count) + " exceeds count " +
-                                  std::to_string(count));
+    file.fail(RP_ERROR_PARSE,
+              what + ": sparse count " + std::to_string(sparse.count) + " exceeds count " + std::to_string(count));
   const size_t n = size_t(sparse.count);
   const int index_type = sparse.indices.componentType;
   const size_t index_size = component_size(index_type);
@@ -185,8 +185,8 @@ std::vector<uint32_t> read_indices(const Model& model, const GltfFile& file, int
   if (index >= 0 && size_t(index) < model.accessors.size()) {
     const int type = model.accessors[size_t(index)].componentType;
     if (!unsigned_integer(type))
-      file.fail(RP_ERROR_PARSE, role + " have componentType " + std::to_string(type) +
-                                    "; they must be an unsigned integer type");
+      file.fail(RP_ERROR_PARSE,
+                role + " have componentType " + std::to_string(type) + "; they must be an unsigned integer type");
   }
   return read_accessor<uint32_t>(model, file, index, 1, role, charge,
                                  [](const unsigned char* p, int type, bool) { return integer_component(p, type); });

@@ -68,8 +68,7 @@ std::string directory_of(const std::string& path) {
 
 // Extensions that change nothing a pick can see, and the one geometry extension handled here.
 bool extension_supported(const std::string& name) {
-  if (name == "KHR_mesh_quantization" || name == "KHR_lights_punctual" || name == "KHR_materials_variants")
-    return true;
+  if (name == "KHR_mesh_quantization" || name == "KHR_lights_punctual" || name == "KHR_materials_variants") return true;
   return name.rfind("KHR_materials_", 0) == 0 || name.rfind("KHR_texture_", 0) == 0;
 }
 

@@ -120,8 +120,8 @@ const json* array(const json& object, const std::string& where, const char* key,
 
 // Each item of the array must be an object; calls check(item, "key[i]").
 template <class Check>
-void objects(const json& object, const std::string& where, const char* key, const Check& check,
-             bool required = false, size_t min_items = 0) {
+void objects(const json& object, const std::string& where, const char* key, const Check& check, bool required = false,
+             size_t min_items = 0) {
   const json* items = array(object, where, key, required, min_items);
   if (!items) return;
   for (size_t i = 0; i < items->size(); ++i) {
@@ -146,8 +146,8 @@ void numbers(const json& object, const std::string& where, const char* key, size
   const json* items = array(object, where, key);
   if (!items) return;
   if (items->size() != count)
-    fail(RP_ERROR_PARSE, at(where, key) + " has " + std::to_string(items->size()) + " values; it must have " +
-                             std::to_string(count));
+    fail(RP_ERROR_PARSE,
+         at(where, key) + " has " + std::to_string(items->size()) + " values; it must have " + std::to_string(count));
   for (size_t i = 0; i < count; ++i)
     if (!(*items)[i].is_number()) wrong(at(at(where, key), i), "a number", (*items)[i]);
 }
@@ -272,7 +272,8 @@ void check_gltf_json(const unsigned char* bytes, size_t size, bool binary,
   if (const json* required = member(root, "", "extensionsRequired"))
     for (const json& name : *required)
       if (!extension_supported(name.get<std::string>()))
-        fail(RP_ERROR_UNSUPPORTED, "requires extension " + name.get<std::string>() + ", which raypick does not implement");
+        fail(RP_ERROR_UNSUPPORTED,
+             "requires extension " + name.get<std::string>() + ", which raypick does not implement");
   strings(root, "", "extensionsUsed");
 
   object_property(root, "", "asset", true);

@@ -34,9 +34,9 @@ void check_triangle_spans(MeshData& data, const std::string& where) {
       collapsed = collapsed && a == b && b == c && a == v[3 * data.indices[0] + k];
       const double span = double(std::max({a, b, c})) - double(std::min({a, b, c}));
       if (span > kMaxTriangleSpan)
-        fail(RP_ERROR_INVALID_ARGUMENT, where + " triangle " + std::to_string(t) + " spans " + show(span) +
-                                            " along " + "xyz"[k] + "; a triangle may span at most " +
-                                            kMaxTriangleSpanText + " (Embree's float arithmetic overflows beyond)");
+        fail(RP_ERROR_INVALID_ARGUMENT, where + " triangle " + std::to_string(t) + " spans " + show(span) + " along " +
+                                            "xyz"[k] + "; a triangle may span at most " + kMaxTriangleSpanText +
+                                            " (Embree's float arithmetic overflows beyond)");
     }
   }
   data.collapsed = collapsed && data.triangle_count > 0;
@@ -67,8 +67,9 @@ MeshData make_mesh_data(const rp_mesh& mesh, const std::shared_ptr<MemoryBudget>
                                         show(static_cast<unsigned long long>(mesh.vertex_count)) +
                                         "; the vertices would span more bytes than memory has");
   if (mesh.triangle_count > std::numeric_limits<size_t>::max() / (3 * sizeof(uint32_t)))
-    fail(RP_ERROR_INVALID_ARGUMENT, "mesh.triangle_count is " +
-                                        show(static_cast<unsigned long long>(mesh.triangle_count)) + "; that is too large");
+    fail(
+        RP_ERROR_INVALID_ARGUMENT,
+        "mesh.triangle_count is " + show(static_cast<unsigned long long>(mesh.triangle_count)) + "; that is too large");
 
   MeshData data;
   data.charge = MemoryCharge(budget, mesh_bytes(mesh.vertex_count, mesh.triangle_count), "the mesh");
@@ -81,8 +82,8 @@ MeshData make_mesh_data(const rp_mesh& mesh, const std::shared_ptr<MemoryBudget>
     std::memcpy(xyz, source + v * stride, sizeof xyz);  // the caller's stride may leave vertices unaligned
     for (int k = 0; k < 3; ++k) {
       if (!std::isfinite(xyz[k]))
-        fail(RP_ERROR_INVALID_ARGUMENT, "mesh.vertices[" + std::to_string(v) + "][" + std::to_string(k) +
-                                            "] is " + show(xyz[k]) + "; every vertex must be finite");
+        fail(RP_ERROR_INVALID_ARGUMENT, "mesh.vertices[" + std::to_string(v) + "][" + std::to_string(k) + "] is " +
+                                            show(xyz[k]) + "; every vertex must be finite");
       data.vertices[3 * v + k] = xyz[k];
     }
   }

@@ -29,7 +29,7 @@ void trace_click_packet(const Snapshot& snapshot, const Camera& camera, const fl
 
 // n <= 16 sorted world rays: as one packet where they are coherent (packet_coherent with
 // `spread`), one by one where they are not; outcomes and hits as trace_click_packet.
-void trace_ray_packet(const Snapshot& snapshot, const rp_ray* rays, size_t n, float limit, float spread,
-                      rp_hit* hits, uint8_t* outcome);
+void trace_ray_packet(const Snapshot& snapshot, const rp_ray* rays, size_t n, float limit, float spread, rp_hit* hits,
+                      uint8_t* outcome);
 
 }  // namespace rp

@@ -9,7 +9,7 @@ namespace rp {
 // makes Debian's build abort, so such a click or ray is invalid input; geometry beyond it is
 // missed or hit wrongly, so adding it is an error.
 constexpr float kMaxCoordinate = 1.844e18f;
-constexpr const char* kMaxCoordinateText = "1.844e18";  // for messages
+constexpr const char* kMaxCoordinateText = "1.844e18";                          // for messages
 inline bool traceable_origin(const float o[3], float limit = kMaxCoordinate) {  // false for NaN and infinities too
   return std::fabs(o[0]) <= limit && std::fabs(o[1]) <= limit && std::fabs(o[2]) <= limit;
 }

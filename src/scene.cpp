@@ -52,7 +52,8 @@ void Scene::insert_locations(size_t count, const IdOf& id_of, Kind kind, size_t 
 template <class Prim, class Item>
 void Scene::append(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, const Item* items, size_t count,
                    const char* name) {
-  check_new_ids(count, [&](size_t i) { return items[i].id; }, [&](size_t i) { return element_field(name, i, "id"); });
+  check_new_ids(
+      count, [&](size_t i) { return items[i].id; }, [&](size_t i) { return element_field(name, i, "id"); });
   const size_t charged = shape_bytes();
   shapes_charge_.set(charged + count * (sizeof(Prim) + sizeof(rp_id) + 1 + kRegistryBytes), name);
   try {
@@ -60,7 +61,8 @@ void Scene::append(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, con
     shapes.set.prims.reserve(shapes.set.prims.size() + count);
     shapes.set.ids.reserve(shapes.set.ids.size() + count);
     shapes.enabled.reserve(shapes.enabled.size() + count);
-    insert_locations(count, [&](size_t i) { return items[i].id; }, kind, shapes.set.prims.size());
+    insert_locations(
+        count, [&](size_t i) { return items[i].id; }, kind, shapes.set.prims.size());
   } catch (...) {
     shapes_charge_.set(charged, name);  // less: never fails
     throw;
@@ -94,7 +96,8 @@ void Scene::add_obbs(const rp_obb* boxes, size_t count) {
 void Scene::add_mesh(const rp_mesh& mesh) {
   auto data = std::make_shared<const MeshData>(make_mesh_data(mesh, context_->budget()));
   std::lock_guard<std::mutex> lock(edit_mutex_);
-  check_new_ids(1, [&](size_t) { return mesh.id; }, [](size_t) { return std::string("mesh.id"); });
+  check_new_ids(
+      1, [&](size_t) { return mesh.id; }, [](size_t) { return std::string("mesh.id"); });
   meshes_.reserve(meshes_.size() + 1);
   where_.emplace(mesh.id, Location{Kind::mesh, meshes_.size()});
   meshes_.push_back(MeshItem{std::move(data), mesh.id, true, false, glm::dmat4(1.0), nullptr});
@@ -115,13 +118,14 @@ void require_blas_placed_in_range(const Blas& blas, const glm::dmat4& transform,
 void Scene::add_instances(const std::vector<NewInstance>& instances, const char* what) {
   std::lock_guard<std::mutex> lock(edit_mutex_);
   const size_t count = instances.size();
-  check_new_ids(count, [&](size_t i) { return instances[i].id; },
-                [&](size_t) { return std::string(what) + " id"; });
+  check_new_ids(
+      count, [&](size_t i) { return instances[i].id; }, [&](size_t) { return std::string(what) + " id"; });
   for (const NewInstance& instance : instances)
     require_blas_placed_in_range(*instance.blas, instance.transform,
-                                  std::string(what) + " id " + std::to_string(instance.id) + " under its transform");
+                                 std::string(what) + " id " + std::to_string(instance.id) + " under its transform");
   instances_.reserve(instances_.size() + count);
-  insert_locations(count, [&](size_t i) { return instances[i].id; }, Kind::instance, instances_.size());
+  insert_locations(
+      count, [&](size_t i) { return instances[i].id; }, Kind::instance, instances_.size());
   for (const NewInstance& instance : instances)
     instances_.push_back(InstanceItem{instance.blas, instance.transform, instance.id, true});
   if (count) top_changed_ = true;
@@ -149,8 +153,8 @@ void Scene::set_transform(rp_id id, const glm::dmat4& transform) {
     mesh.transform = transform;
     top_changed_ = true;
   } else {
-    fail(RP_ERROR_INVALID_OPERATION, "id " + std::to_string(id) +
-                                         " is a sphere or box; move it with rp_scene_update_spheres, _aabbs or _obbs");
+    fail(RP_ERROR_INVALID_OPERATION,
+         "id " + std::to_string(id) + " is a sphere or box; move it with rp_scene_update_spheres, _aabbs or _obbs");
   }
 }
 
@@ -168,7 +172,9 @@ void Scene::update(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, con
            element_field(name, i, "id") + " " + std::to_string(id) + " is not in this scene");
     if (it->second.kind != kind)
       fail(RP_ERROR_INVALID_OPERATION, element_field(name, i, "id") + " " + std::to_string(id) + " is not a " +
-                                           (kind == Kind::sphere ? "sphere" : kind == Kind::aabb ? "AABB" : "OBB"));
+                                           (kind == Kind::sphere ? "sphere"
+                                            : kind == Kind::aabb ? "AABB"
+                                                                 : "OBB"));
     auto inserted = first_index.emplace(id, i);
     if (!inserted.second)
       fail(RP_ERROR_INVALID_OPERATION, element_field(name, i, "id") + " " + std::to_string(id) + " repeats " +

@@ -110,8 +110,8 @@ class Scene {
     std::shared_ptr<const MeshData> data;
     rp_id id;
     bool enabled;
-    bool placed;           // given a transform: traced as an instance of `alone`
-    glm::dmat4 transform;  // world from local, when placed
+    bool placed;                        // given a transform: traced as an instance of `alone`
+    glm::dmat4 transform;               // world from local, when placed
     std::shared_ptr<const Blas> alone;  // this mesh as a BLAS of its own, built when first placed
   };
   struct InstanceItem {
@@ -163,7 +163,7 @@ class Scene {
   bool top_changed_ = true;
   // The world BLAS of the last commit. Not const: the scene alone refits a dynamic one in place.
   std::shared_ptr<Blas> world_;
-  MemoryCharge shapes_charge_;        // for spheres_, aabbs_ and obbs_
+  MemoryCharge shapes_charge_;  // for spheres_, aabbs_ and obbs_
   size_t shape_bytes() const;
 
   // The refit gate: queries on a refittable world BLAS share it while they trace, taking their

@@ -19,9 +19,7 @@ class Stats {
 
   void count_batch(uint64_t queries) { add(batches_, 1), add(queries_, queries); }
   void count_sorted(uint64_t queries, uint64_t packets) { add(sorted_, queries), add(packets_, packets); }
-  void count_commit(bool refitted, bool rebuilt) {
-    add(commits_, 1), add(refits_, refitted), add(rebuilds_, rebuilt);
-  }
+  void count_commit(bool refitted, bool rebuilt) { add(commits_, 1), add(refits_, refitted), add(rebuilds_, rebuilt); }
   enum Phase { sort, trace, unsort, kPhases };
   void add_time(Phase phase, std::chrono::steady_clock::duration time) {
     add(phase_ns_[phase], uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(time).count()));

@@ -16,8 +16,8 @@ namespace rp {
 glm::dmat4 affine_transform(const float* m, const char* name) {
   for (int i = 0; i < 16; ++i)
     if (!std::isfinite(m[i]))
-      fail(RP_ERROR_INVALID_ARGUMENT, std::string(name) + "[" + std::to_string(i) + "] is " + show(m[i]) +
-                                          "; every element must be finite");
+      fail(RP_ERROR_INVALID_ARGUMENT,
+           std::string(name) + "[" + std::to_string(i) + "] is " + show(m[i]) + "; every element must be finite");
   const int last_row[4] = {3, 7, 11, 15};
   for (int k = 0; k < 4; ++k) {
     const float expected = k == 3 ? 1.0f : 0.0f;
@@ -49,7 +49,8 @@ double origin_limit(const glm::dmat4& transform) {
   for (int r = 0; r < 3; ++r)
     norm = std::fmax(norm, std::fabs(inverse[0][r]) + std::fabs(inverse[1][r]) + std::fabs(inverse[2][r]));
   const glm::dvec3 world_origin = inverse * -glm::dvec3(transform[3]);  // where the world origin lands
-  const double offset = std::fmax(std::fabs(world_origin.x), std::fmax(std::fabs(world_origin.y), std::fabs(world_origin.z)));
+  const double offset =
+      std::fmax(std::fabs(world_origin.x), std::fmax(std::fabs(world_origin.y), std::fabs(world_origin.z)));
   const double limit = (double(kMaxCoordinate) - offset) / norm;
   return limit > 0.0 ? limit : 0.0;  // NaN too
 }
@@ -72,9 +73,13 @@ void require_placed_in_range(const float lo[3], const float hi[3], const glm::dm
   const double limit = origin_limit(transform);
   if (!(limit >= kMinOriginLimit))
     fail(RP_ERROR_INVALID_ARGUMENT,
-         what + " shrinks space so much (or lies so far out for its scale) that a ray taken into its local space "
-                "leaves Embree's range unless it starts within " + show(limit) + " of the origin; a placement must "
-                "allow rays from within " + kMinOriginLimitText);
+         what +
+             " shrinks space so much (or lies so far out for its scale) that a ray taken into its local space "
+             "leaves Embree's range unless it starts within " +
+             show(limit) +
+             " of the origin; a placement must "
+             "allow rays from within " +
+             kMinOriginLimitText);
 }
 
 void to_floats(const glm::dmat4& transform, float out[16]) {

@@ -21,8 +21,7 @@ inline std::string element_field(const char* array, size_t index, const char* fi
 }
 
 // Every value of field[0..n) must be finite: "boxes[2].min[1] is nan".
-inline void require_finite(const float* values, int n, const char* array, size_t index,
-                           const char* field) {
+inline void require_finite(const float* values, int n, const char* array, size_t index, const char* field) {
   for (int k = 0; k < n; ++k) {
     if (std::isfinite(values[k])) continue;
     std::string where = element_field(array, index, field);
@@ -41,7 +40,8 @@ inline bool in_range(double lo, double hi) { return lo >= -double(kMaxCoordinate
   char reach[32];  // four digits say how far; more would show the floats' rounding
   std::snprintf(reach, sizeof reach, "%.4g", lo >= -double(kMaxCoordinate) ? hi : lo);
   fail(RP_ERROR_INVALID_ARGUMENT, what + " reaches " + reach + " on axis " + std::to_string(axis) +
-                                      "; geometry must lie within +-" + kMaxCoordinateText + ", the range Embree traces in");
+                                      "; geometry must lie within +-" + kMaxCoordinateText +
+                                      ", the range Embree traces in");
 }
 
 }  // namespace rp

@@ -182,10 +182,12 @@ TEST_F(BadInput, MeshValues) {
   expect_error(rp_scene_add_mesh(scene, &mesh), RP_ERROR_INVALID_ARGUMENT, "mesh.vertex_stride is 14");
   mesh.vertex_stride = 0;
   mesh.vertices = nullptr;
-  expect_error(rp_scene_add_mesh(scene, &mesh), RP_ERROR_INVALID_ARGUMENT, "mesh.vertices is NULL but vertex_count is 4");
+  expect_error(rp_scene_add_mesh(scene, &mesh), RP_ERROR_INVALID_ARGUMENT,
+               "mesh.vertices is NULL but vertex_count is 4");
   mesh.vertices = vertices;
   mesh.indices = nullptr;
-  expect_error(rp_scene_add_mesh(scene, &mesh), RP_ERROR_INVALID_ARGUMENT, "mesh.indices is NULL but triangle_count is 2");
+  expect_error(rp_scene_add_mesh(scene, &mesh), RP_ERROR_INVALID_ARGUMENT,
+               "mesh.indices is NULL but triangle_count is 2");
   mesh.indices = indices;
   mesh.vertex_count = 0;
   expect_error(rp_scene_add_mesh(scene, &mesh), RP_ERROR_INVALID_ARGUMENT, "but vertex_count is 0");
@@ -266,8 +268,7 @@ TEST_F(BadInput, Queries) {
   const float xy[2] = {400, 300};
   rp_hit hit;
   rp_query query = {-1, 0};
-  expect_error(rp_pick(scene, &camera, xy, 1, &hit, &query), RP_ERROR_INVALID_ARGUMENT,
-               "query->max_distance is -1");
+  expect_error(rp_pick(scene, &camera, xy, 1, &hit, &query), RP_ERROR_INVALID_ARGUMENT, "query->max_distance is -1");
   query.max_distance = kNaN;
   expect_error(rp_intersect(scene, probes.data(), 1, &hit, &query), RP_ERROR_INVALID_ARGUMENT,
                "query->max_distance is nan");
@@ -287,7 +288,8 @@ TEST_F(BadInput, CountsWhoseByteSizeOverflows) {
   expect_error(rp_scene_add_spheres(scene, &sphere, SIZE_MAX), RP_ERROR_INVALID_ARGUMENT,
                "spheres: count 18446744073709551615 of 24-byte elements overflows the address space");
   expect_error(rp_scene_add_aabbs(scene, &aabb, SIZE_MAX / 8), RP_ERROR_INVALID_ARGUMENT, "32-byte elements overflows");
-  expect_error(rp_scene_update_obbs(scene, &obb, SIZE_MAX / 4), RP_ERROR_INVALID_ARGUMENT, "48-byte elements overflows");
+  expect_error(rp_scene_update_obbs(scene, &obb, SIZE_MAX / 4), RP_ERROR_INVALID_ARGUMENT,
+               "48-byte elements overflows");
   expect_error(rp_pick(scene, &camera, xy, SIZE_MAX / 8 + 1, &hit, nullptr), RP_ERROR_INVALID_ARGUMENT,
                "xy: count 2305843009213693952 of 8-byte elements overflows");
   expect_error(rp_pick(scene, &camera, xy, SIZE_MAX / 56 + 1, &hit, nullptr), RP_ERROR_INVALID_ARGUMENT,
@@ -343,9 +345,12 @@ TEST_F(BadInput, InvalidRaysAreFlaggedMisses) {
   with([](rp_ray& r) { r.origin[0] = 2e18f; });
   with([](rp_ray& r) { r.origin[2] = -1e30f; });
   const size_t invalid = rays.size();
-  with([](rp_ray& r) { r.tmin = 5; r.tmax = 4; });  // empty interval: a plain miss
+  with([](rp_ray& r) {
+    r.tmin = 5;
+    r.tmax = 4;
+  });                                                 // empty interval: a plain miss
   with([](rp_ray& r) { r.direction[2] = -1e-30f; });  // tiny but not zero: a hit
-  for (size_t copies : {size_t(1), size_t(100)}) {  // short path and parallel path
+  for (size_t copies : {size_t(1), size_t(100)}) {    // short path and parallel path
     std::vector<rp_ray> batch;
     for (size_t c = 0; c < copies; ++c) batch.insert(batch.end(), rays.begin(), rays.end());
     std::vector<rp_hit> hits(batch.size());
@@ -378,12 +383,12 @@ TEST_F(BadInput, GeometryBeyondEmbreesRangeIsRefused) {
   expect_error(rp_scene_add_aabbs(scene, &far_box, 1), RP_ERROR_INVALID_ARGUMENT, "on axis 1" + beyond);
   // Its center is in range, its turned corners are not.
   const rp_obb far_obb = {{0, 0, -1.74e18f}, {1e17f, 1e17f, 1e17f}, {0.38268343f, 0, 0, 0.92387953f}, 52};
-  expect_error(rp_scene_add_obbs(scene, &far_obb, 1), RP_ERROR_INVALID_ARGUMENT, "obbs[0] reaches -1.881e+18 on axis 2");
+  expect_error(rp_scene_add_obbs(scene, &far_obb, 1), RP_ERROR_INVALID_ARGUMENT,
+               "obbs[0] reaches -1.881e+18 on axis 2");
   const float vertices[] = {0, 0, -1, 1, 0, -1, 0, 1, -5e18f};
   const uint32_t indices[] = {0, 1, 2};
   const rp_mesh far_mesh = {vertices, 3, 0, indices, 1, 53};
-  expect_error(rp_scene_add_mesh(scene, &far_mesh), RP_ERROR_INVALID_ARGUMENT,
-               "mesh.vertices[2] reaches -5e+18");
+  expect_error(rp_scene_add_mesh(scene, &far_mesh), RP_ERROR_INVALID_ARGUMENT, "mesh.vertices[2] reaches -5e+18");
   expect_error(rp_scene_add_mesh(scene, &far_mesh), RP_ERROR_INVALID_ARGUMENT, "on axis 2" + beyond);
   const rp_sphere moved = {{-3, 0, -2e18f}, 1, 1};  // sphere 1 of the scene
   expect_error(rp_scene_update_spheres(scene, &moved, 1), RP_ERROR_INVALID_ARGUMENT, "spheres[0] reaches -2e+18");
@@ -391,7 +396,8 @@ TEST_F(BadInput, GeometryBeyondEmbreesRangeIsRefused) {
   // Placements: an instance, and a transform for an instance or a mesh.
   rp_prototype proto;
   ASSERT_EQ(rp_prototype_create(context, &proto), RP_OK);
-  expect_error(rp_prototype_add_spheres(proto, &far_sphere, 1), RP_ERROR_INVALID_ARGUMENT, "spheres[0] reaches 1.9e+18");
+  expect_error(rp_prototype_add_spheres(proto, &far_sphere, 1), RP_ERROR_INVALID_ARGUMENT,
+               "spheres[0] reaches 1.9e+18");
   const rp_sphere unit = {{0, 0, 0}, 1, 0};
   ASSERT_EQ(rp_prototype_add_spheres(proto, &unit, 1), RP_OK);
   ASSERT_EQ(rp_prototype_commit(proto), RP_OK);
@@ -482,7 +488,9 @@ TEST_F(BadInput, ErrorCallbackMessageOutlivesFailuresInsideIt) {
   rp_set_error_callback(
       [](void* user, rp_result, const char* message) {
         Log& log = *static_cast<Log*>(user);
-        if (log.depth++ == 0) EXPECT_EQ(rp_scene_add_spheres(nullptr, nullptr, 0), RP_ERROR_INVALID_ARGUMENT);
+        if (log.depth++ == 0) {
+          EXPECT_EQ(rp_scene_add_spheres(nullptr, nullptr, 0), RP_ERROR_INVALID_ARGUMENT);
+        }
         log.messages.push_back(message);  // read after the inner failure
         --log.depth;
       },
@@ -552,7 +560,7 @@ TEST(Lifetime, EmbreeConfigForAMissingInstructionSetIsUnsupported) {
                           __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl") &&
                           __builtin_cpu_supports("avx512cd");
   const WithoutConfigVariable without;
-  rp_context_desc desc = {1, "isa=avx512"};
+  rp_context_desc desc = {1, "isa=avx512", 0};
   rp_context context = reinterpret_cast<rp_context>(&desc);  // must stay untouched on failure
   const rp_result through_desc = rp_context_create(&desc, &context);
   if (has_avx512) {
@@ -582,8 +590,8 @@ TEST_F(BadInput, HitFieldsAreFiniteAtEveryScale) {
   auto expect_sane = [](const rp_hit& hit, rp_id id, double distance, const std::string& what) {
     ASSERT_EQ(hit.id, id) << what;
     EXPECT_NEAR(hit.distance, distance, 1e-6 * distance) << what;
-    const float fields[] = {hit.distance, hit.position[0], hit.position[1], hit.position[2], hit.normal[0],
-                            hit.normal[1], hit.normal[2], hit.uv[0], hit.uv[1]};
+    const float fields[] = {hit.distance,  hit.position[0], hit.position[1], hit.position[2], hit.normal[0],
+                            hit.normal[1], hit.normal[2],   hit.uv[0],       hit.uv[1]};
     for (float field : fields) EXPECT_TRUE(std::isfinite(field)) << what;
     const double length = std::sqrt(double(hit.normal[0]) * hit.normal[0] + double(hit.normal[1]) * hit.normal[1] +
                                     double(hit.normal[2]) * hit.normal[2]);

@@ -25,7 +25,7 @@ int main(void) {
   float xy[4] = {50.0f, 50.0f, 0.0f, 0.0f};
   rp_hit hits[2];
   rp_sphere bad = {{0.0f, 0.0f, 0.0f}, -1.0f, 13};
-  static float many_xy[2 * 1000];  /* a batch large enough to be sorted and traced on the threads */
+  static float many_xy[2 * 1000]; /* a batch large enough to be sorted and traced on the threads */
   static rp_hit many_hits[1000];
   int i, many_hit = 0;
   /* Camera at the origin looking down -Z, 90 degrees, near 0.1, far 100 (column-major). */

@@ -88,7 +88,9 @@ TEST(Differential, WorldRaysMatchTheDoublePrecisionReference) {
       // Aim roughly at the scene so that most rays hit something; scale the direction at random.
       glm::vec3 d = glm::vec3(uniform(-30, 30), uniform(-30, 30), uniform(-30, 30)) - o;
       d *= std::pow(10.0f, uniform(-2, 2)) / glm::length(d);
-      r = rp_ray{{o.x, o.y, o.z}, {d.x, d.y, d.z}, unit(rng) < 0.7f ? 0.0f : uniform(0, 10),
+      r = rp_ray{{o.x, o.y, o.z},
+                 {d.x, d.y, d.z},
+                 unit(rng) < 0.7f ? 0.0f : uniform(0, 10),
                  unit(rng) < 0.6f ? INFINITY : uniform(10, 200)};
     }
     rp_query query = {s % 2 ? 80.0f : 0.0f, 0};
@@ -126,7 +128,9 @@ TEST(Differential, CoherentWorldRaysMatchTheDoublePrecisionReference) {
     auto add_ray_from = [&](const glm::vec3& eye) {
       glm::vec3 d = glm::vec3(uniform(-25, 25), uniform(-25, 25), 0) - eye;
       d *= std::pow(10.0f, uniform(-1, 1)) / glm::length(d);
-      rays.push_back(rp_ray{{eye.x, eye.y, eye.z}, {d.x, d.y, d.z}, unit(rng) < 0.8f ? 0.0f : uniform(0, 60),
+      rays.push_back(rp_ray{{eye.x, eye.y, eye.z},
+                            {d.x, d.y, d.z},
+                            unit(rng) < 0.8f ? 0.0f : uniform(0, 60),
                             unit(rng) < 0.7f ? INFINITY : uniform(60, 200)});
     };
     if (s == 0) {
@@ -139,8 +143,10 @@ TEST(Differential, CoherentWorldRaysMatchTheDoublePrecisionReference) {
     } else {
       const glm::vec3 d(uniform(-0.1f, 0.1f), -uniform(0.5f, 2.0f), uniform(-0.1f, 0.1f));
       for (int i = 0; i < 300000; ++i)
-        rays.push_back(rp_ray{{uniform(-50, 50), 80, uniform(-50, 50)}, {d.x, d.y, d.z},
-                              unit(rng) < 0.8f ? 0.0f : uniform(0, 40), unit(rng) < 0.7f ? INFINITY : uniform(40, 200)});
+        rays.push_back(rp_ray{{uniform(-50, 50), 80, uniform(-50, 50)},
+                              {d.x, d.y, d.z},
+                              unit(rng) < 0.8f ? 0.0f : uniform(0, 40),
+                              unit(rng) < 0.7f ? INFINITY : uniform(40, 200)});
     }
     rp_query query = {s == 1 ? 150.0f : 0.0f, 0};
     std::vector<rp_hit> hits(rays.size());

@@ -36,9 +36,11 @@ bool shared_data_present() {
   return stat(kData.c_str(), &info) == 0;
 }
 
-#define REQUIRE_SHARED_DATA()                                                                           \
-  if (!shared_data_present()) GTEST_SKIP() << "skipped: " << kData << " is absent (the shared test data " \
-                                                                      "lives beside the project, in ../shared)"
+#define REQUIRE_SHARED_DATA()                         \
+  if (!shared_data_present())                         \
+  GTEST_SKIP() << "skipped: " << kData                \
+               << " is absent (the shared test data " \
+                  "lives beside the project, in ../shared)"
 
 rp_gltf_info load(rp_scene scene, const std::string& path, rp_id base, rp_result expected = RP_OK) {
   rp_gltf_desc desc = {base, 0};
@@ -296,9 +298,12 @@ FlatPrimitive expand(const std::vector<glm::vec3>& v, const std::vector<uint32_t
     for (size_t i = 0; i + 2 < order.size(); i += 3) tri(order[i], order[i + 1], order[i + 2]);
   else
     for (size_t i = 0; i + 2 < order.size(); ++i) {
-      if (mode == TINYGLTF_MODE_TRIANGLE_FAN) tri(order[i + 1], order[i + 2], order[0]);
-      else if (i % 2 == 0) tri(order[i], order[i + 1], order[i + 2]);
-      else tri(order[i], order[i + 2], order[i + 1]);
+      if (mode == TINYGLTF_MODE_TRIANGLE_FAN)
+        tri(order[i + 1], order[i + 2], order[0]);
+      else if (i % 2 == 0)
+        tri(order[i], order[i + 1], order[i + 2]);
+      else
+        tri(order[i], order[i + 2], order[i + 1]);
     }
   return f;
 }
@@ -326,7 +331,8 @@ TEST(GltfWritten, MatchesTheFlattenedGeometry) {
     p.indices = indices.empty() ? -1 : encode_indices(b, indices, index_type);
     p.mode = mode;
     mesh.primitives.push_back(p);
-    meshes[mesh_index].push_back(mode <= TINYGLTF_MODE_LINE_STRIP ? FlatPrimitive{} : expand(positions.decoded, indices, mode));
+    meshes[mesh_index].push_back(mode <= TINYGLTF_MODE_LINE_STRIP ? FlatPrimitive{}
+                                                                  : expand(positions.decoded, indices, mode));
   };
   // Mesh 0, one primitive per accessor kind and mode.
   {
@@ -335,17 +341,18 @@ TEST(GltfWritten, MatchesTheFlattenedGeometry) {
     for (uint32_t i = 0; i < 12; ++i) idx.push_back((i * 5) % 12);
     add_primitive(mesh0, 0, encode_positions(b, p, TINYGLTF_COMPONENT_TYPE_FLOAT, false), idx,
                   TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_MODE_TRIANGLES);
-    add_primitive(mesh0, 0, encode_positions(b, random_points(rng, 9, 0.9f), TINYGLTF_COMPONENT_TYPE_SHORT, true), {}, 0,
-                  TINYGLTF_MODE_TRIANGLE_STRIP);
+    add_primitive(mesh0, 0, encode_positions(b, random_points(rng, 9, 0.9f), TINYGLTF_COMPONENT_TYPE_SHORT, true), {},
+                  0, TINYGLTF_MODE_TRIANGLE_STRIP);
     std::vector<uint32_t> fan = {0, 1, 2, 3, 4, 5, 6};
     add_primitive(mesh0, 0, encode_positions(b, random_points(rng, 7, 0.9f), TINYGLTF_COMPONENT_TYPE_BYTE, true), fan,
                   TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_MODE_TRIANGLE_FAN);
-    add_primitive(mesh0, 0, encode_positions(b, random_points(rng, 5, 1.0f), TINYGLTF_COMPONENT_TYPE_FLOAT, false), {}, 0,
-                  TINYGLTF_MODE_POINTS);
+    add_primitive(mesh0, 0, encode_positions(b, random_points(rng, 5, 1.0f), TINYGLTF_COMPONENT_TYPE_FLOAT, false), {},
+                  0, TINYGLTF_MODE_POINTS);
     std::vector<uint32_t> tri = {0, 1, 2, 3, 4, 5, 2, 3, 0};
-    add_primitive(mesh0, 0, encode_positions(b, random_points(rng, 6, 1.0f), TINYGLTF_COMPONENT_TYPE_FLOAT, false, 20), tri,
-                  TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_MODE_TRIANGLES);
-    add_primitive(mesh0, 0, encode_positions(b, random_points(rng, 6, 1.0f), TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, false), {}, 0,
+    add_primitive(mesh0, 0, encode_positions(b, random_points(rng, 6, 1.0f), TINYGLTF_COMPONENT_TYPE_FLOAT, false, 20),
+                  tri, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_MODE_TRIANGLES);
+    add_primitive(mesh0, 0,
+                  encode_positions(b, random_points(rng, 6, 1.0f), TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, false), {}, 0,
                   TINYGLTF_MODE_TRIANGLES);
     // Sparse: a base of 6 float vertices with vertices 1 and 4 replaced.
     auto base = random_points(rng, 6, 1.0f);
@@ -412,7 +419,8 @@ TEST(GltfWritten, MatchesTheFlattenedGeometry) {
     if (!n.matrix.empty()) return glm::dmat4(glm::make_mat4(n.matrix.data()));
     glm::dmat4 m(1);
     if (!n.translation.empty()) m = glm::translate(m, glm::dvec3(n.translation[0], n.translation[1], n.translation[2]));
-    if (!n.rotation.empty()) m = m * glm::mat4_cast(glm::dquat(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]));
+    if (!n.rotation.empty())
+      m = m * glm::mat4_cast(glm::dquat(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]));
     if (!n.scale.empty()) m = glm::scale(m, glm::dvec3(n.scale[0], n.scale[1], n.scale[2]));
     return m;
   };
@@ -430,7 +438,8 @@ TEST(GltfWritten, MatchesTheFlattenedGeometry) {
     Scene gltf(context), flat(context);
     rp_gltf_desc desc = {1000, 0};
     rp_gltf_info info;
-    ASSERT_EQ(rp_scene_add_gltf_memory(gltf, file.data(), file.size(), nullptr, &desc, &info), RP_OK) << rp_last_error();
+    ASSERT_EQ(rp_scene_add_gltf_memory(gltf, file.data(), file.size(), nullptr, &desc, &info), RP_OK)
+        << rp_last_error();
     size_t triangles = 0;
     for (const auto& mesh : meshes)
       for (const FlatPrimitive& p : mesh) triangles += p.corners.size() / 3;
@@ -527,7 +536,8 @@ TEST(GltfWritten, BadFilesGetClearErrorsAndChangeNothing) {
   Scene scene(context);
   const std::string good = triangle_file([](tinygltf::Model&) {});
   rp_gltf_desc desc = {50, 0};
-  ASSERT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_OK) << rp_last_error();
+  ASSERT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_OK)
+      << rp_last_error();
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   const rp_hit before = intersect_one(scene, {0, 0, 0}, {0, 0, -1});
   ASSERT_EQ(before.id, 50u);
@@ -546,38 +556,47 @@ TEST(GltfWritten, BadFilesGetClearErrorsAndChangeNothing) {
       {"cycle", triangle_file([](tinygltf::Model& m) {
          m.nodes[1].children = {2};
          m.nodes[2].children = {1};
-       }), RP_ERROR_PARSE, "cycle"},
+       }),
+       RP_ERROR_PARSE, "cycle"},
       {"two parents", triangle_file([](tinygltf::Model& m) {
          m.nodes[1].children = {0};
          m.nodes[2].children = {0};
-       }), RP_ERROR_PARSE, "two parents"},
+       }),
+       RP_ERROR_PARSE, "two parents"},
       {"index out of range", triangle_file([](tinygltf::Model& m) {
          std::vector<unsigned char>& data = m.buffers[0].data;
          const size_t at = m.bufferViews[size_t(m.accessors[1].bufferView)].byteOffset;
          data[at + 2] = 99;  // the second index becomes 99
-       }), RP_ERROR_PARSE, "index 1 is 99 but POSITION has 3 vertices"},
-      {"accessor past its view", triangle_file([](tinygltf::Model& m) { m.accessors[0].count = 1000; }),
-       RP_ERROR_PARSE, "accessor 0"},
+       }),
+       RP_ERROR_PARSE, "index 1 is 99 but POSITION has 3 vertices"},
+      {"accessor past its view", triangle_file([](tinygltf::Model& m) { m.accessors[0].count = 1000; }), RP_ERROR_PARSE,
+       "accessor 0"},
       {"count beyond 32 bits", triangle_file([](tinygltf::Model& m) {
          m.accessors[0].bufferView = -1;  // all zeros, so no buffer bounds the count
          m.accessors[0].count = size_t(1) << 40;
-       }), RP_ERROR_PARSE, "count 1099511627776 exceeds"},
+       }),
+       RP_ERROR_PARSE, "count 1099511627776 exceeds"},
       {"meshopt required", triangle_file([](tinygltf::Model& m) {
          m.extensionsUsed = {"EXT_meshopt_compression"};
          m.extensionsRequired = {"EXT_meshopt_compression"};
-       }), RP_ERROR_UNSUPPORTED, "EXT_meshopt_compression"},
+       }),
+       RP_ERROR_UNSUPPORTED, "EXT_meshopt_compression"},
       {"draco required", triangle_file([](tinygltf::Model& m) {
          m.extensionsUsed = {"KHR_draco_mesh_compression"};
          m.extensionsRequired = {"KHR_draco_mesh_compression"};
-       }), RP_ERROR_UNSUPPORTED, "KHR_draco_mesh_compression"},
-      {"node beyond Embree's range", triangle_file([](tinygltf::Model& m) { m.nodes[0].translation = {5e18, 0, 0}; }),
+       }),
+       RP_ERROR_UNSUPPORTED, "KHR_draco_mesh_compression"},
+      {"node beyond Embree's range", triangle_file([](tinygltf::Model& m) {
+         m.nodes[0].translation = {5e18, 0, 0};
+       }),
        RP_ERROR_INVALID_ARGUMENT, "node id 0 under its transform reaches 5e+18 on axis 0"},
       {"vertex beyond Embree's range", triangle_file([](tinygltf::Model& m) {
          std::vector<unsigned char>& data = m.buffers[0].data;
          const size_t at = m.bufferViews[size_t(m.accessors[0].bufferView)].byteOffset;
          const float far = -3e18f;
          std::memcpy(&data[at], &far, sizeof far);  // vertex 0's x
-       }), RP_ERROR_INVALID_ARGUMENT, "mesh 0 primitive 0: POSITION[0] reaches -3e+18 on axis 0"},
+       }),
+       RP_ERROR_INVALID_ARGUMENT, "mesh 0 primitive 0: POSITION[0] reaches -3e+18 on axis 0"},
       {"missing external buffer", triangle_file([](tinygltf::Model& m) { m.buffers[0].uri = "no-such-file.bin"; }),
        RP_ERROR_IO, "no-such-file.bin"},
   };
@@ -599,11 +618,13 @@ TEST(GltfWritten, BadFilesGetClearErrorsAndChangeNothing) {
     EXPECT_EQ(info.instance_count, 7u) << "info is written only on success";
   }
   desc.flags = 1;
-  EXPECT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr),
+            RP_ERROR_INVALID_ARGUMENT);
   EXPECT_EQ(rp_scene_add_gltf(scene, nullptr, nullptr, nullptr), RP_ERROR_INVALID_ARGUMENT);
   EXPECT_EQ(rp_scene_add_gltf_memory(scene, nullptr, 10, nullptr, nullptr, nullptr), RP_ERROR_INVALID_ARGUMENT);
   desc = rp_gltf_desc{RP_INVALID_ID, 0};  // node 0 would get RP_INVALID_ID
-  EXPECT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_ERROR_INVALID_OPERATION);
+  EXPECT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr),
+            RP_ERROR_INVALID_OPERATION);
 
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   EXPECT_TRUE(same_hit_bits(before, intersect_one(scene, {0, 0, 0}, {0, 0, -1})));
@@ -616,7 +637,8 @@ TEST(GltfWritten, BadFilesGetClearErrorsAndChangeNothing) {
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   EXPECT_EQ(intersect_one(scene, {0, 0, 0}, {0, 0, -1}).id, RP_INVALID_ID);
   ASSERT_EQ(rp_scene_remove(scene, 50), RP_OK);
-  ASSERT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_ERROR_INVALID_OPERATION);
+  ASSERT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr),
+            RP_ERROR_INVALID_OPERATION);
   desc.base_id = 50;
   ASSERT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_OK);
 }
@@ -641,7 +663,8 @@ TEST(GltfWritten, SchemaViolationsAndHostileFilesAreRefused) {
   Scene scene(context);
   const std::string good = triangle_file([](tinygltf::Model&) {});
   rp_gltf_desc desc = {50, 0};
-  ASSERT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_OK) << rp_last_error();
+  ASSERT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_OK)
+      << rp_last_error();
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   const rp_hit before = intersect_one(scene, {0, 0, 0}, {0, 0, -1});
   ASSERT_EQ(before.id, 50u);
@@ -652,8 +675,10 @@ TEST(GltfWritten, SchemaViolationsAndHostileFilesAreRefused) {
   json chain_nodes = json::array();  // 420 nodes in a chain, each scaled 0.9: 0.9^420 = 6e-20
   for (int i = 0; i < 420; ++i) {
     json node = {{"scale", {0.9, 0.9, 0.9}}};
-    if (i + 1 < 420) node["children"] = {i + 1};
-    else node["mesh"] = 0;
+    if (i + 1 < 420)
+      node["children"] = {i + 1};
+    else
+      node["mesh"] = 0;
     chain_nodes.push_back(node);
   }
   struct Bad {
@@ -682,27 +707,27 @@ TEST(GltfWritten, SchemaViolationsAndHostileFilesAreRefused) {
        "accessors[0].count is 2.5; it must be an integer"},
       {"count as a string", edited_json([](json& j) { j["accessors"][0]["count"] = "3"; }), RP_ERROR_PARSE,
        "accessors[0].count is a string; it must be an integer"},
-      {"unknown componentType", edited_json([](json& j) { j["accessors"][0]["componentType"] = 5124; }),
-       RP_ERROR_PARSE, "accessors[0].componentType is 5124; it must be one of 5120, 5121, 5122, 5123, 5125, 5126"},
+      {"unknown componentType", edited_json([](json& j) { j["accessors"][0]["componentType"] = 5124; }), RP_ERROR_PARSE,
+       "accessors[0].componentType is 5124; it must be one of 5120, 5121, 5122, 5123, 5125, 5126"},
       {"unknown accessor type", edited_json([](json& j) { j["accessors"][0]["type"] = "VEC5"; }), RP_ERROR_PARSE,
        "accessors[0].type is a string; it must be SCALAR, VEC2"},
       {"bad mode", edited_json([](json& j) { j["meshes"][0]["primitives"][0]["mode"] = 9; }), RP_ERROR_PARSE,
        "meshes[0].primitives[0].mode is 9; it must be from 0 to 6"},
       {"byteStride not a multiple of 4", edited_json([](json& j) { j["bufferViews"][0]["byteStride"] = 13; }),
        RP_ERROR_PARSE, "bufferViews[0].byteStride is 13; it must be a multiple of 4"},
-      {"buffer without byteLength", edited_json([](json& j) { j["buffers"][0].erase("byteLength"); }),
-       RP_ERROR_PARSE, "buffers[0].byteLength is missing; it is required"},
+      {"buffer without byteLength", edited_json([](json& j) { j["buffers"][0].erase("byteLength"); }), RP_ERROR_PARSE,
+       "buffers[0].byteLength is missing; it is required"},
       {"matrix of 15 values", edited_json([](json& j) { j["nodes"][0]["matrix"] = std::vector<double>(15, 0.0); }),
        RP_ERROR_PARSE, "nodes[0].matrix has 15 values; it must have 16"},
       {"children not integers", edited_json([](json& j) { j["nodes"][1]["children"] = {"two"}; }), RP_ERROR_PARSE,
        "nodes[1].children[0] is a string; it must be an integer >= 0"},
       {"no asset", edited_json([](json& j) { j.erase("asset"); }), RP_ERROR_PARSE, "asset is missing"},
-      {"projective matrix", edited_json([](json& j) {
-         j["nodes"][0]["matrix"] = {1, 0, 0, 0.5, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-       }), RP_ERROR_PARSE, "node 0.matrix has last row 0.5 0 0 1; glTF node matrices are affine"},
-      {"matrix with a zero last row", edited_json([](json& j) {
-         j["nodes"][0]["matrix"] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0};
-       }), RP_ERROR_PARSE, "last row 0 0 0 0"},
+      {"projective matrix",
+       edited_json([](json& j) { j["nodes"][0]["matrix"] = {1, 0, 0, 0.5, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}; }),
+       RP_ERROR_PARSE, "node 0.matrix has last row 0.5 0 0 1; glTF node matrices are affine"},
+      {"matrix with a zero last row",
+       edited_json([](json& j) { j["nodes"][0]["matrix"] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0}; }),
+       RP_ERROR_PARSE, "last row 0 0 0 0"},
       {"JSON nested 3000 deep", edited_json([&](json& j) { j["nodes"][0]["extras"] = "DEEP"; }), RP_ERROR_PARSE,
        "nests arrays and objects deeper than 128 levels"},
       {"2e9 indices over a 6-byte view", edited_json([](json& j) { j["accessors"][1]["count"] = 2000000000; }),
@@ -710,25 +735,31 @@ TEST(GltfWritten, SchemaViolationsAndHostileFilesAreRefused) {
       {"zeros without a view", edited_json([](json& j) {
          j["accessors"][0].erase("bufferView");
          j["accessors"][0]["count"] = 100000000;
-       }), RP_ERROR_PARSE, "count 100000000 without a bufferView exceeds 16777216"},
+       }),
+       RP_ERROR_PARSE, "count 100000000 without a bufferView exceeds 16777216"},
       {"meshopt required, data unreadable without it", edited_json([](json& j) {
          j["extensionsUsed"] = {"EXT_meshopt_compression"};
          j["extensionsRequired"] = {"EXT_meshopt_compression"};
          j["buffers"][0]["byteLength"] = 999999;  // what tinygltf would fail on first
          j["accessors"][0]["bufferView"] = 99;
-       }), RP_ERROR_UNSUPPORTED, "requires extension EXT_meshopt_compression, which raypick does not implement"},
+       }),
+       RP_ERROR_UNSUPPORTED, "requires extension EXT_meshopt_compression, which raypick does not implement"},
       {"draco required, before any schema check", edited_json([](json& j) {
          j["extensionsRequired"] = {"KHR_draco_mesh_compression"};
          j["meshes"][0]["primitives"] = json::object();
-       }), RP_ERROR_UNSUPPORTED, "KHR_draco_mesh_compression"},
+       }),
+       RP_ERROR_UNSUPPORTED, "KHR_draco_mesh_compression"},
       {"buffer uri of a directory", edited_json([](json& j) { j["buffers"][0]["uri"] = "."; }), RP_ERROR_IO,
        "cannot read"},
-      {"scaled 1e-20 along one axis", edited_json([](json& j) { j["nodes"][0]["scale"] = {1.0, 1e-20, 1.0}; }),
+      {"scaled 1e-20 along one axis", edited_json([](json& j) {
+         j["nodes"][0]["scale"] = {1.0, 1e-20, 1.0};
+       }),
        RP_ERROR_INVALID_ARGUMENT, "node id 1000 under its transform shrinks space so much"},
       {"a chain of 420 nodes scaled 0.9", edited_json([&](json& j) {
          j["nodes"] = chain_nodes;
          j["scenes"][0]["nodes"] = {0};
-       }), RP_ERROR_INVALID_ARGUMENT, "shrinks space so much"},
+       }),
+       RP_ERROR_INVALID_ARGUMENT, "shrinks space so much"},
   };
   desc.base_id = 1000;
   for (const Bad& bad : cases) {
@@ -772,15 +803,16 @@ TEST(GltfWritten, DeepJsonOnASmallStackIsRefused) {
     std::string* message;
   } job{scene, &file, &result, &message};
   pthread_t thread;
-  ASSERT_EQ(pthread_create(&thread, &attributes,
-                           [](void* argument) -> void* {
-                             Job& j = *static_cast<Job*>(argument);
-                             *j.result = rp_scene_add_gltf_memory(j.scene, j.file->data(), j.file->size(), nullptr,
-                                                                  nullptr, nullptr);
-                             *j.message = rp_last_error();
-                             return nullptr;
-                           },
-                           &job),
+  ASSERT_EQ(pthread_create(
+                &thread, &attributes,
+                [](void* argument) -> void* {
+                  Job& j = *static_cast<Job*>(argument);
+                  *j.result =
+                      rp_scene_add_gltf_memory(j.scene, j.file->data(), j.file->size(), nullptr, nullptr, nullptr);
+                  *j.message = rp_last_error();
+                  return nullptr;
+                },
+                &job),
             0);
   pthread_join(thread, nullptr);
   pthread_attr_destroy(&attributes);
@@ -808,25 +840,30 @@ TEST(GltfWritten, CoversWhatTheSharedFilesTest) {
          j["textures"] = {{{"source", 0}, {"sampler", 0}}, {{"source", 1}}};
          j["materials"] = {{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}};
          j["meshes"][0]["primitives"][0]["material"] = 0;
-       }), 1, 1},
+       }),
+       1, 1},
       {"morph targets", with_triangle_json([](json& j) {
          j["meshes"][0]["primitives"][0]["targets"] = {{{"POSITION", 0}}};
          j["meshes"][0]["weights"] = {0.5};
-       }), 1, 1},
+       }),
+       1, 1},
       {"a skin whose skeleton is no root", with_triangle_json([](json& j) {
          j["skins"] = {{{"joints", {1}}, {"skeleton", 2}}};
          j["nodes"][0]["skin"] = 0;
-       }), 1, 1},
+       }),
+       1, 1},
       {"cameras", with_triangle_json([](json& j) {
          j["cameras"] = {{{"type", "perspective"}, {"perspective", {{"yfov", 1.0}, {"znear", 0.1}}}}};
          j["nodes"][1]["camera"] = 0;
          j["scenes"][0]["nodes"] = {0, 1};
-       }), 1, 1},
+       }),
+       1, 1},
       {"a .glb whose buffer is its BIN chunk", triangle_file([](tinygltf::Model&) {}, true), 1, 1},
       {"no scenes", with_triangle_json([](json& j) {
          j.erase("scenes");
          j.erase("scene");
-       }), 0, 0},
+       }),
+       0, 0},
       {"a scene without nodes", with_triangle_json([](json& j) { j["scenes"][0].erase("nodes"); }), 0, 0},
   };
   for (const Loads& l : loads) {
@@ -854,16 +891,15 @@ TEST(GltfWritten, CoversWhatTheSharedFilesTest) {
     const char* words;
   };
   const Broken broken[] = {
-      {"a buffer view past its buffer (integer-out-of-bounds)", with_triangle_json([](json& j) {
-         j["bufferViews"][0]["byteLength"] = 4000000000u;
-       }), RP_ERROR_PARSE, "bufferView 0 (bytes 0 + 4000000000) runs past the end of buffer 0"},
+      {"a buffer view past its buffer (integer-out-of-bounds)",
+       with_triangle_json([](json& j) { j["bufferViews"][0]["byteLength"] = 4000000000u; }), RP_ERROR_PARSE,
+       "bufferView 0 (bytes 0 + 4000000000) runs past the end of buffer 0"},
       {"an invalid buffer index", with_triangle_json([](json& j) { j["bufferViews"][0]["buffer"] = 7; }),
        RP_ERROR_PARSE, "buffer"},
       {"an invalid buffer view index", with_triangle_json([](json& j) { j["accessors"][0]["bufferView"] = 9; }),
        RP_ERROR_PARSE, "bufferView"},
-      {"invalid primitive indices", with_triangle_json([](json& j) {
-         j["meshes"][0]["primitives"][0]["indices"] = 12;
-       }), RP_ERROR_PARSE, "indices"},
+      {"invalid primitive indices",
+       with_triangle_json([](json& j) { j["meshes"][0]["primitives"][0]["indices"] = 12; }), RP_ERROR_PARSE, "indices"},
   };
   desc.base_id = 500;
   for (const Broken& b : broken) {

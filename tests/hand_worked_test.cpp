@@ -71,8 +71,8 @@ TEST(Camera, PositionsOutsideTheViewportStillGiveRays) {
 }
 
 TEST(Camera, DepthZeroToOneGivesTheSameRay) {
-  rp_camera camera = make_camera(glm::mat4(1.0f), glm::perspectiveZO(glm::radians(90.0f), 1.0f, 0.1f, 100.0f),
-                                 100, 100, RP_CAMERA_DEPTH_ZERO_TO_ONE);
+  rp_camera camera = make_camera(glm::mat4(1.0f), glm::perspectiveZO(glm::radians(90.0f), 1.0f, 0.1f, 100.0f), 100, 100,
+                                 RP_CAMERA_DEPTH_ZERO_TO_ONE);
   const rp_ray ray = camera_ray(camera, 50, 50);
   expect_vec(ray.direction, {0, 0, -1});
   expect_vec(ray.origin, {0, 0, -0.1f});
@@ -81,8 +81,8 @@ TEST(Camera, DepthZeroToOneGivesTheSameRay) {
 
 TEST(Camera, ReversedZNeedsNoFlag) {
   // Near and far swapped: depth 1 at the near plane, 0 at the far plane.
-  rp_camera camera = make_camera(glm::mat4(1.0f), glm::perspectiveZO(glm::radians(90.0f), 1.0f, 100.0f, 0.1f),
-                                 100, 100, RP_CAMERA_DEPTH_ZERO_TO_ONE);
+  rp_camera camera = make_camera(glm::mat4(1.0f), glm::perspectiveZO(glm::radians(90.0f), 1.0f, 100.0f, 0.1f), 100, 100,
+                                 RP_CAMERA_DEPTH_ZERO_TO_ONE);
   const rp_ray ray = camera_ray(camera, 50, 50);
   expect_vec(ray.direction, {0, 0, -1});
   expect_vec(ray.origin, {0, 0, -0.1f});
@@ -491,7 +491,9 @@ TEST(FarCameras, PickTheObjectTheyLookAt) {
       const rp_camera camera = rptest::make_camera(view, projection, 1920, 1080);
       const rp_hit hit = rptest::pick_one(scene, camera, 960, 540);
       EXPECT_EQ(hit.id, 77u) << "eye " << eye.x << ", " << eye.y << ", " << eye.z << ": " << rp_last_error();
-      if (hit.id == 77u) EXPECT_NEAR(hit.distance, 18.0, 0.5) << "eye at reach " << reach;
+      if (hit.id == 77u) {
+        EXPECT_NEAR(hit.distance, 18.0, 0.5) << "eye at reach " << reach;
+      }
       ++cameras;
     }
   }

@@ -33,7 +33,7 @@ TEST(Instances, HandWorkedBoxScaledAndMoved) {
   Context context;
   Scene scene(context);
   Prototype proto(context);
-  const rp_sphere marker = {{0, 5, 0}, 0.5f, 99};  // member 0
+  const rp_sphere marker = {{0, 5, 0}, 0.5f, 99};     // member 0
   const rp_aabb box = {{-1, -1, -1}, {1, 1, 1}, 77};  // member 1
   ASSERT_EQ(rp_prototype_add_spheres(proto, &marker, 1), RP_OK);
   ASSERT_EQ(rp_prototype_add_aabbs(proto, &box, 1), RP_OK);
@@ -71,7 +71,7 @@ TEST(Instances, MeshPartsAndPrimitivesUnderShear) {
   Prototype proto(context);
   const rp_sphere unused = {{0, 0, 50}, 1, 0};  // member 0
   const float vertices[] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
-  const uint32_t indices[] = {0, 1, 2, 0, 1, 3};  // triangle 0 in z = 0, triangle 1 in y = 0
+  const uint32_t indices[] = {0, 1, 2, 0, 1, 3};         // triangle 0 in z = 0, triangle 1 in y = 0
   const rp_mesh mesh = {vertices, 4, 0, indices, 2, 1};  // member 1
   ASSERT_EQ(rp_prototype_add_spheres(proto, &unused, 1), RP_OK);
   ASSERT_EQ(rp_prototype_add_mesh(proto, &mesh), RP_OK);
@@ -135,10 +135,13 @@ TEST(Instances, BadInstancesAreRejectedAndChangeNothing) {
     EXPECT_EQ(actual, expected) << rp_last_error();
     EXPECT_THAT(rp_last_error(), HasSubstr(words));
   };
-  expect(rp_scene_add_instance(scene, never_committed, identity.data(), 2), RP_ERROR_INVALID_OPERATION, "never committed");
+  expect(rp_scene_add_instance(scene, never_committed, identity.data(), 2), RP_ERROR_INVALID_OPERATION,
+         "never committed");
   expect(rp_scene_add_instance(scene, stranger, identity.data(), 2), RP_ERROR_INVALID_OPERATION, "another context");
-  expect(rp_scene_add_instance(scene, proto, identity.data(), 1), RP_ERROR_INVALID_OPERATION, "instance id 1 is already used");
-  expect(rp_scene_add_instance(scene, proto, identity.data(), RP_INVALID_ID), RP_ERROR_INVALID_OPERATION, "RP_INVALID_ID");
+  expect(rp_scene_add_instance(scene, proto, identity.data(), 1), RP_ERROR_INVALID_OPERATION,
+         "instance id 1 is already used");
+  expect(rp_scene_add_instance(scene, proto, identity.data(), RP_INVALID_ID), RP_ERROR_INVALID_OPERATION,
+         "RP_INVALID_ID");
   expect(rp_scene_add_instance(scene, nullptr, identity.data(), 2), RP_ERROR_INVALID_ARGUMENT, "prototype is NULL");
   expect(rp_scene_add_instance(scene, proto, nullptr, 2), RP_ERROR_INVALID_ARGUMENT, "transform is NULL");
   std::vector<float> bad = identity;
@@ -146,7 +149,8 @@ TEST(Instances, BadInstancesAreRejectedAndChangeNothing) {
   expect(rp_scene_add_instance(scene, proto, bad.data(), 2), RP_ERROR_INVALID_ARGUMENT, "transform[12] is nan");
   bad = identity;
   bad[3] = 0.5f;  // projective
-  expect(rp_scene_add_instance(scene, proto, bad.data(), 2), RP_ERROR_INVALID_ARGUMENT, "transform[3] is 0.5; the last row");
+  expect(rp_scene_add_instance(scene, proto, bad.data(), 2), RP_ERROR_INVALID_ARGUMENT,
+         "transform[3] is 0.5; the last row");
   bad = identity;
   bad[10] = 0;  // flattens z: singular
   expect(rp_scene_add_instance(scene, proto, bad.data(), 2), RP_ERROR_INVALID_ARGUMENT, "not invertible");
@@ -218,7 +222,7 @@ TEST(Changes, EnableDisableRemoveAndBadUpdates) {
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   const rp_hit second = intersect_one(scene, {0, 0, 0}, {0, 0, -1});
   EXPECT_EQ(second.id, 2u);
-  EXPECT_FLOAT_EQ(second.distance, 3.0f);  // sphere 2, moved to z = -4
+  EXPECT_FLOAT_EQ(second.distance, 3.0f);               // sphere 2, moved to z = -4
   const rp_aabb reuse = {{-1, -1, -2}, {1, 1, -1}, 1};  // the removed id is free again
   ASSERT_EQ(rp_scene_add_aabbs(scene, &reuse, 1), RP_OK);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
@@ -310,16 +314,19 @@ TEST(Instances, MatchTheFlattenedScene) {
     for (size_t k = 0; k < m.aabbs.size(); ++k) {
       const glm::vec3 lo = vec(m.aabbs[k].min), hi = vec(m.aabbs[k].max), c = pose.apply(0.5f * (lo + hi));
       const glm::vec3 h = 0.5f * pose.scale * (hi - lo);
-      obbs.push_back(rp_obb{{c.x, c.y, c.z}, {h.x, h.y, h.z}, {rotation.x, rotation.y, rotation.z, rotation.w}, base + 6 + k});
+      obbs.push_back(
+          rp_obb{{c.x, c.y, c.z}, {h.x, h.y, h.z}, {rotation.x, rotation.y, rotation.z, rotation.w}, base + 6 + k});
     }
     for (size_t k = 0; k < m.obbs.size(); ++k) {
       const rp_obb& b = m.obbs[k];
       const glm::vec3 c = pose.apply(vec(b.center));
       const glm::quat local = glm::normalize(glm::quat(b.rotation[3], b.rotation[0], b.rotation[1], b.rotation[2]));
       const glm::quat r = rotation * local;
-      obbs.push_back(rp_obb{{c.x, c.y, c.z},
-                            {b.half_extents[0] * pose.scale, b.half_extents[1] * pose.scale, b.half_extents[2] * pose.scale},
-                            {r.x, r.y, r.z, r.w}, base + 12 + k});
+      obbs.push_back(
+          rp_obb{{c.x, c.y, c.z},
+                 {b.half_extents[0] * pose.scale, b.half_extents[1] * pose.scale, b.half_extents[2] * pose.scale},
+                 {r.x, r.y, r.z, r.w},
+                 base + 12 + k});
     }
     std::vector<float> vertices;
     for (size_t v = 0; v < m.vertices.size(); v += 3) {
@@ -344,8 +351,8 @@ TEST(Instances, MatchTheFlattenedScene) {
   size_t hits = 0, agree = 0, ties = 0;
   for (size_t i = 0; i < a.size(); ++i) {
     const bool both_miss = a[i].id == RP_INVALID_ID && b[i].id == RP_INVALID_ID;
-    const bool same = a[i].id != RP_INVALID_ID && b[i].id != RP_INVALID_ID && (a[i].id - 1000) * 100 + a[i].part == b[i].id &&
-                      a[i].primitive == b[i].primitive;
+    const bool same = a[i].id != RP_INVALID_ID && b[i].id != RP_INVALID_ID &&
+                      (a[i].id - 1000) * 100 + a[i].part == b[i].id && a[i].primitive == b[i].primitive;
     hits += b[i].id != RP_INVALID_ID;
     if (both_miss) {
       ++agree;
@@ -394,7 +401,8 @@ TEST(Changes, MatchASceneRebuiltFromScratch) {
     const float x = u(rng), y = u(rng), z = u(rng) - 50;
     boxes[i] = rp_aabb{{x, y, z}, {x + r(rng), y + r(rng), z + r(rng)}, i};
   }
-  for (rp_id i = 3000; i < 3020; ++i) instance_pose[i] = glm::translate(glm::mat4(1), glm::vec3(u(rng), u(rng), u(rng) - 50));
+  for (rp_id i = 3000; i < 3020; ++i)
+    instance_pose[i] = glm::translate(glm::mat4(1), glm::vec3(u(rng), u(rng), u(rng) - 50));
   for (rp_id i = 2000; i < 2005; ++i) mesh_pose[i] = glm::mat4(1);
 
   auto build = [&](rp_scene scene) {
@@ -411,7 +419,8 @@ TEST(Changes, MatchASceneRebuiltFromScratch) {
         ASSERT_EQ(rp_scene_set_transform(scene, kv.first, floats(kv.second).data()), RP_OK);
       }
     }
-    for (auto& kv : instance_pose) ASSERT_EQ(rp_scene_add_instance(scene, proto, floats(kv.second).data(), kv.first), RP_OK);
+    for (auto& kv : instance_pose)
+      ASSERT_EQ(rp_scene_add_instance(scene, proto, floats(kv.second).data(), kv.first), RP_OK);
     for (auto& kv : enabled) ASSERT_EQ(rp_scene_set_enabled(scene, kv.first, kv.second), RP_OK);
   };
   Scene live(context);
@@ -550,8 +559,10 @@ TEST(Changes, MovedShapesAreRefittedAndMatchARebuiltScene) {
     world.step(k, moved_spheres, moved_obbs);
     ASSERT_EQ(rp_scene_update_spheres(live, moved_spheres.data(), moved_spheres.size()), RP_OK);
     ASSERT_EQ(rp_scene_update_obbs(live, moved_obbs.data(), moved_obbs.size()), RP_OK);
-    if (k % 2) ASSERT_EQ(rp_scene_set_transform(live, 9000, floats(world.instance_pose).data()), RP_OK);
-    else world.instance_pose = glm::rotate(world.instance_pose, -0.3f, glm::vec3(0, 0, 1));  // unmoved this step
+    if (k % 2)
+      ASSERT_EQ(rp_scene_set_transform(live, 9000, floats(world.instance_pose).data()), RP_OK);
+    else
+      world.instance_pose = glm::rotate(world.instance_pose, -0.3f, glm::vec3(0, 0, 1));  // unmoved this step
     ASSERT_EQ(rp_scene_commit(live), RP_OK);
     Scene fresh(context);
     world.build(fresh, proto);

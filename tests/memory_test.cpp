@@ -61,12 +61,12 @@ constexpr bool kSanitized = false;
 // A .glb of one mesh of `vertices` unindexed vertices (all zero), written by hand.
 std::string big_glb(size_t vertices) {
   const size_t bytes = vertices * 12;
-  std::string json = "{\"asset\":{\"version\":\"2.0\"},\"buffers\":[{\"byteLength\":" + std::to_string(bytes) +
-                     "}],\"bufferViews\":[{\"buffer\":0,\"byteLength\":" + std::to_string(bytes) +
-                     "}],\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":" +
-                     std::to_string(vertices) +
-                     ",\"type\":\"VEC3\"}],\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}}]}],"
-                     "\"nodes\":[{\"mesh\":0}],\"scenes\":[{\"nodes\":[0]}],\"scene\":0}";
+  std::string json =
+      "{\"asset\":{\"version\":\"2.0\"},\"buffers\":[{\"byteLength\":" + std::to_string(bytes) +
+      "}],\"bufferViews\":[{\"buffer\":0,\"byteLength\":" + std::to_string(bytes) +
+      "}],\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":" + std::to_string(vertices) +
+      ",\"type\":\"VEC3\"}],\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}}]}],"
+      "\"nodes\":[{\"mesh\":0}],\"scenes\":[{\"nodes\":[0]}],\"scene\":0}";
   while (json.size() % 4) json += ' ';
   std::string glb;
   auto put32 = [&](uint32_t v) { glb.append(reinterpret_cast<const char*>(&v), 4); };
@@ -87,7 +87,7 @@ TEST(Memory, OutOfMemoryIsReportedAndChangesNothing) {
   if (kSanitized) GTEST_SKIP() << "skipped under a sanitizer: its shadow memory takes the address space";
   const int code = in_child([] {
     rp_context context = nullptr;
-    rp_context_desc desc = {1, nullptr};
+    rp_context_desc desc = {1, nullptr, 0};
     if (rp_context_create(&desc, &context) != RP_OK) return 10;
     rp_scene scene = nullptr;
     if (rp_scene_create(context, &scene) != RP_OK) return 11;
@@ -144,7 +144,8 @@ TEST(Memory, OutOfMemoryIsReportedAndChangesNothing) {
     if (!cap(size_t(48) << 20)) return 16;
     expect_oom(rp_scene_commit(scene), "committing 3M spheres with 48 MiB to spare");
     const rp_hit after_failed_commit = intersect_one(scene, {3, 3, 0}, {0, 0, -1});
-    if (!same_hit_bits(before, intersect_one(scene, {0, 0, 0}, {0, 0, -1})) || after_failed_commit.id != RP_INVALID_ID) {
+    if (!same_hit_bits(before, intersect_one(scene, {0, 0, 0}, {0, 0, -1})) ||
+        after_failed_commit.id != RP_INVALID_ID) {
       std::fprintf(stderr, "a failed commit changed what picks see\n");
       ++failures;
     }
@@ -177,7 +178,9 @@ TEST(Memory, AddRemoveCommitCyclesLeaveResidentMemoryFlat) {
     ASSERT_EQ(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), RP_OK);
     ASSERT_EQ(rp_scene_add_mesh(scene, &mesh), RP_OK);
     ASSERT_EQ(rp_scene_commit(scene), RP_OK);
-    if (k % 2) ASSERT_EQ(intersect_one(scene, {0, 0, 0}, {0, 0, -1}).id, 5u);
+    if (k % 2) {
+      ASSERT_EQ(intersect_one(scene, {0, 0, 0}, {0, 0, -1}).id, 5u);
+    }
     for (const rp_sphere& s : spheres) ASSERT_EQ(rp_scene_remove(scene, s.id), RP_OK);
     ASSERT_EQ(rp_scene_remove(scene, 5), RP_OK);
     ASSERT_EQ(rp_scene_commit(scene), RP_OK);

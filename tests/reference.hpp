@@ -18,7 +18,6 @@
 
 namespace rptest {
 
-
 using dvec3 = glm::dvec3;
 
 // Relative size of float rounding at the scales of these scenes, with room for a few operations.
@@ -58,16 +57,19 @@ inline bool sphere_root(const dvec3& o, const dvec3& d, const dvec3& c, double r
   const double h2 = r * r - glm::dot(perpendicular, perpendicular);
   if (h2 < 0) return false;
   const double h = std::sqrt(h2);
-  if (-b - h >= tmin && -b - h <= tmax) t = -b - h;
-  else if (-b + h >= tmin && -b + h <= tmax) t = -b + h;
-  else return false;
+  if (-b - h >= tmin && -b - h <= tmax)
+    t = -b - h;
+  else if (-b + h >= tmin && -b + h <= tmax)
+    t = -b + h;
+  else
+    return false;
   return true;
 }
 
 // Slab test in double; returns the face axis in `axis` and whether the entry/exit was nearly tied
 // between two axes.
 inline bool box_hit(const dvec3& o, const dvec3& d, const dvec3& lo, const dvec3& hi, double tmin, double tmax,
-             double& t, int& axis, double& tie) {
+                    double& t, int& axis, double& tie) {
   double enter = -INFINITY, leave = INFINITY, enter2 = -INFINITY, leave2 = INFINITY;
   int enter_axis = 0, leave_axis = 0;
   for (int k = 0; k < 3; ++k) {
@@ -77,12 +79,29 @@ inline bool box_hit(const dvec3& o, const dvec3& d, const dvec3& lo, const dvec3
     }
     double a = (lo[k] - o[k]) / d[k], b = (hi[k] - o[k]) / d[k];
     if (a > b) std::swap(a, b);
-    if (a > enter) { enter2 = enter; enter = a; enter_axis = k; } else enter2 = std::max(enter2, a);
-    if (b < leave) { leave2 = leave; leave = b; leave_axis = k; } else leave2 = std::min(leave2, b);
+    if (a > enter) {
+      enter2 = enter;
+      enter = a;
+      enter_axis = k;
+    } else
+      enter2 = std::max(enter2, a);
+    if (b < leave) {
+      leave2 = leave;
+      leave = b;
+      leave_axis = k;
+    } else
+      leave2 = std::min(leave2, b);
   }
   if (enter > leave) return false;
-  if (enter >= tmin) { t = enter; axis = enter_axis; tie = enter - enter2; }
-  else { t = leave; axis = leave_axis; tie = leave2 - leave; }
+  if (enter >= tmin) {
+    t = enter;
+    axis = enter_axis;
+    tie = enter - enter2;
+  } else {
+    t = leave;
+    axis = leave_axis;
+    tie = leave2 - leave;
+  }
   return t >= tmin && t <= tmax;
 }
 
@@ -131,8 +150,8 @@ class Reference {
 
  private:
   // A box [lo, hi] in a frame with the given axes (columns) and center.
-  static void add_box(std::vector<Candidate>& out, rp_id id, const dvec3& o, const dvec3& d, double tmin,
-                      double tmax, const dvec3& lo, const dvec3& hi, const glm::dmat3& axes, const dvec3& center) {
+  static void add_box(std::vector<Candidate>& out, rp_id id, const dvec3& o, const dvec3& d, double tmin, double tmax,
+                      const dvec3& lo, const dvec3& hi, const glm::dmat3& axes, const dvec3& center) {
     const glm::dmat3 to_local = glm::transpose(axes);
     const dvec3 ol = to_local * (o - center), dl = to_local * d;
     const double eps = kRelative * length_scale(o, center + hi);
@@ -161,8 +180,8 @@ class Reference {
     out.push_back(cand);
   }
 
-  static void add_mesh(std::vector<Candidate>& out, const Scenery::Mesh& m, const dvec3& o, const dvec3& d,
-                       double tmin, double tmax) {
+  static void add_mesh(std::vector<Candidate>& out, const Scenery::Mesh& m, const dvec3& o, const dvec3& d, double tmin,
+                       double tmax) {
     for (size_t tri = 0; tri * 3 < m.indices.size(); ++tri) {
       dvec3 p[3];
       for (int k = 0; k < 3; ++k) {
@@ -211,7 +230,7 @@ struct Tally {
 
 // Checks one raypick answer against the reference candidates.
 inline void judge(const std::vector<Candidate>& candidates, const rp_hit& hit, const dvec3& o, const dvec3& d_raw,
-           Tally& tally, const char* what) {
+                  Tally& tally, const char* what) {
   const dvec3 d = glm::normalize(d_raw);
   ++tally.rays;
   const Candidate* nearest = nullptr;  // nearest definite hit
@@ -232,8 +251,7 @@ inline void judge(const std::vector<Candidate>& candidates, const rp_hit& hit, c
   // Among the candidates for the id raypick reports, the one whose t is closest to its distance.
   const Candidate* same = nullptr;
   for (const Candidate& c : candidates)
-    if (c.id == hit.id && (!same || std::fabs(c.t - hit.distance) < std::fabs(same->t - hit.distance)))
-      same = &c;
+    if (c.id == hit.id && (!same || std::fabs(c.t - hit.distance) < std::fabs(same->t - hit.distance))) same = &c;
   if (!same || std::fabs(same->t - hit.distance) > tolerance(same->t)) {
     ++tally.failed;
     ADD_FAILURE() << what << ": raypick hit id " << hit.id << " at " << hit.distance
@@ -241,7 +259,8 @@ inline void judge(const std::vector<Candidate>& candidates, const rp_hit& hit, c
                   << (same ? std::to_string(same->t) + ")" : "");
     return;
   }
-  const bool nearest_agrees = nearest && nearest->id == hit.id && std::fabs(nearest->t - hit.distance) <= tolerance(nearest->t);
+  const bool nearest_agrees =
+      nearest && nearest->id == hit.id && std::fabs(nearest->t - hit.distance) <= tolerance(nearest->t);
   if (!nearest_agrees) {
     // Explained only if nothing definite lies clearly in front of what raypick reports.
     if (nearest && nearest->t < hit.distance - tolerance(nearest->t)) {
@@ -257,8 +276,8 @@ inline void judge(const std::vector<Candidate>& candidates, const rp_hit& hit, c
   // Values of the hit, against the candidate it matched.
   const double distance_error = std::fabs(same->t - hit.distance) / (same->t + 1.0);
   const dvec3 position = o + same->t * d;
-  const double position_error = glm::length(dvec3(hit.position[0], hit.position[1], hit.position[2]) - position) /
-                                (glm::length(position) + 1.0);
+  const double position_error =
+      glm::length(dvec3(hit.position[0], hit.position[1], hit.position[2]) - position) / (glm::length(position) + 1.0);
   tally.worst_distance = std::max(tally.worst_distance, distance_error);
   tally.worst_position = std::max(tally.worst_position, position_error);
   EXPECT_LE(position_error, 1e-4) << what;
@@ -296,10 +315,33 @@ inline CameraCase random_camera(std::mt19937_64& rng, int kind) {
   uint32_t flags = unit(rng) < 0.5f ? RP_CAMERA_Y_UP : 0;
   glm::mat4 view = rh, projection;
   switch (kind) {
-    case 0: projection = glm::perspective(fov, aspect, n, f); c.near_depth = -1; c.far_depth = 1; c.name = "perspective"; break;
-    case 1: projection = glm::perspectiveZO(fov, aspect, n, f); c.near_depth = 0; c.far_depth = 1; flags |= RP_CAMERA_DEPTH_ZERO_TO_ONE; c.name = "perspective [0,1]"; break;
-    case 2: projection = glm::perspectiveZO(fov, aspect, f, n); c.near_depth = 1; c.far_depth = 0; flags |= RP_CAMERA_DEPTH_ZERO_TO_ONE; c.name = "reversed-Z"; break;
-    case 3: projection = glm::infinitePerspective(fov, aspect, n); c.near_depth = -1; c.far_depth = 1; c.infinite = true; c.name = "infinite far"; break;
+    case 0:
+      projection = glm::perspective(fov, aspect, n, f);
+      c.near_depth = -1;
+      c.far_depth = 1;
+      c.name = "perspective";
+      break;
+    case 1:
+      projection = glm::perspectiveZO(fov, aspect, n, f);
+      c.near_depth = 0;
+      c.far_depth = 1;
+      flags |= RP_CAMERA_DEPTH_ZERO_TO_ONE;
+      c.name = "perspective [0,1]";
+      break;
+    case 2:
+      projection = glm::perspectiveZO(fov, aspect, f, n);
+      c.near_depth = 1;
+      c.far_depth = 0;
+      flags |= RP_CAMERA_DEPTH_ZERO_TO_ONE;
+      c.name = "reversed-Z";
+      break;
+    case 3:
+      projection = glm::infinitePerspective(fov, aspect, n);
+      c.near_depth = -1;
+      c.far_depth = 1;
+      c.infinite = true;
+      c.name = "infinite far";
+      break;
     case 4: {
       const float focal = 1.0f / std::tan(fov / 2);
       projection = glm::mat4(0.0f);
@@ -307,30 +349,52 @@ inline CameraCase random_camera(std::mt19937_64& rng, int kind) {
       projection[1][1] = focal;
       projection[2][3] = -1;
       projection[3][2] = n;
-      c.near_depth = 1; c.far_depth = 0; c.infinite = true; flags |= RP_CAMERA_DEPTH_ZERO_TO_ONE; c.name = "reversed-Z infinite";
+      c.near_depth = 1;
+      c.far_depth = 0;
+      c.infinite = true;
+      flags |= RP_CAMERA_DEPTH_ZERO_TO_ONE;
+      c.name = "reversed-Z infinite";
       break;
     }
-    case 5: projection = glm::ortho(-extent * aspect, extent * aspect, -extent, extent, n, f); c.near_depth = -1; c.far_depth = 1; c.name = "orthographic"; break;
-    case 6: projection = glm::orthoZO(-extent * aspect, extent * aspect, -extent, extent, f, n); c.near_depth = 1; c.far_depth = 0; flags |= RP_CAMERA_DEPTH_ZERO_TO_ONE; c.name = "orthographic reversed-Z"; break;
+    case 5:
+      projection = glm::ortho(-extent * aspect, extent * aspect, -extent, extent, n, f);
+      c.near_depth = -1;
+      c.far_depth = 1;
+      c.name = "orthographic";
+      break;
+    case 6:
+      projection = glm::orthoZO(-extent * aspect, extent * aspect, -extent, extent, f, n);
+      c.near_depth = 1;
+      c.far_depth = 0;
+      flags |= RP_CAMERA_DEPTH_ZERO_TO_ONE;
+      c.name = "orthographic reversed-Z";
+      break;
     case 7: {
       const float top = n * std::tan(fov / 2), shift = uniform(-0.5f, 0.5f) * top;
       projection = glm::frustum(-top * aspect + shift, top * aspect + shift, -top - shift, top - shift, n, f);
-      c.near_depth = -1; c.far_depth = 1; c.name = "off-axis";
+      c.near_depth = -1;
+      c.far_depth = 1;
+      c.name = "off-axis";
       break;
     }
     default:
       view = glm::lookAtLH(eye, target, glm::vec3(0, 1, 0));
       projection = glm::perspectiveLH_ZO(fov, aspect, n, f);
-      c.near_depth = 0; c.far_depth = 1; flags |= RP_CAMERA_DEPTH_ZERO_TO_ONE; c.name = "left-handed [0,1]";
+      c.near_depth = 0;
+      c.far_depth = 1;
+      flags |= RP_CAMERA_DEPTH_ZERO_TO_ONE;
+      c.name = "left-handed [0,1]";
       break;
   }
-  c.camera = make_camera(view, projection, width, height, flags, std::floor(uniform(0, 200)), std::floor(uniform(0, 200)));
+  c.camera =
+      make_camera(view, projection, width, height, flags, std::floor(uniform(0, 200)), std::floor(uniform(0, 200)));
   return c;
 }
 constexpr int kCameraKinds = 9;
 
 // The camera ray computed the obvious way, in double, from conventions the test knows.
-inline void reference_camera_ray(const CameraCase& c, double x, double y, dvec3& origin, dvec3& direction, double& tmax) {
+inline void reference_camera_ray(const CameraCase& c, double x, double y, dvec3& origin, dvec3& direction,
+                                 double& tmax) {
   const glm::dmat4 clip_to_world =
       glm::inverse(glm::dmat4(glm::make_mat4(c.camera.projection)) * glm::dmat4(glm::make_mat4(c.camera.view)));
   const float* vp = c.camera.viewport;
@@ -369,7 +433,8 @@ inline Scenery random_scenery(std::mt19937_64& rng) {
     glm::vec4 q(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
     if (glm::length(q) < 0.1f) q = glm::vec4(0, 0, 0, 1);
     q *= uniform(0.5f, 3.0f);  // raypick normalises; the reference does the same in double
-    rp_obb b = {{c.x, c.y, c.z}, {uniform(0.05f, 5), uniform(0.05f, 5), uniform(0.05f, 5)}, {q.x, q.y, q.z, q.w}, next++};
+    rp_obb b = {
+        {c.x, c.y, c.z}, {uniform(0.05f, 5), uniform(0.05f, 5), uniform(0.05f, 5)}, {q.x, q.y, q.z, q.w}, next++};
     s.obbs.push_back(b);
     const glm::dquat dq(q.w, q.x, q.y, q.z);
     s.obb_axes.push_back(glm::mat3_cast(dq / glm::length(dq)));
@@ -437,10 +502,11 @@ inline Scenery random_scenery(std::mt19937_64& rng, rp_scene scene) {
 }
 
 inline void report(const char* what, const Tally& t) {
-  std::printf("[ differential ] %s: %zu rays, %zu hits; %zu agree (%.4f%%), %zu near-ties or grazes, %zu failed; "
-              "worst relative error: distance %.2e, position %.2e; worst normal error %.2e\n",
-              what, t.rays, t.hits, t.agree, 100.0 * t.agree / std::max<size_t>(t.rays, 1), t.explained, t.failed,
-              t.worst_distance, t.worst_position, t.worst_normal);
+  std::printf(
+      "[ differential ] %s: %zu rays, %zu hits; %zu agree (%.4f%%), %zu near-ties or grazes, %zu failed; "
+      "worst relative error: distance %.2e, position %.2e; worst normal error %.2e\n",
+      what, t.rays, t.hits, t.agree, 100.0 * t.agree / std::max<size_t>(t.rays, 1), t.explained, t.failed,
+      t.worst_distance, t.worst_position, t.worst_normal);
 }
 
 }  // namespace rptest

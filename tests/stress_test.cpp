@@ -87,7 +87,9 @@ void advance(rp_scene scene, rp_prototype square, int g) {
     ASSERT_EQ(rp_scene_set_enabled(scene, id, enabled_in(g, c)), RP_OK);
   }
   for (int c = 48; c < kCells; ++c) {
-    if (g > 0 && readded_present(g - 1, c)) ASSERT_EQ(rp_scene_remove(scene, readded_id(g - 1, c)), RP_OK);
+    if (g > 0 && readded_present(g - 1, c)) {
+      ASSERT_EQ(rp_scene_remove(scene, readded_id(g - 1, c)), RP_OK);
+    }
     if (!readded_present(g, c)) continue;
     const rp_sphere sphere = sphere_at(g, c, readded_id(g, c));
     ASSERT_EQ(rp_scene_add_spheres(scene, &sphere, 1), RP_OK);

@@ -23,7 +23,7 @@ namespace rptest {
 struct Context {
   rp_context handle = nullptr;
   explicit Context(uint32_t threads = 0) {
-    rp_context_desc desc = {threads};
+    rp_context_desc desc = {threads, nullptr, 0};
     EXPECT_EQ(rp_context_create(&desc, &handle), RP_OK) << rp_last_error();
   }
   ~Context() { rp_context_destroy(handle); }

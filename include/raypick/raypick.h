@@ -68,13 +68,13 @@ RP_API uint32_t rp_version(void);
 
 typedef enum rp_result {
   RP_OK = 0,
-  RP_ERROR_INVALID_ARGUMENT = 1,   /* NULL pointer or handle, NaN/Inf, negative radius, min>max, bad index... */
-  RP_ERROR_INVALID_OPERATION = 2,  /* duplicate or unknown id, RP_INVALID_ID used as an id... */
-  RP_ERROR_OUT_OF_MEMORY = 3,      /* an allocation failed, or rp_context_desc.memory_limit would be exceeded */
-  RP_ERROR_IO = 4,                 /* file missing or unreadable */
-  RP_ERROR_PARSE = 5,              /* malformed file */
-  RP_ERROR_UNSUPPORTED = 6,        /* e.g. a required glTF extension that is not implemented */
-  RP_ERROR_INTERNAL = 7            /* a bug in raypick or an Embree failure; the message has the details */
+  RP_ERROR_INVALID_ARGUMENT = 1,  /* NULL pointer or handle, NaN/Inf, negative radius, min>max, bad index... */
+  RP_ERROR_INVALID_OPERATION = 2, /* duplicate or unknown id, RP_INVALID_ID used as an id... */
+  RP_ERROR_OUT_OF_MEMORY = 3,     /* an allocation failed, or rp_context_desc.memory_limit would be exceeded */
+  RP_ERROR_IO = 4,                /* file missing or unreadable */
+  RP_ERROR_PARSE = 5,             /* malformed file */
+  RP_ERROR_UNSUPPORTED = 6,       /* e.g. a required glTF extension that is not implemented */
+  RP_ERROR_INTERNAL = 7           /* a bug in raypick or an Embree failure; the message has the details */
 } rp_result;
 
 /* A short English name for a result code ("invalid argument"). Static string, never NULL; an
@@ -97,19 +97,19 @@ RP_API void rp_set_error_callback(rp_error_callback callback, void* user_data);
 
 /* ---- Handles and ids ---------------------------------------------------------------------- */
 
-typedef struct rp_context_s* rp_context;        /* owns the Embree device and the worker threads */
-typedef struct rp_scene_s*   rp_scene;
-typedef uint64_t rp_id;                         /* the caller's object id, unique within a scene */
-#define RP_INVALID_ID UINT64_MAX                /* reported on a miss; never a valid id */
+typedef struct rp_context_s* rp_context; /* owns the Embree device and the worker threads */
+typedef struct rp_scene_s* rp_scene;
+typedef uint64_t rp_id;          /* the caller's object id, unique within a scene */
+#define RP_INVALID_ID UINT64_MAX /* reported on a miss; never a valid id */
 
 /* ---- Context ------------------------------------------------------------------------------ */
 
 typedef struct rp_context_desc {
-  uint32_t thread_count;                        /* 0 = all hardware threads */
-  const char* embree_config;                    /* appended to Embree's device config, e.g. "isa=avx2"
-                                                   or "max_isa=sse4.2"; NULL or "" = Embree's defaults */
-  size_t memory_limit;                          /* bytes the context's scenes and prototypes may hold,
-                                                   Embree's structures included; 0 = no limit */
+  uint32_t thread_count;     /* 0 = all hardware threads */
+  const char* embree_config; /* appended to Embree's device config, e.g. "isa=avx2"
+                                or "max_isa=sse4.2"; NULL or "" = Embree's defaults */
+  size_t memory_limit;       /* bytes the context's scenes and prototypes may hold,
+                                Embree's structures included; 0 = no limit */
 } rp_context_desc;
 
 /* Creates a context: an Embree device plus the worker threads that batches and commits run on.
@@ -131,10 +131,10 @@ RP_API rp_result rp_context_create(const rp_context_desc* desc /* NULL = default
 RP_API rp_result rp_context_memory_usage(rp_context context, size_t* bytes);
 
 typedef struct rp_context_info {
-  uint32_t    thread_count;  /* threads batches and commits run on, the calling thread's included */
-  const char* isa;           /* Embree's instruction-set path: "sse2", "sse4.2", "avx", "avx2" or "avx512";
-                                valid while the context lives */
-  size_t      memory_limit;  /* rp_context_desc.memory_limit; 0 = none */
+  uint32_t thread_count; /* threads batches and commits run on, the calling thread's included */
+  const char* isa;       /* Embree's instruction-set path: "sse2", "sse4.2", "avx", "avx2" or "avx512";
+                            valid while the context lives */
+  size_t memory_limit;   /* rp_context_desc.memory_limit; 0 = none */
 } rp_context_info;
 
 /* Writes what the context runs on to *info. Errors: NULL context or info: RP_ERROR_INVALID_ARGUMENT. */
@@ -144,19 +144,19 @@ RP_API rp_result rp_context_get_info(rp_context context, rp_context_info* info);
    engine's profiler, and for tests that must see which path a batch took. Off by default; while
    off, nothing is counted. */
 typedef struct rp_stats {
-  uint32_t enabled;         /* 1 while counting */
-  uint32_t reserved;        /* 0 */
-  uint64_t batches;         /* rp_pick and rp_intersect calls on the context's scenes */
-  uint64_t queries;         /* clicks and rays in them */
-  uint64_t sorted_queries;  /* of which sorted and traced in packets (large coherent batches); the rest
-                               were traced one at a time */
-  uint64_t packets;         /* packets of up to 16 rays traced for the sorted queries */
-  uint64_t commits;         /* rp_scene_commit calls that published a new state */
-  uint64_t refits;          /* of which refitted moved spheres and boxes in place */
-  uint64_t rebuilds;        /* of which rebuilt the scene's own (non-instanced) geometry */
-  double   sort_seconds;    /* wall-clock time of the sorted batches' three phases, summed over */
-  double   trace_seconds;   /*   batches (concurrent batches each count their own) */
-  double   unsort_seconds;
+  uint32_t enabled;        /* 1 while counting */
+  uint32_t reserved;       /* 0 */
+  uint64_t batches;        /* rp_pick and rp_intersect calls on the context's scenes */
+  uint64_t queries;        /* clicks and rays in them */
+  uint64_t sorted_queries; /* of which sorted and traced in packets (large coherent batches); the rest
+                              were traced one at a time */
+  uint64_t packets;        /* packets of up to 16 rays traced for the sorted queries */
+  uint64_t commits;        /* rp_scene_commit calls that published a new state */
+  uint64_t refits;         /* of which refitted moved spheres and boxes in place */
+  uint64_t rebuilds;       /* of which rebuilt the scene's own (non-instanced) geometry */
+  double sort_seconds;     /* wall-clock time of the sorted batches' three phases, summed over */
+  double trace_seconds;    /*   batches (concurrent batches each count their own) */
+  double unsort_seconds;
 } rp_stats;
 
 /* enabled != 0 starts counting, 0 stops; either way the counters restart from zero.
@@ -180,18 +180,31 @@ RP_API rp_result rp_scene_create(rp_context context, rp_scene* out);
    this scene. */
 RP_API void rp_scene_destroy(rp_scene scene);
 
-typedef struct rp_sphere { float center[3]; float radius; /* > 0 */ rp_id id; } rp_sphere;
-typedef struct rp_aabb   { float min[3]; float max[3]; /* min <= max; a flat box is allowed */ rp_id id; } rp_aabb;
-typedef struct rp_obb    { float center[3]; float half_extents[3]; /* >= 0 */
-                           float rotation[4];           /* quaternion x, y, z, w (world from box); normalised
-                                                           on add; a zero quaternion is invalid */
-                           rp_id id; } rp_obb;
-typedef struct rp_mesh   { const float* vertices;       /* xyz per vertex, world space */
-                           size_t vertex_count;
-                           size_t vertex_stride;        /* bytes between vertices; 0 = 12; else >= 12, multiple of 4 */
-                           const uint32_t* indices;     /* 3 per triangle */
-                           size_t triangle_count;
-                           rp_id id; } rp_mesh;
+typedef struct rp_sphere {
+  float center[3];
+  float radius; /* > 0 */
+  rp_id id;
+} rp_sphere;
+typedef struct rp_aabb {
+  float min[3];
+  float max[3]; /* min <= max; a flat box is allowed */
+  rp_id id;
+} rp_aabb;
+typedef struct rp_obb {
+  float center[3];
+  float half_extents[3]; /* >= 0 */
+  float rotation[4];     /* quaternion x, y, z, w (world from box); normalised
+                            on add; a zero quaternion is invalid */
+  rp_id id;
+} rp_obb;
+typedef struct rp_mesh {
+  const float* vertices; /* xyz per vertex, world space */
+  size_t vertex_count;
+  size_t vertex_stride;    /* bytes between vertices; 0 = 12; else >= 12, multiple of 4 */
+  const uint32_t* indices; /* 3 per triangle */
+  size_t triangle_count;
+  rp_id id;
+} rp_mesh;
 
 /* Adding objects.
    Each add is atomic: on any error nothing of that call is added, and ids of a failed add stay free.
@@ -222,20 +235,26 @@ RP_API rp_result rp_scene_commit(rp_scene scene);
 /* ---- Camera ------------------------------------------------------------------------------- */
 
 typedef struct rp_camera {
-  float view[16];        /* world -> eye, column-major (OpenGL / GLM memory layout) */
-  float projection[16];  /* eye -> clip, column-major; perspective, orthographic, off-axis, reversed-Z, infinite far */
-  float viewport[4];     /* x, y, width, height in pixels, in the same pixel coordinates as the clicks */
-  uint32_t flags;        /* RP_CAMERA_* */
+  float view[16];       /* world -> eye, column-major (OpenGL / GLM memory layout) */
+  float projection[16]; /* eye -> clip, column-major; perspective, orthographic, off-axis, reversed-Z, infinite far */
+  float viewport[4];    /* x, y, width, height in pixels, in the same pixel coordinates as the clicks */
+  uint32_t flags;       /* RP_CAMERA_* */
 } rp_camera;
 /* Pixel coordinates are continuous: x = viewport[0] is the viewport's left edge and
    x = viewport[0] + viewport[2] its right edge; by default y = viewport[1] is its top edge and y grows
    downward; with RP_CAMERA_Y_UP, y = viewport[1] is its bottom edge and y grows upward. No half-pixel
    offset is added: the center of pixel (i, j) is (i + 0.5, j + 0.5). */
-#define RP_CAMERA_DEPTH_ZERO_TO_ONE 1u  /* clip depth is [0,1] (D3D, Vulkan, reversed-Z) rather than [-1,1] */
-#define RP_CAMERA_Y_UP              2u  /* pixel y grows upward from the viewport's bottom edge;
-                                           default: downward from its top edge, as mouse coordinates */
+#define RP_CAMERA_DEPTH_ZERO_TO_ONE 1u /* clip depth is [0,1] (D3D, Vulkan, reversed-Z) rather than [-1,1] */
+#define RP_CAMERA_Y_UP                                        \
+  2u /* pixel y grows upward from the viewport's bottom edge; \
+        default: downward from its top edge, as mouse coordinates */
 
-typedef struct rp_ray { float origin[3]; float direction[3]; float tmin; float tmax; } rp_ray;
+typedef struct rp_ray {
+  float origin[3];
+  float direction[3];
+  float tmin;
+  float tmax;
+} rp_ray;
 
 /* The ray through pixel position (x, y): origin on the near plane, unit direction, tmin = 0,
    tmax = distance from the origin to the far plane (INFINITY for an infinite far plane). Near and
@@ -252,25 +271,26 @@ RP_API rp_result rp_camera_ray(const rp_camera* camera, float x, float y, rp_ray
 /* ---- Queries ------------------------------------------------------------------------------ */
 
 typedef struct rp_hit {
-  rp_id    id;           /* RP_INVALID_ID on a miss */
-  uint32_t primitive;    /* triangle index within the mesh; 0 for spheres and boxes */
-  uint32_t flags;        /* RP_HIT_* */
-  float    distance;     /* along the unit ray from its origin; INFINITY on a miss */
-  float    position[3];  /* world-space hit point */
-  float    normal[3];    /* unit geometric normal, facing the ray origin (every field of a hit is
-                            finite; where float cannot resolve a surface's direction, as on a sphere
-                            far smaller than its distance, the normal is still unit and facing) */
-  float    uv[2];        /* barycentric u, v on triangles: point = (1-u-v) v0 + u v1 + v v2 (Embree's
-                            convention); 0 otherwise */
-  uint32_t part;         /* which part of a composite object was hit (e.g. a glTF mesh primitive); 0 otherwise */
-} rp_hit;                /* 56 bytes */
+  rp_id id;           /* RP_INVALID_ID on a miss */
+  uint32_t primitive; /* triangle index within the mesh; 0 for spheres and boxes */
+  uint32_t flags;     /* RP_HIT_* */
+  float distance;     /* along the unit ray from its origin; INFINITY on a miss */
+  float position[3];  /* world-space hit point */
+  float normal[3];    /* unit geometric normal, facing the ray origin (every field of a hit is
+                         finite; where float cannot resolve a surface's direction, as on a sphere
+                         far smaller than its distance, the normal is still unit and facing) */
+  float uv[2];        /* barycentric u, v on triangles: point = (1-u-v) v0 + u v1 + v v2 (Embree's
+                         convention); 0 otherwise */
+  uint32_t part;      /* which part of a composite object was hit (e.g. a glTF mesh primitive); 0 otherwise */
+} rp_hit;             /* 56 bytes */
 /* On a miss: id = RP_INVALID_ID, distance = INFINITY, every other field 0 except flags. */
-#define RP_HIT_INVALID_INPUT 1u  /* this click or ray was not finite, or it starts farther out than rays
-                                    can be traced from: reported as a miss, the batch goes on */
+#define RP_HIT_INVALID_INPUT                                                 \
+  1u /* this click or ray was not finite, or it starts farther out than rays \
+        can be traced from: reported as a miss, the batch goes on */
 
 typedef struct rp_query {
-  float    max_distance; /* 0 = no limit; otherwise hits beyond it are misses (measured like distance) */
-  uint32_t flags;        /* reserved, 0 */
+  float max_distance; /* 0 = no limit; otherwise hits beyond it are misses (measured like distance) */
+  uint32_t flags;     /* reserved, 0 */
 } rp_query;
 /* A negative or NaN max_distance, or non-zero flags: RP_ERROR_INVALID_ARGUMENT. */
 
@@ -282,8 +302,8 @@ typedef struct rp_query {
    count 0 is RP_OK (xy and hits may then be NULL); there is no cap on count. The same batch on the
    same committed scene gives bit-identical hits on every run, whatever the thread count or timing.
    xy and hits must not overlap. */
-RP_API rp_result rp_pick(rp_scene scene, const rp_camera* camera, const float* xy, size_t count,
-                         rp_hit* hits, const rp_query* query /* NULL = defaults */);
+RP_API rp_result rp_pick(rp_scene scene, const rp_camera* camera, const float* xy, size_t count, rp_hit* hits,
+                         const rp_query* query /* NULL = defaults */);
 
 /* The same for world-space rays. direction need not be unit length; tmin, tmax and the reported
    distance are world units along the normalised direction; tmax may be INFINITY. A ray with a NaN
@@ -291,13 +311,12 @@ RP_API rp_result rp_pick(rp_scene scene, const rp_camera* camera, const float* x
    traces from), a zero direction, a NaN or negative tmin, or a NaN tmax is a miss flagged
    RP_HIT_INVALID_INPUT; tmin > tmax is a plain miss. As for rp_pick, the same batch on the same
    committed scene gives bit-identical hits on every run, however it is traced. */
-RP_API rp_result rp_intersect(rp_scene scene, const rp_ray* rays, size_t count,
-                              rp_hit* hits, const rp_query* query /* NULL = defaults */);
-
+RP_API rp_result rp_intersect(rp_scene scene, const rp_ray* rays, size_t count, rp_hit* hits,
+                              const rp_query* query /* NULL = defaults */);
 
 /* ---- Prototypes: geometry defined once, placed many times --------------------------------- */
 
-typedef struct rp_prototype_s* rp_prototype;  /* geometry defined once, placed many times */
+typedef struct rp_prototype_s* rp_prototype; /* geometry defined once, placed many times */
 
 /* Creates an empty prototype on context. Members are added like a scene's objects (same checks,
    same atomicity, data copied); their ids are not used for picking: a hit on an instance reports
@@ -312,7 +331,7 @@ RP_API rp_result rp_prototype_add_mesh(rp_prototype prototype, const rp_mesh* me
    last commit: members added later show only in instances added after the next commit. */
 RP_API rp_result rp_prototype_commit(rp_prototype prototype);
 /* NULL is a no-op. Instances keep what they need alive. */
-RP_API void      rp_prototype_destroy(rp_prototype prototype);  /* instances keep what they need alive */
+RP_API void rp_prototype_destroy(rp_prototype prototype); /* instances keep what they need alive */
 
 /* Places a committed prototype in the scene under `id` (unique like any object's id). transform is
    16 floats, column-major, world from local; any invertible affine matrix (its last row must be
@@ -325,8 +344,11 @@ RP_API void      rp_prototype_destroy(rp_prototype prototype);  /* instances kee
    singular or projective transform, one that places the prototype beyond +-1.844e18 or that
    shrinks as above: RP_ERROR_INVALID_ARGUMENT; a prototype never committed, or one made on another
    context, or a taken id: RP_ERROR_INVALID_OPERATION. */
-RP_API rp_result rp_scene_add_instance(rp_scene scene, rp_prototype prototype, const float transform[16] /* column-major,
-                                       world from local; any invertible affine */, rp_id id);
+RP_API rp_result rp_scene_add_instance(rp_scene scene, rp_prototype prototype,
+                                       const float transform[16] /* column-major,
+world from local; any invertible affine */
+                                       ,
+                                       rp_id id);
 
 /* ---- Objects that move, hide and go away -------------------------------------------------- */
 
@@ -336,28 +358,28 @@ RP_API rp_result rp_scene_add_instance(rp_scene scene, rp_prototype prototype, c
    world-from-local transform (a mesh's vertices count as local; a glTF node's children do not
    follow it). Spheres and boxes are moved with the update calls instead
    (RP_ERROR_INVALID_OPERATION). Same rules for the matrix as rp_scene_add_instance. */
-RP_API rp_result rp_scene_set_transform(rp_scene scene, rp_id id, const float transform[16]); /* instances, glTF nodes and meshes */
+RP_API rp_result rp_scene_set_transform(rp_scene scene, rp_id id,
+                                        const float transform[16]); /* instances, glTF nodes and meshes */
 /* Replace the shapes with these ids (which must already be shapes of that kind) by the values given. */
 RP_API rp_result rp_scene_update_spheres(rp_scene scene, const rp_sphere* spheres, size_t count); /* matched by id */
 RP_API rp_result rp_scene_update_aabbs(rp_scene scene, const rp_aabb* aabbs, size_t count);
 RP_API rp_result rp_scene_update_obbs(rp_scene scene, const rp_obb* obbs, size_t count);
 /* A disabled object is not hit; enabled is a boolean (0 = disabled, anything else = enabled). */
-RP_API rp_result rp_scene_set_enabled(rp_scene scene, rp_id id, int enabled);  /* a disabled object is not hit */
+RP_API rp_result rp_scene_set_enabled(rp_scene scene, rp_id id, int enabled); /* a disabled object is not hit */
 /* Removes the object; its id is free again at once. */
 RP_API rp_result rp_scene_remove(rp_scene scene, rp_id id);
-
 
 /* ---- glTF scenes -------------------------------------------------------------------------- */
 
 typedef struct rp_gltf_desc {
-  rp_id    base_id;   /* a node with index i gets id base_id + i */
-  uint32_t flags;     /* reserved, 0 */
+  rp_id base_id;  /* a node with index i gets id base_id + i */
+  uint32_t flags; /* reserved, 0 */
 } rp_gltf_desc;
 typedef struct rp_gltf_info {
-  size_t instance_count;       /* nodes with a mesh that were added */
-  size_t mesh_count;           /* distinct meshes built (each once, however often it is placed) */
-  size_t triangle_count;       /* triangles in those meshes */
-  size_t skipped_primitives;   /* points and lines, which cannot be picked as triangles */
+  size_t instance_count;     /* nodes with a mesh that were added */
+  size_t mesh_count;         /* distinct meshes built (each once, however often it is placed) */
+  size_t triangle_count;     /* triangles in those meshes */
+  size_t skipped_primitives; /* points and lines, which cannot be picked as triangles */
 } rp_gltf_info;
 
 /* Adds the default scene of a glTF 2.0 file (.gltf with external .bin files or data URIs, or
@@ -386,8 +408,9 @@ typedef struct rp_gltf_info {
 RP_API rp_result rp_scene_add_gltf(rp_scene scene, const char* path, const rp_gltf_desc* desc /* NULL = defaults */,
                                    rp_gltf_info* info /* may be NULL */);
 /* The same from a file already in memory (either format); data is read during the call only. */
-RP_API rp_result rp_scene_add_gltf_memory(rp_scene scene, const void* data, size_t size, const char* base_dir /* for
-                                          external buffers; may be NULL */, const rp_gltf_desc* desc, rp_gltf_info* info);
+RP_API rp_result rp_scene_add_gltf_memory(rp_scene scene, const void* data, size_t size,
+                                          const char* base_dir /* for
+external buffers; may be NULL */, const rp_gltf_desc* desc, rp_gltf_info* info);
 
 #ifdef __cplusplus
 }

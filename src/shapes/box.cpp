@@ -46,15 +46,15 @@ std::vector<ObbPrim> make_obb_prims(const rp_obb* boxes, size_t count, const cha
     require_finite(b.rotation, 4, name, i, "rotation");
     for (int k = 0; k < 3; ++k) {
       if (b.half_extents[k] >= 0.0f) continue;
-      fail(RP_ERROR_INVALID_ARGUMENT, element_field(name, i, "half_extents") + "[" + std::to_string(k) +
-                                          "] is " + show(b.half_extents[k]) + "; half extents must be >= 0");
+      fail(RP_ERROR_INVALID_ARGUMENT, element_field(name, i, "half_extents") + "[" + std::to_string(k) + "] is " +
+                                          show(b.half_extents[k]) + "; half extents must be >= 0");
     }
     // glm::dquat takes (w, x, y, z); the API's order is x, y, z, w.
     glm::dquat q(b.rotation[3], b.rotation[0], b.rotation[1], b.rotation[2]);
     const double length = glm::length(q);
     if (!(length > 0.0) || !std::isfinite(length))
-      fail(RP_ERROR_INVALID_ARGUMENT, element_field(name, i, "rotation") +
-                                          " is a zero quaternion; it must have a non-zero length");
+      fail(RP_ERROR_INVALID_ARGUMENT,
+           element_field(name, i, "rotation") + " is a zero quaternion; it must have a non-zero length");
     const glm::dmat3 axes = glm::mat3_cast(q / length);
     for (int j = 0; j < 3; ++j) {
       const double extent = std::fabs(axes[0][j]) * b.half_extents[0] + std::fabs(axes[1][j]) * b.half_extents[1] +

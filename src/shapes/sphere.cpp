@@ -82,9 +82,8 @@ __attribute__((always_inline)) inline bool sphere_hit(const SpherePrim& s, const
 // that lost are in bench/PERFORMANCE.md).
 void sphere_intersect(const RTCIntersectFunctionNArguments* args) {
   const SpherePrim& s = static_cast<const SpherePrim*>(args->geometryUserPtr)[args->primID];
-  intersect_lanes<false>(args, [&s](const LaneRay& r, LaneHit& hit, bool early_out) {
-    return sphere_hit(s, r, early_out, hit);
-  });
+  intersect_lanes<false>(
+      args, [&s](const LaneRay& r, LaneHit& hit, bool early_out) { return sphere_hit(s, r, early_out, hit); });
 }
 
 }  // namespace

@@ -4,8 +4,8 @@
 
 namespace rp {
 
-RTCGeometry new_user_geometry(RTCDevice device, const void* prims, size_t count,
-                              RTCBoundsFunction bounds, RTCIntersectFunctionN intersect) {
+RTCGeometry new_user_geometry(RTCDevice device, const void* prims, size_t count, RTCBoundsFunction bounds,
+                              RTCIntersectFunctionN intersect) {
   RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
   check_embree("creating a user geometry");
   rtcSetGeometryUserPrimitiveCount(geometry, static_cast<unsigned>(count));

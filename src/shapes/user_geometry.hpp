@@ -7,8 +7,8 @@
 
 namespace rp {
 
-RTCGeometry new_user_geometry(RTCDevice device, const void* prims, size_t count,
-                              RTCBoundsFunction bounds, RTCIntersectFunctionN intersect);
+RTCGeometry new_user_geometry(RTCDevice device, const void* prims, size_t count, RTCBoundsFunction bounds,
+                              RTCIntersectFunctionN intersect);
 
 // Writes the box [lo, hi] widened by two float steps of each bound's own size (and 1e-30 at zero):
 // never a single point, which Embree's two-level builder (that of dynamic levels) asserts on when

@@ -67,7 +67,7 @@ struct Object {
 };
 
 struct Model {
-  std::map<rp_id, Object> objects;   // what exists now
+  std::map<rp_id, Object> objects;    // what exists now
   std::set<rp_id> committed_enabled;  // what a pick may hit
   bool committed = false;
 };
@@ -76,15 +76,24 @@ struct Model {
 void transform_of(size_t k, float m[16]) {
   for (int i = 0; i < 16; ++i) m[i] = (i % 5 == 0) ? 1.0f : 0.0f;
   switch (k) {
-    case 0: break;                                           // identity
-    case 1: m[12] = 10; m[13] = -4; m[14] = 2; break;       // a translation
-    case 2: m[0] = m[5] = m[10] = 3; break;                  // a scale
-    case 3: m[0] = 0; m[1] = 1; m[4] = -1; m[5] = 0; break;  // a rotation
-    case 4: m[0] = m[5] = m[10] = 1e-12f; break;             // shrinks too much: invalid placement
-    case 5: m[12] = 5e18f; break;                            // placed beyond the range
-    case 6: m[5] = 0; break;                                 // singular
-    case 7: m[3] = 0.5f; break;                              // projective
-    default: m[6] = kNaN; break;                             // not finite
+    case 0: break;  // identity
+    case 1:
+      m[12] = 10;
+      m[13] = -4;
+      m[14] = 2;
+      break;                                 // a translation
+    case 2: m[0] = m[5] = m[10] = 3; break;  // a scale
+    case 3:
+      m[0] = 0;
+      m[1] = 1;
+      m[4] = -1;
+      m[5] = 0;
+      break;                                      // a rotation
+    case 4: m[0] = m[5] = m[10] = 1e-12f; break;  // shrinks too much: invalid placement
+    case 5: m[12] = 5e18f; break;                 // placed beyond the range
+    case 6: m[5] = 0; break;                      // singular
+    case 7: m[3] = 0.5f; break;                   // projective
+    default: m[6] = kNaN; break;                  // not finite
   }
 }
 bool transform_well_formed(size_t k) { return k <= 5; }  // finite, affine and invertible
@@ -132,7 +141,8 @@ class Run {
       case 7: set_enabled(in); break;
       case 8: set_transform(in); break;
       case 9: add_instance(in); break;
-      case 10: case 11: commit(); break;
+      case 10:
+      case 11: commit(); break;
       case 12: pick(in); break;
       default: intersect(in); break;
     }
@@ -164,8 +174,8 @@ class Run {
     for (float& c : s.center) c = kCoordinates[in.below(12)];
     s.radius = kSizes[in.below(9)];
     s.id = pick_id(in);
-    valid = valid && finite(s.center[0]) && finite(s.center[1]) && finite(s.center[2]) && finite(s.radius) &&
-            s.radius > 0;
+    valid =
+        valid && finite(s.center[0]) && finite(s.center[1]) && finite(s.center[2]) && finite(s.radius) && s.radius > 0;
     for (int k = 0; k < 3 && valid; ++k) valid = within(double(s.center[k]) - s.radius, double(s.center[k]) + s.radius);
     return s;
   }
@@ -197,12 +207,14 @@ class Run {
     if (wanted == RP_OK) added(ids, kind);
   }
   void add_spheres(Bytes& in) {
-    add_shapes<rp_sphere>(in, [this](Bytes& b, bool& valid) { return sphere(b, valid); }, rp_scene_add_spheres,
-                          Kind::sphere, "rp_scene_add_spheres");
+    add_shapes<rp_sphere>(
+        in, [this](Bytes& b, bool& valid) { return sphere(b, valid); }, rp_scene_add_spheres, Kind::sphere,
+        "rp_scene_add_spheres");
   }
   void add_aabbs(Bytes& in) {
-    add_shapes<rp_aabb>(in, [this](Bytes& b, bool& valid) { return aabb(b, valid); }, rp_scene_add_aabbs, Kind::aabb,
-                        "rp_scene_add_aabbs");
+    add_shapes<rp_aabb>(
+        in, [this](Bytes& b, bool& valid) { return aabb(b, valid); }, rp_scene_add_aabbs, Kind::aabb,
+        "rp_scene_add_aabbs");
   }
   void add_obbs(Bytes& in) {
     rp_obb b;
@@ -253,7 +265,7 @@ class Run {
         valid = valid && double(std::fmax(a, std::fmax(b, c))) - double(std::fmin(a, std::fmin(b, c))) <= 1e9;
       }
     const rp_mesh mesh = {vertices.empty() ? nullptr : vertices.data(), vertex_count, 0,
-                          indices.empty() ? nullptr : indices.data(), triangles, pick_id(in)};
+                          indices.empty() ? nullptr : indices.data(),   triangles,    pick_id(in)};
     const rp_result wanted = valid ? ids_result({mesh.id}) : RP_ERROR_INVALID_ARGUMENT;
     expect(rp_scene_add_mesh(scene_, &mesh), wanted, "rp_scene_add_mesh");
     if (wanted == RP_OK) {
@@ -324,11 +336,16 @@ class Run {
     transform_of(k, m);
     const float unit_lo[3] = {-1, -1, -1}, unit_hi[3] = {1, 1, 1};
     rp_result wanted = RP_OK;
-    if (!transform_well_formed(k)) wanted = RP_ERROR_INVALID_ARGUMENT;
-    else if (!committed) wanted = RP_ERROR_INVALID_OPERATION;
-    else if (ids_result({id}) != RP_OK) wanted = RP_ERROR_INVALID_OPERATION;
-    else if (!placement_valid(k, unit_lo, unit_hi)) wanted = RP_ERROR_INVALID_ARGUMENT;
-    expect(rp_scene_add_instance(scene_, committed ? prototype_ : uncommitted_, m, id), wanted, "rp_scene_add_instance");
+    if (!transform_well_formed(k))
+      wanted = RP_ERROR_INVALID_ARGUMENT;
+    else if (!committed)
+      wanted = RP_ERROR_INVALID_OPERATION;
+    else if (ids_result({id}) != RP_OK)
+      wanted = RP_ERROR_INVALID_OPERATION;
+    else if (!placement_valid(k, unit_lo, unit_hi))
+      wanted = RP_ERROR_INVALID_ARGUMENT;
+    expect(rp_scene_add_instance(scene_, committed ? prototype_ : uncommitted_, m, id), wanted,
+           "rp_scene_add_instance");
     if (wanted == RP_OK) added({id}, Kind::instance);
   }
   void commit() {
@@ -346,8 +363,8 @@ class Run {
       }
       if (!model_.committed_enabled.count(hit.id))
         mismatch("a hit on id " + std::to_string(hit.id) + ", which is not enabled at the last commit");
-      const float fields[] = {hit.distance, hit.position[0], hit.position[1], hit.position[2], hit.normal[0],
-                              hit.normal[1], hit.normal[2], hit.uv[0], hit.uv[1]};
+      const float fields[] = {hit.distance,  hit.position[0], hit.position[1], hit.position[2], hit.normal[0],
+                              hit.normal[1], hit.normal[2],   hit.uv[0],       hit.uv[1]};
       for (float field : fields)
         if (!std::isfinite(field)) mismatch("a hit field is not finite");
     }
@@ -367,8 +384,10 @@ class Run {
     }
     std::vector<rp_hit> hits(n);
     const rp_result result = rp_pick(scene_, &camera, xy.empty() ? nullptr : xy.data(), n, hits.data(), nullptr);
-    if (result == RP_OK) check_hits(hits);
-    else if (result != RP_ERROR_INVALID_ARGUMENT) mismatch("rp_pick failed other than on its camera");
+    if (result == RP_OK)
+      check_hits(hits);
+    else if (result != RP_ERROR_INVALID_ARGUMENT)
+      mismatch("rp_pick failed other than on its camera");
   }
   void intersect(Bytes& in) {
     const size_t n = in.below(6);

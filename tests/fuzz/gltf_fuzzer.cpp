@@ -75,8 +75,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     for (const rp_hit& hit : after) {
       if (hit.id == RP_INVALID_ID) continue;
       require(hit.id == 1 || (hit.id >= kBaseId && hit.id - kBaseId < (1u << 30)), "a hit on an id nobody added");
-      const float fields[] = {hit.distance, hit.position[0], hit.position[1], hit.position[2],
-                              hit.normal[0], hit.normal[1], hit.normal[2], hit.uv[0], hit.uv[1]};
+      const float fields[] = {hit.distance,  hit.position[0], hit.position[1], hit.position[2], hit.normal[0],
+                              hit.normal[1], hit.normal[2],   hit.uv[0],       hit.uv[1]};
       for (float field : fields) require(std::isfinite(field), "a hit field is not finite");
       const double length = std::sqrt(double(hit.normal[0]) * hit.normal[0] + double(hit.normal[1]) * hit.normal[1] +
                                       double(hit.normal[2]) * hit.normal[2]);
