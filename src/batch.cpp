@@ -34,6 +34,12 @@ constexpr size_t kQueriesPerTask = 128;
 // The hit this many clicks ahead is prefetched while un-sorting.
 constexpr size_t kGatherAhead = 32;
 
+// Packets in each chunk are formed from its own queries.
+size_t packets_of(size_t count) {
+  const size_t full = count / kChunk, rest = count % kChunk;
+  return full * ((kChunk + kPacket - 1) / kPacket) + (rest + kPacket - 1) / kPacket;
+}
+
 // Returns scratch to the context however the batch ends.
 class ScratchLease {
  public:
@@ -142,7 +148,7 @@ void unsort(Context& context, const rp_hit* sorted_hits, const uint8_t* sorted_o
 template <class Sort, class Trace>
 void trace_sorted(Context& context, size_t count, rp_hit* hits, const Sort& sort, const Trace& trace) {
   Stats& stats = context.stats();
-  if (stats.enabled()) stats.count_sorted(count, (count + kPacket - 1) / kPacket);
+  if (stats.enabled()) stats.count_sorted(count, packets_of(count), (count + kChunk - 1) / kChunk);
   ScratchLease scratch(context);
   for (size_t base = 0; base < count; base += kChunk) {
     const size_t n = std::min(kChunk, count - base);

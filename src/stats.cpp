@@ -6,7 +6,8 @@ namespace rp {
 
 void Stats::enable(bool on) {
   enabled_.store(false, std::memory_order_relaxed);
-  for (std::atomic<uint64_t>* counter : {&batches_, &queries_, &sorted_, &packets_, &commits_, &refits_, &rebuilds_})
+  for (std::atomic<uint64_t>* counter :
+       {&batches_, &queries_, &sorted_, &packets_, &chunks_, &commits_, &refits_, &rebuilds_})
     counter->store(0, std::memory_order_relaxed);
   for (std::atomic<uint64_t>& ns : phase_ns_) ns.store(0, std::memory_order_relaxed);
   enabled_.store(on, std::memory_order_relaxed);
@@ -19,6 +20,7 @@ rp_stats Stats::read() const {
   out.queries = queries_.load(std::memory_order_relaxed);
   out.sorted_queries = sorted_.load(std::memory_order_relaxed);
   out.packets = packets_.load(std::memory_order_relaxed);
+  out.chunks = chunks_.load(std::memory_order_relaxed);
   out.commits = commits_.load(std::memory_order_relaxed);
   out.refits = refits_.load(std::memory_order_relaxed);
   out.rebuilds = rebuilds_.load(std::memory_order_relaxed);

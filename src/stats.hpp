@@ -18,7 +18,9 @@ class Stats {
   rp_stats read() const;
 
   void count_batch(uint64_t queries) { add(batches_, 1), add(queries_, queries); }
-  void count_sorted(uint64_t queries, uint64_t packets) { add(sorted_, queries), add(packets_, packets); }
+  void count_sorted(uint64_t queries, uint64_t packets, uint64_t chunks) {
+    add(sorted_, queries), add(packets_, packets), add(chunks_, chunks);
+  }
   void count_commit(bool refitted, bool rebuilt) { add(commits_, 1), add(refits_, refitted), add(rebuilds_, rebuilt); }
   enum Phase { sort, trace, unsort, kPhases };
   void add_time(Phase phase, std::chrono::steady_clock::duration time) {
@@ -30,7 +32,8 @@ class Stats {
     counter.fetch_add(value, std::memory_order_relaxed);
   }
   std::atomic<bool> enabled_{false};
-  std::atomic<uint64_t> batches_{0}, queries_{0}, sorted_{0}, packets_{0}, commits_{0}, refits_{0}, rebuilds_{0};
+  std::atomic<uint64_t> batches_{0}, queries_{0}, sorted_{0}, packets_{0}, chunks_{0}, commits_{0}, refits_{0},
+      rebuilds_{0};
   std::atomic<uint64_t> phase_ns_[kPhases] = {};
 };
 

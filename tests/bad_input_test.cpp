@@ -42,19 +42,13 @@ class BadInput : public ::testing::Test {
     for (int i = 0; i <= 40; ++i)
       for (int j = 0; j <= 10; ++j)
         probes.push_back(rp_ray{{0, 0, 0}, {-0.6f + 0.03f * i, -0.3f + 0.06f * j, -1}, 0, kInf});
-    before_ = answers();
-  }
-
-  std::vector<rp_hit> answers() {
-    std::vector<rp_hit> hits(probes.size());
-    EXPECT_EQ(rp_intersect(scene, probes.data(), probes.size(), hits.data(), nullptr), RP_OK);
-    return hits;
+    before_ = intersect_batch(scene, probes);
   }
 
   // The failed call changed nothing: after a commit the scene answers bit for bit as before.
   void expect_unchanged() {
     ASSERT_EQ(rp_scene_commit(scene), RP_OK);
-    const std::vector<rp_hit> after = answers();
+    const std::vector<rp_hit> after = intersect_batch(scene, probes);
     size_t hits = 0;
     for (size_t i = 0; i < probes.size(); ++i) {
       EXPECT_TRUE(same_hit_bits(before_[i], after[i])) << "probe " << i;
@@ -314,7 +308,9 @@ TEST_F(BadInput, NonFiniteClicksAreFlaggedMisses) {
     xy[0] = kNaN;
     xy[2 * (count - 1) + 1] = kInf;
     std::vector<rp_hit> hits(count);
+    const CountStats stats(context);
     ASSERT_EQ(rp_pick(scene, &camera, xy.data(), count, hits.data(), nullptr), RP_OK);
+    EXPECT_EQ(stats.now().sorted_queries, count > 3 ? count : 0u);
     EXPECT_EQ(hits[0].id, RP_INVALID_ID);
     EXPECT_EQ(hits[0].flags, RP_HIT_INVALID_INPUT);
     EXPECT_EQ(hits[0].distance, INFINITY);
@@ -442,7 +438,9 @@ TEST_F(BadInput, FarOriginsAtTheEdgeOfTheTraceableRange) {
   for (size_t count : {size_t(2), size_t(5000)}) {  // short path and sorted path
     const std::vector<float> xy(2 * count, 300.0f);
     std::vector<rp_hit> hits(count);
+    const CountStats stats(context);
     ASSERT_EQ(rp_pick(scene, &camera, xy.data(), count, hits.data(), nullptr), RP_OK);
+    EXPECT_EQ(stats.now().sorted_queries, count > 2 ? count : 0u);
     for (size_t i = 0; i < count; ++i) {
       ASSERT_EQ(hits[i].id, RP_INVALID_ID) << i;
       ASSERT_EQ(hits[i].flags, RP_HIT_INVALID_INPUT) << i;
@@ -509,32 +507,41 @@ TEST(ErrorCallback, RemovedCallbackIsNeverCalledAfterwards) {
   struct Watch {
     std::atomic<int> inside{0};
     std::atomic<long> calls{0};
+    std::atomic<bool> removing{false};
   };
   auto watch = std::make_unique<Watch>();
   std::atomic<bool> stop{false};
   std::atomic<long> calls_at_removal{-1};
+  // The callback holds on until the removal has begun, and a little longer: a removal that did
+  // not wait for it would return while it runs.
   auto slow = [](void* user, rp_result, const char*) {
     Watch& w = *static_cast<Watch*>(user);
     ++w.inside;
-    std::this_thread::sleep_for(std::chrono::microseconds(200));
+    wait_until([&] { return w.removing.load(); });
+    for (int i = 0; i < 1000; ++i) std::this_thread::yield();
     ++w.calls;
     --w.inside;
   };
+  std::atomic<long> failures{0};
   for (int round = 0; round < 20; ++round) {
+    watch->removing = false;
+    stop = false;  // the last round's JoinOnExit raised it
     rp_set_error_callback(slow, watch.get());
     std::thread failing([&] {
-      while (!stop) EXPECT_EQ(rp_scene_commit(nullptr), RP_ERROR_INVALID_ARGUMENT);
+      while (!stop) {
+        EXPECT_EQ(rp_scene_commit(nullptr), RP_ERROR_INVALID_ARGUMENT);
+        ++failures;
+      }
     });
     const JoinOnExit join(failing, &stop);
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    wait_until([&] { return watch->inside.load() > 0; });  // a callback is running
+    watch->removing = true;
     rp_set_error_callback(nullptr, nullptr);
     EXPECT_EQ(watch->inside.load(), 0) << "a callback was still running after its removal returned";
     calls_at_removal = watch->calls.load();
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    const long failed_at_removal = failures.load();
+    wait_until([&] { return failures.load() >= failed_at_removal + 100; });  // 100 more failures, no callback
     EXPECT_EQ(watch->calls.load(), calls_at_removal.load());
-    stop = true;
-    failing.join();
-    stop = false;
   }
   EXPECT_GT(watch->calls.load(), 0);
 }
@@ -653,14 +660,18 @@ TEST(Placements, ShrinkingInstancesNeverAbortTheTrace) {
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   EXPECT_EQ(intersect_one(scene, {0, 0, 0}, {0, 0, -1}).id, 3u);
   EXPECT_EQ(intersect_one(scene, {0, 0, -15}, {0, 0, -1}).id, 2u);
-  for (size_t count : {size_t(1), size_t(4096), size_t(300000)}) {  // the short, sorted and packet paths
+  // One ray on the calling thread, 4096 one by one on the context's threads, 300,000 sorted (two
+  // origins, one direction) and traced in packets.
+  for (size_t count : {size_t(1), size_t(4096), size_t(300000)}) {
     std::vector<rp_ray> rays(count);
     for (size_t i = 0; i < count; ++i) {
       const float far = i % 2 ? 1e15f : 0.0f;  // half of them from 1e15 out, beyond what the instance allows
       rays[i] = rp_ray{{far, 0, 0}, {0, 0, -1}, 0, INFINITY};
     }
     std::vector<rp_hit> hits(count);
+    const CountStats stats(context);
     ASSERT_EQ(rp_intersect(scene, rays.data(), count, hits.data(), nullptr), RP_OK);
+    EXPECT_EQ(stats.now().sorted_queries, count == 300000 ? count : 0u);
     for (size_t i = 0; i < count; ++i) {
       if (i % 2) {
         EXPECT_EQ(hits[i].id, RP_INVALID_ID);
@@ -719,11 +730,14 @@ TEST(Placements, LevelsWhoseShapesAllLieAtOnePointBuild) {
   ASSERT_EQ(rp_scene_add_aabbs(scene, &point, 1), RP_OK);
   ASSERT_EQ(rp_scene_add_mesh(scene, &collapsed), RP_OK);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
-  for (int move = 0; move < 3; ++move) {  // moved shapes: the level becomes dynamic, then is refitted
+  const CountStats stats(context);
+  for (int move = 0; move < 3; ++move) {  // moved shapes: the BLAS becomes dynamic, then is refitted
     ASSERT_EQ(rp_scene_update_spheres(scene, &tiny, 1), RP_OK);
     ASSERT_EQ(rp_scene_update_aabbs(scene, &point, 1), RP_OK);
     ASSERT_EQ(rp_scene_commit(scene), RP_OK) << rp_last_error();
   }
+  EXPECT_EQ(stats.now().rebuilds, 1u);
+  EXPECT_EQ(stats.now().refits, 2u);
   const rp_hit hit = intersect_one(scene, {0, 0, 0}, {0, 0, -1});
   EXPECT_TRUE(hit.id == RP_INVALID_ID || hit.id == 1u || hit.id == 2u) << hit.id;
   // A sphere of size beside them, moved with them: the dynamic level traces it.

@@ -46,12 +46,6 @@ std::vector<float> random_clicks(size_t n, uint64_t seed, float width, float hei
   return xy;
 }
 
-std::vector<rp_hit> pick_all(rp_scene scene, const rp_camera& camera, const std::vector<float>& xy) {
-  std::vector<rp_hit> hits(xy.size() / 2);
-  EXPECT_EQ(rp_pick(scene, &camera, xy.data(), hits.size(), hits.data(), nullptr), RP_OK) << rp_last_error();
-  return hits;
-}
-
 size_t count_differences(const std::vector<rp_hit>& a, const std::vector<rp_hit>& b) {
   size_t differences = 0;
   for (size_t i = 0; i < a.size(); ++i) differences += !same_hit_bits(a[i], b[i]);
@@ -67,7 +61,7 @@ TEST(Batch, ResultsAreInInputOrderAndMatchSingleClicks) {
   Scene scene(context);
   fill_scene(scene, 1, 0, 2000);
   const std::vector<float> xy = random_clicks(20000, 2, 1920, 1080);
-  const std::vector<rp_hit> batch = pick_all(scene, kCamera, xy);
+  const std::vector<rp_hit> batch = pick_batch(scene, kCamera, xy);
   size_t hits = 0;
   for (size_t i = 0; i < batch.size(); i += 37) {
     const rp_hit single = pick_one(scene, kCamera, xy[2 * i], xy[2 * i + 1]);
@@ -85,9 +79,9 @@ TEST(Batch, BitIdenticalOnEveryRunAndThreadCount) {
   fill_scene(scene_two, 3, 0, 5000);
   fill_scene(scene_one, 3, 0, 5000);
   const std::vector<float> xy = random_clicks(200000, 4, 1920, 1080);
-  const std::vector<rp_hit> first = pick_all(scene_two, kCamera, xy);
-  for (int run = 0; run < 3; ++run) EXPECT_EQ(count_differences(first, pick_all(scene_two, kCamera, xy)), 0u);
-  EXPECT_EQ(count_differences(first, pick_all(scene_one, kCamera, xy)), 0u) << "1 thread and 2 threads differ";
+  const std::vector<rp_hit> first = pick_batch(scene_two, kCamera, xy);
+  for (int run = 0; run < 3; ++run) EXPECT_EQ(count_differences(first, pick_batch(scene_two, kCamera, xy)), 0u);
+  EXPECT_EQ(count_differences(first, pick_batch(scene_one, kCamera, xy)), 0u) << "1 thread and 2 threads differ";
 }
 
 TEST(Batch, ConcurrentPicksOnOneScene) {
@@ -95,7 +89,7 @@ TEST(Batch, ConcurrentPicksOnOneScene) {
   Scene scene(context);
   fill_scene(scene, 5, 0, 3000);
   const std::vector<float> xy = random_clicks(30000, 6, 1920, 1080);
-  const std::vector<rp_hit> expected = pick_all(scene, kCamera, xy);
+  const std::vector<rp_hit> expected = pick_batch(scene, kCamera, xy);
   std::atomic<size_t> differences{0};
   std::vector<std::thread> threads;
   for (int t = 0; t < 4; ++t)
@@ -103,7 +97,7 @@ TEST(Batch, ConcurrentPicksOnOneScene) {
       for (int run = 0; run < 5; ++run) {
         // Alternate big batches and single clicks.
         if ((run + t) % 2 == 0) {
-          differences += count_differences(expected, pick_all(scene, kCamera, xy));
+          differences += count_differences(expected, pick_batch(scene, kCamera, xy));
         } else {
           for (size_t i = t; i < 3000; i += 4)
             differences += !same_hit_bits(expected[i], pick_one(scene, kCamera, xy[2 * i], xy[2 * i + 1]));
@@ -121,7 +115,7 @@ TEST(Batch, EveryFieldOfEveryAnswerIsWritten) {
   Scene scene(context);
   fill_scene(scene, 7, 0, 2000);
   const std::vector<float> xy = random_clicks(30000, 8, 1920, 1080);
-  const std::vector<rp_hit> expected = pick_all(scene, kCamera, xy);
+  const std::vector<rp_hit> expected = pick_batch(scene, kCamera, xy);
   std::vector<rp_hit> garbage(expected.size());
   std::memset(static_cast<void*>(garbage.data()), 0xAB, garbage.size() * sizeof(rp_hit));
   ASSERT_EQ(rp_pick(scene, &kCamera, xy.data(), garbage.size(), garbage.data(), nullptr), RP_OK) << rp_last_error();
@@ -166,7 +160,9 @@ TEST(Batch, CoherentWorldRaysBitIdenticalToSingleRaysAndAcrossThreadCounts) {
   for (const std::vector<rp_ray>* rays : {&eye, &parallel, &two_eyes}) {
     const char* kind = rays == &eye ? "eye rays" : rays == &parallel ? "parallel rays" : "two cameras' rays";
     std::vector<rp_hit> batch(rays->size()), again(rays->size());
+    const CountStats stats(two);
     ASSERT_EQ(rp_intersect(scene_two, rays->data(), rays->size(), batch.data(), nullptr), RP_OK);
+    EXPECT_EQ(stats.now().sorted_queries, rays->size()) << kind << " were not sorted";
     ASSERT_EQ(rp_intersect(scene_one, rays->data(), rays->size(), again.data(), nullptr), RP_OK);
     EXPECT_EQ(count_differences(batch, again), 0u) << kind << ": 1 thread and 2 threads differ";
     if (rays == &eye) {
@@ -197,7 +193,7 @@ TEST(Batch, PicksDuringCommitsSeeOneWholeState) {
   const std::vector<float> xy = random_clicks(20000, 8, 1920, 1080);
   // The states after each future commit, built in reference scenes.
   std::vector<std::vector<rp_hit>> states;
-  states.push_back(pick_all(scene, kCamera, xy));
+  states.push_back(pick_batch(scene, kCamera, xy));
   const int commits = 4;
   for (int c = 1; c <= commits; ++c) {
     Scene reference(context);
@@ -207,13 +203,13 @@ TEST(Batch, PicksDuringCommitsSeeOneWholeState) {
       ASSERT_EQ(rp_scene_add_spheres(reference, &wall, 1), RP_OK);
     }
     ASSERT_EQ(rp_scene_commit(reference), RP_OK);
-    states.push_back(pick_all(reference, kCamera, xy));
+    states.push_back(pick_batch(reference, kCamera, xy));
   }
   std::atomic<bool> done{false};
   std::atomic<size_t> torn{0}, batches{0};
   std::thread picker([&] {
     while (!done.load()) {
-      const std::vector<rp_hit> hits = pick_all(scene, kCamera, xy);
+      const std::vector<rp_hit> hits = pick_batch(scene, kCamera, xy);
       bool whole = false;
       for (const std::vector<rp_hit>& state : states) whole = whole || count_differences(state, hits) == 0;
       torn += !whole;
@@ -225,13 +221,15 @@ TEST(Batch, PicksDuringCommitsSeeOneWholeState) {
     const rp_sphere wall = {{float(k * 7 - 20), 0, -10.0f - k}, 4.0f, 100000u + k};
     ASSERT_EQ(rp_scene_add_spheres(scene, &wall, 1), RP_OK);
     ASSERT_EQ(rp_scene_commit(scene), RP_OK);
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    // A whole batch of the picker's starts after this commit before the next one.
+    const size_t committed_at = batches.load();
+    wait_until([&] { return batches.load() >= committed_at + 2; });
   }
   done = true;
   picker.join();
   EXPECT_GT(batches.load(), 0u);
   EXPECT_EQ(torn.load(), 0u);
-  EXPECT_EQ(count_differences(states.back(), pick_all(scene, kCamera, xy)), 0u);
+  EXPECT_EQ(count_differences(states.back(), pick_batch(scene, kCamera, xy)), 0u);
 }
 
 TEST(Batch, BeyondOneInternalChunk) {
@@ -249,7 +247,10 @@ TEST(Batch, BeyondOneInternalChunk) {
     xy[2 * i + 1] = float((i / 1920) % 1080) + 0.5f;
   }
   std::vector<rp_hit> hits(n);
+  const CountStats stats(context);
   ASSERT_EQ(rp_pick(scene, &kCamera, xy.data(), n, hits.data(), nullptr), RP_OK);
+  EXPECT_EQ(stats.now().sorted_queries, n);
+  EXPECT_EQ(stats.now().chunks, 9u);  // 8 full chunks of 512 Ki and the rest
   size_t wrong = 0;
   for (size_t i = 0; i < n; ++i) {
     const bool lower = xy[2 * i + 1] > 540.0f + 1.0f, upper = xy[2 * i + 1] < 540.0f - 1.0f;

@@ -29,7 +29,9 @@ TEST(Differential, PicksMatchTheDoublePrecisionReference) {
       if (s % 3 == 1) query.max_distance = 60 + 100 * unit(rng);
       // One big batch (sorted, parallel, packets) and the first clicks again one by one (short path).
       std::vector<rp_hit> hits(clicks_per_camera);
+      const CountStats stats(context);
       ASSERT_EQ(rp_pick(scene, &camera.camera, xy.data(), clicks_per_camera, hits.data(), &query), RP_OK);
+      ASSERT_EQ(stats.now().sorted_queries, uint64_t(clicks_per_camera));
       for (int i = 0; i < 50; ++i) {
         rp_hit single;
         ASSERT_EQ(rp_pick(scene, &camera.camera, &xy[2 * i], 1, &single, &query), RP_OK);

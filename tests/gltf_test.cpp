@@ -49,12 +49,6 @@ rp_gltf_info load(rp_scene scene, const std::string& path, rp_id base, rp_result
   return info;
 }
 
-std::vector<rp_hit> probe(rp_scene scene, const std::vector<rp_ray>& rays) {
-  std::vector<rp_hit> hits(rays.size());
-  EXPECT_EQ(rp_intersect(scene, rays.data(), rays.size(), hits.data(), nullptr), RP_OK);
-  return hits;
-}
-
 // Rays from far out along each axis and some diagonals, all aimed at the origin.
 std::vector<rp_ray> axis_rays() {
   std::vector<rp_ray> rays;
@@ -108,7 +102,7 @@ TEST(GltfFiles, UnitCubeFacesByHand) {
   load(scene, kData + "/tinygltf/Cube/Cube.gltf", 100);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   // The cube spans [-1, 1] on every axis (node 0, so id 100): each face 9 units from the ray origin.
-  const std::vector<rp_hit> hits = probe(scene, axis_rays());
+  const std::vector<rp_hit> hits = intersect_batch(scene, axis_rays());
   for (size_t i = 0; i < hits.size(); ++i) {
     const int axis = int(i / 2);
     const float sign = i % 2 ? 1.0f : -1.0f;
@@ -123,7 +117,7 @@ TEST(GltfFiles, UnitCubeFacesByHand) {
   Scene box(context);
   load(box, kData + "/assimp/BoxTextured-glTF-Embedded/BoxTextured.gltf", 7);
   ASSERT_EQ(rp_scene_commit(box), RP_OK);
-  for (const rp_hit& hit : probe(box, axis_rays())) {
+  for (const rp_hit& hit : intersect_batch(box, axis_rays())) {
     EXPECT_EQ(hit.id, 8u);
     EXPECT_NEAR(hit.distance, 9.5f, 1e-5f);
   }
@@ -146,7 +140,7 @@ TEST(GltfFiles, BrokenFilesGetTheRightErrorAndChangeNothing) {
   Scene scene(context);
   load(scene, kData + "/tinygltf/Cube/Cube.gltf", 100);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
-  const std::vector<rp_hit> before = probe(scene, axis_rays());
+  const std::vector<rp_hit> before = intersect_batch(scene, axis_rays());
   struct Broken {
     const char* file;
     rp_result expected;
@@ -165,7 +159,7 @@ TEST(GltfFiles, BrokenFilesGetTheRightErrorAndChangeNothing) {
     EXPECT_THAT(rp_last_error(), HasSubstr(b.words));
   }
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
-  const std::vector<rp_hit> after = probe(scene, axis_rays());
+  const std::vector<rp_hit> after = intersect_batch(scene, axis_rays());
   for (size_t i = 0; i < before.size(); ++i) EXPECT_TRUE(same_hit_bits(before[i], after[i]));
   // The ids the failed loads would have used are still free; the cube's are taken.
   load(scene, kData + "/tinygltf/Cube/Cube.gltf", 0);

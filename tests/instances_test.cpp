@@ -18,13 +18,6 @@ using ::testing::HasSubstr;
 
 namespace {
 
-struct Prototype {
-  rp_prototype handle = nullptr;
-  explicit Prototype(rp_context context) { EXPECT_EQ(rp_prototype_create(context, &handle), RP_OK); }
-  ~Prototype() { rp_prototype_destroy(handle); }
-  operator rp_prototype() const { return handle; }
-};
-
 std::vector<float> floats(const glm::mat4& m) { return std::vector<float>(glm::value_ptr(m), glm::value_ptr(m) + 16); }
 
 }  // namespace
@@ -553,6 +546,8 @@ TEST(Changes, MovedShapesAreRefittedAndMatchARebuiltScene) {
   Scene live(context);
   world.build(live, proto);
   ASSERT_EQ(rp_scene_commit(live), RP_OK);
+  const CountStats stats(context);
+  uint64_t refits = 0;
   std::vector<rp_sphere> moved_spheres;
   std::vector<rp_obb> moved_obbs;
   for (int k = 0; k < 6; ++k) {
@@ -564,6 +559,9 @@ TEST(Changes, MovedShapesAreRefittedAndMatchARebuiltScene) {
     else
       world.instance_pose = glm::rotate(world.instance_pose, -0.3f, glm::vec3(0, 0, 1));  // unmoved this step
     ASSERT_EQ(rp_scene_commit(live), RP_OK);
+    // The first move rebuilds the shapes as a refittable BLAS; every later one refits it.
+    EXPECT_EQ(stats.now().refits, refits + (k > 0)) << "step " << k;
+    refits = stats.now().refits;
     Scene fresh(context);
     world.build(fresh, proto);
     ASSERT_EQ(rp_scene_commit(fresh), RP_OK);
@@ -593,10 +591,8 @@ TEST(Changes, PicksDuringMovingCommitsSeeOneWholeState) {
   world.build(live, proto);
   ASSERT_EQ(rp_scene_commit(live), RP_OK);
   auto answers = [&](rp_scene scene) {
-    std::vector<rp_hit> hits(xy.size() / 2);
-    EXPECT_EQ(rp_pick(scene, &camera, xy.data(), hits.size(), hits.data(), nullptr), RP_OK);
     std::vector<std::pair<rp_id, float>> out;
-    for (const rp_hit& h : hits) out.emplace_back(h.id, h.distance);
+    for (const rp_hit& h : pick_batch(scene, camera, xy)) out.emplace_back(h.id, h.distance);
     return out;
   };
   const int steps = 6;
@@ -612,30 +608,50 @@ TEST(Changes, PicksDuringMovingCommitsSeeOneWholeState) {
     ASSERT_EQ(rp_scene_commit(fresh), RP_OK);
     states.push_back(answers(fresh));
   }
-  std::atomic<bool> done{false};
+  // The picker picks until told to pause; it then says it is idle and waits to be resumed. Odd
+  // steps commit while it is paused (no query holds the scene: the commit refits in place), even
+  // ones while it picks (the commit refits or rebuilds, whichever the gate allows).
+  std::atomic<bool> done{false}, pause{false}, idle{false};
   std::atomic<size_t> torn{0}, batches{0};
   std::thread picker([&] {
     while (!done.load()) {
+      if (pause.load()) {
+        idle = true;
+        wait_until([&] { return !pause.load() || done.load(); });
+        idle = false;
+        continue;
+      }
       const auto seen = answers(live);
       bool whole = false;
       for (const auto& state : states) whole = whole || state == seen;
       torn += !whole;
       ++batches;
-      // Idle now and then, so that some commits find the scene unused and refit it in place
-      // while this thread is about to pick again.
-      std::this_thread::sleep_for(std::chrono::microseconds(300));
     }
   });
   const JoinOnExit join(picker, &done);
+  const CountStats stats(context);
   for (int k = 0; k < steps; ++k) {
     ASSERT_EQ(rp_scene_update_spheres(live, sphere_steps[k].data(), sphere_steps[k].size()), RP_OK);
     ASSERT_EQ(rp_scene_update_obbs(live, obb_steps[k].data(), obb_steps[k].size()), RP_OK);
+    const bool quiet = k % 2 == 1;
+    const size_t before = batches.load();
+    if (quiet) {
+      pause = true;
+      wait_until([&] { return idle.load(); });
+    } else {
+      wait_until([&] { return batches.load() > before; });  // the picker is busy
+    }
     ASSERT_EQ(rp_scene_commit(live), RP_OK);
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    pause = false;
+    // A batch started after this commit ends before the next commit.
+    const size_t committed_at = batches.load();
+    wait_until([&] { return batches.load() >= committed_at + 2; });
   }
   done = true;
   picker.join();
   EXPECT_GT(batches.load(), 0u);
   EXPECT_EQ(torn.load(), 0u);
+  // Step 0 rebuilds as refittable; steps 1, 3 and 5 find no query and refit.
+  EXPECT_GE(stats.now().refits, 3u);
   EXPECT_TRUE(answers(live) == states.back());
 }

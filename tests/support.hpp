@@ -1,4 +1,5 @@
-// Shared helpers for the C++ tests: RAII owners for raypick handles and camera builders.
+// Shared helpers for the C++ tests, one per job: RAII owners of raypick handles, camera builders,
+// one query and a batch of queries, the context's stats, and thread and environment guards.
 #pragma once
 
 #include <raypick/raypick.h>
@@ -37,6 +38,15 @@ struct Scene {
   operator rp_scene() const { return handle; }
 };
 
+struct Prototype {
+  rp_prototype handle = nullptr;
+  explicit Prototype(rp_context context) { EXPECT_EQ(rp_prototype_create(context, &handle), RP_OK) << rp_last_error(); }
+  ~Prototype() { rp_prototype_destroy(handle); }
+  Prototype(const Prototype&) = delete;
+  Prototype& operator=(const Prototype&) = delete;
+  operator rp_prototype() const { return handle; }
+};
+
 inline rp_camera make_camera(const glm::mat4& view, const glm::mat4& projection, float width, float height,
                              uint32_t flags = 0, float x = 0.0f, float y = 0.0f) {
   rp_camera camera;
@@ -69,6 +79,45 @@ inline rp_hit intersect_one(rp_scene scene, glm::vec3 origin, glm::vec3 directio
   rp_hit hit;
   EXPECT_EQ(rp_intersect(scene, &ray, 1, &hit, query), RP_OK) << rp_last_error();
   return hit;
+}
+
+// A batch of clicks (xy interleaved) or world rays, answered in one call.
+inline std::vector<rp_hit> pick_batch(rp_scene scene, const rp_camera& camera, const std::vector<float>& xy,
+                                      const rp_query* query = nullptr) {
+  std::vector<rp_hit> hits(xy.size() / 2);
+  EXPECT_EQ(rp_pick(scene, &camera, xy.data(), hits.size(), hits.data(), query), RP_OK) << rp_last_error();
+  return hits;
+}
+
+inline std::vector<rp_hit> intersect_batch(rp_scene scene, const std::vector<rp_ray>& rays,
+                                           const rp_query* query = nullptr) {
+  std::vector<rp_hit> hits(rays.size());
+  EXPECT_EQ(rp_intersect(scene, rays.data(), rays.size(), hits.data(), query), RP_OK) << rp_last_error();
+  return hits;
+}
+
+// The context's counters from zero for the scope: what the tests' batches and commits did.
+class CountStats {
+ public:
+  explicit CountStats(rp_context context) : context_(context) { EXPECT_EQ(rp_context_enable_stats(context, 1), RP_OK); }
+  ~CountStats() { rp_context_enable_stats(context_, 0); }
+  CountStats(const CountStats&) = delete;
+  CountStats& operator=(const CountStats&) = delete;
+  rp_stats now() const {
+    rp_stats stats = {};
+    EXPECT_EQ(rp_context_get_stats(context_, &stats, sizeof stats), RP_OK);
+    return stats;
+  }
+  void restart() const { EXPECT_EQ(rp_context_enable_stats(context_, 1), RP_OK); }
+
+ private:
+  rp_context context_;
+};
+
+// Waits, yielding, until another thread has made `condition` true.
+template <class Condition>
+void wait_until(const Condition& condition) {
+  while (!condition()) std::this_thread::yield();
 }
 
 // RAYPICK_EMBREE_CONFIG unset for the scope, and as it was afterwards: tests that choose

@@ -151,6 +151,8 @@ typedef struct rp_stats {
   uint64_t sorted_queries; /* of which sorted and traced in packets (large coherent batches); the rest
                               were traced one at a time */
   uint64_t packets;        /* packets of up to 16 rays traced for the sorted queries */
+  uint64_t chunks;         /* pieces the sorted queries were sorted and traced in (a batch of more than
+                              524,288 is split so that its scratch memory stays bounded) */
   uint64_t commits;        /* rp_scene_commit calls that published a new state */
   uint64_t refits;         /* of which refitted moved spheres and boxes in place */
   uint64_t rebuilds;       /* of which rebuilt the scene's own (non-instanced) geometry */
