@@ -175,19 +175,19 @@ rp_result rp_scene_add_spheres(rp_scene scene, const rp_sphere* spheres, size_t 
   });
 }
 
-rp_result rp_scene_add_aabbs(rp_scene scene, const rp_aabb* boxes, size_t count) {
+rp_result rp_scene_add_aabbs(rp_scene scene, const rp_aabb* aabbs, size_t count) {
   return guarded(__func__, [&] {
     require(scene, "scene");
-    require_array(boxes, count, sizeof(rp_aabb), "aabbs");
-    scene->scene.add_aabbs(boxes, count);
+    require_array(aabbs, count, sizeof(rp_aabb), "aabbs");
+    scene->scene.add_aabbs(aabbs, count);
   });
 }
 
-rp_result rp_scene_add_obbs(rp_scene scene, const rp_obb* boxes, size_t count) {
+rp_result rp_scene_add_obbs(rp_scene scene, const rp_obb* obbs, size_t count) {
   return guarded(__func__, [&] {
     require(scene, "scene");
-    require_array(boxes, count, sizeof(rp_obb), "obbs");
-    scene->scene.add_obbs(boxes, count);
+    require_array(obbs, count, sizeof(rp_obb), "obbs");
+    scene->scene.add_obbs(obbs, count);
   });
 }
 
@@ -224,19 +224,19 @@ rp_result rp_prototype_add_spheres(rp_prototype prototype, const rp_sphere* sphe
   });
 }
 
-rp_result rp_prototype_add_aabbs(rp_prototype prototype, const rp_aabb* boxes, size_t count) {
+rp_result rp_prototype_add_aabbs(rp_prototype prototype, const rp_aabb* aabbs, size_t count) {
   return guarded(__func__, [&] {
     require(prototype, "prototype");
-    require_array(boxes, count, sizeof(rp_aabb), "aabbs");
-    prototype->prototype.add_aabbs(boxes, count);
+    require_array(aabbs, count, sizeof(rp_aabb), "aabbs");
+    prototype->prototype.add_aabbs(aabbs, count);
   });
 }
 
-rp_result rp_prototype_add_obbs(rp_prototype prototype, const rp_obb* boxes, size_t count) {
+rp_result rp_prototype_add_obbs(rp_prototype prototype, const rp_obb* obbs, size_t count) {
   return guarded(__func__, [&] {
     require(prototype, "prototype");
-    require_array(boxes, count, sizeof(rp_obb), "obbs");
-    prototype->prototype.add_obbs(boxes, count);
+    require_array(obbs, count, sizeof(rp_obb), "obbs");
+    prototype->prototype.add_obbs(obbs, count);
   });
 }
 
@@ -286,19 +286,19 @@ rp_result rp_scene_update_spheres(rp_scene scene, const rp_sphere* spheres, size
   });
 }
 
-rp_result rp_scene_update_aabbs(rp_scene scene, const rp_aabb* boxes, size_t count) {
+rp_result rp_scene_update_aabbs(rp_scene scene, const rp_aabb* aabbs, size_t count) {
   return guarded(__func__, [&] {
     require(scene, "scene");
-    require_array(boxes, count, sizeof(rp_aabb), "aabbs");
-    scene->scene.update_aabbs(boxes, count);
+    require_array(aabbs, count, sizeof(rp_aabb), "aabbs");
+    scene->scene.update_aabbs(aabbs, count);
   });
 }
 
-rp_result rp_scene_update_obbs(rp_scene scene, const rp_obb* boxes, size_t count) {
+rp_result rp_scene_update_obbs(rp_scene scene, const rp_obb* obbs, size_t count) {
   return guarded(__func__, [&] {
     require(scene, "scene");
-    require_array(boxes, count, sizeof(rp_obb), "obbs");
-    scene->scene.update_obbs(boxes, count);
+    require_array(obbs, count, sizeof(rp_obb), "obbs");
+    scene->scene.update_obbs(obbs, count);
   });
 }
 

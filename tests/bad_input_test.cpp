@@ -754,3 +754,51 @@ TEST(Placements, LevelsWhoseShapesAllLieAtOnePointBuild) {
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   EXPECT_EQ(intersect_one(scene, {1, 0, 0}, {0, 0, -1}).id, RP_INVALID_ID);
 }
+
+// The context's info and stats calls: what they report, and their bad inputs.
+TEST(ContextQueries, InfoAndStats) {
+  Context context(1);
+  rp_context_info info;
+  ASSERT_EQ(rp_context_get_info(context, &info), RP_OK);
+  EXPECT_EQ(info.thread_count, 1u);
+  EXPECT_EQ(info.memory_limit, 0u);
+  const std::string isa = info.isa;
+  EXPECT_TRUE(isa == "sse2" || isa == "sse4.2" || isa == "avx" || isa == "avx2" || isa == "avx512") << isa;
+  EXPECT_EQ(rp_context_get_info(nullptr, &info), RP_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(rp_context_get_info(context, nullptr), RP_ERROR_INVALID_ARGUMENT);
+  EXPECT_THAT(rp_last_error(), HasSubstr("info is NULL"));
+
+  Scene scene(context);
+  const rp_sphere sphere = {{0, 0, -5}, 1, 7};
+  ASSERT_EQ(rp_scene_add_spheres(scene, &sphere, 1), RP_OK);
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  rp_stats stats;
+  ASSERT_EQ(rp_context_get_stats(context, &stats, sizeof stats), RP_OK);
+  EXPECT_EQ(stats.enabled, 0u);  // off by default: nothing counted
+  EXPECT_EQ(stats.commits, 0u);
+  ASSERT_EQ(rp_context_enable_stats(context, 1), RP_OK);
+  EXPECT_EQ(intersect_one(scene, {0, 0, 0}, {0, 0, -1}).id, 7u);
+  EXPECT_EQ(intersect_one(scene, {0, 0, 0}, {0, 0, 1}).id, RP_INVALID_ID);
+  ASSERT_EQ(rp_scene_add_spheres(scene, &sphere, 0), RP_OK);
+  ASSERT_EQ(rp_context_get_stats(context, &stats, sizeof stats), RP_OK);
+  EXPECT_EQ(stats.enabled, 1u);
+  EXPECT_EQ(stats.batches, 2u);
+  EXPECT_EQ(stats.queries, 2u);
+  EXPECT_EQ(stats.sorted_queries, 0u);  // one ray each: traced on the calling thread
+  // A caller built against a shorter rp_stats gets its prefix and nothing beyond.
+  unsigned char prefix[16];
+  std::memset(prefix, 0xAB, sizeof prefix);
+  ASSERT_EQ(rp_context_get_stats(context, reinterpret_cast<rp_stats*>(prefix), 12), RP_OK);
+  EXPECT_EQ(std::memcmp(prefix, &stats, 12), 0);
+  for (size_t i = 12; i < sizeof prefix; ++i) EXPECT_EQ(prefix[i], 0xAB) << i;
+  EXPECT_EQ(rp_context_get_stats(context, &stats, 0), RP_ERROR_INVALID_ARGUMENT);
+  EXPECT_THAT(rp_last_error(), HasSubstr("stats_size is 0"));
+  EXPECT_EQ(rp_context_get_stats(context, nullptr, sizeof stats), RP_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(rp_context_get_stats(nullptr, &stats, sizeof stats), RP_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(rp_context_enable_stats(nullptr, 1), RP_ERROR_INVALID_ARGUMENT);
+  // Turning stats off (or on again) restarts the counters.
+  ASSERT_EQ(rp_context_enable_stats(context, 0), RP_OK);
+  ASSERT_EQ(rp_context_get_stats(context, &stats, sizeof stats), RP_OK);
+  EXPECT_EQ(stats.enabled, 0u);
+  EXPECT_EQ(stats.batches, 0u);
+}
