@@ -175,7 +175,8 @@ RP_API void rp_context_destroy(rp_context context);
 
 /* ---- Scene -------------------------------------------------------------------------------- */
 
-/* Creates an empty scene on context. A scene never committed answers every query with a miss. */
+/* Creates an empty scene on context; *out is written on RP_OK. A scene never committed answers
+   every query with a miss. Errors: NULL context or out: RP_ERROR_INVALID_ARGUMENT. */
 RP_API rp_result rp_scene_create(rp_context context, rp_scene* out);
 
 /* Destroys the scene and everything added to it. NULL is a no-op. Must not overlap other calls on
@@ -231,7 +232,9 @@ RP_API rp_result rp_scene_add_mesh(rp_scene scene, const rp_mesh* mesh);
 
 /* Builds the acceleration structures of everything added so far and publishes them to queries:
    queries see the state of the last commit; a scene never committed answers every query with a
-   miss. Runs on the context's threads. Queries already running go on with the previous state. */
+   miss. Runs on the context's threads. Queries already running go on with the previous state.
+   Errors: NULL scene: RP_ERROR_INVALID_ARGUMENT; out of memory or over the context's memory_limit:
+   RP_ERROR_OUT_OF_MEMORY, and the scene keeps answering as before, its changes still pending. */
 RP_API rp_result rp_scene_commit(rp_scene scene);
 
 /* ---- Camera ------------------------------------------------------------------------------- */
@@ -320,7 +323,8 @@ RP_API rp_result rp_intersect(rp_scene scene, const rp_ray* rays, size_t count, 
 
 typedef struct rp_prototype_s* rp_prototype; /* geometry defined once, placed many times */
 
-/* Creates an empty prototype on context. Members are added like a scene's objects (same checks,
+/* Creates an empty prototype on context (*out written on RP_OK; NULL context or out:
+   RP_ERROR_INVALID_ARGUMENT). Members are added like a scene's objects (same checks, same errors,
    same atomicity, data copied); their ids are not used for picking: a hit on an instance reports
    the instance's id in rp_hit.id and the member's index in the order added (counting every kind,
    from 0) in rp_hit.part; rp_hit.primitive is the triangle index within a mesh member. */
@@ -330,10 +334,11 @@ RP_API rp_result rp_prototype_add_aabbs(rp_prototype prototype, const rp_aabb* a
 RP_API rp_result rp_prototype_add_obbs(rp_prototype prototype, const rp_obb* obbs, size_t count);
 RP_API rp_result rp_prototype_add_mesh(rp_prototype prototype, const rp_mesh* mesh);
 /* Builds the prototype's acceleration structure. Instances place the prototype as it was at its
-   last commit: members added later show only in instances added after the next commit. */
+   last commit: members added later show only in instances added after the next commit.
+   Errors: NULL prototype: RP_ERROR_INVALID_ARGUMENT; out of memory: RP_ERROR_OUT_OF_MEMORY. */
 RP_API rp_result rp_prototype_commit(rp_prototype prototype);
 /* NULL is a no-op. Instances keep what they need alive. */
-RP_API void rp_prototype_destroy(rp_prototype prototype); /* instances keep what they need alive */
+RP_API void rp_prototype_destroy(rp_prototype prototype);
 
 /* Places a committed prototype in the scene under `id` (unique like any object's id). transform is
    16 floats, column-major, world from local; any invertible affine matrix (its last row must be
@@ -346,11 +351,7 @@ RP_API void rp_prototype_destroy(rp_prototype prototype); /* instances keep what
    singular or projective transform, one that places the prototype beyond +-1.844e18 or that
    shrinks as above: RP_ERROR_INVALID_ARGUMENT; a prototype never committed, or one made on another
    context, or a taken id: RP_ERROR_INVALID_OPERATION. */
-RP_API rp_result rp_scene_add_instance(rp_scene scene, rp_prototype prototype,
-                                       const float transform[16] /* column-major,
-world from local; any invertible affine */
-                                       ,
-                                       rp_id id);
+RP_API rp_result rp_scene_add_instance(rp_scene scene, rp_prototype prototype, const float transform[16], rp_id id);
 
 /* ---- Objects that move, hide and go away -------------------------------------------------- */
 
@@ -360,15 +361,15 @@ world from local; any invertible affine */
    world-from-local transform (a mesh's vertices count as local; a glTF node's children do not
    follow it). Spheres and boxes are moved with the update calls instead
    (RP_ERROR_INVALID_OPERATION). Same rules for the matrix as rp_scene_add_instance. */
-RP_API rp_result rp_scene_set_transform(rp_scene scene, rp_id id,
-                                        const float transform[16]); /* instances, glTF nodes and meshes */
+RP_API rp_result rp_scene_set_transform(rp_scene scene, rp_id id, const float transform[16]);
 /* Replace the shapes with these ids (which must already be shapes of that kind) by the values given. */
-RP_API rp_result rp_scene_update_spheres(rp_scene scene, const rp_sphere* spheres, size_t count); /* matched by id */
+RP_API rp_result rp_scene_update_spheres(rp_scene scene, const rp_sphere* spheres, size_t count);
 RP_API rp_result rp_scene_update_aabbs(rp_scene scene, const rp_aabb* aabbs, size_t count);
 RP_API rp_result rp_scene_update_obbs(rp_scene scene, const rp_obb* obbs, size_t count);
 /* A disabled object is not hit; enabled is a boolean (0 = disabled, anything else = enabled). */
-RP_API rp_result rp_scene_set_enabled(rp_scene scene, rp_id id, int enabled); /* a disabled object is not hit */
-/* Removes the object; its id is free again at once. */
+RP_API rp_result rp_scene_set_enabled(rp_scene scene, rp_id id, int enabled);
+/* Removes the object; its id is free again at once (for adds; queries see the removal from the
+   next commit). Errors: NULL scene: RP_ERROR_INVALID_ARGUMENT; unknown id: RP_ERROR_INVALID_OPERATION. */
 RP_API rp_result rp_scene_remove(rp_scene scene, rp_id id);
 
 /* ---- glTF scenes -------------------------------------------------------------------------- */
@@ -411,8 +412,8 @@ RP_API rp_result rp_scene_add_gltf(rp_scene scene, const char* path, const rp_gl
                                    rp_gltf_info* info /* may be NULL */);
 /* The same from a file already in memory (either format); data is read during the call only. */
 RP_API rp_result rp_scene_add_gltf_memory(rp_scene scene, const void* data, size_t size,
-                                          const char* base_dir /* for
-external buffers; may be NULL */, const rp_gltf_desc* desc, rp_gltf_info* info);
+                                          const char* base_dir /* for external buffers; may be NULL */,
+                                          const rp_gltf_desc* desc, rp_gltf_info* info);
 
 #ifdef __cplusplus
 }
