@@ -1,6 +1,6 @@
 // What a context's objects hold in memory, against the engine's limit (rp_context_desc's
 // memory_limit): Embree's allocations, through its memory monitor, and raypick's own large ones
-// (shape, mesh and level data, glTF buffers and accessors), as charges that are given back when
+// (shape, mesh and BLAS data, glTF buffers and accessors), as charges that are given back when
 // what they pay for is freed.
 #pragma once
 

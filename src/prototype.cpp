@@ -56,8 +56,8 @@ void Prototype::add_mesh(const rp_mesh& mesh) {
 void Prototype::commit() {
   std::lock_guard<std::mutex> lock(mutex_);
   if (!changed_ && committed_) return;
-  std::shared_ptr<const Blas> level = build_blas(context_, pending_);
-  committed_ = std::move(level);
+  std::shared_ptr<const Blas> blas = build_blas(context_, pending_);
+  committed_ = std::move(blas);
   changed_ = false;
 }
 

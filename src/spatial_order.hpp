@@ -1,4 +1,4 @@
-// The order a level stores its shapes in: neighbours in space next to each other in memory.
+// The order a BLAS stores its shapes in: neighbours in space next to each other in memory.
 #pragma once
 
 #include "context.hpp"

@@ -715,7 +715,7 @@ TEST(ErrorCallback, LastErrorIsPerThread) {
   EXPECT_EQ(wrong.load(), 0);
 }
 
-// Found by the API fuzzer: a level of moved shapes whose objects all lie at one point (a point
+// Found by the API fuzzer: a BLAS of moved shapes whose objects all lie at one point (a point
 // AABB and a sphere of denormal radius; a mesh whose triangles are all one point) aborted the
 // commit inside Embree's two-level builder. Such levels build, and what can be hit is hit.
 TEST(Placements, LevelsWhoseShapesAllLieAtOnePointBuild) {
@@ -740,7 +740,7 @@ TEST(Placements, LevelsWhoseShapesAllLieAtOnePointBuild) {
   EXPECT_EQ(stats.now().refits, 2u);
   const rp_hit hit = intersect_one(scene, {0, 0, 0}, {0, 0, -1});
   EXPECT_TRUE(hit.id == RP_INVALID_ID || hit.id == 1u || hit.id == 2u) << hit.id;
-  // A sphere of size beside them, moved with them: the dynamic level traces it.
+  // A sphere of size beside them, moved with them: the dynamic BLAS traces it.
   const rp_sphere ball = {{3, 0, -5}, 1, 4};
   ASSERT_EQ(rp_scene_add_spheres(scene, &ball, 1), RP_OK);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);

@@ -218,7 +218,7 @@ TEST(Memory, UsageIsReportedAndTheLimitIsKept) {
     EXPECT_GE(added, empty + spheres.size() * 24);  // the shapes and their ids at least
     ASSERT_EQ(rp_scene_commit(scene), RP_OK);
     const size_t committed = usage(context);
-    EXPECT_GT(committed, added + spheres.size() * 24) << "the level's copy and Embree's structure";
+    EXPECT_GT(committed, added + spheres.size() * 24) << "the BLAS's copy and Embree's structure";
     std::printf("[ memory       ] 200k spheres: %.1f MiB added, %.1f MiB committed\n", (added - empty) / 1048576.0,
                 (committed - empty) / 1048576.0);
     for (const rp_sphere& s : spheres) ASSERT_EQ(rp_scene_remove(scene, s.id), RP_OK);
