@@ -717,8 +717,8 @@ TEST(ErrorCallback, LastErrorIsPerThread) {
 
 // Found by the API fuzzer: a BLAS of moved shapes whose objects all lie at one point (a point
 // AABB and a sphere of denormal radius; a mesh whose triangles are all one point) aborted the
-// commit inside Embree's two-level builder. Such levels build, and what can be hit is hit.
-TEST(Placements, LevelsWhoseShapesAllLieAtOnePointBuild) {
+// commit inside Embree's two-level builder. Such BLASes build, and what can be hit is hit.
+TEST(Placements, BlasesWhoseShapesAllLieAtOnePointBuild) {
   Context context;
   Scene scene(context);
   const rp_sphere tiny = {{0, 0, -5}, 1e-40f, 1};
