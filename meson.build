@@ -42,6 +42,7 @@ raypick_sources = files(
   'src/memory_budget.cpp',
   'src/mesh.cpp',
   'src/packet_trace.cpp',
+  'src/plane_pick.cpp',
   'src/prototype.cpp',
   'src/ray_sort.cpp',
   'src/scene.cpp',

@@ -7,6 +7,7 @@
 #include "error.hpp"
 #include "gltf.hpp"
 #include "handles.hpp"
+#include "plane_pick.hpp"
 #include "batch.hpp"
 #include "transform.hpp"
 
@@ -400,6 +401,27 @@ rp_result rp_intersect(rp_scene scene, const rp_ray* rays, size_t count, rp_hit*
     require_array(hits, count, sizeof(rp_hit), "hits");
     const float max_distance = max_distance_of(query);
     rp::intersect(scene->scene, rays, count, hits, max_distance);
+  });
+}
+
+rp_result rp_pick_plane(const rp_camera* camera, const float plane[4], const float* xy, size_t count, float* points,
+                        uint32_t* flags) {
+  return guarded(__func__, [&] {
+    require(camera, "camera");
+    require(plane, "plane");
+    require_array(xy, count, 2 * sizeof(float), "xy");
+    require_array(points, count, 3 * sizeof(float), "points");
+    if (flags) require_array(flags, count, sizeof(uint32_t), "flags");
+    double equation[4];
+    for (int k = 0; k < 4; ++k) {
+      if (!std::isfinite(plane[k]))
+        rp::fail(RP_ERROR_INVALID_ARGUMENT, "plane[" + std::to_string(k) + "] is " + rp::show(plane[k]));
+      equation[k] = plane[k];
+    }
+    if (plane[0] == 0.0f && plane[1] == 0.0f && plane[2] == 0.0f)
+      rp::fail(RP_ERROR_INVALID_ARGUMENT, "the plane's normal (plane[0..2]) is zero");
+    const rp::Camera checked_camera(*camera);
+    rp::pick_plane(checked_camera, equation, xy, count, points, flags);
   });
 }
 

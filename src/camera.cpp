@@ -161,6 +161,14 @@ bool Camera::ray(float x, float y, Ray& out) const {
   return r.good;
 }
 
+bool Camera::ray_in_double(float x, float y, double origin[3], double direction[3], double& tfar) const {
+  const PixelRay r = unproject(maps_, x, y);
+  origin[0] = r.ox, origin[1] = r.oy, origin[2] = r.oz;
+  direction[0] = r.dx, direction[1] = r.dy, direction[2] = r.dz;
+  tfar = r.tfar;
+  return r.good;
+}
+
 // Always all 16 lanes (unused ones from pixel 0, 0), so the loop has no remainder; the clones for
 // wider vector units give the same bits as the scalar path.
 RAYPICK_TARGET_CLONES

@@ -25,6 +25,10 @@ class Camera {
   // it across lanes.
   void rays(const float* xy, int n, RayPacket& out, int* valid) const;
 
+  // The same ray in double, as unprojected, before it is rounded to float: direction unit, tfar
+  // the far plane's distance or infinity.
+  bool ray_in_double(float x, float y, double origin[3], double direction[3], double& tfar) const;
+
   const float* viewport() const { return viewport_; }
 
   // The homogeneous world point of pixel (x, y) at a clip depth is x * per_x + y * per_y +

@@ -289,9 +289,9 @@ typedef struct rp_hit {
   uint32_t part;      /* which part of a composite object was hit (e.g. a glTF mesh primitive); 0 otherwise */
 } rp_hit;             /* 56 bytes */
 /* On a miss: id = RP_INVALID_ID, distance = INFINITY, every other field 0 except flags. */
-#define RP_HIT_INVALID_INPUT                                                 \
-  1u /* this click or ray was not finite, or it starts farther out than rays \
-        can be traced from: reported as a miss, the batch goes on */
+/* rp_hit.flags: this click or ray was not finite, or it starts farther out than rays can be traced
+   from: reported as a miss, the batch goes on. */
+#define RP_HIT_INVALID_INPUT 1u
 
 typedef struct rp_query {
   float max_distance; /* 0 = no limit; otherwise hits beyond it are misses (measured like distance) */
@@ -318,6 +318,23 @@ RP_API rp_result rp_pick(rp_scene scene, const rp_camera* camera, const float* x
    committed scene gives bit-identical hits on every run, however it is traced. */
 RP_API rp_result rp_intersect(rp_scene scene, const rp_ray* rays, size_t count, rp_hit* hits,
                               const rp_query* query /* NULL = defaults */);
+
+/* rp_pick_plane flags: the click's ray does not meet the plane between the near plane and the far
+   plane (it is parallel to it, or meets it behind the near plane or beyond the far plane). */
+#define RP_PLANE_MISS 4u
+
+/* Where each click's ray (as rp_camera_ray gives it) meets the plane a*x + b*y + c*z + d = 0,
+   plane = {a, b, c, d}, e.g. {0, 1, 0, 0} for the ground y = 0: the drag of an object over the
+   ground. No scene is needed. xy holds 2*count floats as for rp_pick; points receives 3*count
+   floats (x, y, z per click); flags (may be NULL) receives count values: 0 for a point,
+   RP_PLANE_MISS or RP_HIT_INVALID_INPUT (a non-finite click, or one the camera maps to no finite
+   point), the point NaN for both. Computed in double along the unrounded ray, so a point on a
+   plane far from the camera is not lost to float rounding of the direction.
+   Errors: NULL camera, plane, xy or points (count > 0), a non-finite plane value, a zero normal
+   (a = b = c = 0) or an invalid camera: RP_ERROR_INVALID_ARGUMENT; points and flags are then not
+   written. count 0 is RP_OK. */
+RP_API rp_result rp_pick_plane(const rp_camera* camera, const float plane[4], const float* xy, size_t count,
+                               float* points, uint32_t* flags);
 
 /* ---- Prototypes: geometry defined once, placed many times --------------------------------- */
 
