@@ -388,6 +388,31 @@ class Run {
       check_hits(hits);
     else if (result != RP_ERROR_INVALID_ARGUMENT)
       mismatch("rp_pick failed other than on its camera");
+    pick_plane(camera, xy, result);
+  }
+  // The same clicks on a plane made from what was decoded (no bytes of its own, so that saved
+  // inputs decode as before): the camera is accepted or refused as rp_pick did, and each point is
+  // finite exactly when its flag is 0.
+  void pick_plane(const rp_camera& camera, const std::vector<float>& xy, rp_result pick_result) {
+    const size_t n = xy.size() / 2;
+    const float plane[4] = {0.0f, 0.3f, 1.0f, camera.view[14] + (n ? xy[0] : 0.0f)};
+    std::vector<float> points(3 * n, 7.0f);
+    std::vector<uint32_t> flags(n, 7u);
+    const rp_result result =
+        rp_pick_plane(&camera, plane, xy.empty() ? nullptr : xy.data(), n, points.data(), flags.data());
+    if (!std::isfinite(plane[3])) {
+      if (result != RP_ERROR_INVALID_ARGUMENT) mismatch("rp_pick_plane took a non-finite plane");
+      return;
+    }
+    if (result != pick_result) mismatch("rp_pick_plane and rp_pick judged the camera differently");
+    if (result != RP_OK) return;
+    for (size_t i = 0; i < n; ++i) {
+      const bool finite =
+          std::isfinite(points[3 * i]) && std::isfinite(points[3 * i + 1]) && std::isfinite(points[3 * i + 2]);
+      const bool nan = std::isnan(points[3 * i]) && std::isnan(points[3 * i + 1]) && std::isnan(points[3 * i + 2]);
+      if (flags[i] == 0 ? !finite : (!nan || (flags[i] != RP_PLANE_MISS && flags[i] != RP_HIT_INVALID_INPUT)))
+        mismatch("rp_pick_plane's point and flag disagree");
+    }
   }
   void intersect(Bytes& in) {
     const size_t n = in.below(6);
