@@ -36,8 +36,11 @@ void Bench::moving_spheres() {
       first_move = ms;  // the first move rebuilds once into a refittable structure
     else
       refit.push_back(ms);
+    rp_scene fresh;
+    check(rp_scene_create(context_, &fresh), "creating a scene");
+    add_to(data, context_, fresh);
     start = Clock::now();
-    rp_scene fresh = build(context_, data);
+    check(rp_scene_commit(fresh), "committing");
     rebuild.push_back(1e3 * seconds_since(start));
     if (round == 5) {
       // What the refittable structure costs in tracing, against the freshly built one.
@@ -71,17 +74,22 @@ void Bench::instancing_memory() {
   progress_.step("memory of instances");
   const int columns = options_.quick ? 20 : 72;  // 2 * 71^2 = 10,082 triangles
   const size_t count = options_.quick ? 100 : 10000;
-  SceneData one, many;
-  one.instances.grid = many.instances.grid = make_grid(columns, 8, 2, 5);
-  one.instances.transforms = random_placements(1, 21);
-  many.instances.transforms = random_placements(count, 22);
-  const size_t triangles = one.instances.grid.indices.size() / 3;
+  // Both scenes place one prototype: the many instances share the one copy of the mesh.
+  const Grid grid = make_grid(columns, 8, 2, 5);
+  InstancedMesh one, many;
+  one.transforms = random_placements(1, 21);
+  many.transforms = random_placements(count, 22);
+  const size_t triangles = grid.indices.size() / 3;
   const double before = resident_mib();
-  rp_scene one_scene = build(context_, one);
+  rp_prototype prototype = make_prototype(context_, grid);
+  rp_scene one_scene;
+  check(rp_scene_create(context_, &one_scene), "creating a scene");
+  add_instances(one_scene, prototype, one);
+  check(rp_scene_commit(one_scene), "committing");
   const double with_one = resident_mib();
   rp_scene many_scene;
   check(rp_scene_create(context_, &many_scene), "creating a scene");
-  add_to(many, context_, many_scene);
+  add_instances(many_scene, prototype, many);
   Clock::time_point start = Clock::now();
   check(rp_scene_commit(many_scene), "committing");
   const double commit_ms = 1e3 * seconds_since(start);
@@ -105,6 +113,7 @@ void Bench::instancing_memory() {
                              1e3 * seconds_since(start), "ms", "first commit of those instances", commit_ms});
   rp_scene_destroy(many_scene);
   rp_scene_destroy(one_scene);
+  rp_prototype_destroy(prototype);
 }
 
 void Bench::gltf_loading() {

@@ -71,16 +71,25 @@ void add_to(const SceneData& data, rp_context context, rp_scene scene) {
   }
   const InstancedMesh& instances = data.instances;
   if (instances.transforms.empty()) return;
+  rp_prototype prototype = make_prototype(context, instances.grid);
+  add_instances(scene, prototype, instances);
+  rp_prototype_destroy(prototype);  // the instances keep it alive
+}
+
+rp_prototype make_prototype(rp_context context, const Grid& grid) {
   rp_prototype prototype;
   check(rp_prototype_create(context, &prototype), "creating a prototype");
-  const Grid& g = instances.grid;
-  const rp_mesh mesh = {g.vertices.data(), g.vertices.size() / 3, 0, g.indices.data(), g.indices.size() / 3, 0};
+  const rp_mesh mesh = {grid.vertices.data(), grid.vertices.size() / 3, 0,
+                        grid.indices.data(),  grid.indices.size() / 3,  0};
   check(rp_prototype_add_mesh(prototype, &mesh), "adding the prototype's mesh");
   check(rp_prototype_commit(prototype), "committing the prototype");
+  return prototype;
+}
+
+void add_instances(rp_scene scene, rp_prototype prototype, const InstancedMesh& instances) {
   for (size_t i = 0; i < instances.transforms.size(); ++i)
     check(rp_scene_add_instance(scene, prototype, glm::value_ptr(instances.transforms[i]), instances.first_id + i),
           "adding an instance");
-  rp_prototype_destroy(prototype);  // the instances keep it alive
 }
 
 std::vector<glm::mat4> random_placements(size_t count, uint64_t seed) {

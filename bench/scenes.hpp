@@ -49,6 +49,10 @@ struct SceneData {
 };
 // Adds the scene's objects to `scene` (a prototype on `context` for the instances); no commit.
 void add_to(const SceneData& data, rp_context context, rp_scene scene);
+// A committed prototype of the grid as its one mesh; the caller destroys it.
+rp_prototype make_prototype(rp_context context, const Grid& grid);
+// Instances of prototype at instances.transforms (its grid is not read).
+void add_instances(rp_scene scene, rp_prototype prototype, const InstancedMesh& instances);
 // count random placements (rotated, scaled 0.5-1.5) over the scene's volume.
 std::vector<glm::mat4> random_placements(size_t count, uint64_t seed);
 
