@@ -138,6 +138,8 @@ class Scene {
   const Location& find(rp_id id) const;  // throws RP_ERROR_INVALID_OPERATION for an unknown id
   template <class Prim>
   void remove_shape(Shapes<Prim>& shapes, size_t index);
+  // The enabled spheres and boxes, as the world BLAS is built from them (no meshes).
+  BlasContents enabled_shapes() const;
   // The world geometry's new BLAS; null when there is none.
   std::shared_ptr<Blas> build_world_blas(bool dynamic);
   // When only shape values changed and no query holds the world BLAS: refits it in place

@@ -57,11 +57,16 @@ void attach_instance(RTCDevice device, RTCScene top, const Blas& blas, const glm
 
 }  // namespace
 
-std::shared_ptr<Blas> Scene::build_world_blas(bool dynamic) {
+BlasContents Scene::enabled_shapes() const {
   BlasContents contents;
   copy_enabled(spheres_, contents.spheres);
   copy_enabled(aabbs_, contents.aabbs);
   copy_enabled(obbs_, contents.obbs);
+  return contents;
+}
+
+std::shared_ptr<Blas> Scene::build_world_blas(bool dynamic) {
+  BlasContents contents = enabled_shapes();
   for (const MeshItem& mesh : meshes_)
     if (mesh.enabled && !mesh.placed) contents.meshes.push_back(MeshEntry{mesh.data, mesh.id});
   if (contents.empty()) return nullptr;
@@ -76,11 +81,7 @@ bool Scene::refit_world_blas() {
   std::lock_guard<std::mutex> snapshot_lock(snapshot_mutex_);
   std::unique_lock<std::shared_mutex> gate(refit_gate_, std::try_to_lock);
   if (!gate.owns_lock()) return false;
-  BlasContents given;  // as build_world_blas gives them
-  copy_enabled(spheres_, given.spheres);
-  copy_enabled(aabbs_, given.aabbs);
-  copy_enabled(obbs_, given.obbs);
-  if (!refit_shapes(*world_, given)) return false;
+  if (!refit_shapes(*world_, enabled_shapes())) return false;
   if (snapshot_ && snapshot_->instance_top) {
     // The world BLAS's bounds changed under its instance in the top level.
     for (size_t i = 0; i < snapshot_->placements.size(); ++i)
