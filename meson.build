@@ -1,5 +1,5 @@
 project('raypick', 'cpp', 'c',
-  version: '0.1.0',
+  version: '0.2.0',
   license: 'MIT',
   meson_version: '>=1.0',
   default_options: [
@@ -10,8 +10,8 @@ project('raypick', 'cpp', 'c',
     'b_ndebug=if-release',
   ])
 
-# Bumped as raypick.h's ABI rules say.
-soversion = '0'
+# Bumped as raypick.h's ABI rules say (1: rp_query grew in 0.2).
+soversion = '1'
 
 embree_dep = dependency('embree', version: '>=3.13', method: 'cmake', modules: ['embree'])
 tbb_dep = dependency('tbb')
@@ -33,6 +33,7 @@ raypick_sources = files(
   'src/camera.cpp',
   'src/context.cpp',
   'src/error.cpp',
+  'src/frustum.cpp',
   'src/gltf.cpp',
   'src/gltf_accessors.cpp',
   'src/gltf_file.cpp',
@@ -41,12 +42,16 @@ raypick_sources = files(
   'src/blas.cpp',
   'src/memory_budget.cpp',
   'src/mesh.cpp',
+  'src/near_pick.cpp',
   'src/packet_trace.cpp',
   'src/plane_pick.cpp',
   'src/prototype.cpp',
+  'src/query_context.cpp',
+  'src/query_options.cpp',
   'src/ray_sort.cpp',
   'src/scene.cpp',
   'src/scene_commit.cpp',
+  'src/select_rect.cpp',
   'src/spatial_order.cpp',
   'src/stats.cpp',
   'src/shapes/box.cpp',

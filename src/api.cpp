@@ -7,8 +7,10 @@
 #include "error.hpp"
 #include "gltf.hpp"
 #include "handles.hpp"
-#include "plane_pick.hpp"
 #include "batch.hpp"
+#include "plane_pick.hpp"
+#include "query_rays.hpp"
+#include "select_rect.hpp"
 #include "transform.hpp"
 
 #include <algorithm>
@@ -74,15 +76,36 @@ void require_array(const void* pointer, size_t count, size_t element_size, const
                                             "-byte elements overflows the address space");
 }
 
-float max_distance_of(const rp_query* query) {
-  if (!query) return 0.0f;
-  if (query->flags != 0)
+// The query as raypick uses it; NULL is the defaults.
+rp::QueryOptions options_of(const rp_query* query) {
+  rp::QueryOptions options;
+  if (!query) return options;
+  const uint32_t known = RP_QUERY_CULL_BACK_FACES;
+  if (query->flags & ~known)
     rp::fail(RP_ERROR_INVALID_ARGUMENT,
-             "query->flags is " + std::to_string(query->flags) + "; it is reserved and must be 0");
+             "query->flags is " + std::to_string(query->flags) + "; only RP_QUERY_CULL_BACK_FACES (1) is defined");
   if (std::isnan(query->max_distance) || query->max_distance < 0.0f)
     rp::fail(RP_ERROR_INVALID_ARGUMENT,
              "query->max_distance is " + rp::show(query->max_distance) + "; it must be >= 0 (0 = no limit)");
-  return query->max_distance;
+  if (!(query->pick_radius >= 0.0f && query->pick_radius <= rp::kMaxPickRadius))
+    rp::fail(RP_ERROR_INVALID_ARGUMENT, "query->pick_radius is " + rp::show(query->pick_radius) +
+                                            "; it must be within [0, 64] pixels (0 = the exact ray)");
+  require_array(query->ignore, query->ignore_count, sizeof(rp_id), "query->ignore");
+  options.limit = rp::distance_limit(query->max_distance);
+  options.mask = query->mask;
+  options.cull_back_faces = (query->flags & RP_QUERY_CULL_BACK_FACES) != 0;
+  options.pick_radius = query->pick_radius;
+  options.ignore = rp::IdSet(query->ignore, query->ignore_count);
+  return options;
+}
+
+// The slots of count queries of max_hits each.
+void require_all_hits(const rp_hit* hits, size_t count, size_t max_hits) {
+  if (max_hits == 0) rp::fail(RP_ERROR_INVALID_ARGUMENT, "max_hits is 0; it must be at least 1");
+  if (count > SIZE_MAX / max_hits)
+    rp::fail(RP_ERROR_INVALID_ARGUMENT, "count " + std::to_string(count) + " times max_hits " +
+                                            std::to_string(max_hits) + " overflows the address space");
+  require_array(hits, count * max_hits, sizeof(rp_hit), "hits");
 }
 
 }  // namespace
@@ -310,6 +333,13 @@ rp_result rp_scene_set_enabled(rp_scene scene, rp_id id, int enabled) {
   });
 }
 
+rp_result rp_scene_set_mask(rp_scene scene, rp_id id, uint32_t mask) {
+  return guarded(__func__, [&] {
+    require(scene, "scene");
+    scene->scene.set_mask(id, mask);
+  });
+}
+
 rp_result rp_scene_remove(rp_scene scene, rp_id id) {
   return guarded(__func__, [&] {
     require(scene, "scene");
@@ -388,9 +418,22 @@ rp_result rp_pick(rp_scene scene, const rp_camera* camera, const float* xy, size
     require(camera, "camera");
     require_array(xy, count, 2 * sizeof(float), "xy");
     require_array(hits, count, sizeof(rp_hit), "hits");
-    const float max_distance = max_distance_of(query);
+    const rp::QueryOptions options = options_of(query);
     const rp::Camera checked_camera(*camera);
-    rp::pick(scene->scene, checked_camera, xy, count, hits, max_distance);
+    rp::pick(scene->scene, checked_camera, xy, count, hits, options);
+  });
+}
+
+rp_result rp_pick_ids(rp_scene scene, const rp_camera* camera, const float* xy, size_t count, rp_id* ids,
+                      const rp_query* query) {
+  return guarded(__func__, [&] {
+    require(scene, "scene");
+    require(camera, "camera");
+    require_array(xy, count, 2 * sizeof(float), "xy");
+    require_array(ids, count, sizeof(rp_id), "ids");
+    const rp::QueryOptions options = options_of(query);
+    const rp::Camera checked_camera(*camera);
+    rp::pick(scene->scene, checked_camera, xy, count, ids, options);
   });
 }
 
@@ -399,8 +442,54 @@ rp_result rp_intersect(rp_scene scene, const rp_ray* rays, size_t count, rp_hit*
     require(scene, "scene");
     require_array(rays, count, sizeof(rp_ray), "rays");
     require_array(hits, count, sizeof(rp_hit), "hits");
-    const float max_distance = max_distance_of(query);
-    rp::intersect(scene->scene, rays, count, hits, max_distance);
+    const rp::QueryOptions options = options_of(query);
+    rp::intersect(scene->scene, rays, count, hits, options);
+  });
+}
+
+rp_result rp_pick_all(rp_scene scene, const rp_camera* camera, const float* xy, size_t count, size_t max_hits,
+                      rp_hit* hits, const rp_query* query) {
+  return guarded(__func__, [&] {
+    require(scene, "scene");
+    require(camera, "camera");
+    require_array(xy, count, 2 * sizeof(float), "xy");
+    require_all_hits(hits, count, max_hits);
+    const rp::QueryOptions options = options_of(query);
+    const rp::Camera checked_camera(*camera);
+    rp::pick_all(scene->scene, checked_camera, xy, count, max_hits, hits, options);
+  });
+}
+
+rp_result rp_intersect_all(rp_scene scene, const rp_ray* rays, size_t count, size_t max_hits, rp_hit* hits,
+                           const rp_query* query) {
+  return guarded(__func__, [&] {
+    require(scene, "scene");
+    require_array(rays, count, sizeof(rp_ray), "rays");
+    require_all_hits(hits, count, max_hits);
+    const rp::QueryOptions options = options_of(query);
+    rp::intersect_all(scene->scene, rays, count, max_hits, hits, options);
+  });
+}
+
+rp_result rp_select_rect(rp_scene scene, const rp_camera* camera, const float rect[4], rp_select_mode mode,
+                         const rp_query* query, rp_id* ids, size_t capacity, size_t* count) {
+  return guarded(__func__, [&] {
+    require(scene, "scene");
+    require(camera, "camera");
+    require(rect, "rect");
+    require(count, "count");
+    require_array(ids, capacity, sizeof(rp_id), "ids");
+    for (int k = 0; k < 4; ++k)
+      if (!std::isfinite(rect[k]))
+        rp::fail(RP_ERROR_INVALID_ARGUMENT, "rect[" + std::to_string(k) + "] is " + rp::show(rect[k]));
+    if (mode != RP_SELECT_TOUCHING && mode != RP_SELECT_ENCLOSED && mode != RP_SELECT_VISIBLE)
+      rp::fail(RP_ERROR_INVALID_ARGUMENT, "mode is " + std::to_string(static_cast<long long>(mode)) +
+                                              "; it must be RP_SELECT_TOUCHING, _ENCLOSED or _VISIBLE");
+    const rp::QueryOptions options = options_of(query);
+    const rp::Camera checked_camera(*camera);
+    const std::vector<rp_id> found = rp::select_rect(scene->scene, checked_camera, rect, mode, options);
+    std::copy_n(found.begin(), std::min(capacity, found.size()), ids);
+    *count = found.size();
   });
 }
 

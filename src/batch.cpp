@@ -10,6 +10,7 @@
 
 #include "counting_sort.hpp"
 #include "embree_rays.hpp"
+#include "near_pick.hpp"
 #include "packet_trace.hpp"
 #include "query_rays.hpp"
 #include "ray_sort.hpp"
@@ -115,13 +116,14 @@ void trace_packets(Context& context, size_t n, const TracePacket& trace_packet) 
 // hits[i] = sorted[rank[i]], a gather: random reads, writes in sequence. A miss is rewritten from
 // its outcome byte rather than read back, and only hits are prefetched. The pointers are copied
 // into the task, or they would be reloaded through the lambda's references on every query.
-void unsort(Context& context, const rp_hit* sorted_hits, const uint8_t* sorted_outcome, const uint32_t* ranks, size_t n,
-            rp_hit* input_order_hits) {
+template <class Out>
+void unsort(Context& context, const Out* sorted_hits, const uint8_t* sorted_outcome, const uint32_t* ranks, size_t n,
+            Out* input_order_hits) {
   context.parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
-    const rp_hit* const sorted = sorted_hits;
+    const Out* const sorted = sorted_hits;
     const uint8_t* const outcome = sorted_outcome;
     const uint32_t* const rank = ranks;
-    rp_hit* const hits = input_order_hits;
+    Out* const hits = input_order_hits;
     const size_t end = r.end();
     for (size_t i = r.begin(); i < end; ++i) {
       if (i + kGatherAhead < end) {
@@ -129,7 +131,7 @@ void unsort(Context& context, const rp_hit* sorted_hits, const uint8_t* sorted_o
         if (outcome[ahead] == kHit) {  // both lines it may span
           const char* line = reinterpret_cast<const char*>(sorted + ahead);
           __builtin_prefetch(line);
-          __builtin_prefetch(line + sizeof(rp_hit) - 1);
+          __builtin_prefetch(line + sizeof(Out) - 1);
         }
       }
       const uint32_t at = rank[i];
@@ -145,8 +147,11 @@ void unsort(Context& context, const rp_hit* sorted_hits, const uint8_t* sorted_o
 // The sorted path, chunk by chunk: sort(base, n, scratch) puts the chunk's queries in trace order
 // (writing scratch.sort.rank), trace(scratch, begin, lanes, hits, outcome) traces one packet of them
 // in that order, and the hits go back to input order.
-template <class Sort, class Trace>
-void trace_sorted(Context& context, size_t count, rp_hit* hits, const Sort& sort, const Trace& trace) {
+std::vector<rp_hit>& sorted_buffer(Scratch& scratch, const rp_hit*) { return scratch.sorted_hits; }
+std::vector<rp_id>& sorted_buffer(Scratch& scratch, const rp_id*) { return scratch.sorted_ids; }
+
+template <class Out, class Sort, class Trace>
+void trace_sorted(Context& context, size_t count, Out* hits, const Sort& sort, const Trace& trace) {
   Stats& stats = context.stats();
   if (stats.enabled()) stats.count_sorted(count, packets_of(count), (count + kChunk - 1) / kChunk);
   ScratchLease scratch(context);
@@ -157,9 +162,10 @@ void trace_sorted(Context& context, size_t count, rp_hit* hits, const Sort& sort
       sort(base, n, *scratch);
     }
     // Queries straight from their sorted copies, hits in sorted order: both in sequence in memory.
-    scratch->sorted_hits.resize(n);
+    std::vector<Out>& sorted = sorted_buffer(*scratch, hits);
+    sorted.resize(n);
     scratch->sorted_outcome.resize(n);
-    rp_hit* sorted_hits = scratch->sorted_hits.data();
+    Out* sorted_hits = sorted.data();
     uint8_t* sorted_outcome = scratch->sorted_outcome.data();
     {
       const PhaseTimer timer(stats, Stats::trace);
@@ -172,37 +178,64 @@ void trace_sorted(Context& context, size_t count, rp_hit* hits, const Sort& sort
   }
 }
 
-}  // namespace
+// Missed clicks (not invalid ones) look around themselves within options.pick_radius.
+bool missed(const rp_hit& hit) { return hit.id == RP_INVALID_ID && hit.flags == 0; }
+bool missed(rp_id id) { return id == RP_INVALID_ID; }
 
-void pick(const Scene& scene, const Camera& camera, const float* xy, size_t count, rp_hit* hits, float max_distance) {
-  const float limit = distance_limit(max_distance);
-  Context& context = scene.context();
-  if (context.stats().enabled()) context.stats().count_batch(count);
-  const QueryState state = scene.begin_query();
-  const Snapshot* snapshot = state.snapshot.get();
-  if (count <= kSmallBatch || !snapshot || !snapshot->top) {
-    const ClickRays clicks{camera, xy, limit, snapshot ? snapshot->origin_limit : kMaxCoordinate};
-    trace_one_by_one(snapshot, clicks, 0, count, hits);
+template <class Out>
+void pick_near_misses(Context& context, const Snapshot& snapshot, const Camera& camera, const float* xy, size_t count,
+                      Out* out, const QueryOptions& options) {
+  const DiscSamples samples(options.pick_radius);
+  if (samples.size() == 0) return;
+  auto look = [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i)
+      if (missed(out[i])) near_pick(snapshot, camera, xy[2 * i], xy[2 * i + 1], samples, options, out[i]);
+  };
+  if (count <= kSmallBatch) {
+    look(0, count);
     return;
   }
-  const ScreenTiles tiles(camera.viewport());
-  trace_sorted(
-      context, count, hits,
-      [&](size_t base, size_t n, Scratch& scratch) { sort_clicks(context, tiles, xy + 2 * base, n, scratch); },
-      [&](Scratch& scratch, size_t begin, size_t lanes, rp_hit* out, uint8_t* outcome) {
-        trace_click_packet(*snapshot, camera, scratch.sorted_xy.data() + 2 * begin, lanes, limit, out, outcome);
-      });
+  // Few queries per task: a missed click traces up to hundreds of rays.
+  context.parallel_for(tbb::blocked_range<size_t>(0, count, 16),
+                       [&](const tbb::blocked_range<size_t>& r) { look(r.begin(), r.end()); });
 }
 
-void intersect(const Scene& scene, const rp_ray* rays, size_t count, rp_hit* hits, float max_distance) {
-  const float limit = distance_limit(max_distance);
+}  // namespace
+
+template <class Out>
+void pick(const Scene& scene, const Camera& camera, const float* xy, size_t count, Out* out,
+          const QueryOptions& options) {
   Context& context = scene.context();
   if (context.stats().enabled()) context.stats().count_batch(count);
   const QueryState state = scene.begin_query();
   const Snapshot* snapshot = state.snapshot.get();
-  const WorldRays world_rays{rays, limit, snapshot ? snapshot->origin_limit : kMaxCoordinate};
   if (count <= kSmallBatch || !snapshot || !snapshot->top) {
-    trace_one_by_one(snapshot, world_rays, 0, count, hits);
+    const ClickRays clicks{camera, xy, options.limit, snapshot ? snapshot->origin_limit : kMaxCoordinate};
+    trace_one_by_one(snapshot, clicks, options, 0, count, out);
+  } else {
+    const ScreenTiles tiles(camera.viewport());
+    trace_sorted(
+        context, count, out,
+        [&](size_t base, size_t n, Scratch& scratch) { sort_clicks(context, tiles, xy + 2 * base, n, scratch); },
+        [&](Scratch& scratch, size_t begin, size_t lanes, Out* sorted_out, uint8_t* outcome) {
+          trace_click_packet(*snapshot, camera, scratch.sorted_xy.data() + 2 * begin, lanes, options, sorted_out,
+                             outcome);
+        });
+  }
+  if (options.pick_radius > 0.0f && snapshot && snapshot->top)
+    pick_near_misses(context, *snapshot, camera, xy, count, out, options);
+}
+template void pick(const Scene&, const Camera&, const float*, size_t, rp_hit*, const QueryOptions&);
+template void pick(const Scene&, const Camera&, const float*, size_t, rp_id*, const QueryOptions&);
+
+void intersect(const Scene& scene, const rp_ray* rays, size_t count, rp_hit* hits, const QueryOptions& options) {
+  Context& context = scene.context();
+  if (context.stats().enabled()) context.stats().count_batch(count);
+  const QueryState state = scene.begin_query();
+  const Snapshot* snapshot = state.snapshot.get();
+  const WorldRays world_rays{rays, options.limit, snapshot ? snapshot->origin_limit : kMaxCoordinate};
+  if (count <= kSmallBatch || !snapshot || !snapshot->top) {
+    trace_one_by_one(snapshot, world_rays, options, 0, count, hits);
     return;
   }
   RTCBounds bounds;
@@ -212,17 +245,53 @@ void intersect(const Scene& scene, const rp_ray* rays, size_t count, rp_hit* hit
   const RaySortPlan plan = plan_ray_sort(context, rays, count, std::sqrt(dx * dx + dy * dy + dz * dz));
   if (plan.key_kind == RaySortKey::none) {
     // No order that would pay for sorting: one by one, in parallel blocks.
-    context.parallel_for(
-        tbb::blocked_range<size_t>(0, count, kQueriesPerTask),
-        [&](const tbb::blocked_range<size_t>& r) { trace_one_by_one(snapshot, world_rays, r.begin(), r.end(), hits); });
+    context.parallel_for(tbb::blocked_range<size_t>(0, count, kQueriesPerTask),
+                         [&](const tbb::blocked_range<size_t>& r) {
+                           trace_one_by_one(snapshot, world_rays, options, r.begin(), r.end(), hits);
+                         });
     return;
   }
   trace_sorted(
       context, count, hits,
       [&](size_t base, size_t n, Scratch& scratch) { sort_rays(context, plan, rays + base, n, scratch); },
       [&](Scratch& scratch, size_t begin, size_t lanes, rp_hit* out, uint8_t* outcome) {
-        trace_ray_packet(*snapshot, scratch.sorted_rays.data() + begin, lanes, limit, plan.spread, out, outcome);
+        trace_ray_packet(*snapshot, scratch.sorted_rays.data() + begin, lanes, options, plan.spread, out, outcome);
       });
+}
+
+namespace {
+
+// Every hit along a ray must be collected, so rays go one by one (no packets), in parallel blocks.
+template <class Rays>
+void all_hits(Context& context, const Snapshot* snapshot, const Rays& rays, size_t count, size_t max_hits, rp_hit* hits,
+              const QueryOptions& options) {
+  if (context.stats().enabled()) context.stats().count_batch(count);
+  if (count <= kSmallBatch) {
+    trace_all_hits(snapshot, rays, options, max_hits, 0, count, hits);
+    return;
+  }
+  context.parallel_for(tbb::blocked_range<size_t>(0, count, kQueriesPerTask / 4),
+                       [&](const tbb::blocked_range<size_t>& r) {
+                         trace_all_hits(snapshot, rays, options, max_hits, r.begin(), r.end(), hits);
+                       });
+}
+
+}  // namespace
+
+void pick_all(const Scene& scene, const Camera& camera, const float* xy, size_t count, size_t max_hits, rp_hit* hits,
+              const QueryOptions& options) {
+  const QueryState state = scene.begin_query();
+  const Snapshot* snapshot = state.snapshot.get();
+  const ClickRays clicks{camera, xy, options.limit, snapshot ? snapshot->origin_limit : kMaxCoordinate};
+  all_hits(scene.context(), snapshot, clicks, count, max_hits, hits, options);
+}
+
+void intersect_all(const Scene& scene, const rp_ray* rays, size_t count, size_t max_hits, rp_hit* hits,
+                   const QueryOptions& options) {
+  const QueryState state = scene.begin_query();
+  const Snapshot* snapshot = state.snapshot.get();
+  const WorldRays world_rays{rays, options.limit, snapshot ? snapshot->origin_limit : kMaxCoordinate};
+  all_hits(scene.context(), snapshot, world_rays, count, max_hits, hits, options);
 }
 
 }  // namespace rp

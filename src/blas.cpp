@@ -29,6 +29,24 @@ rp_id Blas::object_id(unsigned geometry, unsigned primitive) const {
 
 namespace {
 
+template <class Prim>
+uint32_t mask_in(const ShapeSet<Prim>& set, unsigned primitive) {
+  return set.masks.empty() ? kAllLayers : set.masks[primitive];
+}
+
+}  // namespace
+
+uint32_t Blas::object_mask(unsigned geometry, unsigned primitive) const {
+  switch (geometry) {
+    case kSphereGeometry: return mask_in(contents.spheres, primitive);
+    case kAabbGeometry: return mask_in(contents.aabbs, primitive);
+    case kObbGeometry: return mask_in(contents.obbs, primitive);
+    default: return contents.meshes[geometry - kFirstMeshGeometry].mask;
+  }
+}
+
+namespace {
+
 // Attaches a new geometry under a fixed id and drops our reference: the scene keeps it alive.
 void attach(RTCScene scene, RTCGeometry geometry, unsigned id) {
   if (!geometry) return;
@@ -65,6 +83,11 @@ void store_spatially(Context& context, ShapeSet<Prim>& set) {
   }
   set.prims.swap(prims);
   set.ids.swap(ids);
+  if (!set.masks.empty()) {
+    std::vector<uint32_t> masks(n);
+    for (size_t i = 0; i < n; ++i) masks[i] = set.masks[set.source[i]];
+    set.masks.swap(masks);
+  }
 }
 
 template <class Prim>
@@ -105,7 +128,9 @@ std::shared_ptr<Blas> build_blas(const std::shared_ptr<Context>& context, BlasCo
   blas->scene = rtcNewScene(device);
   check_embree("creating a scene");
   // Robust traversal: rays that graze a bounding box edge, or a shared triangle edge, are not lost.
-  rtcSetSceneFlags(blas->scene, dynamic ? RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC : RTC_SCENE_FLAG_ROBUST);
+  // The context filter is how queries apply masks, ignore lists and culling to triangles.
+  const RTCSceneFlags flags = RTCSceneFlags(RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
+  rtcSetSceneFlags(blas->scene, dynamic ? RTCSceneFlags(flags | RTC_SCENE_FLAG_DYNAMIC) : flags);
   // Embree honours per-geometry refitting only in its two-level (low quality) scene mode, whose
   // builder puts several shapes in a leaf: a dynamic BLAS traces slower than a static one.
   if (dynamic) rtcSetSceneBuildQuality(blas->scene, RTC_BUILD_QUALITY_LOW);

@@ -18,6 +18,9 @@
 
 namespace rp {
 
+// An object's layer mask until rp_scene_set_mask changes it.
+constexpr uint32_t kAllLayers = 0xFFFFFFFFu;
+
 // Embree geometry ids within a BLAS.
 enum : unsigned {
   kSphereGeometry = 0,
@@ -30,6 +33,9 @@ template <class Prim>
 struct ShapeSet {
   std::vector<Prim> prims;
   std::vector<rp_id> ids;  // ids[i] belongs to prims[i]: an object id, or a part index in a prototype
+  // masks[i] is the layer mask of object ids[i] (rp_scene_set_mask); empty in a prototype, whose
+  // members take their instance's mask.
+  std::vector<uint32_t> masks;
   // In a built BLAS, which stores them in spatial order: prims[i] was element source[i] of the set
   // build_blas was given. Empty in a set given to it.
   std::vector<uint32_t> source;
@@ -38,12 +44,14 @@ struct ShapeSet {
 // The bytes a set keeps (its shapes, their ids and their stored order).
 template <class Prim>
 size_t bytes_of(const ShapeSet<Prim>& set) {
-  return set.prims.size() * sizeof(Prim) + set.ids.size() * sizeof(rp_id) + set.source.size() * sizeof(uint32_t);
+  return set.prims.size() * sizeof(Prim) + set.ids.size() * sizeof(rp_id) +
+         (set.masks.size() + set.source.size()) * sizeof(uint32_t);
 }
 
 struct MeshEntry {
   std::shared_ptr<const MeshData> data;  // shared, never copied
   rp_id id;                              // an object id, or a part index in a prototype
+  uint32_t mask = kAllLayers;            // its layer mask, as ShapeSet::masks
 };
 
 struct BlasContents {
@@ -77,6 +85,8 @@ struct Blas {
   void bounds(float lo[3], float hi[3]) const;
   // The id (or part) stored for a hit on (geometry, primitive).
   rp_id object_id(unsigned geometry, unsigned primitive) const;
+  // The layer mask stored for it (kAllLayers in a prototype).
+  uint32_t object_mask(unsigned geometry, unsigned primitive) const;
   static bool is_mesh(unsigned geometry) { return geometry >= kFirstMeshGeometry; }
 };
 

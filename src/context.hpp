@@ -28,6 +28,7 @@ struct Scratch {
   std::vector<float> sorted_xy;         // clicks in tile order
   std::vector<rp_ray> sorted_rays;      // world rays in key order
   std::vector<rp_hit> sorted_hits;      // hits in sorted order, before they go back to input order
+  std::vector<rp_id> sorted_ids;        // the same for rp_pick_ids
   std::vector<uint8_t> sorted_outcome;  // hit, miss or invalid, in sorted order
 };
 

@@ -79,6 +79,8 @@ inline void write_miss(rp_hit& hit, uint32_t flags) {
   hit.flags = flags;
 }
 
+inline void write_miss(rp_id& id, uint32_t) { id = RP_INVALID_ID; }
+
 // Embree's hit as an rp_hit: ids from the snapshot, world-space unit normal facing the ray.
 inline void write_hit(const Snapshot& snapshot, const float origin[3], const float direction[3], float t, float nx,
                       float ny, float nz, float u, float v, unsigned instance, unsigned geometry, unsigned primitive,
@@ -120,6 +122,16 @@ inline void write_lane_hit(const Snapshot& snapshot, const RTCRayHit16& rh, size
                            const float direction[3], rp_hit& hit) {
   write_hit(snapshot, origin, direction, rh.ray.tfar[lane], rh.hit.Ng_x[lane], rh.hit.Ng_y[lane], rh.hit.Ng_z[lane],
             rh.hit.u[lane], rh.hit.v[lane], rh.hit.instID[0][lane], rh.hit.geomID[lane], rh.hit.primID[lane], hit);
+}
+
+// rp_pick_ids: the id alone, without the normal's arithmetic.
+inline void write_hit(const Snapshot& snapshot, const Ray&, const RTCRayHit& rh, rp_id& id) {
+  id = snapshot.object_id(rh.hit.instID[0], rh.hit.geomID, rh.hit.primID);
+}
+
+inline void write_lane_hit(const Snapshot& snapshot, const RTCRayHit16& rh, size_t lane, const float*, const float*,
+                           rp_id& id) {
+  id = snapshot.object_id(rh.hit.instID[0][lane], rh.hit.geomID[lane], rh.hit.primID[lane]);
 }
 
 }  // namespace rp

@@ -1,6 +1,7 @@
 #include "packet_trace.hpp"
 
 #include "embree_rays.hpp"
+#include "query_context.hpp"
 #include "ray_sort.hpp"
 
 #include <algorithm>
@@ -9,49 +10,56 @@ namespace rp {
 
 namespace {
 
-template <class Rays>
-void trace_each(const Snapshot* snapshot, const Rays& rays, size_t begin, size_t end, rp_hit* hits) {
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
+template <class Rays, class Out>
+void trace_each(const Snapshot* snapshot, const Rays& rays, const QueryOptions& options, size_t begin, size_t end,
+                Out* out) {
+  QueryContext context;
+  if (snapshot) init_query_context(context, *snapshot, options, nullptr, false);
   for (size_t j = begin; j < end; ++j) {
     Ray ray;
     const RayStatus status = rays.make(j, ray);
-    rp_hit& hit = hits[j];
     if (status != RayStatus::ok || !snapshot || !snapshot->top) {
-      write_miss(hit, miss_flags(status));
+      write_miss(out[j], miss_flags(status));
       continue;
     }
     RTCRayHit rh;
     to_embree(ray, rh);
-    rtcIntersect1(snapshot->top, &context, &rh);
+    rtcIntersect1(snapshot->top, &context.embree, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID)
-      write_miss(hit, 0);
+      write_miss(out[j], 0);
     else
-      write_hit(*snapshot, ray, rh, hit);
+      write_hit(*snapshot, ray, rh, out[j]);
   }
 }
 
-// The packet's slots in the sorted hits, fetched for writing while it is traced: they are cold
+// The packet's slots in the sorted output, fetched for writing while it is traced: they are cold
 // (the hits of a chunk span tens of MB), and written after the trace.
-void prefetch_for_writing(const rp_hit* hits, size_t n) {
+template <class Out>
+void prefetch_for_writing(const Out* out, size_t n) {
   constexpr uintptr_t kLine = 64;
-  const uintptr_t first = reinterpret_cast<uintptr_t>(hits) & ~(kLine - 1);
-  const uintptr_t last = reinterpret_cast<uintptr_t>(hits + n) - 1;
+  const uintptr_t first = reinterpret_cast<uintptr_t>(out) & ~(kLine - 1);
+  const uintptr_t last = reinterpret_cast<uintptr_t>(out + n) - 1;
   for (uintptr_t line = first; line <= last; line += kLine) __builtin_prefetch(reinterpret_cast<const void*>(line), 1);
 }
 
 }  // namespace
 
-void trace_one_by_one(const Snapshot* snapshot, const ClickRays& clicks, size_t begin, size_t end, rp_hit* hits) {
-  trace_each(snapshot, clicks, begin, end, hits);
+template <class Out>
+void trace_one_by_one(const Snapshot* snapshot, const ClickRays& clicks, const QueryOptions& options, size_t begin,
+                      size_t end, Out* out) {
+  trace_each(snapshot, clicks, options, begin, end, out);
+}
+template void trace_one_by_one(const Snapshot*, const ClickRays&, const QueryOptions&, size_t, size_t, rp_hit*);
+template void trace_one_by_one(const Snapshot*, const ClickRays&, const QueryOptions&, size_t, size_t, rp_id*);
+
+void trace_one_by_one(const Snapshot* snapshot, const WorldRays& rays, const QueryOptions& options, size_t begin,
+                      size_t end, rp_hit* hits) {
+  trace_each(snapshot, rays, options, begin, end, hits);
 }
 
-void trace_one_by_one(const Snapshot* snapshot, const WorldRays& rays, size_t begin, size_t end, rp_hit* hits) {
-  trace_each(snapshot, rays, begin, end, hits);
-}
-
-void trace_click_packet(const Snapshot& snapshot, const Camera& camera, const float* xy, size_t n, float limit,
-                        rp_hit* hits, uint8_t* outcome) {
+template <class Out>
+void trace_click_packet(const Snapshot& snapshot, const Camera& camera, const float* xy, size_t n,
+                        const QueryOptions& options, Out* out, uint8_t* outcome) {
   alignas(64) int valid[kPacket];
   alignas(64) RTCRayHit16 rh;
   RayPacket rays;
@@ -65,15 +73,14 @@ void trace_click_packet(const Snapshot& snapshot, const Camera& camera, const fl
   for (size_t lane = 0; lane < kPacket; ++lane) {
     const float origin[3] = {rays.org_x[lane], rays.org_y[lane], rays.org_z[lane]};
     const float direction[3] = {rays.dir_x[lane], rays.dir_y[lane], rays.dir_z[lane]};
-    set_lane(rh, lane, origin, direction, 0.0f, std::min(rays.tfar[lane], limit));
+    set_lane(rh, lane, origin, direction, 0.0f, std::min(rays.tfar[lane], options.limit));
   }
   for (size_t lane = 0; lane < kPacket; ++lane)
     if (!valid[lane]) set_inactive_lane(rh, lane);
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  prefetch_for_writing(hits, n);
-  rtcIntersect16(valid, snapshot.top, &context, &rh);
+  QueryContext context;
+  init_query_context(context, snapshot, options, nullptr, true);
+  prefetch_for_writing(out, n);
+  rtcIntersect16(valid, snapshot.top, &context.embree, &rh);
   for (size_t lane = 0; lane < n; ++lane) {
     if (!valid[lane]) {
       outcome[lane] = kInvalid;
@@ -83,14 +90,18 @@ void trace_click_packet(const Snapshot& snapshot, const Camera& camera, const fl
       outcome[lane] = kHit;
       const float origin[3] = {rays.org_x[lane], rays.org_y[lane], rays.org_z[lane]};
       const float direction[3] = {rays.dir_x[lane], rays.dir_y[lane], rays.dir_z[lane]};
-      write_lane_hit(snapshot, rh, lane, origin, direction, hits[lane]);
+      write_lane_hit(snapshot, rh, lane, origin, direction, out[lane]);
     }
   }
 }
+template void trace_click_packet(const Snapshot&, const Camera&, const float*, size_t, const QueryOptions&, rp_hit*,
+                                 uint8_t*);
+template void trace_click_packet(const Snapshot&, const Camera&, const float*, size_t, const QueryOptions&, rp_id*,
+                                 uint8_t*);
 
-void trace_ray_packet(const Snapshot& snapshot, const rp_ray* in, size_t n, float limit, float spread, rp_hit* hits,
-                      uint8_t* outcome) {
-  const WorldRays source{in, limit, snapshot.origin_limit};
+void trace_ray_packet(const Snapshot& snapshot, const rp_ray* in, size_t n, const QueryOptions& options, float spread,
+                      rp_hit* hits, uint8_t* outcome) {
+  const WorldRays source{in, options.limit, snapshot.origin_limit};
   alignas(64) int valid[kPacket];
   alignas(64) RTCRayHit16 rh;
   Ray rays[kPacket];
@@ -103,18 +114,18 @@ void trace_ray_packet(const Snapshot& snapshot, const rp_ray* in, size_t n, floa
     else
       set_inactive_lane(rh, lane);
   }
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
+  const bool coherent = packet_coherent(rays, valid, n, spread);
+  QueryContext context;
+  init_query_context(context, snapshot, options, nullptr, coherent);
   prefetch_for_writing(hits, n);
-  if (packet_coherent(rays, valid, n, spread)) {
-    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    rtcIntersect16(valid, snapshot.top, &context, &rh);
+  if (coherent) {
+    rtcIntersect16(valid, snapshot.top, &context.embree, &rh);
   } else {
     for (size_t lane = 0; lane < n; ++lane) {
       if (!valid[lane]) continue;
       RTCRayHit single;
       to_embree(rays[lane], single);
-      rtcIntersect1(snapshot.top, &context, &single);
+      rtcIntersect1(snapshot.top, &context.embree, &single);
       store_in_lane(single, rh, lane);
     }
   }
@@ -129,5 +140,31 @@ void trace_ray_packet(const Snapshot& snapshot, const rp_ray* in, size_t n, floa
     }
   }
 }
+
+template <class Rays>
+void trace_all_hits(const Snapshot* snapshot, const Rays& rays, const QueryOptions& options, size_t max_hits,
+                    size_t begin, size_t end, rp_hit* hits) {
+  HitCollector collector(max_hits);
+  QueryContext context;
+  if (snapshot) init_query_context(context, *snapshot, options, &collector, false);
+  for (size_t j = begin; j < end; ++j) {
+    rp_hit* slots = hits + j * max_hits;
+    Ray ray;
+    const RayStatus status = rays.make(j, ray);
+    size_t written = 0;
+    if (status == RayStatus::ok && snapshot && snapshot->top) {
+      collector.clear();
+      RTCRayHit rh;
+      to_embree(ray, rh);
+      rtcIntersect1(snapshot->top, &context.embree, &rh);  // every hit is collected and refused
+      for (const RawHit& raw : collector.hits())
+        write_hit(*snapshot, ray.origin, ray.direction, raw.t, raw.ng[0], raw.ng[1], raw.ng[2], raw.u, raw.v,
+                  raw.instance, raw.geometry, raw.primitive, slots[written++]);
+    }
+    for (; written < max_hits; ++written) write_miss(slots[written], miss_flags(status));
+  }
+}
+template void trace_all_hits(const Snapshot*, const ClickRays&, const QueryOptions&, size_t, size_t, size_t, rp_hit*);
+template void trace_all_hits(const Snapshot*, const WorldRays&, const QueryOptions&, size_t, size_t, size_t, rp_hit*);
 
 }  // namespace rp

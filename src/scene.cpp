@@ -55,11 +55,12 @@ void Scene::append(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, con
   check_new_ids(
       count, [&](size_t i) { return items[i].id; }, [&](size_t i) { return element_field(name, i, "id"); });
   const size_t charged = shape_bytes();
-  shapes_charge_.set(charged + count * (sizeof(Prim) + sizeof(rp_id) + 1 + kRegistryBytes), name);
+  shapes_charge_.set(charged + count * (sizeof(Prim) + sizeof(rp_id) + sizeof(uint32_t) + 1 + kRegistryBytes), name);
   try {
     // Reserve first so that nothing can fail once the ids are taken.
     shapes.set.prims.reserve(shapes.set.prims.size() + count);
     shapes.set.ids.reserve(shapes.set.ids.size() + count);
+    shapes.set.masks.reserve(shapes.set.masks.size() + count);
     shapes.enabled.reserve(shapes.enabled.size() + count);
     insert_locations(
         count, [&](size_t i) { return items[i].id; }, kind, shapes.set.prims.size());
@@ -70,6 +71,7 @@ void Scene::append(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, con
   shapes.set.prims.insert(shapes.set.prims.end(), prims.begin(), prims.end());
   for (size_t i = 0; i < count; ++i) {
     shapes.set.ids.push_back(items[i].id);
+    shapes.set.masks.push_back(kAllLayers);
     shapes.enabled.push_back(1);
   }
   if (count) world_changed_ = true;
@@ -100,7 +102,7 @@ void Scene::add_mesh(const rp_mesh& mesh) {
       1, [&](size_t) { return mesh.id; }, [](size_t) { return std::string("mesh.id"); });
   meshes_.reserve(meshes_.size() + 1);
   where_.emplace(mesh.id, Location{Kind::mesh, meshes_.size()});
-  meshes_.push_back(MeshItem{std::move(data), mesh.id, true, false, glm::dmat4(1.0), nullptr});
+  meshes_.push_back(MeshItem{std::move(data), mesh.id, true, kAllLayers, false, glm::dmat4(1.0), nullptr});
   world_changed_ = true;
 }
 
@@ -127,7 +129,7 @@ void Scene::add_instances(const std::vector<NewInstance>& instances, const char*
   insert_locations(
       count, [&](size_t i) { return instances[i].id; }, Kind::instance, instances_.size());
   for (const NewInstance& instance : instances)
-    instances_.push_back(InstanceItem{instance.blas, instance.transform, instance.id, true});
+    instances_.push_back(InstanceItem{instance.blas, instance.transform, instance.id, true, kAllLayers});
   if (count) top_changed_ = true;
 }
 
@@ -221,17 +223,36 @@ void Scene::set_enabled(rp_id id, bool enabled) {
   }
 }
 
+void Scene::set_mask(rp_id id, uint32_t mask) {
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  const Location& at = find(id);
+  auto change = [&](uint32_t& value, bool in_world_blas) {
+    if (value == mask) return;
+    value = mask;
+    (in_world_blas ? world_changed_ : top_changed_) = true;
+  };
+  switch (at.kind) {
+    case Kind::sphere: change(spheres_.set.masks[at.index], true); break;
+    case Kind::aabb: change(aabbs_.set.masks[at.index], true); break;
+    case Kind::obb: change(obbs_.set.masks[at.index], true); break;
+    case Kind::mesh: change(meshes_[at.index].mask, !meshes_[at.index].placed); break;
+    case Kind::instance: change(instances_[at.index].mask, false); break;
+  }
+}
+
 template <class Prim>
 void Scene::remove_shape(Shapes<Prim>& shapes, size_t index) {
   const size_t last = shapes.set.prims.size() - 1;
   if (index != last) {
     shapes.set.prims[index] = shapes.set.prims[last];
     shapes.set.ids[index] = shapes.set.ids[last];
+    shapes.set.masks[index] = shapes.set.masks[last];
     shapes.enabled[index] = shapes.enabled[last];
     where_[shapes.set.ids[index]].index = index;
   }
   shapes.set.prims.pop_back();
   shapes.set.ids.pop_back();
+  shapes.set.masks.pop_back();
   shapes.enabled.pop_back();
   shapes_charge_.set(shape_bytes(), "shapes");  // less: never fails
   world_changed_ = true;

@@ -20,7 +20,8 @@ namespace rp {
 struct Placement {
   std::shared_ptr<const Blas> blas;
   rp_id id;             // what a hit reports; unused for the world geometry
-  bool world_geometry;  // the scene's world BLAS, at identity: ids come from the BLAS itself
+  uint32_t mask;        // the object's layer mask; unused for the world geometry
+  bool world_geometry;  // the scene's world BLAS, at identity: ids and masks come from the BLAS itself
   float normal[9];      // local -> world for normals, column-major 3x3
 };
 
@@ -49,6 +50,17 @@ struct Snapshot {
   Snapshot& operator=(const Snapshot&) = delete;
   ~Snapshot();
 
+  // The id and layer mask of the object a hit on Embree's (instance, geometry, primitive) is on.
+  rp_id object_id(unsigned instance, unsigned geometry, unsigned primitive) const {
+    const Placement* placement = instance == RTC_INVALID_GEOMETRY_ID ? nullptr : &placements[instance];
+    if (placement && !placement->world_geometry) return placement->id;
+    return world->object_id(geometry, primitive);
+  }
+  uint32_t object_mask(unsigned instance, unsigned geometry, unsigned primitive) const {
+    const Placement* placement = instance == RTC_INVALID_GEOMETRY_ID ? nullptr : &placements[instance];
+    if (placement && !placement->world_geometry) return placement->mask;
+    return world->object_mask(geometry, primitive);
+  }
   // Fills `out` and turns the normal ng from the hit object's space into world space.
   void resolve(unsigned instance, unsigned geometry, unsigned primitive, float ng[3], ResolvedHit& out) const;
   // Whether a commit may refit this snapshot's world BLAS in place, so queries must hold the gate.
@@ -86,6 +98,7 @@ class Scene {
   void update_aabbs(const rp_aabb* boxes, size_t count);
   void update_obbs(const rp_obb* boxes, size_t count);
   void set_enabled(rp_id id, bool enabled);
+  void set_mask(rp_id id, uint32_t mask);
   void remove(rp_id id);
   void commit();
 
@@ -103,13 +116,14 @@ class Scene {
   };
   template <class Prim>
   struct Shapes {
-    ShapeSet<Prim> set;
+    ShapeSet<Prim> set;  // set.masks holds every shape's mask
     std::vector<uint8_t> enabled;
   };
   struct MeshItem {
     std::shared_ptr<const MeshData> data;
     rp_id id;
     bool enabled;
+    uint32_t mask;
     bool placed;                        // given a transform: traced as an instance of `alone`
     glm::dmat4 transform;               // world from local, when placed
     std::shared_ptr<const Blas> alone;  // this mesh as a BLAS of its own, built when first placed
@@ -119,6 +133,7 @@ class Scene {
     glm::dmat4 transform;
     rp_id id;
     bool enabled;
+    uint32_t mask;
   };
 
   // Throws unless every id is new to the scene and to the batch, and not RP_INVALID_ID.

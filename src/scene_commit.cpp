@@ -38,6 +38,7 @@ void copy_enabled(const Shapes& from, ShapeSet<Prim>& to) {
     if (!from.enabled[i]) continue;
     to.prims.push_back(from.set.prims[i]);
     to.ids.push_back(from.set.ids[i]);
+    to.masks.push_back(from.set.masks[i]);
   }
 }
 
@@ -68,7 +69,7 @@ BlasContents Scene::enabled_shapes() const {
 std::shared_ptr<Blas> Scene::build_world_blas(bool dynamic) {
   BlasContents contents = enabled_shapes();
   for (const MeshItem& mesh : meshes_)
-    if (mesh.enabled && !mesh.placed) contents.meshes.push_back(MeshEntry{mesh.data, mesh.id});
+    if (mesh.enabled && !mesh.placed) contents.meshes.push_back(MeshEntry{mesh.data, mesh.id, mesh.mask});
   if (contents.empty()) return nullptr;
   return build_blas(context_, std::move(contents), dynamic);
 }
@@ -94,16 +95,17 @@ bool Scene::refit_world_blas() {
 
 void Scene::build_top(Snapshot& next) {
   std::vector<glm::dmat4> transforms;
-  auto place = [&](const std::shared_ptr<const Blas>& blas, const glm::dmat4& transform, rp_id id, bool world) {
+  auto place = [&](const std::shared_ptr<const Blas>& blas, const glm::dmat4& transform, rp_id id, uint32_t mask,
+                   bool world) {
     if (blas->contents.empty()) return;
-    Placement placement{blas, id, world, {}};
+    Placement placement{blas, id, mask, world, {}};
     normal_matrix(transform, placement.normal);
     if (!world) next.origin_limit = std::min(next.origin_limit, static_cast<float>(origin_limit(transform)));
     next.placements.push_back(std::move(placement));
     transforms.push_back(transform);
   };
   for (const InstanceItem& instance : instances_)
-    if (instance.enabled) place(instance.blas, instance.transform, instance.id, false);
+    if (instance.enabled) place(instance.blas, instance.transform, instance.id, instance.mask, false);
   for (MeshItem& mesh : meshes_) {
     if (!mesh.enabled || !mesh.placed) continue;
     if (!mesh.alone) {
@@ -111,13 +113,13 @@ void Scene::build_top(Snapshot& next) {
       contents.meshes.push_back(MeshEntry{mesh.data, 0});
       mesh.alone = build_blas(context_, std::move(contents));
     }
-    place(mesh.alone, mesh.transform, mesh.id, false);
+    place(mesh.alone, mesh.transform, mesh.id, mesh.mask, false);
   }
   if (next.placements.empty()) {
     next.top = next.world ? next.world->scene : nullptr;
     return;
   }
-  if (next.world) place(next.world, glm::dmat4(1.0), 0, true);
+  if (next.world) place(next.world, glm::dmat4(1.0), 0, kAllLayers, true);
   RTCDevice device = context_->device();
   next.instance_top = rtcNewScene(device);
   check_embree("creating the top-level scene");

@@ -261,12 +261,14 @@ TEST_F(BadInput, Queries) {
   const rp_camera camera = look_at_camera({0, 0, 0}, {0, 0, -1});
   const float xy[2] = {400, 300};
   rp_hit hit;
-  rp_query query = {-1, 0};
+  rp_query query{};
+  query.max_distance = -1;
   expect_error(rp_pick(scene, &camera, xy, 1, &hit, &query), RP_ERROR_INVALID_ARGUMENT, "query->max_distance is -1");
   query.max_distance = kNaN;
   expect_error(rp_intersect(scene, probes.data(), 1, &hit, &query), RP_ERROR_INVALID_ARGUMENT,
                "query->max_distance is nan");
-  query = rp_query{0, 4};
+  query = rp_query{};
+  query.flags = 4;
   expect_error(rp_pick(scene, &camera, xy, 1, &hit, &query), RP_ERROR_INVALID_ARGUMENT, "query->flags is 4");
   expect_unchanged();
 }

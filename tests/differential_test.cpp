@@ -25,7 +25,7 @@ TEST(Differential, PicksMatchTheDoublePrecisionReference) {
         xy.push_back(vp[0] + fx * vp[2]);
         xy.push_back(vp[1] + fy * vp[3]);
       }
-      rp_query query = {0, 0};
+      rp_query query{};
       if (s % 3 == 1) query.max_distance = 60 + 100 * unit(rng);
       // One big batch (sorted, parallel, packets) and the first clicks again one by one (short path).
       std::vector<rp_hit> hits(clicks_per_camera);
@@ -95,7 +95,8 @@ TEST(Differential, WorldRaysMatchTheDoublePrecisionReference) {
                  unit(rng) < 0.7f ? 0.0f : uniform(0, 10),
                  unit(rng) < 0.6f ? INFINITY : uniform(10, 200)};
     }
-    rp_query query = {s % 2 ? 80.0f : 0.0f, 0};
+    rp_query query{};
+    query.max_distance = s % 2 ? 80.0f : 0.0f;
     std::vector<rp_hit> hits(rays_per_scene);
     ASSERT_EQ(rp_intersect(scene, rays.data(), rays.size(), hits.data(), &query), RP_OK);
     for (int i = 0; i < rays_per_scene; ++i) {
@@ -150,7 +151,8 @@ TEST(Differential, CoherentWorldRaysMatchTheDoublePrecisionReference) {
                               unit(rng) < 0.8f ? 0.0f : uniform(0, 40),
                               unit(rng) < 0.7f ? INFINITY : uniform(40, 200)});
     }
-    rp_query query = {s == 1 ? 150.0f : 0.0f, 0};
+    rp_query query{};
+    query.max_distance = s == 1 ? 150.0f : 0.0f;
     std::vector<rp_hit> hits(rays.size());
     ASSERT_EQ(rp_intersect(scene, rays.data(), rays.size(), hits.data(), &query), RP_OK);
     for (size_t i = 0; i < rays.size(); ++i) {

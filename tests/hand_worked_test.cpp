@@ -262,7 +262,8 @@ TEST(Sphere, MaxDistanceAndTmax) {
   const rp_sphere sphere = {{0, 0, -5}, 1, 3};
   ASSERT_EQ(rp_scene_add_spheres(scene, &sphere, 1), RP_OK);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
-  rp_query query = {3.0f, 0};
+  rp_query query{};
+  query.max_distance = 3.0f;
   EXPECT_EQ(intersect_one(scene, {0, 0, 0}, {0, 0, -1}, 0, INFINITY, &query).id, RP_INVALID_ID);
   query.max_distance = 4.5f;
   EXPECT_EQ(intersect_one(scene, {0, 0, 0}, {0, 0, -1}, 0, INFINITY, &query).id, 3u);

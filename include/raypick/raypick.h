@@ -57,7 +57,7 @@ extern "C" {
 /* ---- Version ------------------------------------------------------------------------------ */
 
 #define RAYPICK_VERSION_MAJOR 0
-#define RAYPICK_VERSION_MINOR 1
+#define RAYPICK_VERSION_MINOR 2
 #define RAYPICK_VERSION_PATCH 0
 
 /* The version of the library actually linked: MAJOR*10000 + MINOR*100 + PATCH. Compare it with
@@ -294,10 +294,35 @@ typedef struct rp_hit {
 #define RP_HIT_INVALID_INPUT 1u
 
 typedef struct rp_query {
-  float max_distance; /* 0 = no limit; otherwise hits beyond it are misses (measured like distance) */
-  uint32_t flags;     /* reserved, 0 */
+  float max_distance;  /* 0 = no limit; otherwise hits beyond it are misses (measured like distance) */
+  uint32_t flags;      /* RP_QUERY_* */
+  /* Fields below were appended in 0.2 (soversion 1). */
+  uint32_t mask;       /* 0 = every object; else an object is hit only if (its mask & mask) != 0 */
+  float pick_radius;   /* rp_pick and rp_pick_ids only (other calls ignore it), in pixels; 0 = the exact
+                          ray; see "Pick radius" below */
+  const rp_id* ignore; /* objects never hit, e.g. the one being dragged; may hold ids not in the scene */
+  size_t ignore_count;
 } rp_query;
-/* A negative or NaN max_distance, or non-zero flags: RP_ERROR_INVALID_ARGUMENT. */
+/* A zero-initialised rp_query, and NULL, mean: no distance limit, every object, the exact ray.
+   Errors (RP_ERROR_INVALID_ARGUMENT): a negative or NaN max_distance; flags other than
+   RP_QUERY_*; a pick_radius < 0, NaN or > 64 (the disc's samples grow with its square); ignore
+   NULL while ignore_count > 0.
+   mask, ignore and RP_QUERY_CULL_BACK_FACES apply to every query: rp_pick, rp_pick_ids,
+   rp_intersect, rp_pick_all, rp_intersect_all and rp_select_rect. Checking them costs one test per
+   candidate hit, and an ignore list is a hash set: 1,000 ids cost no more than a mask.
+   Pick radius: when the exact ray hits, that is the answer. Otherwise the answer is the object
+   whose hit lies closest on screen to the click, within pick_radius pixels; ties go to the nearer
+   distance, then to the smaller id. The hit is flagged RP_HIT_NEAR and its fields are those of the
+   sample ray that found it (distance along that ray, from its own origin). The samples are the
+   points of a square grid of 0.5 px pitch centred on the click that lie within pick_radius, so
+   every point of the disc of radius pick_radius - 0.36 px lies within 0.36 px (0.5 / sqrt 2) of a
+   sample: any object whose image there covers a disc 0.71 px across, or a band 0.5 px wide across
+   the whole disc (a wire), is found; a smaller or thinner one may be missed. */
+#define RP_QUERY_CULL_BACK_FACES                                                                 \
+  1u /* triangles seen from behind (front = counter-clockwise, as glTF; a mirrored instance, with \
+        a negative determinant, flips it so that its front faces stay the ones it shows) are not  \
+        hit, and a ray does not hit a sphere or box from inside */
+#define RP_HIT_NEAR 2u /* rp_hit.flags: found within pick_radius, not under the exact click */
 
 /* Nearest hit for each of `count` clicks; xy holds 2*count floats (x0, y0, x1, y1, ...) in the camera's
    pixel coordinates; hits[i] answers click i, along rp_camera_ray's ray for it: distance is measured
@@ -318,6 +343,49 @@ RP_API rp_result rp_pick(rp_scene scene, const rp_camera* camera, const float* x
    committed scene gives bit-identical hits on every run, however it is traced. */
 RP_API rp_result rp_intersect(rp_scene scene, const rp_ray* rays, size_t count, rp_hit* hits,
                               const rp_query* query /* NULL = defaults */);
+
+/* The same id rp_pick gives for each click (RP_INVALID_ID on a miss, an invalid click included),
+   8 bytes per click instead of 56: for hover highlighting and selection, where only the id is
+   used. Same arguments, rules, errors and determinism as rp_pick; ids must not overlap xy. */
+RP_API rp_result rp_pick_ids(rp_scene scene, const rp_camera* camera, const float* xy, size_t count, rp_id* ids,
+                             const rp_query* query /* NULL = defaults */);
+
+/* Click-through: the max_hits nearest distinct objects along each click's ray, nearest first, at
+   hits[i * max_hits + j]. One entry per object id, at its nearest hit on that ray (two faces of one
+   mesh, or two parts of one instance, are one entry; a sphere or box is met where the ray enters
+   it, or where it leaves when the ray starts inside). Objects at the same distance are ordered by
+   id. Unused slots are misses (flagged RP_HIT_INVALID_INPUT for an invalid click). The hits are
+   those rp_pick would report for each object alone; determinism as rp_pick. Errors: as rp_pick,
+   and max_hits 0, or count * max_hits overflowing: RP_ERROR_INVALID_ARGUMENT. */
+RP_API rp_result rp_pick_all(rp_scene scene, const rp_camera* camera, const float* xy, size_t count,
+                             size_t max_hits, rp_hit* hits, const rp_query* query /* NULL = defaults */);
+/* The same for world rays, with rp_intersect's rules for them. */
+RP_API rp_result rp_intersect_all(rp_scene scene, const rp_ray* rays, size_t count, size_t max_hits, rp_hit* hits,
+                                  const rp_query* query /* NULL = defaults */);
+
+/* Marquee selection: the objects in the frustum of a screen rectangle, between the camera's near
+   and far planes. rect = {x0, y0, x1, y1} in the camera's pixel coordinates, any corner order; its
+   edges count as inside. Modes:
+   - RP_SELECT_TOUCHING: some point of the object's real geometry (surface or volume) is inside:
+     not its bounds, so a sphere whose box reaches into the frustum while it does not is not
+     selected. Exact tests in double: spheres and boxes against the frustum, every triangle against
+     it, instances and glTF nodes through their transforms (a sphere placed with a non-uniform
+     scale is the ellipsoid it shows);
+   - RP_SELECT_ENCLOSED: all of it is inside (every corner of a box, every vertex of a mesh);
+   - RP_SELECT_VISIBLE: it is the nearest hit of the ray through at least one pixel centre
+     (i + 0.5, j + 0.5) inside the rectangle, as rp_pick finds it (query honoured, pick_radius not
+     used).
+   An object of no triangles (an empty mesh) is never selected. mask, ignore and enabled are
+   honoured, and RP_QUERY_CULL_BACK_FACES by VISIBLE only. A rectangle of zero width or height
+   selects nothing. *count is always the total found; at most capacity ids are written, in
+   ascending order; ids may be NULL when capacity is 0 (ask for the count, then for the ids).
+   Errors: NULL scene, camera, rect or count, a non-finite rect value, ids NULL with capacity > 0,
+   an unknown mode, an invalid camera or query, or a VISIBLE rectangle spanning more than
+   67,108,864 pixel centres: RP_ERROR_INVALID_ARGUMENT; nothing is written then. */
+typedef enum rp_select_mode { RP_SELECT_TOUCHING = 0, RP_SELECT_ENCLOSED = 1, RP_SELECT_VISIBLE = 2 } rp_select_mode;
+RP_API rp_result rp_select_rect(rp_scene scene, const rp_camera* camera, const float rect[4], rp_select_mode mode,
+                                const rp_query* query /* NULL = defaults */, rp_id* ids, size_t capacity,
+                                size_t* count);
 
 /* rp_pick_plane flags: the click's ray does not meet the plane between the near plane and the far
    plane (it is parallel to it, or meets it behind the near plane or beyond the far plane). */
@@ -385,6 +453,10 @@ RP_API rp_result rp_scene_update_aabbs(rp_scene scene, const rp_aabb* aabbs, siz
 RP_API rp_result rp_scene_update_obbs(rp_scene scene, const rp_obb* obbs, size_t count);
 /* A disabled object is not hit; enabled is a boolean (0 = disabled, anything else = enabled). */
 RP_API rp_result rp_scene_set_enabled(rp_scene scene, rp_id id, int enabled);
+/* Layers: every object (sphere, box, mesh, instance, glTF node) has a 32-bit mask, 0xFFFFFFFF until
+   this sets it; a query with a non-zero rp_query.mask hits only objects whose mask shares a bit
+   with it (rp_select_rect selects only those). A prototype's members take their instance's mask. */
+RP_API rp_result rp_scene_set_mask(rp_scene scene, rp_id id, uint32_t mask);
 /* Removes the object; its id is free again at once (for adds; queries see the removal from the
    next commit). Errors: NULL scene: RP_ERROR_INVALID_ARGUMENT; unknown id: RP_ERROR_INVALID_OPERATION. */
 RP_API rp_result rp_scene_remove(rp_scene scene, rp_id id);

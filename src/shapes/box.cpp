@@ -87,7 +87,8 @@ void aabb_intersect(const RTCIntersectFunctionNArguments* args) {
   const AabbPrim& b = static_cast<const AabbPrim*>(args->geometryUserPtr)[args->primID];
   intersect_lanes<true>(args, [&b](const LaneRay& r, LaneHit& hit, bool early_out) {
     int axis = 0;
-    const bool got = slab_hit(r.origin, r.direction, b.min, b.max, r.tnear, r.tfar, early_out, hit.t, axis);
+    const bool got =
+        slab_hit(r.origin, r.direction, b.min, b.max, r.tnear, r.tfar, early_out, hit.t, axis, hit.from_inside);
     if (early_out && !got) return false;
     // The face's normal that points back at the origin (one select per component: vectorises).
     for (int k = 0; k < 3; ++k) {
@@ -127,7 +128,8 @@ void obb_intersect(const RTCIntersectFunctionNArguments* args) {
       d_local[k] = a[0] * d[0] + a[1] * d[1] + a[2] * d[2];
     }
     int axis = 0;
-    const bool got = slab_hit(o_local, d_local, lo, b.half_extents, r.tnear, r.tfar, early_out, hit.t, axis);
+    const bool got =
+        slab_hit(o_local, d_local, lo, b.half_extents, r.tnear, r.tfar, early_out, hit.t, axis, hit.from_inside);
     if (early_out && !got) return false;
     const float along = axis == 0 ? d_local[0] : axis == 1 ? d_local[1] : d_local[2];
     const float sign = along > 0.0f ? -1.0f : 1.0f;

@@ -71,6 +71,7 @@ __attribute__((always_inline)) inline bool sphere_hit(const SpherePrim& s, const
   const float facing = (nx * dx + ny * dy + nz * dz) > 0.0f ? -1.0f : 1.0f;
   const float scale = len > 0.0f ? facing / len : 0.0f;
   hit.t = t;
+  hit.from_inside = !first;
   hit.normal[0] = nx * scale;
   hit.normal[1] = ny * scale;
   hit.normal[2] = nz * scale;

@@ -1,6 +1,8 @@
 // What every user-geometry shape shares: making the RTCGeometry and reporting a hit to Embree.
 #pragma once
 
+#include "../query_context.hpp"
+
 #include <embree3/rtcore.h>
 
 #include <string>
@@ -28,18 +30,20 @@ struct LaneRay {
   float origin[3], direction[3], tnear, tfar;
 };
 
-// What a lane test found: t and the unit normal facing the ray origin.
+// What a lane test found: t, the unit normal facing the ray origin, and whether the ray starts
+// inside the shape (and so hits its far side).
 struct LaneHit {
   float t, normal[3];
+  bool from_inside;
 };
 
-// Runs test(ray, hit, early_out) -> bool on the valid lanes and stores their hits; lanes without a
-// hit keep what Embree gave them. A test is written once, as straight-line code (selects), with
-// optional exits where a miss is already certain: if (early_out && ...) return false. Single rays,
-// and every lane when kVectorPackets is false, are tested one by one with early_out true. With
-// kVectorPackets, a packet is tested with early_out false, branch-free across lanes so that the
-// loop vectorises, and the hits stored in a second pass (few lanes hit any one primitive). The
-// arithmetic is the same either way, so a ray gets the same bits alone or in a packet.
+// Runs test(ray, hit, early_out) -> bool on the valid lanes and stores their hits that the query
+// keeps (keep_shape_hit); lanes without a hit keep what Embree gave them. A test is written once, as straight-line code
+// (selects), with optional exits where a miss is already certain: if (early_out && ...) return false. Single rays, and
+// every lane when kVectorPackets is false, are tested one by one with early_out true. With kVectorPackets, a packet is
+// tested with early_out false, branch-free across lanes so that the loop vectorises, and the hits stored in a second
+// pass (few lanes hit any one primitive). The arithmetic is the same either way, so a ray gets the same bits alone or
+// in a packet.
 template <bool kVectorPackets, class Test>
 __attribute__((always_inline)) inline void intersect_lanes(const RTCIntersectFunctionNArguments* args,
                                                            const Test& test) {
@@ -48,13 +52,17 @@ __attribute__((always_inline)) inline void intersect_lanes(const RTCIntersectFun
   RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, args->N);
   const unsigned n = args->N;
   const unsigned instance = args->context->instID[0];
+  const QueryContext& query = query_context(args->context);
+  const bool checked = query.filter || query.collector;
   auto lane_ray = [&](unsigned i) {
     return LaneRay{{RTCRayN_org_x(ray, n, i), RTCRayN_org_y(ray, n, i), RTCRayN_org_z(ray, n, i)},
                    {RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i)},
                    RTCRayN_tnear(ray, n, i),
                    RTCRayN_tfar(ray, n, i)};
   };
-  auto store = [&](unsigned i, float t, float nx, float ny, float nz) {
+  auto store = [&](unsigned i, float t, float nx, float ny, float nz, bool from_inside) {
+    const float normal[3] = {nx, ny, nz};
+    if (checked && !keep_shape_hit(query, instance, args->geomID, args->primID, from_inside, t, normal)) return;
     RTCRayN_tfar(ray, n, i) = t;
     RTCHitN_Ng_x(hit, n, i) = nx;
     RTCHitN_Ng_y(hit, n, i) = ny;
@@ -68,7 +76,8 @@ __attribute__((always_inline)) inline void intersect_lanes(const RTCIntersectFun
   if (n == 1 || !kVectorPackets) {
     for (unsigned i = 0; i < n; ++i) {
       LaneHit h;
-      if (args->valid[i] == -1 && test(lane_ray(i), h, true)) store(i, h.t, h.normal[0], h.normal[1], h.normal[2]);
+      if (args->valid[i] == -1 && test(lane_ray(i), h, true))
+        store(i, h.t, h.normal[0], h.normal[1], h.normal[2], h.from_inside);
     }
     return;
   }
@@ -76,6 +85,7 @@ __attribute__((always_inline)) inline void intersect_lanes(const RTCIntersectFun
     const unsigned lanes = n - base < kBlock ? n - base : kBlock;
     alignas(64) float t[kBlock], nx[kBlock], ny[kBlock], nz[kBlock];
     alignas(64) int found[kBlock];
+    alignas(64) bool inside[kBlock];
     for (unsigned j = 0; j < lanes; ++j) {
       LaneHit h;
       const bool got = test(lane_ray(base + j), h, false);
@@ -84,18 +94,19 @@ __attribute__((always_inline)) inline void intersect_lanes(const RTCIntersectFun
       nx[j] = h.normal[0];
       ny[j] = h.normal[1];
       nz[j] = h.normal[2];
+      inside[j] = h.from_inside;
     }
     for (unsigned j = 0; j < lanes; ++j)
-      if (found[j]) store(base + j, t[j], nx[j], ny[j], nz[j]);
+      if (found[j]) store(base + j, t[j], nx[j], ny[j], nz[j], inside[j]);
   }
 }
 
 // Slab test of a ray against the box [lo, hi] (one flat axis allowed), a lane test as
 // intersect_lanes wants it. On a hit in [tnear, tfar] returns true with t and the axis (0..2) of
-// the face hit; a ray starting inside hits the far side.
+// the face hit; a ray starting inside hits the far side (from_inside).
 __attribute__((always_inline)) inline bool slab_hit(const float o[3], const float d[3], const float lo[3],
                                                     const float hi[3], float tnear, float tfar, bool early_out,
-                                                    float& t, int& axis) {
+                                                    float& t, int& axis, bool& from_inside) {
   float enter = -__builtin_inff(), leave = __builtin_inff();
   int enter_axis = 0, leave_axis = 0;
   bool outside = false;
@@ -116,6 +127,7 @@ __attribute__((always_inline)) inline bool slab_hit(const float o[3], const floa
   if (early_out && (outside || enter > leave)) return false;
   const bool from_enter = enter >= tnear;
   t = from_enter ? enter : leave;
+  from_inside = !from_enter;
   axis = from_enter ? enter_axis : leave_axis;
   const bool inside = !outside, crosses = !(enter > leave);
   return inside & crosses & (t >= tnear) & (t <= tfar);

@@ -1,0 +1,74 @@
+#include "query_context.hpp"
+
+namespace rp {
+
+namespace {
+
+bool before(const RawHit& a, const RawHit& b) {
+  if (a.t != b.t) return a.t < b.t;
+  if (a.id != b.id) return a.id < b.id;
+  if (a.geometry != b.geometry) return a.geometry < b.geometry;
+  return a.primitive < b.primitive;
+}
+
+// Embree's context filter, run for every candidate triangle hit of a query that filters or
+// collects. The ray and the normal are in the hit object's space, where the winding is the
+// mesh's own: so a mirrored instance's front faces stay the ones its transform shows.
+void triangle_filter(const RTCFilterFunctionNArguments* args) {
+  const QueryContext& q = query_context(args->context);
+  const unsigned n = args->N;
+  for (unsigned i = 0; i < n; ++i) {
+    if (args->valid[i] != -1) continue;
+    const float ng[3] = {RTCHitN_Ng_x(args->hit, n, i), RTCHitN_Ng_y(args->hit, n, i), RTCHitN_Ng_z(args->hit, n, i)};
+    const unsigned instance = RTCHitN_instID(args->hit, n, i, 0), geometry = RTCHitN_geomID(args->hit, n, i),
+                   primitive = RTCHitN_primID(args->hit, n, i);
+    if (q.filter) {
+      // Embree's normal points out of the counter-clockwise (front) side.
+      const float facing = RTCRayN_dir_x(args->ray, n, i) * ng[0] + RTCRayN_dir_y(args->ray, n, i) * ng[1] +
+                           RTCRayN_dir_z(args->ray, n, i) * ng[2];
+      if ((q.filter->cull_back_faces && facing > 0.0f) || !passes_filter(q, instance, geometry, primitive)) {
+        args->valid[i] = 0;
+        continue;
+      }
+    }
+    if (q.collector) {
+      q.collector->offer(RawHit{RTCRayN_tfar(args->ray, n, i),
+                                {ng[0], ng[1], ng[2]},
+                                RTCHitN_u(args->hit, n, i),
+                                RTCHitN_v(args->hit, n, i),
+                                instance,
+                                geometry,
+                                primitive,
+                                q.snapshot->object_id(instance, geometry, primitive)});
+      args->valid[i] = 0;
+    }
+  }
+}
+
+}  // namespace
+
+void HitCollector::offer(const RawHit& hit) {
+  for (size_t j = 0; j < hits_.size(); ++j) {
+    if (hits_[j].id != hit.id) continue;
+    if (!before(hit, hits_[j])) return;  // the object is already in at a nearer hit
+    hits_.erase(hits_.begin() + static_cast<std::ptrdiff_t>(j));
+    break;
+  }
+  if (hits_.size() == capacity_) {
+    if (!before(hit, hits_.back())) return;
+    hits_.pop_back();
+  }
+  hits_.insert(std::upper_bound(hits_.begin(), hits_.end(), hit, before), hit);
+}
+
+void init_query_context(QueryContext& context, const Snapshot& snapshot, const QueryOptions& options,
+                        HitCollector* collector, bool coherent) {
+  rtcInitIntersectContext(&context.embree);
+  if (coherent) context.embree.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  context.snapshot = &snapshot;
+  context.filter = options.filters() ? &options : nullptr;
+  context.collector = collector;
+  if (context.filter || collector) context.embree.filter = triangle_filter;
+}
+
+}  // namespace rp
