@@ -90,6 +90,9 @@ rp::QueryOptions options_of(const rp_query* query) {
   if (!(query->pick_radius >= 0.0f && query->pick_radius <= rp::kMaxPickRadius))
     rp::fail(RP_ERROR_INVALID_ARGUMENT, "query->pick_radius is " + rp::show(query->pick_radius) +
                                             "; it must be within [0, 64] pixels (0 = the exact ray)");
+  if (!query->ignore && query->ignore_count > 0)
+    rp::fail(RP_ERROR_INVALID_ARGUMENT,
+             "query->ignore is NULL but ignore_count is " + std::to_string(query->ignore_count));
   require_array(query->ignore, query->ignore_count, sizeof(rp_id), "query->ignore");
   options.limit = rp::distance_limit(query->max_distance);
   options.mask = query->mask;

@@ -804,3 +804,101 @@ TEST(ContextQueries, InfoAndStats) {
   EXPECT_EQ(stats.enabled, 0u);
   EXPECT_EQ(stats.batches, 0u);
 }
+
+// Issue 13's arguments, a row each: the error, a message naming the argument, outputs untouched.
+TEST_F(BadInput, QueryFieldsAndTheNewCalls) {
+  const rp_camera camera = look_at_camera({0, 0, 0}, {0, 0, -1});
+  const float xy[2] = {400, 300};
+  rp_hit hits[4];
+  std::memset(hits, 0xAB, sizeof hits);
+  rp_hit untouched;
+  std::memcpy(&untouched, hits, sizeof untouched);
+  auto query_with = [](auto change) {
+    rp_query q{};
+    change(q);
+    return q;
+  };
+  const rp_query flags = query_with([](rp_query& q) { q.flags = 2; });
+  expect_error(rp_pick(scene, &camera, xy, 1, hits, &flags), RP_ERROR_INVALID_ARGUMENT,
+               "query->flags is 2; only RP_QUERY_CULL_BACK_FACES (1) is defined");
+  for (float radius : {-1.0f, kNaN, 64.5f, kInf}) {
+    const rp_query q = query_with([radius](rp_query& r) { r.pick_radius = radius; });
+    expect_error(rp_pick(scene, &camera, xy, 1, hits, &q), RP_ERROR_INVALID_ARGUMENT,
+                 "query->pick_radius is " + std::string(std::isnan(radius)   ? "nan"
+                                                        : std::isinf(radius) ? "inf"
+                                                        : radius < 0         ? "-1"
+                                                                             : "64.5"));
+  }
+  const rp_query ignore = query_with([](rp_query& q) { q.ignore_count = 3; });
+  expect_error(rp_intersect(scene, probes.data(), 1, hits, &ignore), RP_ERROR_INVALID_ARGUMENT,
+               "query->ignore is NULL but ignore_count is 3");
+  expect_error(rp_select_rect(scene, &camera, xy, RP_SELECT_TOUCHING, &ignore, nullptr, 0, nullptr),
+               RP_ERROR_INVALID_ARGUMENT, "count is NULL");
+  // rp_pick_ids
+  rp_id ids[2] = {5, 5};
+  expect_error(rp_pick_ids(nullptr, &camera, xy, 1, ids, nullptr), RP_ERROR_INVALID_ARGUMENT, "scene is NULL");
+  expect_error(rp_pick_ids(scene, nullptr, xy, 1, ids, nullptr), RP_ERROR_INVALID_ARGUMENT, "camera is NULL");
+  expect_error(rp_pick_ids(scene, &camera, nullptr, 1, ids, nullptr), RP_ERROR_INVALID_ARGUMENT,
+               "xy is NULL but count is 1");
+  expect_error(rp_pick_ids(scene, &camera, xy, 1, nullptr, nullptr), RP_ERROR_INVALID_ARGUMENT,
+               "ids is NULL but count is 1");
+  expect_error(rp_pick_ids(scene, &camera, xy, 1, ids, &flags), RP_ERROR_INVALID_ARGUMENT, "query->flags is 2");
+  rp_camera bad_camera = camera;
+  bad_camera.viewport[2] = 0;
+  expect_error(rp_pick_ids(scene, &bad_camera, xy, 1, ids, nullptr), RP_ERROR_INVALID_ARGUMENT, "viewport");
+  EXPECT_EQ(ids[0], 5u);
+  EXPECT_EQ(rp_pick_ids(scene, &camera, xy, 0, nullptr, nullptr), RP_OK);
+  // rp_pick_all and rp_intersect_all
+  expect_error(rp_pick_all(scene, &camera, xy, 1, 0, hits, nullptr), RP_ERROR_INVALID_ARGUMENT,
+               "max_hits is 0; it must be at least 1");
+  expect_error(rp_pick_all(nullptr, &camera, xy, 1, 2, hits, nullptr), RP_ERROR_INVALID_ARGUMENT, "scene is NULL");
+  expect_error(rp_pick_all(scene, nullptr, xy, 1, 2, hits, nullptr), RP_ERROR_INVALID_ARGUMENT, "camera is NULL");
+  expect_error(rp_pick_all(scene, &camera, nullptr, 1, 2, hits, nullptr), RP_ERROR_INVALID_ARGUMENT,
+               "xy is NULL but count is 1");
+  expect_error(rp_pick_all(scene, &camera, xy, 1, 2, nullptr, nullptr), RP_ERROR_INVALID_ARGUMENT,
+               "hits is NULL but count is 2");
+  expect_error(rp_pick_all(scene, &camera, xy, SIZE_MAX / 16, 32, hits, nullptr), RP_ERROR_INVALID_ARGUMENT,
+               "times max_hits 32 overflows the address space");
+  expect_error(rp_pick_all(scene, &bad_camera, xy, 1, 2, hits, nullptr), RP_ERROR_INVALID_ARGUMENT, "viewport");
+  expect_error(rp_intersect_all(scene, probes.data(), 1, 0, hits, nullptr), RP_ERROR_INVALID_ARGUMENT,
+               "max_hits is 0");
+  expect_error(rp_intersect_all(nullptr, probes.data(), 1, 2, hits, nullptr), RP_ERROR_INVALID_ARGUMENT,
+               "scene is NULL");
+  expect_error(rp_intersect_all(scene, nullptr, 1, 2, hits, nullptr), RP_ERROR_INVALID_ARGUMENT,
+               "rays is NULL but count is 1");
+  expect_error(rp_intersect_all(scene, probes.data(), 1, 2, hits, &ignore), RP_ERROR_INVALID_ARGUMENT,
+               "query->ignore is NULL");
+  EXPECT_EQ(rp_intersect_all(scene, nullptr, 0, 2, nullptr, nullptr), RP_OK);
+  for (const rp_hit& hit : hits) EXPECT_EQ(std::memcmp(&hit, &untouched, sizeof hit), 0) << "hits written on error";
+  // rp_select_rect
+  const float rect[4] = {300, 200, 500, 400};
+  size_t count = 99;
+  expect_error(rp_select_rect(nullptr, &camera, rect, RP_SELECT_TOUCHING, nullptr, ids, 2, &count),
+               RP_ERROR_INVALID_ARGUMENT, "scene is NULL");
+  expect_error(rp_select_rect(scene, nullptr, rect, RP_SELECT_TOUCHING, nullptr, ids, 2, &count),
+               RP_ERROR_INVALID_ARGUMENT, "camera is NULL");
+  expect_error(rp_select_rect(scene, &camera, nullptr, RP_SELECT_TOUCHING, nullptr, ids, 2, &count),
+               RP_ERROR_INVALID_ARGUMENT, "rect is NULL");
+  expect_error(rp_select_rect(scene, &camera, rect, RP_SELECT_TOUCHING, nullptr, nullptr, 2, &count),
+               RP_ERROR_INVALID_ARGUMENT, "ids is NULL but count is 2");
+  const float nan_rect[4] = {300, kNaN, 500, 400};
+  expect_error(rp_select_rect(scene, &camera, nan_rect, RP_SELECT_TOUCHING, nullptr, ids, 2, &count),
+               RP_ERROR_INVALID_ARGUMENT, "rect[1] is nan");
+  expect_error(rp_select_rect(scene, &camera, rect, static_cast<rp_select_mode>(7), nullptr, ids, 2, &count),
+               RP_ERROR_INVALID_ARGUMENT, "mode is 7");
+  expect_error(rp_select_rect(scene, &bad_camera, rect, RP_SELECT_TOUCHING, nullptr, ids, 2, &count),
+               RP_ERROR_INVALID_ARGUMENT, "viewport");
+  expect_error(rp_select_rect(scene, &camera, rect, RP_SELECT_ENCLOSED, &flags, ids, 2, &count),
+               RP_ERROR_INVALID_ARGUMENT, "query->flags is 2");
+  const float huge[4] = {-1e6f, -1e6f, 1e6f, 1e6f};
+  expect_error(rp_select_rect(scene, &camera, huge, RP_SELECT_VISIBLE, nullptr, ids, 2, &count),
+               RP_ERROR_INVALID_ARGUMENT, "RP_SELECT_VISIBLE takes at most 67108864");
+  EXPECT_EQ(count, 99u);
+  EXPECT_EQ(ids[0], 5u);
+  EXPECT_EQ(rp_select_rect(scene, &camera, huge, RP_SELECT_TOUCHING, nullptr, nullptr, 0, &count), RP_OK);
+  EXPECT_EQ(count, 4u) << "a huge TOUCHING rectangle is fine";
+  // rp_scene_set_mask
+  expect_error(rp_scene_set_mask(nullptr, 1, 1), RP_ERROR_INVALID_ARGUMENT, "scene is NULL");
+  expect_error(rp_scene_set_mask(scene, 77, 1), RP_ERROR_INVALID_OPERATION, "id 77 is not in this scene");
+  expect_unchanged();
+}
