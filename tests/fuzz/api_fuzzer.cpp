@@ -389,6 +389,72 @@ class Run {
     else if (result != RP_ERROR_INVALID_ARGUMENT)
       mismatch("rp_pick failed other than on its camera");
     pick_plane(camera, xy, result);
+    more_queries(camera, xy, hits, result);
+  }
+  // Issue 13's calls on the same camera and clicks, with a query made from what was decoded (no
+  // bytes of their own, as for pick_plane): rp_pick_ids gives rp_pick's ids, rp_pick_all lists
+  // distinct enabled objects nearest first with rp_pick's nearest at its head, and rp_select_rect
+  // returns distinct enabled ids in ascending order in every mode.
+  void more_queries(const rp_camera& camera, const std::vector<float>& xy, const std::vector<rp_hit>& plain,
+                    rp_result pick_result) {
+    const size_t n = xy.size() / 2;
+    rp_query query{};
+    query.flags = n % 2 ? RP_QUERY_CULL_BACK_FACES : 0;
+    query.pick_radius = float(n % 3);
+    const rp_id ignored = n && pick_result == RP_OK ? plain[0].id : 7;
+    query.ignore = &ignored;
+    query.ignore_count = n % 4 == 3 ? 1 : 0;
+    const float* at = xy.empty() ? nullptr : xy.data();
+    std::vector<rp_hit> hits(n);
+    std::vector<rp_id> ids(n, 12345);
+    const rp_result picked = rp_pick(scene_, &camera, at, n, hits.data(), &query);
+    if (picked != pick_result) mismatch("rp_pick judged the camera differently with a query");
+    if (rp_pick_ids(scene_, &camera, at, n, ids.data(), &query) != picked)
+      mismatch("rp_pick_ids and rp_pick judged the camera differently");
+    if (picked != RP_OK) return;
+    check_hits(hits);
+    for (size_t i = 0; i < n; ++i)
+      if (ids[i] != hits[i].id) mismatch("rp_pick_ids gave another id than rp_pick");
+    constexpr size_t kMaxHits = 3;
+    std::vector<rp_hit> all(n * kMaxHits);
+    query.pick_radius = 0;
+    if (rp_pick_all(scene_, &camera, at, n, kMaxHits, all.data(), &query) != RP_OK)
+      mismatch("rp_pick_all failed where rp_pick did not");
+    if (rp_pick(scene_, &camera, at, n, hits.data(), &query) != RP_OK) mismatch("rp_pick failed the second time");
+    check_hits(all);
+    for (size_t i = 0; i < n; ++i) {
+      const rp_hit* row = &all[i * kMaxHits];
+      for (size_t j = 1; j < kMaxHits; ++j) {
+        if (row[j].id == RP_INVALID_ID) continue;
+        if (row[j - 1].id == RP_INVALID_ID || row[j - 1].distance > row[j].distance)
+          mismatch("rp_pick_all's entries are not nearest first");
+        for (size_t k = 0; k < j; ++k)
+          if (row[k].id == row[j].id) mismatch("rp_pick_all listed an object twice");
+      }
+      const bool tie = row[1].id != RP_INVALID_ID && row[1].distance == row[0].distance;
+      if (!tie && row[0].id != hits[i].id) mismatch("rp_pick_all's first entry is not rp_pick's hit");
+    }
+    if (n == 0) return;
+    const float rect[4] = {xy[0], xy[1], 64.0f - xy[0], 32.0f};
+    // VISIBLE picks every pixel centre: only on rectangles of a few thousand.
+    const bool small = std::fabs(rect[0]) <= 64.0f && std::fabs(rect[1]) <= 64.0f;
+    for (rp_select_mode mode : {RP_SELECT_TOUCHING, RP_SELECT_ENCLOSED, RP_SELECT_VISIBLE}) {
+      if (mode == RP_SELECT_VISIBLE && !small && std::isfinite(rect[0]) && std::isfinite(rect[1])) continue;
+      std::vector<rp_id> selected(8);
+      size_t count = 0;
+      const rp_result result = rp_select_rect(scene_, &camera, rect, mode, &query, selected.data(), 8, &count);
+      const bool finite = std::isfinite(rect[0]) && std::isfinite(rect[1]) && std::isfinite(rect[2]);
+      if (!finite && result != RP_ERROR_INVALID_ARGUMENT) mismatch("rp_select_rect took a non-finite rectangle");
+      // A VISIBLE rectangle may also span too many pixel centres.
+      if (finite && result != RP_OK && !(result == RP_ERROR_INVALID_ARGUMENT && mode == RP_SELECT_VISIBLE))
+        mismatch("rp_select_rect failed where rp_pick did not");
+      if (result != RP_OK) continue;
+      selected.resize(std::min<size_t>(count, 8));
+      for (size_t j = 0; j < selected.size(); ++j) {
+        if (j && selected[j - 1] >= selected[j]) mismatch("rp_select_rect's ids are not ascending");
+        if (!model_.committed_enabled.count(selected[j])) mismatch("rp_select_rect selected a disabled object");
+      }
+    }
   }
   // The same clicks on a plane made from what was decoded (no bytes of its own, so that saved
   // inputs decode as before): the camera is accepted or refused as rp_pick did, and each point is
