@@ -1,6 +1,7 @@
 // The million-click benchmark's driver: what it measures, shared by main.cpp (the run and its
-// scenes), picking.cpp (rp_pick rows, latency, allocations), world_rays.cpp (rp_intersect) and
-// commits.cpp (scenes in motion, instancing memory, glTF loading). Only raypick's public API.
+// scenes), picking.cpp (rp_pick rows, latency, allocations), world_rays.cpp (rp_intersect),
+// commits.cpp (scenes in motion, instancing memory, glTF loading) and queries.cpp (ids only,
+// click-through, marquees, pick radius, filters). Only raypick's public API.
 #pragma once
 
 #include "naive.hpp"
@@ -65,6 +66,8 @@ class Bench {
   void allocations(rp_scene scene);
   // world_rays.cpp
   void world_rays();
+  // queries.cpp: issue 13's calls against their naive equivalents
+  void query_rows();
   // commits.cpp
   void moving_spheres();
   void instancing_memory();

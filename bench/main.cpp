@@ -102,10 +102,11 @@ rp_scene Bench::build(rp_context context, const SceneData& data) {
 void Bench::run() {
   // The steps of the progress line: scenes built (terrain, the sphere series, boxes, mixed,
   // instances), their rows (three distributions on five scenes, uniform only on the rest of the
-  // series), two latency runs, two rp_intersect scenes, and the three parts of commits.cpp.
+  // series), two latency runs, two rp_intersect scenes, the ten of queries.cpp, and the three
+  // parts of commits.cpp.
   const Settings& s = settings_;
   const size_t builds = 4 + s.scaling.size(), rows = 5 * 3 + s.scaling.size() - 1;
-  progress_.total = int(builds + rows + 2 + 2 + 3);
+  progress_.total = int(builds + rows + 2 + 2 + 3 + 10);
   auto label = [&](const char* kind, size_t n) {
     return std::string(kind) + " " + (options_.quick ? std::to_string(n) : std::to_string(n / 1000) + "k");
   };
@@ -144,6 +145,7 @@ void Bench::run() {
     scene_rows(std::to_string(count) + " instances", instanced, true, false);
   }
   world_rays();
+  query_rows();
   moving_spheres();
   instancing_memory();
   gltf_loading();

@@ -65,7 +65,10 @@ void print_table(const Report& r) {
         "(x1 ratio %.2f)\n",
         l.scene.c_str(), l.single_median_us, l.single_p99_us, l.batch64_median_us, l.batch64_p99_us, l.naive_median_us,
         l.naive_p99_us, ratio(l.single_median_us, l.naive_median_us));
-  if (!r.figures.empty()) std::printf("\nWorld rays, scenes in motion, instancing and glTF:\n");
+  if (!r.figures.empty())
+    std::printf(
+        "\nWorld rays, ids only, click-through, marquees, pick radius, filters, scenes in motion, instancing and "
+        "glTF:\n");
   for (const Figure& f : r.figures) {
     std::printf("  %-58s %12.2f %-6s", f.name.c_str(), f.value, f.unit.c_str());
     if (!f.baseline_name.empty())

@@ -122,6 +122,18 @@ bool Polytope::polygon_touches(const glm::dvec3* points, int n) const {
 }
 
 bool Polytope::triangle_touches(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) const {
+  // The common cases first, from the corners' heights alone: wholly beyond one plane, or a corner inside.
+  bool inside[3] = {true, true, true};
+  for (const glm::dvec4& plane : plane_) {
+    const glm::dvec3 normal(plane);
+    const bool in_a = glm::dot(normal, a) + plane.w >= 0.0, in_b = glm::dot(normal, b) + plane.w >= 0.0,
+               in_c = glm::dot(normal, c) + plane.w >= 0.0;
+    if (!in_a && !in_b && !in_c) return false;
+    inside[0] &= in_a;
+    inside[1] &= in_b;
+    inside[2] &= in_c;
+  }
+  if (inside[0] || inside[1] || inside[2]) return true;
   const glm::dvec3 points[3] = {a, b, c};
   return polygon_touches(points, 3);
 }
