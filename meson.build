@@ -105,6 +105,12 @@ pkg.generate(raypick_lib,
   subdirs: [])
 
 raypick_dep = declare_dependency(link_with: raypick_lib, include_directories: inc)
+
+# An ID image of a glTF scene from rp_pick at every pixel centre (src/render).
+raypick_render = executable('raypick-render', 'src/render/raypick_render.cpp',
+  dependencies: [raypick_dep, glm_dep, json_dep],
+  link_with: tinygltf_impl,
+  install: true)
 meson.override_dependency('raypick', raypick_dep)
 
 if get_option('tests')

@@ -22,16 +22,19 @@ unit_tests = executable('raypick_tests',
   'plane_pick_test.cpp',
   'queries_test.cpp',
   'select_test.cpp',
+  'render_test.cpp',
   dependencies: [raypick_dep, gtest_dep, gmock_dep, glm_dep, json_dep, thread_dep],
   link_with: tests_tinygltf,
   include_directories: include_directories('../src'),
   # The real glTF files written by others stay in ../shared beside the project.
-  cpp_args: ['-DRAYPICK_SHARED_DATA="' + (meson.project_source_root() / '..' / 'shared' / 'data') + '"'])
+  cpp_args: ['-DRAYPICK_SHARED_DATA="' + (meson.project_source_root() / '..' / 'shared' / 'data') + '"',
+             '-DRAYPICK_RENDER="' + raypick_render.full_path() + '"'])
 
 # `meson test` runs the suites tests/run runs: unit (the GoogleTest suite, and the cross-ISA
 # comparison, which forces each Embree path itself), c99, symbols and bench-smoke. tests/run adds
 # a run of `unit` per ISA, the valgrind setup, and the sanitizer and fuzz builds.
-test('unit', unit_tests, args: ['--gtest_filter=-CrossIsa.*'], suite: 'unit', timeout: 3600, is_parallel: false)
+test('unit', unit_tests, args: ['--gtest_filter=-CrossIsa.*'], suite: 'unit', timeout: 3600, is_parallel: false,
+  depends: raypick_render)
 test('cross-isa', unit_tests, args: ['--gtest_filter=CrossIsa.*'], suite: 'unit', timeout: 3600,
   is_parallel: false)
 
