@@ -47,6 +47,24 @@ void triangle_filter(const RTCFilterFunctionNArguments* args) {
 
 }  // namespace
 
+__attribute__((noinline)) bool keep_shape_hit(const QueryContext& q, unsigned instance, unsigned geometry,
+                                              unsigned primitive, bool from_inside, float t, const float normal[3]) {
+  if (q.filter) {
+    if (from_inside && q.filter->cull_back_faces) return false;
+    if (!passes_filter(q, instance, geometry, primitive)) return false;
+  }
+  if (!q.collector) return true;
+  q.collector->offer(RawHit{t,
+                            {normal[0], normal[1], normal[2]},
+                            0.0f,
+                            0.0f,
+                            instance,
+                            geometry,
+                            primitive,
+                            q.snapshot->object_id(instance, geometry, primitive)});
+  return false;
+}
+
 void HitCollector::offer(const RawHit& hit) {
   for (size_t j = 0; j < hits_.size(); ++j) {
     if (hits_[j].id != hit.id) continue;

@@ -62,22 +62,8 @@ inline bool passes_filter(const QueryContext& q, unsigned instance, unsigned geo
 
 // For a shape's intersect callback: whether Embree should store this hit. A hit the query
 // filters out is dropped; with a collector, it is collected and dropped, so that traversal goes on.
-inline bool keep_shape_hit(const QueryContext& q, unsigned instance, unsigned geometry, unsigned primitive,
-                           bool from_inside, float t, const float normal[3]) {
-  if (q.filter) {
-    if (from_inside && q.filter->cull_back_faces) return false;
-    if (!passes_filter(q, instance, geometry, primitive)) return false;
-  }
-  if (!q.collector) return true;
-  q.collector->offer(RawHit{t,
-                            {normal[0], normal[1], normal[2]},
-                            0.0f,
-                            0.0f,
-                            instance,
-                            geometry,
-                            primitive,
-                            q.snapshot->object_id(instance, geometry, primitive)});
-  return false;
-}
+// Out of line, so that the shapes' lane loops stay as lean as without a filter.
+bool keep_shape_hit(const QueryContext& q, unsigned instance, unsigned geometry, unsigned primitive, bool from_inside,
+                    float t, const float normal[3]);
 
 }  // namespace rp

@@ -28,6 +28,10 @@ int main(void) {
   static float many_xy[2 * 1000]; /* a batch large enough to be sorted and traced on the threads */
   static rp_hit many_hits[1000];
   int i, many_hit = 0;
+  rp_id ids[2] = {0, 0}, ignored = 11, selected[4];
+  rp_hit through[2 * 3];
+  float rect[4] = {40.0f, 40.0f, 60.0f, 60.0f};
+  size_t count = 0;
   /* Camera at the origin looking down -Z, 90 degrees, near 0.1, far 100 (column-major). */
   const float n = 0.1f, f = 100.0f;
   memset(&camera, 0, sizeof camera);
@@ -60,6 +64,22 @@ int main(void) {
   check(rp_pick(scene, &camera, many_xy, 1000, many_hits, NULL) == RP_OK, "rp_pick of 1000 clicks");
   for (i = 0; i < 1000; ++i) many_hit += many_hits[i].id == 11;
   check(many_hit == 1000, "every click near the centre hits sphere 11");
+  /* Issue 13's calls (0.2): ids, click-through, masks and ignore lists, marquee. */
+  check(rp_pick_ids(scene, &camera, xy, 2, ids, NULL) == RP_OK && ids[0] == 11 && ids[1] == RP_INVALID_ID,
+        "rp_pick_ids");
+  check(rp_pick_all(scene, &camera, xy, 2, 3, through, NULL) == RP_OK && through[0].id == 11 &&
+            through[1].id == RP_INVALID_ID && through[3].id == RP_INVALID_ID,
+        "rp_pick_all");
+  query.ignore = &ignored;
+  query.ignore_count = 1;
+  check(rp_pick_ids(scene, &camera, xy, 1, ids, &query) == RP_OK && ids[0] == RP_INVALID_ID, "an ignore list");
+  query.ignore_count = 0;
+  query.mask = 2u;
+  check(rp_scene_set_mask(scene, 11, 1u) == RP_OK && rp_scene_commit(scene) == RP_OK, "rp_scene_set_mask");
+  check(rp_pick_ids(scene, &camera, xy, 1, ids, &query) == RP_OK && ids[0] == RP_INVALID_ID, "a mask");
+  check(rp_select_rect(scene, &camera, rect, RP_SELECT_TOUCHING, NULL, selected, 4, &count) == RP_OK && count == 1 &&
+            selected[0] == 11,
+        "rp_select_rect");
   printf("c99 consumer: %s (raypick %u, %s)\n", failures ? "FAILED" : "ok", (unsigned)rp_version(),
          rp_result_string(RP_OK));
   rp_scene_destroy(scene);

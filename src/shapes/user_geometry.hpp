@@ -37,23 +37,21 @@ struct LaneHit {
   bool from_inside;
 };
 
-// Runs test(ray, hit, early_out) -> bool on the valid lanes and stores their hits that the query
-// keeps (keep_shape_hit); lanes without a hit keep what Embree gave them. A test is written once, as straight-line code
-// (selects), with optional exits where a miss is already certain: if (early_out && ...) return false. Single rays, and
-// every lane when kVectorPackets is false, are tested one by one with early_out true. With kVectorPackets, a packet is
-// tested with early_out false, branch-free across lanes so that the loop vectorises, and the hits stored in a second
-// pass (few lanes hit any one primitive). The arithmetic is the same either way, so a ray gets the same bits alone or
-// in a packet.
-template <bool kVectorPackets, class Test>
-__attribute__((always_inline)) inline void intersect_lanes(const RTCIntersectFunctionNArguments* args,
-                                                           const Test& test) {
+// Runs test(ray, hit, early_out) -> bool on the valid lanes and stores their hits (with kChecked,
+// those the query keeps: keep_shape_hit); lanes without a hit keep what Embree gave them. A test
+// is written once, as straight-line code (selects), with optional exits where a miss is already
+// certain: if (early_out && ...) return false. Single rays, and every lane when kVectorPackets is
+// false, are tested one by one with early_out true. With kVectorPackets, a packet is tested with
+// early_out false, branch-free across lanes so that the loop vectorises, and the hits stored in a
+// second pass (few lanes hit any one primitive). The arithmetic is the same either way, so a ray
+// gets the same bits alone or in a packet.
+template <bool kVectorPackets, bool kChecked, class Test>
+__attribute__((always_inline)) inline void lanes(const RTCIntersectFunctionNArguments* args, const Test& test) {
   constexpr unsigned kBlock = 16;  // Embree's widest packet; N is 1, 4, 8 or 16
   RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
   RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, args->N);
   const unsigned n = args->N;
   const unsigned instance = args->context->instID[0];
-  const QueryContext& query = query_context(args->context);
-  const bool checked = query.filter || query.collector;
   auto lane_ray = [&](unsigned i) {
     return LaneRay{{RTCRayN_org_x(ray, n, i), RTCRayN_org_y(ray, n, i), RTCRayN_org_z(ray, n, i)},
                    {RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i)},
@@ -61,8 +59,11 @@ __attribute__((always_inline)) inline void intersect_lanes(const RTCIntersectFun
                    RTCRayN_tfar(ray, n, i)};
   };
   auto store = [&](unsigned i, float t, float nx, float ny, float nz, bool from_inside) {
-    const float normal[3] = {nx, ny, nz};
-    if (checked && !keep_shape_hit(query, instance, args->geomID, args->primID, from_inside, t, normal)) return;
+    if (kChecked) {
+      const float normal[3] = {nx, ny, nz};
+      if (!keep_shape_hit(query_context(args->context), instance, args->geomID, args->primID, from_inside, t, normal))
+        return;
+    }
     RTCRayN_tfar(ray, n, i) = t;
     RTCHitN_Ng_x(hit, n, i) = nx;
     RTCHitN_Ng_y(hit, n, i) = ny;
@@ -99,6 +100,21 @@ __attribute__((always_inline)) inline void intersect_lanes(const RTCIntersectFun
     for (unsigned j = 0; j < lanes; ++j)
       if (found[j]) store(base + j, t[j], nx[j], ny[j], nz[j], inside[j]);
   }
+}
+
+// A query that filters or collects takes this copy of the loop, out of line, so that the plain one
+// stays a leaf function (no call, no saved registers) for every other query.
+template <bool kVectorPackets, class Test>
+__attribute__((noinline)) void checked_lanes(const RTCIntersectFunctionNArguments* args, const Test& test) {
+  lanes<kVectorPackets, true>(args, test);
+}
+
+template <bool kVectorPackets, class Test>
+__attribute__((always_inline)) inline void intersect_lanes(const RTCIntersectFunctionNArguments* args,
+                                                           const Test& test) {
+  const QueryContext& query = query_context(args->context);
+  if (query.filter || query.collector) return checked_lanes<kVectorPackets>(args, test);
+  lanes<kVectorPackets, false>(args, test);
 }
 
 // Slab test of a ray against the box [lo, hi] (one flat axis allowed), a lane test as
