@@ -315,9 +315,10 @@ typedef struct rp_query {
    distance, then to the smaller id. The hit is flagged RP_HIT_NEAR and its fields are those of the
    sample ray that found it (distance along that ray, from its own origin). The samples are the
    points of a square grid of 0.5 px pitch centred on the click that lie within pick_radius, so
-   every point of the disc of radius pick_radius - 0.36 px lies within 0.36 px (0.5 / sqrt 2) of a
-   sample: any object whose image there covers a disc 0.71 px across, or a band 0.5 px wide across
-   the whole disc (a wire), is found; a smaller or thinner one may be missed. */
+   every point within pick_radius - 0.36 px of the click lies within 0.36 px (0.5 / sqrt 2) of a
+   sample. The guarantee: an object whose image, inside that smaller disc, contains a disc 0.71 px
+   across or a 0.5 px square along the pixel axes is found (a wire 0.5 px wide along a pixel axis,
+   or 0.71 px wide at any angle); a smaller or thinner one may be missed. */
 #define RP_QUERY_CULL_BACK_FACES                                                                 \
   1u /* triangles seen from behind (front = counter-clockwise, as glTF; a mirrored instance, with \
         a negative determinant, flips it so that its front faces stay the ones it shows) are not  \
