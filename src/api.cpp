@@ -20,6 +20,7 @@
 #include <new>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 namespace {
 
@@ -485,8 +486,11 @@ rp_result rp_select_rect(rp_scene scene, const rp_camera* camera, const float re
     for (int k = 0; k < 4; ++k)
       if (!std::isfinite(rect[k]))
         rp::fail(RP_ERROR_INVALID_ARGUMENT, "rect[" + std::to_string(k) + "] is " + rp::show(rect[k]));
-    if (mode != RP_SELECT_TOUCHING && mode != RP_SELECT_ENCLOSED && mode != RP_SELECT_VISIBLE)
-      rp::fail(RP_ERROR_INVALID_ARGUMENT, "mode is " + std::to_string(static_cast<long long>(mode)) +
+    // Read as the integer a C caller may have passed: an enum of C++ type holding 7 is undefined.
+    std::underlying_type_t<rp_select_mode> value;
+    std::memcpy(&value, &mode, sizeof value);
+    if (value != RP_SELECT_TOUCHING && value != RP_SELECT_ENCLOSED && value != RP_SELECT_VISIBLE)
+      rp::fail(RP_ERROR_INVALID_ARGUMENT, "mode is " + std::to_string(static_cast<long long>(value)) +
                                               "; it must be RP_SELECT_TOUCHING, _ENCLOSED or _VISIBLE");
     const rp::QueryOptions options = options_of(query);
     const rp::Camera checked_camera(*camera);

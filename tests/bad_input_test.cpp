@@ -860,8 +860,7 @@ TEST_F(BadInput, QueryFieldsAndTheNewCalls) {
   expect_error(rp_pick_all(scene, &camera, xy, SIZE_MAX / 16, 32, hits, nullptr), RP_ERROR_INVALID_ARGUMENT,
                "times max_hits 32 overflows the address space");
   expect_error(rp_pick_all(scene, &bad_camera, xy, 1, 2, hits, nullptr), RP_ERROR_INVALID_ARGUMENT, "viewport");
-  expect_error(rp_intersect_all(scene, probes.data(), 1, 0, hits, nullptr), RP_ERROR_INVALID_ARGUMENT,
-               "max_hits is 0");
+  expect_error(rp_intersect_all(scene, probes.data(), 1, 0, hits, nullptr), RP_ERROR_INVALID_ARGUMENT, "max_hits is 0");
   expect_error(rp_intersect_all(nullptr, probes.data(), 1, 2, hits, nullptr), RP_ERROR_INVALID_ARGUMENT,
                "scene is NULL");
   expect_error(rp_intersect_all(scene, nullptr, 1, 2, hits, nullptr), RP_ERROR_INVALID_ARGUMENT,
@@ -884,8 +883,11 @@ TEST_F(BadInput, QueryFieldsAndTheNewCalls) {
   const float nan_rect[4] = {300, kNaN, 500, 400};
   expect_error(rp_select_rect(scene, &camera, nan_rect, RP_SELECT_TOUCHING, nullptr, ids, 2, &count),
                RP_ERROR_INVALID_ARGUMENT, "rect[1] is nan");
-  expect_error(rp_select_rect(scene, &camera, rect, static_cast<rp_select_mode>(7), nullptr, ids, 2, &count),
-               RP_ERROR_INVALID_ARGUMENT, "mode is 7");
+  // A mode of 7 as a C caller passes it (an int): in C++, an rp_select_mode holding 7 is undefined.
+  using SelectWithIntMode =
+      rp_result (*)(rp_scene, const rp_camera*, const float*, int, const rp_query*, rp_id*, size_t, size_t*);
+  const auto select_int = reinterpret_cast<SelectWithIntMode>(&rp_select_rect);
+  expect_error(select_int(scene, &camera, rect, 7, nullptr, ids, 2, &count), RP_ERROR_INVALID_ARGUMENT, "mode is 7");
   expect_error(rp_select_rect(scene, &bad_camera, rect, RP_SELECT_TOUCHING, nullptr, ids, 2, &count),
                RP_ERROR_INVALID_ARGUMENT, "viewport");
   expect_error(rp_select_rect(scene, &camera, rect, RP_SELECT_ENCLOSED, &flags, ids, 2, &count),

@@ -80,6 +80,8 @@ int main(void) {
   check(rp_select_rect(scene, &camera, rect, RP_SELECT_TOUCHING, NULL, selected, 4, &count) == RP_OK && count == 1 &&
             selected[0] == 11,
         "rp_select_rect");
+  check(rp_select_rect(scene, &camera, rect, (rp_select_mode)7, NULL, selected, 4, &count) == RP_ERROR_INVALID_ARGUMENT,
+        "an unknown marquee mode is refused");
   printf("c99 consumer: %s (raypick %u, %s)\n", failures ? "FAILED" : "ok", (unsigned)rp_version(),
          rp_result_string(RP_OK));
   rp_scene_destroy(scene);

@@ -10,6 +10,7 @@
 
 #include <glm/gtc/quaternion.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -188,5 +189,55 @@ TEST(RaypickRender, IdImageMatchesRpPickThroughTheFilesCamera) {
   EXPECT_NE(status, 0);
   EXPECT_NE(run(scene_path + " --output " + ids_png + " --size 0x5", status).find("--size must be"), std::string::npos);
   EXPECT_NE(status, 0);
+  std::filesystem::remove_all(dir);
+}
+
+// glTF nodes take masks and ignore lists like any object: the demo scene's ground (node 0) is
+// left out of picks and marquees by a mask or by an ignore list.
+TEST(GltfNodes, TakeMasksAndIgnoreLists) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("raypick-gltf-mask-test-" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "demo.gltf").string();
+  write_demo(path);
+  Context context;
+  Scene scene(context);
+  const rp_gltf_desc desc = {100, 0};
+  ASSERT_EQ(rp_scene_add_gltf(scene, path.c_str(), &desc, nullptr), RP_OK) << rp_last_error();
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  const glm::mat4 world = glm::translate(glm::mat4(1), glm::vec3(0, 6, 14)) *
+                          glm::mat4_cast(glm::angleAxis(kCameraPitch, glm::vec3(1, 0, 0)));
+  const rp_camera camera = make_camera(glm::inverse(world), glm::perspective(0.8f, 2.0f, 0.1f, 100.0f), 200, 100);
+  std::vector<float> xy;
+  for (int j = 0; j < 100; j += 2)
+    for (int i = 0; i < 200; i += 2) xy.insert(xy.end(), {i + 0.5f, j + 0.5f});
+  auto ground_seen = [&](const rp_query* query) {
+    std::vector<rp_id> ids(xy.size() / 2);
+    EXPECT_EQ(rp_pick_ids(scene, &camera, xy.data(), ids.size(), ids.data(), query), RP_OK);
+    return std::count(ids.begin(), ids.end(), rp_id(100));
+  };
+  auto ground_selected = [&](const rp_query* query) {
+    const float rect[4] = {0, 0, 200, 100};
+    rp_id ids[16];
+    size_t count = 0;
+    EXPECT_EQ(rp_select_rect(scene, &camera, rect, RP_SELECT_TOUCHING, query, ids, 16, &count), RP_OK);
+    return std::find(ids, ids + std::min<size_t>(count, 16), rp_id(100)) != ids + std::min<size_t>(count, 16);
+  };
+  EXPECT_GT(ground_seen(nullptr), 1000);
+  EXPECT_TRUE(ground_selected(nullptr));
+  ASSERT_EQ(rp_scene_set_mask(scene, 100, 2), RP_OK);
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  rp_query query{};
+  query.mask = 1;
+  EXPECT_EQ(ground_seen(&query), 0);
+  EXPECT_FALSE(ground_selected(&query));
+  query.mask = 2;
+  EXPECT_GT(ground_seen(&query), 1000);
+  const rp_id ground = 100;
+  query = rp_query{};
+  query.ignore = &ground;
+  query.ignore_count = 1;
+  EXPECT_EQ(ground_seen(&query), 0);
+  EXPECT_FALSE(ground_selected(&query));
   std::filesystem::remove_all(dir);
 }
