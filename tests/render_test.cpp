@@ -109,10 +109,11 @@ int write_demo(const std::string& path, bool with_camera = true) {
   return 10;
 }
 
+// The program's output, stdout and stderr, after a newline (so that a line can be found whole).
 std::string run(const std::string& arguments, int& status) {
   const std::string command = std::string(RAYPICK_RENDER) + " " + arguments + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
-  std::string out;
+  std::string out = "\n";
   char line[512];
   while (pipe && std::fgets(line, sizeof line, pipe)) out += line;
   status = pipe ? pclose(pipe) : -1;
@@ -172,8 +173,10 @@ TEST(RaypickRender, IdImageMatchesRpPickThroughTheFilesCamera) {
   // Without a camera in the file: a view framing the scene's bounds sees every object; and --eye/--target.
   const std::string uncamera = (dir / "render-demo-no-camera.gltf").string();
   write_demo(uncamera, false);
-  EXPECT_EQ(run(uncamera + " --output " + ids_png + " --size 320x180", status),
-            std::to_string(objects) + " distinct objects visible\n");
+  // (found in the output, not equal to it: a sanitizer may add notes of its own)
+  EXPECT_NE(run(uncamera + " --output " + ids_png + " --size 320x180", status)
+                .find("\n" + std::to_string(objects) + " distinct objects visible\n"),
+            std::string::npos);
   EXPECT_EQ(status, 0);
   EXPECT_NE(run(scene_path + " --output " + ids_png + " --eye 0,20,0.1 --target 0,0,0 --size 64x64", status)
                 .find(" distinct objects visible"),
