@@ -29,6 +29,7 @@ inc = include_directories('include')
 
 raypick_sources = files(
   'src/api.cpp',
+  'src/api_queries.cpp',
   'src/batch.cpp',
   'src/camera.cpp',
   'src/context.cpp',

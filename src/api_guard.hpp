@@ -1,0 +1,70 @@
+// What every C entry point shares: running its body with every exception turned into an
+// rp_result and a message, and the checks of handles and arrays.
+#pragma once
+
+#include <raypick/raypick.h>
+
+#include "error.hpp"
+
+#include <cstdint>
+#include <exception>
+#include <new>
+#include <stdexcept>
+#include <string>
+
+namespace rp::api {
+
+// Runs body; on any exception, reports it prefixed with the function's name.
+template <class Body>
+inline rp_result guarded(const char* function, Body&& body) noexcept {
+  try {
+    body();
+    return RP_OK;
+  } catch (const rp::Error& error) {
+    try {
+      rp::report_error(error.code, std::string(function) + ": " + error.message);
+    } catch (...) {
+    }
+    return error.code;
+  } catch (const std::bad_alloc&) {
+    try {
+      rp::report_error(RP_ERROR_OUT_OF_MEMORY, std::string(function) + ": out of memory");
+    } catch (...) {
+    }
+    return RP_ERROR_OUT_OF_MEMORY;
+  } catch (const std::length_error&) {  // a container asked for more than it can address
+    try {
+      rp::report_error(RP_ERROR_OUT_OF_MEMORY, std::string(function) + ": out of memory (more than can be addressed)");
+    } catch (...) {
+    }
+    return RP_ERROR_OUT_OF_MEMORY;
+  } catch (const std::exception& error) {
+    try {
+      rp::report_error(RP_ERROR_INTERNAL, std::string(function) + ": internal error: " + error.what());
+    } catch (...) {
+    }
+    return RP_ERROR_INTERNAL;
+  } catch (...) {
+    try {
+      rp::report_error(RP_ERROR_INTERNAL, std::string(function) + ": internal error");
+    } catch (...) {
+    }
+    return RP_ERROR_INTERNAL;
+  }
+}
+
+inline void require(const void* pointer, const char* name) {
+  if (!pointer) rp::fail(RP_ERROR_INVALID_ARGUMENT, std::string(name) + " is NULL");
+}
+
+// An array may be NULL only when it is empty, and its size in bytes must fit a size_t.
+inline void require_array(const void* pointer, size_t count, size_t element_size, const char* name) {
+  if (!pointer && count > 0)
+    rp::fail(RP_ERROR_INVALID_ARGUMENT, std::string(name) + " is NULL but count is " + std::to_string(count));
+  if (count > SIZE_MAX / element_size)
+    rp::fail(RP_ERROR_INVALID_ARGUMENT, std::string(name) + ": count " + std::to_string(count) + " of " +
+                                            std::to_string(element_size) +
+                                            "-byte elements overflows the address space");
+}
+
+}  // namespace rp::api
