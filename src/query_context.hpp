@@ -41,7 +41,7 @@ struct QueryContext {
   RTCIntersectContext embree;  // first: Embree hands &embree back to the callbacks
   const Snapshot* snapshot;
   const QueryOptions* filter;  // null when the query filters nothing
-  HitCollector* collector;     // null: the nearest hit only (single rays only otherwise)
+  HitCollector* collector;     // null: the nearest hit only; else every hit is collected (single rays only)
 };
 
 // A context for tracing `snapshot` with `options`; collector may be null.
