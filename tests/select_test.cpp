@@ -257,6 +257,12 @@ Verdict judge_solid(const ClipReference& ref, const Solid& s, const dvec3& frust
                     const std::function<bool(const dvec3&)>& in_solid) {
   Verdict v{false, true};
   for (const dvec3& p : s.vertices) v.enclosed &= ref.inside(p);
+  // All of the solid is in its vertices' hull: wholly beyond one plane, it touches nothing.
+  for (const glm::dvec4& plane : ref.planes) {
+    bool beyond = true;
+    for (size_t k = 0; k < s.vertices.size() && beyond; ++k) beyond = glm::dot(plane, ref.clip(s.vertices[k])) < 0;
+    if (beyond) return Verdict{false, false};
+  }
   for (const auto& t : s.triangles)
     if (ref.polygon_touches({s.vertices[t[0]], s.vertices[t[1]], s.vertices[t[2]]})) {
       v.touching = true;
