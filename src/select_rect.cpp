@@ -29,11 +29,8 @@ std::vector<rp_id> select_visible(const Scene& scene, const Camera& camera, doub
   if (columns * rows > kMaxVisiblePixels)
     fail(RP_ERROR_INVALID_ARGUMENT, "the rectangle spans " + show(columns) + " x " + show(rows) +
                                         " pixel centres; RP_SELECT_VISIBLE takes at most 67108864");
-  QueryOptions exact;
-  exact.limit = options.limit;
-  exact.mask = options.mask;
-  exact.cull_back_faces = options.cull_back_faces;
-  exact.ignore = options.ignore;
+  QueryOptions exact = options;  // the pixel centres' own hits, not what lies near them
+  exact.pick_radius = 0.0f;
   const size_t total = static_cast<size_t>(columns * rows), width = static_cast<size_t>(columns);
   std::vector<rp_id> seen, ids;
   std::vector<float> xy;

@@ -16,12 +16,6 @@
 using namespace rptest;
 using ::testing::HasSubstr;
 
-namespace {
-
-std::vector<float> floats(const glm::mat4& m) { return std::vector<float>(glm::value_ptr(m), glm::value_ptr(m) + 16); }
-
-}  // namespace
-
 TEST(Instances, HandWorkedBoxScaledAndMoved) {
   Context context;
   Scene scene(context);

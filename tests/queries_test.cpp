@@ -11,11 +11,6 @@ using namespace rptest;
 
 namespace {
 
-std::vector<float> floats16(const glm::mat4& m) {
-  const float* p = glm::value_ptr(m);
-  return std::vector<float>(p, p + 16);
-}
-
 // A quad (two triangles) in the plane z = z0, counter-clockwise seen from +z unless flipped.
 struct Quad {
   float vertices[12];
@@ -60,7 +55,7 @@ struct Column {
     EXPECT_EQ(rp_prototype_add_spheres(prototype, &part0, 1), RP_OK);
     EXPECT_EQ(rp_prototype_add_aabbs(prototype, &part1, 1), RP_OK);
     EXPECT_EQ(rp_prototype_commit(prototype), RP_OK);
-    EXPECT_EQ(rp_scene_add_instance(scene, prototype, floats16(glm::translate(glm::mat4(1), {0, 0, -15})).data(), 4),
+    EXPECT_EQ(rp_scene_add_instance(scene, prototype, floats(glm::translate(glm::mat4(1), {0, 0, -15})).data(), 4),
               RP_OK);
     EXPECT_EQ(rp_scene_commit(scene), RP_OK);
   }
@@ -99,7 +94,6 @@ TEST(Masks, SelectLayersFromTheNextCommitOn) {
   EXPECT_EQ(c.pick_id(&query), 2u);
   // The same through world rays and a large (sorted, packet-traced) batch.
   EXPECT_EQ(intersect_one(c.scene, {0, 0, 5}, {0, 0, -1}, 0, INFINITY, &query).id, 2u);
-  const std::vector<float> xy(2000, 0.0f);
   std::vector<float> clicks;
   for (int i = 0; i < 1000; ++i) clicks.insert(clicks.end(), {400.0f + (i % 10) * 0.1f, 300.0f});
   for (const rp_hit& hit : pick_batch(c.scene, c.camera, clicks, &query)) EXPECT_EQ(hit.id, 2u);
@@ -183,8 +177,8 @@ TEST(CullBackFaces, MirroredInstancesKeepTheirFrontFaces) {
   const glm::mat4 at = glm::translate(glm::mat4(1), {0, 0, -5});
   const glm::mat4 mirrored = glm::scale(at, {-1, 1, 1});  // determinant -1
   const glm::mat4 turned = glm::rotate(glm::translate(glm::mat4(1), {5, 0, -5}), glm::radians(180.0f), {0, 1, 0});
-  ASSERT_EQ(rp_scene_add_instance(scene, prototype, floats16(mirrored).data(), 1), RP_OK);
-  ASSERT_EQ(rp_scene_add_instance(scene, prototype, floats16(turned).data(), 2), RP_OK);
+  ASSERT_EQ(rp_scene_add_instance(scene, prototype, floats(mirrored).data(), 1), RP_OK);
+  ASSERT_EQ(rp_scene_add_instance(scene, prototype, floats(turned).data(), 2), RP_OK);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   rp_query cull{};
   cull.flags = RP_QUERY_CULL_BACK_FACES;

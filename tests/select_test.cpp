@@ -27,11 +27,6 @@ std::vector<rp_id> select(rp_scene scene, const rp_camera& camera, const float r
   return ids;
 }
 
-std::vector<float> floats16(const glm::mat4& m) {
-  const float* p = glm::value_ptr(m);
-  return std::vector<float>(p, p + 16);
-}
-
 }  // namespace
 
 // A camera at the origin looking down -z (60 degrees over 600 px: 519.6 px per unit at distance
@@ -128,15 +123,15 @@ TEST(SelectRect, InstancesThroughTheirTransforms) {
   // 20: it reaches x = 3.5, into the frustum (|x| <= 3.849); unstretched it would not.
   const glm::mat4 stretched = glm::scale(glm::translate(glm::mat4(1), {7.5f, 0, -20}), {4, 1, 1});
   const glm::mat4 plain = glm::translate(glm::mat4(1), {0, 5.5f, -20});
-  ASSERT_EQ(rp_scene_add_instance(scene, prototype, floats16(stretched).data(), 1), RP_OK);
-  ASSERT_EQ(rp_scene_add_instance(scene, prototype, floats16(plain).data(), 2), RP_OK);
+  ASSERT_EQ(rp_scene_add_instance(scene, prototype, floats(stretched).data(), 1), RP_OK);
+  ASSERT_EQ(rp_scene_add_instance(scene, prototype, floats(plain).data(), 2), RP_OK);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   const rp_camera camera = look_at_camera({0, 0, 0}, {0, 0, -1});
   const float rect[4] = {300, 200, 500, 400};
   EXPECT_EQ(select(scene, camera, rect, RP_SELECT_TOUCHING), (std::vector<rp_id>{1}));
   const float wide[4] = {0, 0, 800, 600};
   EXPECT_EQ(select(scene, camera, wide, RP_SELECT_ENCLOSED), (std::vector<rp_id>{1, 2}));
-  ASSERT_EQ(rp_scene_set_transform(scene, 1, floats16(glm::translate(stretched, {0.2f, 0, 0})).data()), RP_OK);
+  ASSERT_EQ(rp_scene_set_transform(scene, 1, floats(glm::translate(stretched, {0.2f, 0, 0})).data()), RP_OK);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   EXPECT_TRUE(select(scene, camera, rect, RP_SELECT_TOUCHING).empty()) << "moved out by 0.8";
 }
@@ -305,7 +300,7 @@ TEST(SelectRect, EachModeAgreesWithTheClipSpaceReference) {
       m = glm::scale(
           m, glm::vec3(0.5 + 2 * unit(rng), 0.5 + 2 * unit(rng), (i % 4 == 0 ? -1 : 1) * (0.5 + 2 * unit(rng))));
       placed.push_back(m);
-      ASSERT_EQ(rp_scene_add_instance(scene, prototype, floats16(m).data(), 1000 + i), RP_OK);
+      ASSERT_EQ(rp_scene_add_instance(scene, prototype, floats(m).data(), 1000 + i), RP_OK);
     }
     ASSERT_EQ(rp_scene_commit(scene), RP_OK);
     const Reference reference(scenery);
@@ -317,12 +312,10 @@ TEST(SelectRect, EachModeAgreesWithTheClipSpaceReference) {
       const double r[4] = {rect[0], rect[1], rect[2], rect[3]};
       const ClipReference shrunk(camera, r, -0.01), grown(camera, r, 0.01);
       // A point of the frustum: the rectangle's centre, halfway into the depth range.
-      const glm::dmat4 clip_to_world = glm::inverse(shrunk.world_to_clip);
       dvec3 o, d;
       double tmax;
       reference_camera_ray(camera, 0.5 * (r[0] + r[2]), 0.5 * (r[1] + r[3]), o, d, tmax);
       const dvec3 frustum_point = o + d * std::min(tmax * 0.5, 50.0);
-      (void)clip_to_world;
       std::set<rp_id> expect[2], allow[2];  // allow: decided or not, the object may be selected
       auto consider = [&](rp_id id, const std::vector<Solid>& inner, const std::vector<Solid>& outer,
                           const std::function<bool(const dvec3&)>& in_solid) {

@@ -159,6 +159,11 @@ class JoinOnExit {
   std::atomic<bool>* stop_;
 };
 
+// A matrix as the 16 floats (column-major) raypick takes.
+inline std::vector<float> floats(const glm::mat4& m) {
+  return std::vector<float>(glm::value_ptr(m), glm::value_ptr(m) + 16);
+}
+
 inline glm::vec3 vec(const float* v) { return glm::vec3(v[0], v[1], v[2]); }
 
 inline bool same_hit_bits(const rp_hit& a, const rp_hit& b) { return std::memcmp(&a, &b, sizeof a) == 0; }
