@@ -105,6 +105,20 @@ pkg.generate(raypick_lib,
   description: 'Batches of screen-space mouse picks answered with Intel Embree',
   subdirs: [])
 
+# The CMake package (src/cmake): find_package(raypick 0.2 CONFIG) against the installed tree.
+cmake = import('cmake')
+cmake_conf = configuration_data()
+cmake_conf.set('RAYPICK_LIBDIR', get_option('libdir'))
+cmake_conf.set('RAYPICK_INCLUDEDIR', get_option('includedir'))
+cmake_conf.set('RAYPICK_LIBRARY', 'libraypick.so.' + soversion)
+cmake.configure_package_config_file(name: 'raypick',
+  input: 'src/cmake/raypickConfig.cmake.in',
+  configuration: cmake_conf)
+# 0.x: a new minor version may break the API, so only the same minor version matches.
+cmake.write_basic_package_version_file(name: 'raypick',
+  version: meson.project_version(),
+  compatibility: 'SameMinorVersion')
+
 raypick_dep = declare_dependency(link_with: raypick_lib, include_directories: inc)
 
 # An ID image of a glTF scene from rp_pick at every pixel centre (src/render).
