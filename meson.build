@@ -88,44 +88,59 @@ raypick_core = static_library('raypick_core', raypick_sources,
   install: false)
 
 symbol_map = meson.current_source_dir() / 'src' / 'raypick.map'
-raypick_lib = shared_library('raypick',
-  link_whole: raypick_core,
-  dependencies: raypick_deps,
-  link_args: ['-Wl,--version-script=' + symbol_map],
-  link_depends: symbol_map,
-  version: meson.project_version(),
-  soversion: soversion,
-  install: true)
+if get_option('python')
+  # pip install . (meson-python, pyproject.toml): the library goes inside the Python package,
+  # unversioned (a wheel holds no symlinks), where src/python/raypick loads it with ctypes.
+  py = import('python').find_installation(pure: false)
+  raypick_lib = shared_library('raypick',
+    link_whole: raypick_core,
+    dependencies: raypick_deps,
+    link_args: ['-Wl,--version-script=' + symbol_map],
+    link_depends: symbol_map,
+    install: true,
+    install_dir: py.get_install_dir() / 'raypick')
+  subdir('src/python/raypick')
+  raypick_dep = declare_dependency(link_with: raypick_lib, include_directories: inc)
+else
+  raypick_lib = shared_library('raypick',
+    link_whole: raypick_core,
+    dependencies: raypick_deps,
+    link_args: ['-Wl,--version-script=' + symbol_map],
+    link_depends: symbol_map,
+    version: meson.project_version(),
+    soversion: soversion,
+    install: true)
 
-install_headers('include/raypick/raypick.h', subdir: 'raypick')
+  install_headers('include/raypick/raypick.h', subdir: 'raypick')
 
-pkg = import('pkgconfig')
-pkg.generate(raypick_lib,
-  name: 'raypick',
-  description: 'Batches of screen-space mouse picks answered with Intel Embree',
-  subdirs: [])
+  pkg = import('pkgconfig')
+  pkg.generate(raypick_lib,
+    name: 'raypick',
+    description: 'Batches of screen-space mouse picks answered with Intel Embree',
+    subdirs: [])
 
-# The CMake package (src/cmake): find_package(raypick 0.2 CONFIG) against the installed tree.
-cmake = import('cmake')
-cmake_conf = configuration_data()
-cmake_conf.set('RAYPICK_LIBDIR', get_option('libdir'))
-cmake_conf.set('RAYPICK_INCLUDEDIR', get_option('includedir'))
-cmake_conf.set('RAYPICK_LIBRARY', 'libraypick.so.' + soversion)
-cmake.configure_package_config_file(name: 'raypick',
-  input: 'src/cmake/raypickConfig.cmake.in',
-  configuration: cmake_conf)
-# 0.x: a new minor version may break the API, so only the same minor version matches.
-cmake.write_basic_package_version_file(name: 'raypick',
-  version: meson.project_version(),
-  compatibility: 'SameMinorVersion')
+  # The CMake package (src/cmake): find_package(raypick 0.2 CONFIG) against the installed tree.
+  cmake = import('cmake')
+  cmake_conf = configuration_data()
+  cmake_conf.set('RAYPICK_LIBDIR', get_option('libdir'))
+  cmake_conf.set('RAYPICK_INCLUDEDIR', get_option('includedir'))
+  cmake_conf.set('RAYPICK_LIBRARY', 'libraypick.so.' + soversion)
+  cmake.configure_package_config_file(name: 'raypick',
+    input: 'src/cmake/raypickConfig.cmake.in',
+    configuration: cmake_conf)
+  # 0.x: a new minor version may break the API, so only the same minor version matches.
+  cmake.write_basic_package_version_file(name: 'raypick',
+    version: meson.project_version(),
+    compatibility: 'SameMinorVersion')
 
-raypick_dep = declare_dependency(link_with: raypick_lib, include_directories: inc)
+  raypick_dep = declare_dependency(link_with: raypick_lib, include_directories: inc)
 
-# An ID image of a glTF scene from rp_pick at every pixel centre (src/render).
-raypick_render = executable('raypick-render', 'src/render/raypick_render.cpp',
-  dependencies: [raypick_dep, glm_dep, json_dep],
-  link_with: tinygltf_impl,
-  install: true)
+  # An ID image of a glTF scene from rp_pick at every pixel centre (src/render).
+  raypick_render = executable('raypick-render', 'src/render/raypick_render.cpp',
+    dependencies: [raypick_dep, glm_dep, json_dep],
+    link_with: tinygltf_impl,
+    install: true)
+endif
 meson.override_dependency('raypick', raypick_dep)
 
 if get_option('tests')

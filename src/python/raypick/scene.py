@@ -1,0 +1,336 @@
+"""raypick.Context, Scene and Prototype: handles over libraypick's, closed explicitly or by `with`."""
+import collections
+import ctypes
+import math
+import os
+
+import numpy as np
+
+from . import _native, arrays
+from .camera import Camera, _check_camera
+from .errors import check
+
+CULL_BACK_FACES = 1
+HIT_INVALID_INPUT = 1
+HIT_NEAR = 2
+PLANE_MISS = 4
+SELECT_TOUCHING, SELECT_ENCLOSED, SELECT_VISIBLE = 0, 1, 2
+_select_modes = {"touching": SELECT_TOUCHING, "enclosed": SELECT_ENCLOSED, "visible": SELECT_VISIBLE}
+
+GltfInfo = collections.namedtuple("GltfInfo", "instance_count mesh_count triangle_count skipped_primitives")
+
+
+class _Handle:
+    """A libraypick handle destroyed once, by close(), `with` or garbage collection."""
+
+    _destroy = None
+
+    def __init__(self, handle):
+        self._handle = handle
+
+    @property
+    def handle(self):
+        if not self._handle:
+            raise ValueError(f"this raypick.{type(self).__name__} is closed")
+        return self._handle
+
+    def close(self):
+        handle, self._handle = self._handle, None
+        if handle:
+            type(self)._destroy(handle)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __del__(self):
+        if getattr(self, "_handle", None):
+            self.close()
+
+
+class Context(_Handle):
+    """The Embree device and worker threads (threads=0: every hardware thread). embree_config is
+    appended to Embree's device config, e.g. "isa=avx2"."""
+
+    _destroy = staticmethod(_native.lib.rp_context_destroy)
+
+    def __init__(self, threads=0, embree_config=None, memory_limit=0):
+        desc = _native.ContextDesc(int(threads), embree_config.encode() if embree_config else None, int(memory_limit))
+        handle = ctypes.c_void_p()
+        check(_native.lib.rp_context_create(ctypes.byref(desc), ctypes.byref(handle)))
+        super().__init__(handle.value)
+
+    def scene(self):
+        return Scene(self)
+
+    def prototype(self):
+        return Prototype(self)
+
+    @property
+    def info(self):
+        """(thread_count, isa, memory_limit) the context runs with."""
+        out = _native.ContextInfo()
+        check(_native.lib.rp_context_get_info(self.handle, ctypes.byref(out)))
+        return {"thread_count": out.thread_count, "isa": out.isa.decode(), "memory_limit": out.memory_limit}
+
+    @property
+    def memory_usage(self):
+        out = ctypes.c_size_t()
+        check(_native.lib.rp_context_memory_usage(self.handle, ctypes.byref(out)))
+        return out.value
+
+
+def _spheres(centers, radii, ids):
+    centers = arrays.values("centers", centers, np.float32, (3,))
+    packed = np.empty(centers.shape[0], dtype=_native.SPHERE_DTYPE)
+    packed["center"] = centers
+    packed["radius"] = arrays.values("radii", radii, np.float32, (), len(packed))
+    packed["id"] = arrays.ids("ids", ids, len(packed))
+    return packed
+
+
+def _aabbs(mins, maxs, ids):
+    mins = arrays.values("mins", mins, np.float32, (3,))
+    packed = np.empty(mins.shape[0], dtype=_native.AABB_DTYPE)
+    packed["min"] = mins
+    packed["max"] = arrays.values("maxs", maxs, np.float32, (3,), len(packed))
+    packed["id"] = arrays.ids("ids", ids, len(packed))
+    return packed
+
+
+def _obbs(centers, half_extents, rotations, ids):
+    centers = arrays.values("centers", centers, np.float32, (3,))
+    packed = np.empty(centers.shape[0], dtype=_native.OBB_DTYPE)
+    packed["center"] = centers
+    packed["half_extents"] = arrays.values("half_extents", half_extents, np.float32, (3,), len(packed))
+    packed["rotation"] = arrays.values("rotations", rotations, np.float32, (4,), len(packed))
+    packed["id"] = arrays.ids("ids", ids, len(packed))
+    return packed
+
+
+class _Geometry(_Handle):
+    """Adds shared by scenes and prototypes; each add is atomic, as in C. Shapes are packed into
+    the C structs (one copy); mesh arrays are read in place."""
+
+    _add_spheres = _add_aabbs = _add_obbs = _add_mesh = None
+
+    def add_spheres(self, centers, radii, ids):
+        packed = _spheres(centers, radii, ids)
+        check(type(self)._add_spheres(self.handle, packed.ctypes.data, len(packed)))
+
+    def add_aabbs(self, mins, maxs, ids):
+        packed = _aabbs(mins, maxs, ids)
+        check(type(self)._add_aabbs(self.handle, packed.ctypes.data, len(packed)))
+
+    def add_obbs(self, centers, half_extents, rotations, ids):
+        """rotations are quaternions (x, y, z, w), world from box."""
+        packed = _obbs(centers, half_extents, rotations, ids)
+        check(type(self)._add_obbs(self.handle, packed.ctypes.data, len(packed)))
+
+    def add_mesh(self, vertices, triangles, id):
+        """vertices (V, 3) float32 and triangles (T, 3) uint32, both C-contiguous; read in place."""
+        vertices = arrays.exact("vertices", vertices, np.float32, (3,))
+        triangles = arrays.exact("triangles", triangles, np.uint32, (3,))
+        mesh = _native.Mesh(vertices.ctypes.data, vertices.shape[0], 12, triangles.ctypes.data, triangles.shape[0],
+                            _id("id", id))
+        check(type(self)._add_mesh(self.handle, ctypes.byref(mesh)))
+
+
+class Prototype(_Geometry):
+    """Geometry defined once and placed many times with Scene.add_instance."""
+
+    _destroy = staticmethod(_native.lib.rp_prototype_destroy)
+    _add_spheres = staticmethod(_native.lib.rp_prototype_add_spheres)
+    _add_aabbs = staticmethod(_native.lib.rp_prototype_add_aabbs)
+    _add_obbs = staticmethod(_native.lib.rp_prototype_add_obbs)
+    _add_mesh = staticmethod(_native.lib.rp_prototype_add_mesh)
+
+    def __init__(self, context):
+        handle = ctypes.c_void_p()
+        check(_native.lib.rp_prototype_create(context.handle, ctypes.byref(handle)))
+        super().__init__(handle.value)
+        self.context = context
+
+    def commit(self):
+        check(_native.lib.rp_prototype_commit(self.handle))
+
+
+class Scene(_Geometry):
+    """What is picked. Adds, moves and removals take effect at commit(); queries may run from
+    several Python threads at once (ctypes releases the GIL during each call)."""
+
+    _destroy = staticmethod(_native.lib.rp_scene_destroy)
+    _add_spheres = staticmethod(_native.lib.rp_scene_add_spheres)
+    _add_aabbs = staticmethod(_native.lib.rp_scene_add_aabbs)
+    _add_obbs = staticmethod(_native.lib.rp_scene_add_obbs)
+    _add_mesh = staticmethod(_native.lib.rp_scene_add_mesh)
+
+    def __init__(self, context):
+        handle = ctypes.c_void_p()
+        check(_native.lib.rp_scene_create(context.handle, ctypes.byref(handle)))
+        super().__init__(handle.value)
+        self.context = context  # kept alive while the scene is
+
+    def add_gltf(self, path, base_id=0):
+        """Adds a .gltf or .glb file's default scene; node i gets id base_id + i."""
+        desc = _native.GltfDesc(_id("base_id", base_id), 0)
+        info = _native.GltfInfoStruct()
+        check(_native.lib.rp_scene_add_gltf(self.handle, os.fsencode(path), ctypes.byref(desc), ctypes.byref(info)))
+        return GltfInfo(info.instance_count, info.mesh_count, info.triangle_count, info.skipped_primitives)
+
+    def add_instance(self, prototype, transform, id):
+        if not isinstance(prototype, Prototype):
+            raise TypeError(f"prototype must be a raypick.Prototype, got {type(prototype).__name__}")
+        matrix = arrays.matrix4("transform", transform)
+        check(_native.lib.rp_scene_add_instance(self.handle, prototype.handle, matrix.ctypes.data, _id("id", id)))
+
+    def commit(self):
+        check(_native.lib.rp_scene_commit(self.handle))
+
+    def set_transform(self, id, transform):
+        matrix = arrays.matrix4("transform", transform)
+        check(_native.lib.rp_scene_set_transform(self.handle, _id("id", id), matrix.ctypes.data))
+
+    def update_spheres(self, centers, radii, ids):
+        packed = _spheres(centers, radii, ids)
+        check(_native.lib.rp_scene_update_spheres(self.handle, packed.ctypes.data, len(packed)))
+
+    def update_aabbs(self, mins, maxs, ids):
+        packed = _aabbs(mins, maxs, ids)
+        check(_native.lib.rp_scene_update_aabbs(self.handle, packed.ctypes.data, len(packed)))
+
+    def update_obbs(self, centers, half_extents, rotations, ids):
+        packed = _obbs(centers, half_extents, rotations, ids)
+        check(_native.lib.rp_scene_update_obbs(self.handle, packed.ctypes.data, len(packed)))
+
+    def set_enabled(self, id, enabled):
+        check(_native.lib.rp_scene_set_enabled(self.handle, _id("id", id), 1 if enabled else 0))
+
+    def set_mask(self, id, mask):
+        check(_native.lib.rp_scene_set_mask(self.handle, _id("id", id), _uint32("mask", mask)))
+
+    def remove(self, id):
+        check(_native.lib.rp_scene_remove(self.handle, _id("id", id)))
+
+    # ---- queries: each takes the rp_query fields as keywords ----
+
+    def pick(self, camera, xy, max_distance=0.0, **query):
+        """Nearest hit per click: xy (N, 2) float32 pixels; returns (N,) HIT_DTYPE."""
+        _check_camera(camera)
+        xy = arrays.exact("xy", xy, np.float32, (2,))
+        hits = np.empty(xy.shape[0], dtype=_native.HIT_DTYPE)
+        q, _ignore = _query(max_distance, **query)
+        check(_native.lib.rp_pick(self.handle, ctypes.byref(camera._struct), xy.ctypes.data, xy.shape[0],
+                                  hits.ctypes.data, ctypes.byref(q)))
+        return hits
+
+    def pick_ids(self, camera, xy, max_distance=0.0, **query):
+        """rp_pick's ids only: (N,) uint64, INVALID_ID on a miss."""
+        _check_camera(camera)
+        xy = arrays.exact("xy", xy, np.float32, (2,))
+        ids = np.empty(xy.shape[0], dtype=np.uint64)
+        q, _ignore = _query(max_distance, **query)
+        check(_native.lib.rp_pick_ids(self.handle, ctypes.byref(camera._struct), xy.ctypes.data, xy.shape[0],
+                                      ids.ctypes.data, ctypes.byref(q)))
+        return ids
+
+    def pick_all(self, camera, xy, max_hits, max_distance=0.0, **query):
+        """The max_hits nearest distinct objects per click: (N, max_hits) HIT_DTYPE, misses last."""
+        _check_camera(camera)
+        xy = arrays.exact("xy", xy, np.float32, (2,))
+        max_hits = _count("max_hits", max_hits)
+        hits = np.empty((xy.shape[0], max_hits), dtype=_native.HIT_DTYPE)
+        q, _ignore = _query(max_distance, **query)
+        check(_native.lib.rp_pick_all(self.handle, ctypes.byref(camera._struct), xy.ctypes.data, xy.shape[0],
+                                      max_hits, hits.ctypes.data, ctypes.byref(q)))
+        return hits
+
+    def intersect(self, origins, directions, tmin=0.0, tmax=math.inf, max_distance=0.0, **query):
+        """Nearest hit per world ray: origins and directions (N, 3); tmin, tmax scalars or (N,)."""
+        rays = _rays(origins, directions, tmin, tmax)
+        hits = np.empty(rays.shape[0], dtype=_native.HIT_DTYPE)
+        q, _ignore = _query(max_distance, **query)
+        check(_native.lib.rp_intersect(self.handle, rays.ctypes.data, rays.shape[0], hits.ctypes.data, ctypes.byref(q)))
+        return hits
+
+    def intersect_all(self, origins, directions, max_hits, tmin=0.0, tmax=math.inf, max_distance=0.0, **query):
+        rays = _rays(origins, directions, tmin, tmax)
+        max_hits = _count("max_hits", max_hits)
+        hits = np.empty((rays.shape[0], max_hits), dtype=_native.HIT_DTYPE)
+        q, _ignore = _query(max_distance, **query)
+        check(_native.lib.rp_intersect_all(self.handle, rays.ctypes.data, rays.shape[0], max_hits, hits.ctypes.data,
+                                           ctypes.byref(q)))
+        return hits
+
+    def select_rect(self, camera, rect, mode="touching", **query):
+        """Ids (ascending, uint64) of the objects in the rectangle's frustum: rect (x0, y0, x1, y1);
+        mode "touching", "enclosed" or "visible" (or SELECT_*)."""
+        _check_camera(camera)
+        rect = arrays.vector("rect", rect, 4).astype(np.float32)
+        if isinstance(mode, str):
+            if mode not in _select_modes:
+                raise ValueError(f"mode must be one of {sorted(_select_modes)}, got {mode!r}")
+            mode = _select_modes[mode]
+        q, _ignore = _query(0.0, **query)
+        count = ctypes.c_size_t()
+        args = (self.handle, ctypes.byref(camera._struct), rect.ctypes.data, int(mode), ctypes.byref(q))
+        check(_native.lib.rp_select_rect(*args, None, 0, ctypes.byref(count)))
+        while True:
+            ids = np.empty(count.value, dtype=np.uint64)
+            capacity = count.value
+            check(_native.lib.rp_select_rect(*args, ids.ctypes.data if capacity else None, capacity,
+                                             ctypes.byref(count)))
+            if count.value <= capacity:
+                return ids[: count.value]
+
+
+def _rays(origins, directions, tmin, tmax):
+    origins = arrays.values("origins", origins, np.float32, (3,))
+    n = origins.shape[0]
+    rays = np.empty(n, dtype=_native.RAY_DTYPE)
+    rays["origin"] = origins
+    rays["direction"] = arrays.values("directions", directions, np.float32, (3,), n)
+    for name, value in (("tmin", tmin), ("tmax", tmax)):
+        value = np.asarray(value)
+        rays[name] = value if value.ndim == 0 else arrays.values(name, value, np.float32, (), n)
+    return rays
+
+
+def _query(max_distance, flags=0, mask=0, pick_radius=0.0, ignore=None, cull_back_faces=False):
+    """An rp_query and the ignore array it points into (kept alive by the caller)."""
+    flags = _uint32("flags", flags) | (CULL_BACK_FACES if cull_back_faces else 0)
+    keep = None
+    q = _native.Query(float(max_distance), flags, _uint32("mask", mask), float(pick_radius), None, 0)
+    if ignore is not None:
+        keep = np.ascontiguousarray(arrays.ids("ignore", np.atleast_1d(np.asarray(ignore))))
+        q.ignore, q.ignore_count = keep.ctypes.data, keep.shape[0]
+    return q, keep
+
+
+def _id(name, value):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be an int, got {type(value).__name__}")
+    if not 0 <= int(value) <= _native.INVALID_ID:
+        raise ValueError(f"{name} must be in 0..2**64-1, got {value}")
+    return int(value)
+
+
+def _uint32(name, value):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be an int, got {type(value).__name__}")
+    if not 0 <= int(value) <= 0xFFFFFFFF:
+        raise ValueError(f"{name} must fit in 32 bits, got {value}")
+    return int(value)
+
+
+def _count(name, value):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be an int, got {type(value).__name__}")
+    if int(value) < 1:
+        raise ValueError(f"{name} must be at least 1, got {value}")
+    return int(value)
+
+
+__all__ = ["Camera", "Context", "Scene", "Prototype", "GltfInfo"]
