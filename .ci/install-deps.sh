@@ -2,7 +2,7 @@
 # is missing. Nothing is installed by hand anywhere else.
 raypick_packages="build-essential meson ninja-build pkg-config cmake libembree-dev libtbb-dev libglm-dev
   libtinygltf-dev nlohmann-json3-dev libstb-dev libgtest-dev libgmock-dev binutils gnuplot-nox
-  clang libclang-rt-14-dev valgrind"
+  clang libclang-rt-14-dev valgrind python3-venv"
 
 raypick_install_deps() {
   local missing="" package

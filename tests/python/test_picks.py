@@ -1,0 +1,250 @@
+"""Hand-worked picks through the Python package, and a double-precision reference on random scenes."""
+import math
+import threading
+
+import numpy as np
+import pytest
+
+import raypick
+from conftest import clicks
+from gltf_writer import write_gltf
+
+
+def one(scene, camera, x=50, y=50, **query):
+    return scene.pick(camera, clicks(x, y), **query)[0]
+
+
+def test_sphere_box_mesh_and_obb_straight_ahead(context, camera):
+    # The ray of pixel (50, 50) starts on the near plane at z = -1 and runs down -z.
+    scene = context.scene()
+    scene.add_spheres(np.array([[0, 0, -10]]), np.array([2.0]), np.array([1]))
+    hit = one(scene, camera)
+    assert hit["id"] == raypick.INVALID_ID and math.isinf(hit["distance"])  # not committed yet
+    scene.commit()
+    hit = one(scene, camera)
+    assert (hit["id"], hit["distance"]) == (1, 7.0)
+    assert hit["position"].tolist() == [0, 0, -8] and hit["normal"].tolist() == [0, 0, 1]
+
+    scene.add_aabbs(np.array([[-1, -1, -6]]), np.array([[1, 1, -4]]), np.array([2]))
+    scene.commit()
+    assert (one(scene, camera)["id"], one(scene, camera)["distance"]) == (2, 3.0)
+    scene.remove(2)
+    scene.remove(1)
+
+    vertices = np.array([[-1, -1, -20], [1, -1, -20], [0, 1, -20]], dtype=np.float32)
+    scene.add_mesh(vertices, np.array([[0, 1, 2]], dtype=np.uint32), 3)
+    scene.commit()
+    hit = one(scene, camera)
+    assert (hit["id"], hit["primitive"]) == (3, 0) and hit["distance"] == pytest.approx(19.0, rel=1e-6)
+    assert hit["uv"].tolist() == pytest.approx([0.25, 0.5], abs=1e-6)
+
+    s = math.sin(math.pi / 8)
+    scene.add_obbs(np.array([[0, 0, -15]]), np.array([[1, 1, 1]]), np.array([[0, 0, s, math.cos(math.pi / 8)]]),
+                   np.array([4]))
+    scene.commit()
+    hit = one(scene, camera)
+    assert hit["id"] == 4 and hit["distance"] == pytest.approx(13.0, abs=1e-5)
+
+
+def test_intersect_world_rays_and_their_limits(context):
+    scene = context.scene()
+    scene.add_spheres(np.array([[0, 0, 0]]), np.array([1.0]), np.array([5]))
+    scene.commit()
+    origins = np.array([[-5, 0, 0], [-5, 0, 0], [-5, 3, 0]], dtype=np.float32)
+    directions = np.array([[2, 0, 0], [1, 0, 0], [1, 0, 0]], dtype=np.float32)
+    hits = scene.intersect(origins, directions)
+    assert hits["id"].tolist() == [5, 5, raypick.INVALID_ID]
+    assert hits["distance"][:2].tolist() == [4.0, 4.0]  # along the normalised direction
+    assert scene.intersect(origins, directions, tmax=3.5)["id"].tolist() == [raypick.INVALID_ID] * 3
+    assert scene.intersect(origins, directions, tmax=np.array([5, 3, 5]))["id"].tolist() == [
+        5, raypick.INVALID_ID, raypick.INVALID_ID]
+    assert scene.intersect(origins, directions, max_distance=3.9)["id"][0] == raypick.INVALID_ID
+    hits = scene.intersect(np.array([[0, 0, 0]]), np.array([[0, 0, 1]]))  # from inside: where it leaves
+    assert (hits["id"][0], hits["distance"][0]) == (5, 1.0)
+    nan = scene.intersect(np.array([[math.nan, 0, 0]]), np.array([[1, 0, 0]]))
+    assert nan["flags"][0] == raypick.HIT_INVALID_INPUT
+
+
+def test_masks_ignore_lists_culling_and_pick_radius(context, camera):
+    scene = context.scene()
+    scene.add_spheres(np.array([[0, 0, -5], [0, 0, -10]]), np.array([1.0, 1.0]), np.array([1, 2]))
+    scene.set_mask(1, 0b01)
+    scene.set_mask(2, 0b10)
+    scene.commit()
+    assert one(scene, camera)["id"] == 1
+    assert one(scene, camera, mask=0b10)["id"] == 2
+    assert one(scene, camera, ignore=[1])["id"] == 2
+    assert one(scene, camera, ignore=np.array([1, 2]))["id"] == raypick.INVALID_ID
+    # Culled, the near sphere is still hit from outside.
+    assert one(scene, camera, cull_back_faces=True)["id"] == 1
+    # 10 px right of the near sphere's edge: missed by the ray, found within a 12 px radius.
+    x = 50 + 50 * math.tan(math.asin(1 / 5)) + 10
+    assert one(scene, camera, x=x)["id"] == raypick.INVALID_ID
+    near = one(scene, camera, x=x, pick_radius=12)
+    assert near["id"] == 1 and near["flags"] == raypick.HIT_NEAR
+    ids = scene.pick_ids(camera, clicks(50, 50, x, 50, 0, 0))
+    assert ids.dtype == np.uint64 and ids.tolist() == [1, raypick.INVALID_ID, raypick.INVALID_ID]
+
+
+def test_pick_all_select_rect_and_pick_plane(context, camera):
+    scene = context.scene()
+    scene.add_spheres(np.array([[0, 0, -5], [0, 0, -10], [30, 0, -10]]), np.array([1.0, 1.0, 1.0]),
+                      np.array([1, 2, 3]))
+    scene.commit()
+    all_hits = scene.pick_all(camera, clicks(50, 50), 3)
+    assert all_hits.shape == (1, 3)
+    assert all_hits["id"][0].tolist() == [1, 2, raypick.INVALID_ID]
+    assert all_hits["distance"][0][:2].tolist() == [3.0, 8.0]
+    rays = scene.intersect_all(np.array([[0, 0, 0]]), np.array([[0, 0, -1]]), 2)
+    assert rays["id"][0].tolist() == [1, 2] and rays["distance"][0].tolist() == [4.0, 9.0]
+    assert scene.select_rect(camera, (0, 0, 100, 100)).tolist() == [1, 2]  # 3 lies outside the 90-degree view
+    assert scene.select_rect(camera, (40, 40, 60, 60), "enclosed").tolist() == [2]  # 1 fills more than 20 px
+    assert scene.select_rect(camera, (0, 0, 100, 100), raypick.SELECT_VISIBLE).tolist() == [1]
+    assert scene.select_rect(camera, (0, 0, 100, 0)).size == 0
+    # The ground y = -1 under pixel (50, 75): the eye ray (0, -0.5, -1) meets it at (0, -1, -2).
+    points, flags = raypick.pick_plane(camera, (0, 1, 0, 1), clicks(50, 75, 50, 25))
+    assert points[0].tolist() == pytest.approx([0, -1, -2], abs=1e-6) and flags[0] == 0
+    assert np.isnan(points[1]).all() and flags[1] == raypick.PLANE_MISS
+
+
+def test_instances_moves_updates_and_enable(context, camera):
+    prototype = context.prototype()
+    prototype.add_spheres(np.array([[0, 0, 0]]), np.array([0.5]), np.array([0]))
+    prototype.add_aabbs(np.array([[-1, -1, -1]]), np.array([[1, 1, 1]]), np.array([1]))
+    prototype.commit()
+    scene = context.scene()
+    placement = np.identity(4)
+    placement[:3, 3] = (0, 0, -10)  # numpy convention: the translation is the last column
+    scene.add_instance(prototype, placement, 9)
+    scene.commit()
+    hit = one(scene, camera)
+    assert (hit["id"], hit["part"], hit["distance"]) == (9, 1, 8.0)  # the box (part 1) is met first
+    placement[:3, 3] = (0, 0, -20)
+    scene.set_transform(9, placement)
+    scene.commit()
+    assert one(scene, camera)["distance"] == 18.0
+    scene.set_enabled(9, False)
+    scene.add_spheres(np.array([[0, 0, -5]]), np.array([1.0]), np.array([4]))
+    scene.commit()
+    assert one(scene, camera)["id"] == 4
+    scene.update_spheres(np.array([[0, 0, -7]]), np.array([1.0]), np.array([4]))
+    scene.commit()
+    assert one(scene, camera)["distance"] == 5.0
+    scene.set_enabled(9, True)
+    scene.remove(4)
+    scene.commit()
+    assert one(scene, camera)["id"] == 9
+
+
+def test_gltf_nodes_are_picked_by_node_id(context, camera, tmp_path):
+    quad = [[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]]
+    path = write_gltf(tmp_path / "quads.gltf", quad, [[0, 1, 2], [0, 2, 3]], [(0, 0, -10), (0, 0, -4), (50, 0, -4)])
+    scene = context.scene()
+    info = scene.add_gltf(path, base_id=100)
+    assert info == raypick.GltfInfo(instance_count=3, mesh_count=1, triangle_count=2, skipped_primitives=0)
+    assert info.triangle_count == 2
+    scene.commit()
+    hit = one(scene, camera)
+    assert hit["id"] == 101 and hit["distance"] == pytest.approx(3.0, rel=1e-6)
+
+
+def test_camera_conventions(context):
+    # A y-up viewport flips which half of the screen a click is in; a zero-to-one projection must say so.
+    scene = context.scene()
+    scene.add_spheres(np.array([[0, 2, -10]]), np.array([1.0]), np.array([1]))
+    scene.commit()
+    down = raypick.Camera.look_at((0, 0, 0), (0, 0, -1), (0, 1, 0), 90, 100, 100, 1.0, 100.0)
+    y = 50 - 50 * 0.2  # 2/10 of the half height above the centre
+    assert scene.pick(down, clicks(50, y))["id"][0] == 1
+    up = raypick.Camera(down.view, down.projection, down.viewport, raypick.Y_UP)
+    assert scene.pick(up, clicks(50, y))["id"][0] == raypick.INVALID_ID
+    assert scene.pick(up, clicks(50, 100 - y))["id"][0] == 1
+    near, far = 1.0, 100.0
+    zo = down.projection.astype(np.float64)
+    zo[2, 2], zo[2, 3] = -far / (far - near), -far * near / (far - near)
+    ray = raypick.Camera(down.view, zo, down.viewport, raypick.DEPTH_ZERO_TO_ONE).ray(50, 50)
+    assert ray.origin.tolist() == pytest.approx([0, 0, -1], abs=1e-6)
+    assert ray.tmax == pytest.approx(99, rel=1e-5)
+    infinite = raypick.Camera.look_at((0, 0, 0), (0, 0, -1), (0, 1, 0), 90, 100, 100, 1.0, math.inf)
+    assert math.isinf(infinite.ray(50, 50).tmax)
+
+
+def reference_hits(centers, radii, mins, maxs, origins, directions):
+    """Nearest sphere or box per ray in double: (index into spheres then boxes or -1, distance)."""
+    d = directions / np.linalg.norm(directions, axis=1, keepdims=True)
+    oc = origins[:, None, :] - centers[None, :, :]
+    b = np.einsum("rk,rsk->rs", d, oc)
+    c = np.einsum("rsk,rsk->rs", oc, oc) - radii[None, :] ** 2
+    disc = b * b - c
+    root = np.sqrt(np.where(disc >= 0, disc, np.nan))
+    t_sphere = np.where(-b - root >= 0, -b - root, -b + root)
+    t_sphere = np.where(np.isnan(t_sphere) | (t_sphere < 0), np.inf, t_sphere)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1 = (mins[None, :, :] - origins[:, None, :]) / d[:, None, :]
+        t2 = (maxs[None, :, :] - origins[:, None, :]) / d[:, None, :]
+    near = np.nanmax(np.minimum(t1, t2), axis=2)
+    far = np.nanmin(np.maximum(t1, t2), axis=2)
+    # From inside a box, the hit is where the ray leaves it (as for spheres).
+    t_box = np.where(far >= np.maximum(near, 0), np.where(near >= 0, near, far), np.inf)
+    t = np.concatenate([t_sphere, t_box], axis=1)
+    order = np.argsort(t, axis=1)
+    best = order[:, 0]
+    first = t[np.arange(len(t)), best]
+    second = t[np.arange(len(t)), order[:, 1]]
+    return np.where(np.isinf(first), -1, best), first, second
+
+
+def test_random_scenes_agree_with_a_double_precision_reference(context):
+    rng = np.random.default_rng(14)
+    checked = agreed = 0
+    for _ in range(3):
+        centers = rng.uniform(-20, 20, (150, 3))
+        radii = rng.uniform(0.2, 2.0, 150)
+        mins = rng.uniform(-20, 20, (150, 3))
+        maxs = mins + rng.uniform(0.1, 3.0, (150, 3))
+        scene = context.scene()
+        scene.add_spheres(centers, radii, np.arange(150))
+        scene.add_aabbs(mins, maxs, np.arange(150, 300))
+        scene.commit()
+        origins = rng.uniform(-30, 30, (4000, 3)).astype(np.float32)
+        targets = rng.uniform(-15, 15, (4000, 3)).astype(np.float32)
+        directions = targets - origins
+        hits = scene.intersect(origins, directions)
+        index, first, second = reference_hits(centers.astype(np.float32).astype(np.float64),
+                                              radii.astype(np.float32).astype(np.float64),
+                                              mins.astype(np.float32).astype(np.float64),
+                                              maxs.astype(np.float32).astype(np.float64),
+                                              origins.astype(np.float64), directions.astype(np.float64))
+        expected = np.where(index < 0, raypick.INVALID_ID, index).astype(np.uint64)
+        # A near-tie (two objects within 1e-4) may go either way in float; everything else must agree.
+        with np.errstate(invalid="ignore"):
+            decided = ~(np.isfinite(first) & (second - first < 1e-4 * np.maximum(1, first)))
+        checked += int(decided.sum())
+        agreed += int((hits["id"][decided] == expected[decided]).sum())
+        hit = decided & (index >= 0)
+        assert np.allclose(hits["distance"][hit], first[hit], rtol=1e-4, atol=1e-4)
+        scene.close()
+    assert checked > 11000
+    assert agreed == checked
+
+
+def test_python_threads_pick_at_once_with_the_serial_answers(context, camera):
+    rng = np.random.default_rng(3)
+    scene = context.scene()
+    scene.add_spheres(rng.uniform(-10, 10, (500, 3)) + [0, 0, -30], rng.uniform(0.5, 2, 500), np.arange(500))
+    scene.commit()
+    xy = rng.uniform(0, 100, (20000, 2)).astype(np.float32)
+    serial = scene.pick(camera, xy)
+    results = [None] * 4
+
+    def work(slot):
+        results[slot] = scene.pick(camera, xy)
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for result in results:
+        assert result.tobytes() == serial.tobytes()  # bit-identical
+    assert (serial["id"] != raypick.INVALID_ID).sum() > 1000
