@@ -24,6 +24,9 @@ if not cpp.has_header('tiny_gltf.h', dependencies: json_dep)
   error('tiny_gltf.h not found: install libtinygltf-dev')
 endif
 thread_dep = dependency('threads')
+# Compressed glTF geometry: EXT_meshopt_compression and KHR_draco_mesh_compression.
+meshopt_dep = dependency('meshoptimizer', method: 'cmake', modules: ['meshoptimizer::meshoptimizer'])
+draco_dep = dependency('draco')
 
 inc = include_directories('include')
 
@@ -37,7 +40,10 @@ raypick_sources = files(
   'src/frustum.cpp',
   'src/gltf.cpp',
   'src/gltf_accessors.cpp',
+  'src/gltf_compression.cpp',
+  'src/gltf_draco.cpp',
   'src/gltf_file.cpp',
+  'src/gltf_meshopt.cpp',
   'src/gltf_nodes.cpp',
   'src/gltf_schema.cpp',
   'src/blas.cpp',
@@ -61,7 +67,7 @@ raypick_sources = files(
   'src/transform.cpp',
 )
 
-raypick_deps = [embree_dep, tbb_dep, glm_dep, json_dep, thread_dep]
+raypick_deps = [embree_dep, tbb_dep, glm_dep, json_dep, thread_dep, meshopt_dep, draco_dep]
 
 # tinygltf's implementation, uninstrumented even in sanitizer builds (see src/tinygltf.cpp).
 tinygltf_impl = static_library('raypick_tinygltf', 'src/tinygltf.cpp',

@@ -1,7 +1,7 @@
 # Sourced by tests/run and bench/run: installs the Debian packages raypick builds with, if any
 # is missing. Nothing is installed by hand anywhere else.
 raypick_packages="build-essential meson ninja-build pkg-config cmake libembree-dev libtbb-dev libglm-dev
-  libtinygltf-dev nlohmann-json3-dev libstb-dev libgtest-dev libgmock-dev binutils gnuplot-nox
+  libtinygltf-dev nlohmann-json3-dev libmeshoptimizer-dev libdraco-dev gltfpack nodejs libstb-dev libgtest-dev libgmock-dev binutils gnuplot-nox
   clang libclang-rt-14-dev valgrind python3-venv"
 
 raypick_install_deps() {

@@ -4,6 +4,7 @@
 #include "gltf.hpp"
 
 #include "gltf_accessors.hpp"
+#include "gltf_compression.hpp"
 #include "gltf_file.hpp"
 #include "gltf_nodes.hpp"
 
@@ -28,8 +29,6 @@ std::shared_ptr<const MeshData> primitive_mesh(const Model& model, const GltfFil
     if (mode >= TINYGLTF_MODE_POINTS && mode <= TINYGLTF_MODE_LINE_STRIP) return nullptr;
     file.fail(RP_ERROR_PARSE, where + ": mode " + std::to_string(mode) + " is not a glTF primitive mode");
   }
-  // A compression extension that is used but not required comes with uncompressed data, which is
-  // what is read here; a required one was refused before any mesh was read.
   auto position = primitive.attributes.find("POSITION");
   if (position == primitive.attributes.end()) file.fail(RP_ERROR_PARSE, where + " has no POSITION attribute");
   MemoryCharge xyz_charge, index_charge;
@@ -105,6 +104,7 @@ rp_gltf_info add_gltf(Scene& scene, const GltfSource& source, rp_id base_id) {
 
   std::vector<std::shared_ptr<const Blas>> mesh_blas(model.meshes.size());
   std::vector<NewInstance> instances;
+  std::vector<MemoryCharge> decoded;  // what decompressed geometry holds until the load ends
   for (const PlacedNode& node : placed) {
     const int mesh = model.nodes[node.node].mesh;
     if (size_t(mesh) >= model.meshes.size())
@@ -112,6 +112,9 @@ rp_gltf_info add_gltf(Scene& scene, const GltfSource& source, rp_id base_id) {
                                     ", which is out of range (the file has " + std::to_string(model.meshes.size()) +
                                     ")");
     if (!mesh_blas[size_t(mesh)]) {
+      // Draco first: it points accessors at new, uncompressed views.
+      decode_draco_primitives(model, file, size_t(mesh), decoded);
+      decode_meshopt_views(model, file, size_t(mesh), decoded);
       BlasContents contents;
       for (size_t part = 0; part < model.meshes[size_t(mesh)].primitives.size(); ++part) {
         std::shared_ptr<const MeshData> data = primitive_mesh(model, file, size_t(mesh), part);

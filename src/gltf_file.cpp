@@ -1,5 +1,6 @@
 #include "gltf_file.hpp"
 
+#include "gltf_compression.hpp"
 #include "gltf_schema.hpp"
 
 #include <cstring>
@@ -66,9 +67,11 @@ std::string directory_of(const std::string& path) {
   return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
 }
 
-// Extensions that change nothing a pick can see, and the one geometry extension handled here.
+// Extensions that change nothing a pick can see, and the geometry extensions handled here.
 bool extension_supported(const std::string& name) {
-  if (name == "KHR_mesh_quantization" || name == "KHR_lights_punctual" || name == "KHR_materials_variants") return true;
+  if (name == "KHR_mesh_quantization" || name == "EXT_meshopt_compression" || name == "KHR_draco_mesh_compression" ||
+      name == "KHR_lights_punctual" || name == "KHR_materials_variants")
+    return true;
   return name.rfind("KHR_materials_", 0) == 0 || name.rfind("KHR_texture_", 0) == 0;
 }
 
@@ -89,10 +92,17 @@ void load_model(const GltfSource& source, const GltfFile& file, tinygltf::Model&
     file.fail(RP_ERROR_PARSE, "the file is larger than tinygltf can read (4 GiB)");
   const bool binary = size >= 4 && std::memcmp(bytes, "glTF", 4) == 0;
   file.named([&] { check_gltf_json(bytes, size, binary, extension_supported); });
+  std::vector<unsigned char> rewritten;
+  if (prepared_for_tinygltf(bytes, size, binary, rewritten)) {
+    bytes = rewritten.data();
+    size = rewritten.size();
+  }
 
   FileLog log;
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(skip_image, nullptr);
+  // The compression extensions are read from their JSON text: tinygltf's values hold 32-bit ints.
+  loader.SetStoreOriginalJSONForExtrasAndExtensions(true);
   loader.SetFsCallbacks(tinygltf::FsCallbacks{file_exists, expand_path, read_whole_file, write_whole_file, &log});
   std::string err, warn;
   const std::string base_dir =

@@ -171,6 +171,29 @@ void object_property(const json& object, const std::string& where, const char* k
   if (!value->is_object()) wrong(at(where, key), "an object", *value);
 }
 
+// A string property that must be one of `allowed`.
+void string_enum(const json& object, const std::string& where, const char* key, bool required,
+                 std::initializer_list<const char*> allowed) {
+  const json* value = member(object, where, key, required);
+  if (!value) return;
+  if (value->is_string())
+    for (const char* a : allowed)
+      if (value->get<std::string>() == a) return;
+  std::string list;
+  for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+  fail(RP_ERROR_PARSE, at(where, key) + " is " + value->dump() + "; it must be one of " + list);
+}
+
+// extensions.<name> of a property, which must be an object; nullptr when absent.
+const json* extension(const json& object, const std::string& where, const char* name) {
+  const json* extensions = member(object, where, "extensions");
+  if (!extensions) return nullptr;
+  if (!extensions->is_object()) wrong(at(where, "extensions"), "an object", *extensions);
+  const json* found = member(*extensions, at(where, "extensions"), name);
+  if (found && !found->is_object()) wrong(at(at(where, "extensions"), name), "an object", *found);
+  return found;
+}
+
 void check_accessor(const json& a, const std::string& where) {
   integer(a, where, "bufferView", 0);
   integer(a, where, "byteOffset", 0);
@@ -211,6 +234,15 @@ void check_mesh(const json& mesh, const std::string& where) {
             wrong(at(path, "attributes") + "." + it.key(), "an accessor index (an integer >= 0)", *it);
         integer(primitive, path, "indices", 0);
         integer(primitive, path, "mode", 0, false, 6);
+        if (const json* draco = extension(primitive, path, "KHR_draco_mesh_compression")) {
+          const std::string d = at(at(path, "extensions"), "KHR_draco_mesh_compression");
+          integer(*draco, d, "bufferView", 0, true);
+          object_property(*draco, d, "attributes", true);
+          const json& ids = (*draco)["attributes"];
+          for (auto it = ids.begin(); it != ids.end(); ++it)
+            if (!is_integer(*it) || it->get<double>() < 0)
+              wrong(at(d, "attributes") + "." + it.key(), "a Draco attribute id (an integer >= 0)", *it);
+        }
       },
       true, 1);
 }
@@ -231,16 +263,30 @@ void check_buffer_view(const json& view, const std::string& where) {
   integer(view, where, "byteStride", 4, false, 252);
   if (const json* stride = member(view, where, "byteStride"))
     if (std::fmod(stride->get<double>(), 4.0) != 0.0) wrong(at(where, "byteStride"), "a multiple of 4", *stride);
+  if (const json* meshopt = extension(view, where, "EXT_meshopt_compression")) {
+    const std::string m = at(at(where, "extensions"), "EXT_meshopt_compression");
+    integer(*meshopt, m, "buffer", 0, true);
+    integer(*meshopt, m, "byteOffset", 0);
+    integer(*meshopt, m, "byteLength", 1, true);
+    integer(*meshopt, m, "byteStride", 1, true, 256);
+    integer(*meshopt, m, "count", 1, true);
+    string_enum(*meshopt, m, "mode", true, {"ATTRIBUTES", "TRIANGLES", "INDICES"});
+    string_enum(*meshopt, m, "filter", false, {"NONE", "OCTAHEDRAL", "QUATERNION", "EXPONENTIAL"});
+  }
 }
 
 void check_buffer(const json& buffer, const std::string& where) {
   integer(buffer, where, "byteLength", 1, true);
   string_property(buffer, where, "uri", false);
+  if (const json* meshopt = extension(buffer, where, "EXT_meshopt_compression"))
+    if (const json* fallback = member(*meshopt, at(at(where, "extensions"), "EXT_meshopt_compression"), "fallback"))
+      if (!fallback->is_boolean())
+        wrong(at(at(at(where, "extensions"), "EXT_meshopt_compression"), "fallback"), "a boolean", *fallback);
 }
 
-// The JSON text of a .gltf, or of a .glb's first chunk; false when the container is too broken
-// to find it (tinygltf then says what is wrong with it).
-bool json_text(const unsigned char* bytes, size_t size, bool binary, const char*& text, size_t& length) {
+}  // namespace
+
+bool gltf_json_text(const unsigned char* bytes, size_t size, bool binary, const char*& text, size_t& length) {
   if (!binary) {
     text = reinterpret_cast<const char*>(bytes);
     length = size;
@@ -256,13 +302,11 @@ bool json_text(const unsigned char* bytes, size_t size, bool binary, const char*
   return true;
 }
 
-}  // namespace
-
 void check_gltf_json(const unsigned char* bytes, size_t size, bool binary,
                      const std::function<bool(const std::string&)>& extension_supported) {
   const char* text = nullptr;
   size_t length = 0;
-  if (!json_text(bytes, size, binary, text, length)) return;
+  if (!gltf_json_text(bytes, size, binary, text, length)) return;
   check_nesting(text, length);
   const json root = json::parse(text, text + length, nullptr, false);
   if (root.is_discarded() || !root.is_object()) return;  // tinygltf names the syntax error

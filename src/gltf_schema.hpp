@@ -8,6 +8,10 @@
 
 namespace rp {
 
+// The JSON text of a .gltf, or of a .glb's first chunk; false when the container is too broken
+// to find it (tinygltf then says what is wrong with it).
+bool gltf_json_text(const unsigned char* bytes, size_t size, bool binary, const char*& text, size_t& length);
+
 // Throws rp::Error: RP_ERROR_PARSE naming the property ("meshes[0].primitives is an object; it
 // must be an array") for a schema violation or JSON nested too deep to walk safely,
 // RP_ERROR_UNSUPPORTED for a required extension that extension_supported refuses (checked before

@@ -570,16 +570,11 @@ TEST(GltfWritten, BadFilesGetClearErrorsAndChangeNothing) {
          m.accessors[0].count = size_t(1) << 40;
        }),
        RP_ERROR_PARSE, "count 1099511627776 exceeds"},
-      {"meshopt required", triangle_file([](tinygltf::Model& m) {
-         m.extensionsUsed = {"EXT_meshopt_compression"};
-         m.extensionsRequired = {"EXT_meshopt_compression"};
+      {"GPU instancing required", triangle_file([](tinygltf::Model& m) {
+         m.extensionsUsed = {"EXT_mesh_gpu_instancing"};
+         m.extensionsRequired = {"EXT_mesh_gpu_instancing"};
        }),
-       RP_ERROR_UNSUPPORTED, "EXT_meshopt_compression"},
-      {"draco required", triangle_file([](tinygltf::Model& m) {
-         m.extensionsUsed = {"KHR_draco_mesh_compression"};
-         m.extensionsRequired = {"KHR_draco_mesh_compression"};
-       }),
-       RP_ERROR_UNSUPPORTED, "KHR_draco_mesh_compression"},
+       RP_ERROR_UNSUPPORTED, "EXT_mesh_gpu_instancing"},
       {"node beyond Embree's range", triangle_file([](tinygltf::Model& m) {
          m.nodes[0].translation = {5e18, 0, 0};
        }),
@@ -731,18 +726,18 @@ TEST(GltfWritten, SchemaViolationsAndHostileFilesAreRefused) {
          j["accessors"][0]["count"] = 100000000;
        }),
        RP_ERROR_PARSE, "count 100000000 without a bufferView exceeds 16777216"},
-      {"meshopt required, data unreadable without it", edited_json([](json& j) {
-         j["extensionsUsed"] = {"EXT_meshopt_compression"};
-         j["extensionsRequired"] = {"EXT_meshopt_compression"};
+      {"instancing required, data unreadable without it", edited_json([](json& j) {
+         j["extensionsUsed"] = {"EXT_mesh_gpu_instancing"};
+         j["extensionsRequired"] = {"EXT_mesh_gpu_instancing"};
          j["buffers"][0]["byteLength"] = 999999;  // what tinygltf would fail on first
          j["accessors"][0]["bufferView"] = 99;
        }),
-       RP_ERROR_UNSUPPORTED, "requires extension EXT_meshopt_compression, which raypick does not implement"},
-      {"draco required, before any schema check", edited_json([](json& j) {
-         j["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+       RP_ERROR_UNSUPPORTED, "requires extension EXT_mesh_gpu_instancing, which raypick does not implement"},
+      {"an unknown extension required, before any schema check", edited_json([](json& j) {
+         j["extensionsRequired"] = {"EXT_nobody_implements_this"};
          j["meshes"][0]["primitives"] = json::object();
        }),
-       RP_ERROR_UNSUPPORTED, "KHR_draco_mesh_compression"},
+       RP_ERROR_UNSUPPORTED, "EXT_nobody_implements_this"},
       {"buffer uri of a directory", edited_json([](json& j) { j["buffers"][0]["uri"] = "."; }), RP_ERROR_IO,
        "cannot read"},
       {"scaled 1e-20 along one axis", edited_json([](json& j) {

@@ -482,7 +482,10 @@ typedef struct rp_gltf_info {
    reports id = base_id + node index, part = the mesh's primitive index and primitive = the
    triangle index within that primitive. Triangle lists, strips and fans, indexed or not, every
    accessor type glTF allows for positions and indices (normalised integers of
-   KHR_mesh_quantization included), byteStride and sparse accessors. Points and lines are skipped
+   KHR_mesh_quantization included), byteStride and sparse accessors, and compressed geometry:
+   EXT_meshopt_compression (every mode and filter; fallback buffers need no data) and
+   KHR_draco_mesh_compression, required or only used (the compressed data is read either way).
+   Points and lines are skipped
    and counted; images are never decoded. Nodes can be moved, hidden and removed by id like any
    instance. Atomic: on any error the scene is exactly as before.
    Errors: missing or unreadable file or buffer: RP_ERROR_IO; malformed JSON or binary, a
@@ -493,8 +496,9 @@ typedef struct rp_gltf_info {
    exceed their buffer view, an accessor without a bufferView of more than 16,777,216 elements:
    RP_ERROR_PARSE; a position or a node's placement beyond +-1.844e18, a placement that shrinks
    as rp_scene_add_instance refuses, or a triangle spanning more than 1e9:
-   RP_ERROR_INVALID_ARGUMENT; a required extension raypick does not implement
-   (EXT_meshopt_compression, KHR_draco_mesh_compression, ...): RP_ERROR_UNSUPPORTED, checked before
+   RP_ERROR_INVALID_ARGUMENT; a compressed stream that does not decode, or that disagrees with the
+   accessors or views that describe it: RP_ERROR_PARSE; a required extension raypick does not
+   implement (EXT_mesh_gpu_instancing, ...): RP_ERROR_UNSUPPORTED, checked before
    anything else in the file; a node id that is taken or would reach RP_INVALID_ID:
    RP_ERROR_INVALID_OPERATION. The message names the file
    and what is wrong in it. info may be NULL; it is written only on RP_OK. */

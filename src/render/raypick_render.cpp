@@ -94,9 +94,18 @@ bool scene_bounds(const tinygltf::Model& model, const std::vector<glm::dmat4>& w
       if (it == p.attributes.end() || it->second < 0 || size_t(it->second) >= model.accessors.size()) continue;
       const tinygltf::Accessor& a = model.accessors[size_t(it->second)];
       if (a.minValues.size() != 3 || a.maxValues.size() != 3) continue;
+      // KHR_mesh_quantization's normalised integers: min and max are in the integer's range.
+      double scale = 1.0;
+      if (a.normalized)
+        scale = a.componentType == TINYGLTF_COMPONENT_TYPE_BYTE             ? 1.0 / 127
+                : a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE  ? 1.0 / 255
+                : a.componentType == TINYGLTF_COMPONENT_TYPE_SHORT          ? 1.0 / 32767
+                : a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 1.0 / 65535
+                                                                            : 1.0;
       for (int c = 0; c < 8; ++c) {
-        const glm::dvec4 corner(c & 1 ? a.maxValues[0] : a.minValues[0], c & 2 ? a.maxValues[1] : a.minValues[1],
-                                c & 4 ? a.maxValues[2] : a.minValues[2], 1.0);
+        const glm::dvec4 corner(scale * (c & 1 ? a.maxValues[0] : a.minValues[0]),
+                                scale * (c & 2 ? a.maxValues[1] : a.minValues[1]),
+                                scale * (c & 4 ? a.maxValues[2] : a.minValues[2]), 1.0);
         const glm::dvec3 p3(world[n] * corner);
         lo = glm::min(lo, p3);
         hi = glm::max(hi, p3);
@@ -210,8 +219,9 @@ int main(int argc, char** argv) {
                                     : glm::infinitePerspective(fov, aspect, znear);
     }
   } else {
-    glm::dvec3 lo(-1), hi(1);
-    scene_bounds(model, world, lo, hi);
+    glm::dvec3 lo, hi;
+    // No bounds when tinygltf alone cannot read the file (compressed without fallback data).
+    if (!scene_bounds(model, world, lo, hi)) lo = glm::dvec3(-1), hi = glm::dvec3(1);
     const glm::vec3 centre((lo + hi) * 0.5);
     const float radius = std::max(float(glm::length(hi - lo)) * 0.5f, 1e-3f);
     const float fov = glm::radians(o.fov);
