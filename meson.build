@@ -149,6 +149,12 @@ else
 endif
 meson.override_dependency('raypick', raypick_dep)
 
+# The compressors that the compressed-glTF tests and benchmark rows run: gltfpack from Debian, and
+# glTF-Transform's CLI from npm, which tests/run and bench/run install under build/node.
+gltfpack = find_program('gltfpack', required: false)
+gltfpack_path = gltfpack.found() ? gltfpack.full_path() : 'gltfpack-not-found'
+gltf_transform_path = meson.project_source_root() / 'build' / 'node' / 'node_modules' / '.bin' / 'gltf-transform'
+
 if get_option('tests')
   subdir('tests')
 endif

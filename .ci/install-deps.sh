@@ -18,3 +18,20 @@ raypick_install_deps() {
   export DEBIAN_FRONTEND=noninteractive
   $sudo apt-get update -qq >&2 && $sudo apt-get install -y -qq --no-install-recommends $missing >&2
 }
+
+# glTF-Transform's command-line tool (npm), which the compressed-glTF tests and the benchmark run
+# to write Draco and meshopt files: installed under build/node, pinned.
+raypick_install_node_tools() {
+  local root=$1
+  [ -x "$root/build/node/node_modules/.bin/gltf-transform" ] && return 0
+  if ! command -v npm >/dev/null 2>&1; then
+    local sudo=""
+    [ "$(id -u)" -eq 0 ] || sudo="sudo"
+    echo "installing Debian package: npm" >&2
+    export DEBIAN_FRONTEND=noninteractive
+    { $sudo apt-get update -qq && $sudo apt-get install -y -qq --no-install-recommends npm; } >&2 || return 1
+  fi
+  mkdir -p "$root/build/node"
+  echo "installing @gltf-transform/cli with npm" >&2
+  npm install --prefix "$root/build/node" --no-audit --no-fund --loglevel=error @gltf-transform/cli@4.5.1 >&2
+}

@@ -72,6 +72,7 @@ class Bench {
   void moving_spheres();
   void instancing_memory();
   void gltf_loading();
+  void compressed_gltf_loading(const std::string& path);
 
   rp_scene build(rp_context context, const SceneData& data);
 

@@ -151,7 +151,54 @@ void Bench::gltf_loading() {
                              (after - before) * 1024 * 1024 / double(triangles), "bytes", "", 0});
   rp_scene_destroy(direct);
   rp_scene_destroy(scene);
+  compressed_gltf_loading(path);
   std::filesystem::remove(path);
+}
+
+// The same terrain compressed as the tools people use compress it: gltfpack -c (meshopt, with
+// KHR_mesh_quantization) and glTF-Transform's draco. Loads alternate, three rounds; medians.
+void Bench::compressed_gltf_loading(const std::string& path) {
+  progress_.step("loading compressed copies of the glTF file");
+  struct Copy {
+    std::string label, path, command;
+    std::vector<double> ms;
+  };
+  std::vector<Copy> copies = {
+      {"uncompressed", path, "", {}},
+      {"meshopt, gltfpack -c",
+       options_.out + "/terrain-meshopt.glb",
+       std::string(RAYPICK_GLTFPACK) + " -c -i " + path + " -o " + options_.out + "/terrain-meshopt.glb",
+       {}},
+      {"Draco, gltf-transform",
+       options_.out + "/terrain-draco.glb",
+       std::string(RAYPICK_GLTF_TRANSFORM) + " draco " + path + " " + options_.out + "/terrain-draco.glb",
+       {}},
+  };
+  for (Copy& copy : copies)
+    if (!copy.command.empty() && std::system((copy.command + " >/dev/null 2>&1").c_str()) != 0) {
+      std::fprintf(stderr, "raypick_bench: could not write the %s copy (%s); bench/run installs the tools\n",
+                   copy.label.c_str(), copy.command.c_str());
+      copy.path.clear();
+    }
+  for (int round = 0; round < 3; ++round)
+    for (Copy& copy : copies) {
+      if (copy.path.empty()) continue;
+      rp_scene scene;
+      check(rp_scene_create(context_, &scene), "creating a scene");
+      const Clock::time_point start = Clock::now();
+      check(rp_scene_add_gltf(scene, copy.path.c_str(), nullptr, nullptr), "loading a compressed glTF file");
+      copy.ms.push_back(1e3 * seconds_since(start));
+      rp_scene_destroy(scene);
+    }
+  const double plain_ms = median(copies[0].ms);
+  for (const Copy& copy : copies) {
+    if (copy.ms.empty()) continue;
+    const double mib = double(std::filesystem::file_size(copy.path)) / (1024 * 1024);
+    char label[160];
+    std::snprintf(label, sizeof label, "add_gltf, terrain %s, %.1f MiB", copy.label.c_str(), mib);
+    report_.figures.push_back({label, median(copy.ms), "ms", "uncompressed", plain_ms});
+    if (copy.path != path) std::filesystem::remove(copy.path);
+  }
 }
 
 }  // namespace bench

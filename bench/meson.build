@@ -10,7 +10,9 @@ raypick_bench = executable('raypick_bench',
   'report.cpp',
   'scenes.cpp',
   'world_rays.cpp',
-  dependencies: [raypick_dep, embree_dep, glm_dep])
+  dependencies: [raypick_dep, embree_dep, glm_dep],
+  # The compressors of the compressed-glTF load rows (bench/run installs both).
+  cpp_args: ['-DRAYPICK_GLTFPACK="' + gltfpack_path + '"', '-DRAYPICK_GLTF_TRANSFORM="' + gltf_transform_path + '"'])
 
 test('bench-smoke', raypick_bench, args: ['--quick', '--out', meson.current_build_dir() / 'bench-quick'],
   suite: 'bench-smoke', timeout: 900, is_parallel: false)

@@ -23,12 +23,18 @@ unit_tests = executable('raypick_tests',
   'queries_test.cpp',
   'select_test.cpp',
   'render_test.cpp',
-  dependencies: [raypick_dep, gtest_dep, gmock_dep, glm_dep, json_dep, thread_dep],
+  'compressed_gltf.cpp',
+  'compressed_gltf_test.cpp',
+  'compressed_tools_test.cpp',
+  dependencies: [raypick_dep, gtest_dep, gmock_dep, glm_dep, json_dep, thread_dep, meshopt_dep],
   link_with: tests_tinygltf,
   include_directories: include_directories('../src'),
   # The real glTF files written by others stay in ../shared beside the project.
   cpp_args: ['-DRAYPICK_SHARED_DATA="' + (meson.project_source_root() / '..' / 'shared' / 'data') + '"',
-             '-DRAYPICK_RENDER="' + raypick_render.full_path() + '"'])
+             '-DRAYPICK_RENDER="' + raypick_render.full_path() + '"',
+             # The compressors the compressed-glTF tests run (see the top-level meson.build).
+             '-DRAYPICK_GLTFPACK="' + gltfpack_path + '"',
+             '-DRAYPICK_GLTF_TRANSFORM="' + gltf_transform_path + '"'])
 
 # `meson test` runs the suites tests/run runs: unit (the GoogleTest suite, and the cross-ISA
 # comparison, which forces each Embree path itself), c99, symbols and bench-smoke. tests/run adds

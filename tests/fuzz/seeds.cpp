@@ -2,6 +2,7 @@
 // files of the shapes the glTF tests use (a triangle; a node hierarchy with translation,
 // rotation, scale and a matrix; a strip and a fan; indexed and not; a sparse accessor; every
 // index type), so that the fuzzer starts from files that load.
+#include "../compressed_gltf.hpp"
 #include "tinygltf_config.hpp"
 
 #include <tiny_gltf.h>
@@ -137,5 +138,32 @@ int main(int argc, char** argv) {
       b.write(dir + "/sparse" + ext, binary);
     }
   }
+  // Compressed spheres (EXT_meshopt_compression, as tests/compressed_gltf.cpp writes them): a few
+  // modes and filters, and streams corrupted as the tests corrupt them. tests/fuzz/run adds
+  // gltfpack's and glTF-Transform's files (Draco among them).
+  using namespace rptest;
+  const MeshoptVariant variants[] = {
+      {Positions::Float, Indices::Triangles32, Fallback::NoData, true, true},
+      {Positions::Octahedral, Indices::Sequence16, Fallback::NoData, true, false},
+      {Positions::Quaternion, Indices::Triangles16, Fallback::Decoded, false, true},
+      {Positions::Exponential, Indices::Triangles16, Fallback::Zeros, false, true},
+  };
+  int written = 0;
+  for (const MeshoptVariant& v : variants)
+    write_file(dir + "/meshopt-" + std::to_string(written++) + (v.glb ? ".glb" : ".gltf"),
+               meshopt_sphere(v).compressed);
+  const MeshoptVariant base = variants[0];
+  const auto corrupt = [&](const std::function<void(json&, std::vector<unsigned char>&)>& edit) {
+    write_file(dir + "/meshopt-corrupt-" + std::to_string(written++) + ".glb", meshopt_sphere(base, edit).compressed);
+  };
+  corrupt([](json&, std::vector<unsigned char>& s) { s[0] = 0; });
+  corrupt([](json&, std::vector<unsigned char>& s) { s[s.size() / 2] ^= 0x5a; });
+  corrupt([](json& d, std::vector<unsigned char>&) {
+    json& e = d["bufferViews"][1]["extensions"]["EXT_meshopt_compression"];
+    e["byteLength"] = e["byteLength"].get<int>() - 4;
+  });
+  corrupt([](json& d, std::vector<unsigned char>&) {
+    d["bufferViews"][0]["extensions"]["EXT_meshopt_compression"]["count"] = 600;
+  });
   return 0;
 }
