@@ -8,6 +8,10 @@ tests_tinygltf = static_library('tests_tinygltf', '../src/tinygltf.cpp',
   cpp_args: ['-fno-sanitize=all'],
   override_options: ['warning_level=0'])
 
+# Writes tests/vectors/*.json from the double-precision reference (tests/vectors/README.md).
+make_vectors = executable('make_vectors', 'vectors/make_vectors.cpp',
+  dependencies: [raypick_dep, dependency('gtest', main: false), glm_dep, json_dep])
+
 unit_tests = executable('raypick_tests',
   'hand_worked_test.cpp',
   'bad_input_test.cpp',
@@ -26,6 +30,7 @@ unit_tests = executable('raypick_tests',
   'compressed_gltf.cpp',
   'compressed_gltf_test.cpp',
   'compressed_tools_test.cpp',
+  'vectors_test.cpp',
   dependencies: [raypick_dep, gtest_dep, gmock_dep, glm_dep, json_dep, thread_dep, meshopt_dep],
   link_with: tests_tinygltf,
   include_directories: include_directories('../src'),
@@ -34,13 +39,15 @@ unit_tests = executable('raypick_tests',
              '-DRAYPICK_RENDER="' + raypick_render.full_path() + '"',
              # The compressors the compressed-glTF tests run (see the top-level meson.build).
              '-DRAYPICK_GLTFPACK="' + gltfpack_path + '"',
-             '-DRAYPICK_GLTF_TRANSFORM="' + gltf_transform_path + '"'])
+             '-DRAYPICK_GLTF_TRANSFORM="' + gltf_transform_path + '"',
+             '-DRAYPICK_VECTORS_DIR="' + (meson.current_source_dir() / 'vectors') + '"',
+             '-DRAYPICK_MAKE_VECTORS="' + make_vectors.full_path() + '"'])
 
 # `meson test` runs the suites tests/run runs: unit (the GoogleTest suite, and the cross-ISA
 # comparison, which forces each Embree path itself), c99, symbols and bench-smoke. tests/run adds
 # a run of `unit` per ISA, the valgrind setup, and the sanitizer and fuzz builds.
 test('unit', unit_tests, args: ['--gtest_filter=-CrossIsa.*'], suite: 'unit', timeout: 3600, is_parallel: false,
-  depends: raypick_render)
+  depends: [raypick_render, make_vectors])
 test('cross-isa', unit_tests, args: ['--gtest_filter=CrossIsa.*'], suite: 'unit', timeout: 3600,
   is_parallel: false)
 
