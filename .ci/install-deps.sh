@@ -1,12 +1,15 @@
 # Sourced by tests/run and bench/run: installs the Debian packages raypick builds with, if any
 # is missing. Nothing is installed by hand anywhere else.
 raypick_packages="build-essential meson ninja-build pkg-config cmake libembree-dev libtbb-dev libglm-dev
-  libtinygltf-dev nlohmann-json3-dev libmeshoptimizer-dev libdraco-dev gltfpack nodejs libstb-dev libgtest-dev libgmock-dev binutils gnuplot-nox
-  clang libclang-rt-14-dev valgrind python3-venv"
+  libtinygltf-dev nlohmann-json3-dev libmeshoptimizer-dev libdraco-dev libstb-dev libgtest-dev libgmock-dev
+  binutils gnuplot-nox clang libclang-rt-14-dev valgrind python3-venv gltfpack nodejs"
 
-raypick_install_deps() {
+raypick_install_deps() { raypick_install_packages $raypick_packages; }
+
+# Installs those of the given Debian packages that are missing.
+raypick_install_packages() {
   local missing="" package
-  for package in $raypick_packages; do
+  for package in "$@"; do
     if ! dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed"; then
       missing="$missing $package"
     fi
