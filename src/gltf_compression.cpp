@@ -1,6 +1,7 @@
 // What the compression extensions need of the file before tinygltf parses it, shared by both.
 #include "gltf_compression.hpp"
 
+#include "error.hpp"
 #include "gltf_schema.hpp"
 
 #include <algorithm>
@@ -74,7 +75,8 @@ bool prepared_for_tinygltf(const unsigned char* bytes, size_t size, bool binary,
           changed = true;
         }
   if (!changed) return false;
-  const std::string json_out = root.dump();
+  // Strings parsed from the file are valid UTF-8; replace rather than throw if one is not.
+  const std::string json_out = root.dump(-1, ' ', false, json::error_handler_t::replace);
   rewritten.clear();
   if (!binary) {
     rewritten.assign(json_out.begin(), json_out.end());
@@ -85,6 +87,7 @@ bool prepared_for_tinygltf(const unsigned char* bytes, size_t size, bool binary,
   const size_t padded = (json_out.size() + 3) / 4 * 4;
   const size_t rest_offset = 20 + length;
   const size_t rest = size - rest_offset;
+  if (20 + padded + rest > UINT32_MAX) fail(RP_ERROR_PARSE, "the file is larger than a .glb can be (4 GiB)");
   rewritten.resize(20 + padded + rest);
   auto put32 = [&](size_t at, uint32_t v) { std::memcpy(rewritten.data() + at, &v, 4); };
   std::memcpy(rewritten.data(), bytes, 8);  // magic and version

@@ -93,7 +93,7 @@ void load_model(const GltfSource& source, const GltfFile& file, tinygltf::Model&
   const bool binary = size >= 4 && std::memcmp(bytes, "glTF", 4) == 0;
   file.named([&] { check_gltf_json(bytes, size, binary, extension_supported); });
   std::vector<unsigned char> rewritten;
-  if (prepared_for_tinygltf(bytes, size, binary, rewritten)) {
+  if (file.named([&] { return prepared_for_tinygltf(bytes, size, binary, rewritten); })) {
     bytes = rewritten.data();
     size = rewritten.size();
   }

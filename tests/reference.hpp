@@ -303,7 +303,7 @@ inline CameraCase random_camera(std::mt19937_64& rng, int kind) {
   const float width = uniform(200, 1920), height = uniform(200, 1080);
   const float aspect = width / height;
   const float distance = uniform(30, 120), azimuth = uniform(0, 6.2831853f), elevation = uniform(-1.0f, 1.0f);
-  const glm::vec3 target(uniform(-10, 10), uniform(-10, 10), uniform(-10, 10));
+  const glm::vec3 target{uniform(-10, 10), uniform(-10, 10), uniform(-10, 10)};  // braces: in order
   const glm::vec3 eye = target + distance * glm::vec3(std::cos(elevation) * std::cos(azimuth), std::sin(elevation),
                                                       std::cos(elevation) * std::sin(azimuth));
   const float fov = glm::radians(uniform(30, 100));
@@ -386,8 +386,8 @@ inline CameraCase random_camera(std::mt19937_64& rng, int kind) {
       c.name = "left-handed [0,1]";
       break;
   }
-  c.camera =
-      make_camera(view, projection, width, height, flags, std::floor(uniform(0, 200)), std::floor(uniform(0, 200)));
+  const float x = std::floor(uniform(0, 200)), y = std::floor(uniform(0, 200));
+  c.camera = make_camera(view, projection, width, height, flags, x, y);
   return c;
 }
 constexpr int kCameraKinds = 9;
@@ -415,7 +415,8 @@ inline void reference_camera_ray(const CameraCase& c, double x, double y, dvec3&
 inline Scenery random_scenery(std::mt19937_64& rng) {
   std::uniform_real_distribution<float> unit(0.0f, 1.0f);
   auto uniform = [&](float a, float b) { return a + (b - a) * unit(rng); };
-  auto point = [&](float r) { return glm::vec3(uniform(-r, r), uniform(-r, r), uniform(-r, r)); };
+  // Braced initialisers draw in order on every compiler (arguments in parentheses do not).
+  auto point = [&](float r) { return glm::vec3{uniform(-r, r), uniform(-r, r), uniform(-r, r)}; };
   Scenery s;
   rp_id next = 1;
   for (int i = 0; i < 40; ++i) {
@@ -423,14 +424,14 @@ inline Scenery random_scenery(std::mt19937_64& rng) {
     s.spheres.push_back(rp_sphere{{c.x, c.y, c.z}, uniform(0.05f, 6.0f), next++});
   }
   for (int i = 0; i < 40; ++i) {
-    const glm::vec3 c = point(40), h(uniform(0.05f, 5), uniform(0.05f, 5), uniform(0.05f, 5));
+    const glm::vec3 c = point(40), h{uniform(0.05f, 5), uniform(0.05f, 5), uniform(0.05f, 5)};
     rp_aabb b = {{c.x - h.x, c.y - h.y, c.z - h.z}, {c.x + h.x, c.y + h.y, c.z + h.z}, next++};
     if (i % 8 == 0) b.max[i % 3] = b.min[i % 3];  // some flat boxes
     s.aabbs.push_back(b);
   }
   for (int i = 0; i < 40; ++i) {
     const glm::vec3 c = point(40);
-    glm::vec4 q(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
+    glm::vec4 q{uniform(-1, 1), uniform(-1, 1), uniform(-1, 1), uniform(-1, 1)};
     if (glm::length(q) < 0.1f) q = glm::vec4(0, 0, 0, 1);
     q *= uniform(0.5f, 3.0f);  // raypick normalises; the reference does the same in double
     rp_obb b = {

@@ -213,18 +213,52 @@ TEST(Vectors, RaypickAgreesWithEveryVector) {
   EXPECT_GE(cases, 10000u);
 }
 
+// The first place where two documents differ beyond float rounding, or "" when they agree:
+// numbers within 1e-6 relative, everything else equal; where either side marks a near-tie, the
+// expectation itself may differ (another compiler's last bits can move a graze across a margin).
+std::string difference(const json& a, const json& b, const std::string& where) {
+  if (a.is_number() && b.is_number()) {
+    const double x = a.get<double>(), y = b.get<double>();
+    return std::fabs(x - y) <= 1e-6 * (1 + std::fabs(x)) ? "" : where + ": " + a.dump() + " against " + b.dump();
+  }
+  if (a.type() != b.type() || a.size() != b.size())
+    return where + ": " + a.dump().substr(0, 80) + " against " + b.dump().substr(0, 80);
+  if (a.is_object()) {
+    if (a.contains("near_tie") && (a["near_tie"] == true || b["near_tie"] == true)) return "";
+    for (auto it = a.begin(); it != a.end(); ++it) {
+      if (!b.contains(it.key())) return where + "." + it.key() + " is missing";
+      const std::string d = difference(it.value(), b[it.key()], where + "." + it.key());
+      if (!d.empty()) return d;
+    }
+    return "";
+  }
+  if (a.is_array()) {
+    for (size_t i = 0; i < a.size(); ++i) {
+      const std::string d = difference(a[i], b[i], where + "[" + std::to_string(i) + "]");
+      if (!d.empty()) return d;
+    }
+    return "";
+  }
+  return a == b ? "" : where + ": " + a.dump() + " against " + b.dump();
+}
+
 TEST(Vectors, TheCommittedFilesAreWhatTheGeneratorWrites) {
+  // Byte for byte where compiler and libm round as the writer's did; to float rounding elsewhere.
   TempDir dir("vectors");
   std::string output;
   ASSERT_EQ(run_command(std::string(RAYPICK_MAKE_VECTORS) + " " + dir.path().string(), output), 0) << output;
-  size_t compared = 0;
+  size_t compared = 0, identical = 0;
   for (const auto& written : std::filesystem::directory_iterator(dir.path())) {
     const auto committed = kVectors / written.path().filename();
     ASSERT_TRUE(std::filesystem::exists(committed))
-        << committed << " is not committed (run " RAYPICK_MAKE_VECTORS << " tests/vectors)";
-    EXPECT_TRUE(read_file(written.path()) == read_file(committed))
-        << committed << " differs from what the generator writes now: regenerate it with make_vectors tests/vectors";
+        << committed << " is not committed (run make_vectors tests/vectors)";
+    const std::string now = read_file(written.path()), then = read_file(committed);
+    identical += now == then;
+    EXPECT_EQ(difference(json::parse(now), json::parse(then), written.path().filename().string()), "")
+        << "the generator now writes something else: regenerate with make_vectors tests/vectors";
     ++compared;
   }
   EXPECT_EQ(compared, vector_files().size());
+  std::printf("[ vectors    ] regenerated: %zu files, %zu byte for byte, the rest to float rounding\n", compared,
+              identical);
 }

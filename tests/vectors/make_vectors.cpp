@@ -1,7 +1,8 @@
 // Writes the test vectors in this directory (format: README.md): scenes, cameras of every
 // convention raypick supports, clicks and world rays, each with what the double-precision
 // reference of tests/reference.hpp says it must hit. Deterministic: the same files on every
-// machine, so that a test can regenerate them and compare.
+// machine and compiler (every draw of the generator in a sequenced order), so that a test can
+// regenerate them and compare.
 // Usage: make_vectors DIRECTORY
 #include "../reference.hpp"
 
@@ -202,10 +203,10 @@ Counts random_file(const std::string& path, uint64_t seed) {
   snap(prototype);
   std::vector<Instance> instances;
   for (int i = 0; i < 12; ++i) {
-    const glm::vec3 axis = glm::normalize(glm::vec3(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1)) + 1e-3f);
-    glm::vec3 scale(uniform(0.5f, 2.5f), uniform(0.5f, 2.5f), uniform(0.5f, 2.5f));
+    const glm::vec3 axis = glm::normalize(glm::vec3{uniform(-1, 1), uniform(-1, 1), uniform(-1, 1)} + 1e-3f);
+    glm::vec3 scale{uniform(0.5f, 2.5f), uniform(0.5f, 2.5f), uniform(0.5f, 2.5f)};
     if (i % 4 == 3) scale.x = -scale.x;  // a mirrored placement
-    glm::mat4 m = glm::translate(glm::mat4(1), glm::vec3(uniform(-35, 35), uniform(-35, 35), uniform(-35, 35)));
+    glm::mat4 m = glm::translate(glm::mat4(1), glm::vec3{uniform(-35, 35), uniform(-35, 35), uniform(-35, 35)});
     m = glm::scale(glm::rotate(m, uniform(0, 6.2831853f), axis), scale);
     Instance instance;
     for (int k = 0; k < 16; ++k) instance.transform[k] = dyadic(glm::value_ptr(m)[k], 1.0f / 65536);
@@ -253,8 +254,8 @@ Counts random_file(const std::string& path, uint64_t seed) {
   }
   document["rays"] = ojson::array();
   for (int i = 0; i < 500; ++i) {
-    const glm::vec3 from(dyadic(uniform(-60, 60)), dyadic(uniform(-60, 60)), dyadic(uniform(-60, 60)));
-    const glm::vec3 toward(uniform(-30, 30), uniform(-30, 30), uniform(-30, 30));
+    const glm::vec3 from{dyadic(uniform(-60, 60)), dyadic(uniform(-60, 60)), dyadic(uniform(-60, 60))};
+    const glm::vec3 toward{uniform(-30, 30), uniform(-30, 30), uniform(-30, 30)};
     glm::vec3 d = toward - from;
     for (int k = 0; k < 3; ++k) d[k] = dyadic(d[k]);
     if (glm::length(d) == 0) d = glm::vec3(0, 0, -1);
