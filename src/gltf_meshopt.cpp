@@ -62,10 +62,12 @@ void decode_view(tinygltf::Model& model, const GltfFile& file, int view_index, s
     file.fail(RP_ERROR_PARSE, where + ": " + std::to_string(count) + " elements of " + std::to_string(stride) +
                                   " bytes overflow the view's byteLength " + std::to_string(view.byteLength));
 
+  // Only what the stream decodes is allocated: the view is cut to it, so that a byteLength larger
+  // than the stream (a claim, not data) costs nothing, and accessors beyond it are refused.
   std::vector<unsigned char> data;
   MemoryCharge& charge = charges.emplace_back();
-  file.charge(charge, view.byteLength, "a decoded EXT_meshopt_compression buffer view");
-  data.resize(view.byteLength);  // past count * stride: zeros, as an uncompressed view could hold
+  file.charge(charge, decoded, "a decoded EXT_meshopt_compression buffer view");
+  data.resize(decoded);
   const unsigned char* stream = source.data() + offset;
   int status = -1;
   if (attributes)
@@ -89,6 +91,7 @@ void decode_view(tinygltf::Model& model, const GltfFile& file, int view_index, s
   model.buffers.push_back(std::move(decoded_buffer));
   view.buffer = int(model.buffers.size() - 1);
   view.byteOffset = 0;
+  view.byteLength = decoded;
   if (attributes && view.byteStride == 0) view.byteStride = stride;
   view.extensions_json_string.clear();  // decoded: not again
 }

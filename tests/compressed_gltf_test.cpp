@@ -111,6 +111,12 @@ TEST(MeshoptWritten, CorruptStreamsAreParseErrorsThatChangeNothing) {
          d["bufferViews"][0]["byteLength"] = int64_t(12000000000);
        },
        "1000000000 elements of 12 bytes cannot come from a stream of"},
+      {"view claiming a terabyte past a small stream",
+       [&](json& d, std::vector<unsigned char>&) {
+         d["bufferViews"][0]["byteLength"] = int64_t(1) << 40;
+         d["accessors"][0]["count"] = 100000000;  // reads past what the stream decodes
+       },
+       "accessor 0"},
       {"unknown mode", [&](json& d, std::vector<unsigned char>&) { view_ext(d, 0)["mode"] = "STRIPS"; },
        "bufferViews[0].extensions.EXT_meshopt_compression.mode is \"STRIPS\"; it must be one of ATTRIBUTES, "
        "TRIANGLES, INDICES"},
