@@ -94,28 +94,23 @@ raypick_core = static_library('raypick_core', raypick_sources,
   install: false)
 
 symbol_map = meson.current_source_dir() / 'src' / 'raypick.map'
+raypick_lib_kwargs = {
+  'link_whole': raypick_core,
+  'dependencies': raypick_deps,
+  'link_args': ['-Wl,--version-script=' + symbol_map],
+  'link_depends': symbol_map,
+  'install': true,
+}
 if get_option('python')
   # pip install . (meson-python, pyproject.toml): the library goes inside the Python package,
   # unversioned (a wheel holds no symlinks), where src/python/raypick loads it with ctypes.
   py = import('python').find_installation(pure: false)
-  raypick_lib = shared_library('raypick',
-    link_whole: raypick_core,
-    dependencies: raypick_deps,
-    link_args: ['-Wl,--version-script=' + symbol_map],
-    link_depends: symbol_map,
-    install: true,
-    install_dir: py.get_install_dir() / 'raypick')
+  raypick_lib = shared_library('raypick', kwargs: raypick_lib_kwargs, install_dir: py.get_install_dir() / 'raypick')
   subdir('src/python/raypick')
   raypick_dep = declare_dependency(link_with: raypick_lib, include_directories: inc)
 else
-  raypick_lib = shared_library('raypick',
-    link_whole: raypick_core,
-    dependencies: raypick_deps,
-    link_args: ['-Wl,--version-script=' + symbol_map],
-    link_depends: symbol_map,
-    version: meson.project_version(),
-    soversion: soversion,
-    install: true)
+  raypick_lib = shared_library('raypick', kwargs: raypick_lib_kwargs, version: meson.project_version(),
+    soversion: soversion)
 
   install_headers('include/raypick/raypick.h', subdir: 'raypick')
 
