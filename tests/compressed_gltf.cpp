@@ -3,38 +3,13 @@
 #include <meshoptimizer.h>
 
 #include <cmath>
-#include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <random>
 #include <stdexcept>
-
-#include <sys/wait.h>
-
-#include <unistd.h>
 
 namespace rptest {
 
 namespace {
-
-std::string base64(const unsigned char* data, size_t size) {
-  static const char kDigits[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  for (size_t i = 0; i < size; i += 3) {
-    uint32_t v = uint32_t(data[i]) << 16;
-    if (i + 1 < size) v |= uint32_t(data[i + 1]) << 8;
-    if (i + 2 < size) v |= data[i + 2];
-    out += kDigits[(v >> 18) & 63];
-    out += kDigits[(v >> 12) & 63];
-    out += i + 1 < size ? kDigits[(v >> 6) & 63] : '=';
-    out += i + 2 < size ? kDigits[v & 63] : '=';
-  }
-  return out;
-}
-
-std::string data_uri(const std::vector<unsigned char>& bytes) {
-  return "data:application/octet-stream;base64," + base64(bytes.data(), bytes.size());
-}
 
 void pad4(std::vector<unsigned char>& bytes) {
   while (bytes.size() % 4) bytes.push_back(0);
@@ -43,7 +18,7 @@ void pad4(std::vector<unsigned char>& bytes) {
 // A document and its binary chunk as a .glb, or as a .gltf with buffer 0 a data URI.
 std::string pack(json document, std::vector<unsigned char> bin, bool glb) {
   if (!glb) {
-    document["buffers"][0]["uri"] = data_uri(bin);
+    document["buffers"][0]["uri"] = data_uri(bin.data(), bin.size());
     return document.dump();
   }
   std::string text = document.dump();
@@ -200,8 +175,8 @@ WrittenPair meshopt_sphere(const MeshoptVariant& variant,
                           {"mode", variant.indices == Indices::Sequence16 ? "INDICES" : "TRIANGLES"},
                           {"count", index_count}};
   json fallback = {{"byteLength", plain.size()}, {"extensions", {{"EXT_meshopt_compression", {{"fallback", true}}}}}};
-  if (variant.fallback == Fallback::Decoded) fallback["uri"] = data_uri(plain);
-  if (variant.fallback == Fallback::Zeros) fallback["uri"] = data_uri(std::vector<unsigned char>(plain.size(), 0));
+  if (variant.fallback == Fallback::Decoded) fallback["uri"] = data_uri(plain.data(), plain.size());
+  if (variant.fallback == Fallback::Zeros) fallback["uri"] = data_uri(std::string(plain.size(), '\0'));
   document["buffers"] = {{{"byteLength", streams.size()}}, fallback};
   document["bufferViews"] = {{{"buffer", 1},
                               {"byteLength", decoded_positions.size()},
@@ -238,37 +213,6 @@ std::string glb_with_json(const std::string& glb, const json& document) {
   const auto [offset, length] = glb_binary_chunk(glb);
   std::vector<unsigned char> bin(glb.begin() + long(offset), glb.begin() + long(offset + length));
   return pack(document, bin, true);
-}
-
-std::string read_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-void write_file(const std::filesystem::path& path, const std::string& bytes) {
-  std::ofstream(path, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));
-}
-
-TempDir::TempDir(const std::string& name)
-    : path_(std::filesystem::temp_directory_path() / ("raypick-" + name + "-" + std::to_string(getpid()))) {
-  std::filesystem::remove_all(path_);
-  std::filesystem::create_directories(path_);
-}
-
-TempDir::~TempDir() {
-  std::error_code ignored;
-  std::filesystem::remove_all(path_, ignored);
-}
-
-int run_command(const std::string& command, std::string& output) {
-  output.clear();
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return -1;
-  char chunk[4096];
-  size_t got;
-  while ((got = fread(chunk, 1, sizeof chunk, pipe)) > 0) output.append(chunk, got);
-  const int status = pclose(pipe);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 std::vector<rp_ray> rays_into_sphere(glm::vec3 centre, float radius, size_t count, float fraction) {

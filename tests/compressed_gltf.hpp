@@ -4,13 +4,14 @@
 // compressors (gltfpack, glTF-Transform). No GoogleTest here: the fuzzer's seed writer uses it too.
 #pragma once
 
+#include "test_files.hpp"
+
 #include <raypick/raypick.h>
 
 #include <glm/glm.hpp>
 
 #include <nlohmann/json.hpp>
 
-#include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
@@ -56,23 +57,6 @@ json glb_json(const std::string& glb);
 std::string glb_with_json(const std::string& glb, const json& document);
 // The binary chunk's bytes (offset into glb, length).
 std::pair<size_t, size_t> glb_binary_chunk(const std::string& glb);
-
-std::string read_file(const std::filesystem::path& path);
-void write_file(const std::filesystem::path& path, const std::string& bytes);
-
-// A fresh directory under the system's temporary one, removed on destruction.
-class TempDir {
- public:
-  explicit TempDir(const std::string& name);
-  ~TempDir();
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
-
-// Runs a command line; the exit status, with its output in `output`.
-int run_command(const std::string& command, std::string& output);
 
 // Rays from all round, 4 units out, aimed inside the central `fraction` of a sphere of `radius`
 // at `centre`: none grazes its silhouette.

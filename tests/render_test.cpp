@@ -2,6 +2,7 @@
 // pyramids and a camera): its ID image is coloured exactly where rp_pick_ids finds an object
 // through the file's camera, its depth image grey there, and it counts the objects it saw.
 #include "support.hpp"
+#include "test_files.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -11,31 +12,12 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include <algorithm>
-#include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <set>
-
-#include <unistd.h>
 
 using namespace rptest;
 
 namespace {
-
-std::string base64(const std::string& bytes) {
-  static const char* digits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  for (size_t i = 0; i < bytes.size(); i += 3) {
-    uint32_t v = uint8_t(bytes[i]) << 16;
-    if (i + 1 < bytes.size()) v |= uint8_t(bytes[i + 1]) << 8;
-    if (i + 2 < bytes.size()) v |= uint8_t(bytes[i + 2]);
-    out += digits[(v >> 18) & 63];
-    out += digits[(v >> 12) & 63];
-    out += i + 1 < bytes.size() ? digits[(v >> 6) & 63] : '=';
-    out += i + 2 < bytes.size() ? digits[v & 63] : '=';
-  }
-  return out;
-}
 
 // The camera's placement: at (0, 6, 14), turned down toward the origin.
 const float kCameraPitch = -std::atan2(6.0f, 14.0f);
@@ -103,29 +85,23 @@ int write_demo(const std::string& path, bool with_camera = true) {
       {"cameras", {{{"type", "perspective"}, {"perspective", {{"yfov", 0.8}, {"znear", 0.1}, {"zfar", 100.0}}}}}},
       {"accessors", accessors},
       {"bufferViews", views},
-      {"buffers",
-       {{{"byteLength", buffer.size()}, {"uri", "data:application/octet-stream;base64," + base64(buffer)}}}}};
-  std::ofstream(path) << file.dump();
+      {"buffers", {{{"byteLength", buffer.size()}, {"uri", data_uri(buffer)}}}}};
+  write_file(path, file.dump());
   return 10;
 }
 
 // The program's output, stdout and stderr, after a newline (so that a line can be found whole).
 std::string run(const std::string& arguments, int& status) {
-  const std::string command = std::string(RAYPICK_RENDER) + " " + arguments + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string out = "\n";
-  char line[512];
-  while (pipe && std::fgets(line, sizeof line, pipe)) out += line;
-  status = pipe ? pclose(pipe) : -1;
-  return out;
+  std::string output;
+  status = run_command(std::string(RAYPICK_RENDER) + " " + arguments, output);
+  return "\n" + output;
 }
 
 }  // namespace
 
 TEST(RaypickRender, IdImageMatchesRpPickThroughTheFilesCamera) {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("raypick-render-test-" + std::to_string(getpid()));
-  std::filesystem::create_directories(dir);
+  const TempDir temp("render-test");
+  const std::filesystem::path& dir = temp.path();
   const std::string scene_path = (dir / "render-demo.gltf").string();
   const int objects = write_demo(scene_path);
   const std::string ids_png = (dir / "ids.png").string(), depth_png = (dir / "depth.png").string();
@@ -192,15 +168,13 @@ TEST(RaypickRender, IdImageMatchesRpPickThroughTheFilesCamera) {
   EXPECT_NE(status, 0);
   EXPECT_NE(run(scene_path + " --output " + ids_png + " --size 0x5", status).find("--size must be"), std::string::npos);
   EXPECT_NE(status, 0);
-  std::filesystem::remove_all(dir);
 }
 
 // glTF nodes take masks and ignore lists like any object: the demo scene's ground (node 0) is
 // left out of picks and marquees by a mask or by an ignore list.
 TEST(GltfNodes, TakeMasksAndIgnoreLists) {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("raypick-gltf-mask-test-" + std::to_string(getpid()));
-  std::filesystem::create_directories(dir);
+  const TempDir temp("gltf-mask-test");
+  const std::filesystem::path& dir = temp.path();
   const std::string path = (dir / "demo.gltf").string();
   write_demo(path);
   Context context;
@@ -242,5 +216,4 @@ TEST(GltfNodes, TakeMasksAndIgnoreLists) {
   query.ignore_count = 1;
   EXPECT_EQ(ground_seen(&query), 0);
   EXPECT_FALSE(ground_selected(&query));
-  std::filesystem::remove_all(dir);
 }

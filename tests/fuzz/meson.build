@@ -10,7 +10,7 @@ foreach target : ['gltf', 'api']
 endforeach
 
 # Writes the glTF fuzzer's seed files.
-executable('gltf_seeds', 'seeds.cpp', '../compressed_gltf.cpp', '../../src/tinygltf.cpp',
+executable('gltf_seeds', 'seeds.cpp', '../compressed_gltf.cpp', '../test_files.cpp', '../../src/tinygltf.cpp',
   include_directories: [include_directories('../../src'), inc],
   dependencies: [json_dep, glm_dep, meshopt_dep],
   cpp_args: ['-fno-sanitize=all'],
