@@ -4,7 +4,6 @@
 #include "error.hpp"
 #include "gltf_schema.hpp"
 
-#include <algorithm>
 #include <cstring>
 
 namespace rp {
@@ -37,17 +36,11 @@ json extension_object(const std::string& extensions_json, const char* name) {
   return found == all.end() ? json(nullptr) : *found;
 }
 
-bool prepared_for_tinygltf(const unsigned char* bytes, size_t size, bool binary,
+bool prepared_for_tinygltf(json root, const unsigned char* bytes, size_t size, bool binary,
                            std::vector<unsigned char>& rewritten) {
   const char* text = nullptr;
   size_t length = 0;
-  if (!gltf_json_text(bytes, size, binary, text, length)) return false;
-  const auto mentions = [&](const char* needle) {
-    return std::search(text, text + length, needle, needle + std::strlen(needle)) != text + length;
-  };
-  if (!mentions("EXT_meshopt_compression") && !mentions("KHR_draco_mesh_compression")) return false;
-  json root = json::parse(text, text + length, nullptr, false);
-  if (!root.is_object()) return false;
+  if (!root.is_object() || !gltf_json_text(bytes, size, binary, text, length)) return false;
   bool changed = false;
   if (json* buffers = array_member(root, "buffers"))
     // In a .glb, buffer 0 without a uri is the binary chunk.

@@ -25,12 +25,14 @@ inline uint64_t json_index(const nlohmann::json& value, uint64_t max) {
   return v < double(max) ? uint64_t(v) : max;
 }
 
-// The file as tinygltf can parse it, in rewritten, when it uses a compression extension: its
+// The file as tinygltf can parse it, in rewritten, when it uses a compression extension (root is
+// its JSON as check_gltf_json parsed it, null if it did not parse): its
 // EXT_meshopt_compression fallback buffers without a uri get a one-byte data URI (tinygltf would
 // look for their file, or map them onto the GLB's binary chunk), and each Draco primitive's
 // indices move into its extension object (tinygltf refuses index accessors without a bufferView).
 // False, rewritten untouched, when nothing needs rewriting.
-bool prepared_for_tinygltf(const unsigned char* bytes, size_t size, bool binary, std::vector<unsigned char>& rewritten);
+bool prepared_for_tinygltf(nlohmann::json root, const unsigned char* bytes, size_t size, bool binary,
+                           std::vector<unsigned char>& rewritten);
 
 // Decodes, into new buffers, the EXT_meshopt_compression views that mesh `mesh`'s POSITION and
 // index accessors read (sparse ones included); each view is decoded once. charges receives what

@@ -91,9 +91,10 @@ void load_model(const GltfSource& source, const GltfFile& file, tinygltf::Model&
   if (size > std::numeric_limits<unsigned int>::max())
     file.fail(RP_ERROR_PARSE, "the file is larger than tinygltf can read (4 GiB)");
   const bool binary = size >= 4 && std::memcmp(bytes, "glTF", 4) == 0;
-  file.named([&] { check_gltf_json(bytes, size, binary, extension_supported); });
+  nlohmann::json root = file.named([&] { return check_gltf_json(bytes, size, binary, extension_supported); });
   std::vector<unsigned char> rewritten;
-  if (file.named([&] { return prepared_for_tinygltf(bytes, size, binary, rewritten); })) {
+  // The document moves in and is freed there, before tinygltf parses the file again.
+  if (file.named([&] { return prepared_for_tinygltf(std::move(root), bytes, size, binary, rewritten); })) {
     bytes = rewritten.data();
     size = rewritten.size();
   }

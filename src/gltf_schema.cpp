@@ -302,14 +302,14 @@ bool gltf_json_text(const unsigned char* bytes, size_t size, bool binary, const 
   return true;
 }
 
-void check_gltf_json(const unsigned char* bytes, size_t size, bool binary,
+json check_gltf_json(const unsigned char* bytes, size_t size, bool binary,
                      const std::function<bool(const std::string&)>& extension_supported) {
   const char* text = nullptr;
   size_t length = 0;
-  if (!gltf_json_text(bytes, size, binary, text, length)) return;
+  if (!gltf_json_text(bytes, size, binary, text, length)) return nullptr;
   check_nesting(text, length);
-  const json root = json::parse(text, text + length, nullptr, false);
-  if (root.is_discarded() || !root.is_object()) return;  // tinygltf names the syntax error
+  json root = json::parse(text, text + length, nullptr, false);
+  if (root.is_discarded() || !root.is_object()) return nullptr;  // tinygltf names the syntax error
 
   // Before anything else: a required extension may change what every other property means.
   strings(root, "", "extensionsRequired");
@@ -329,6 +329,7 @@ void check_gltf_json(const unsigned char* bytes, size_t size, bool binary,
   objects(root, "", "accessors", check_accessor);
   objects(root, "", "bufferViews", check_buffer_view);
   objects(root, "", "buffers", check_buffer);
+  return root;
 }
 
 }  // namespace rp

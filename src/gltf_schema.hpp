@@ -2,6 +2,8 @@
 // parsed into a model.
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <cstddef>
 #include <functional>
 #include <string>
@@ -15,8 +17,9 @@ bool gltf_json_text(const unsigned char* bytes, size_t size, bool binary, const 
 // Throws rp::Error: RP_ERROR_PARSE naming the property ("meshes[0].primitives is an object; it
 // must be an array") for a schema violation or JSON nested too deep to walk safely,
 // RP_ERROR_UNSUPPORTED for a required extension that extension_supported refuses (checked before
-// any other property). JSON that does not parse is left for the parser to report.
-void check_gltf_json(const unsigned char* bytes, size_t size, bool binary,
-                     const std::function<bool(const std::string&)>& extension_supported);
+// any other property). JSON that does not parse is left for the parser to report. Returns the
+// parsed document (null when it does not parse), for what else reads the JSON before tinygltf.
+nlohmann::json check_gltf_json(const unsigned char* bytes, size_t size, bool binary,
+                               const std::function<bool(const std::string&)>& extension_supported);
 
 }  // namespace rp
