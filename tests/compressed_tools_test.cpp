@@ -139,6 +139,13 @@ rp_gltf_info load(rp_scene scene, const std::filesystem::path& path, rp_result e
   return info;
 }
 
+// The same nodes, meshes and triangles.
+void expect_same_counts(const rp_gltf_info& got, const rp_gltf_info& want) {
+  EXPECT_EQ(got.instance_count, want.instance_count);
+  EXPECT_EQ(got.mesh_count, want.mesh_count);
+  EXPECT_EQ(got.triangle_count, want.triangle_count);
+}
+
 void run_tool(const std::string& command) {
   std::string output;
   const int status = run_command(command, output);
@@ -202,10 +209,7 @@ TEST(CompressedTools, GltfpackMeshoptPicksAsItsUncompressedOutput) {
                           document["extensionsRequired"].dump().find("EXT_meshopt_compression") != std::string::npos;
     EXPECT_EQ(required, std::string(name) != "cf.glb");  // -cf: used only, with fallback data
     Scene compressed(context);
-    const rp_gltf_info info = load(compressed, dir.path() / name);
-    EXPECT_EQ(info.instance_count, plain_info.instance_count);
-    EXPECT_EQ(info.mesh_count, plain_info.mesh_count);
-    EXPECT_EQ(info.triangle_count, plain_info.triangle_count);
+    expect_same_counts(load(compressed, dir.path() / name), plain_info);
     // The same quantised surfaces; the codec reorders triangles and rotates their corners, which
     // moves the hit only by float rounding.
     expect_same_picks(compressed, plain, rays, 1e-5f, true, std::string("gltfpack ") + name);
@@ -236,10 +240,7 @@ TEST(CompressedTools, GltfTransformMeshoptAndDracoKeepTheSourceNodesAndTriangles
   for (const char* name : {"meshopt.glb", "draco.glb", "draco-used.glb"}) {
     SCOPED_TRACE(name);
     Scene compressed(context);
-    const rp_gltf_info info = load(compressed, dir.path() / name);
-    EXPECT_EQ(info.instance_count, source_info.instance_count);
-    EXPECT_EQ(info.mesh_count, source_info.mesh_count);
-    EXPECT_EQ(info.triangle_count, source_info.triangle_count);
+    expect_same_counts(load(compressed, dir.path() / name), source_info);
     expect_same_picks(compressed, source, rays, 2e-3f, true, std::string("glTF-Transform ") + name);
   }
 }

@@ -114,7 +114,13 @@ class _Geometry(_Handle):
     """Adds shared by scenes and prototypes; each add is atomic, as in C. Shapes are packed into
     the C structs (one copy); mesh arrays are read in place."""
 
-    _add_spheres = _add_aabbs = _add_obbs = _add_mesh = None
+    _create = _add_spheres = _add_aabbs = _add_obbs = _add_mesh = None
+
+    def __init__(self, context):
+        handle = ctypes.c_void_p()
+        check(type(self)._create(context.handle, ctypes.byref(handle)))
+        super().__init__(handle.value)
+        self.context = context  # kept alive while this is
 
     def add_spheres(self, centers, radii, ids):
         packed = _spheres(centers, radii, ids)
@@ -141,17 +147,12 @@ class _Geometry(_Handle):
 class Prototype(_Geometry):
     """Geometry defined once and placed many times with Scene.add_instance."""
 
+    _create = staticmethod(_native.lib.rp_prototype_create)
     _destroy = staticmethod(_native.lib.rp_prototype_destroy)
     _add_spheres = staticmethod(_native.lib.rp_prototype_add_spheres)
     _add_aabbs = staticmethod(_native.lib.rp_prototype_add_aabbs)
     _add_obbs = staticmethod(_native.lib.rp_prototype_add_obbs)
     _add_mesh = staticmethod(_native.lib.rp_prototype_add_mesh)
-
-    def __init__(self, context):
-        handle = ctypes.c_void_p()
-        check(_native.lib.rp_prototype_create(context.handle, ctypes.byref(handle)))
-        super().__init__(handle.value)
-        self.context = context
 
     def commit(self):
         check(_native.lib.rp_prototype_commit(self.handle))
@@ -161,17 +162,12 @@ class Scene(_Geometry):
     """What is picked. Adds, moves and removals take effect at commit(); queries may run from
     several Python threads at once (ctypes releases the GIL during each call)."""
 
+    _create = staticmethod(_native.lib.rp_scene_create)
     _destroy = staticmethod(_native.lib.rp_scene_destroy)
     _add_spheres = staticmethod(_native.lib.rp_scene_add_spheres)
     _add_aabbs = staticmethod(_native.lib.rp_scene_add_aabbs)
     _add_obbs = staticmethod(_native.lib.rp_scene_add_obbs)
     _add_mesh = staticmethod(_native.lib.rp_scene_add_mesh)
-
-    def __init__(self, context):
-        handle = ctypes.c_void_p()
-        check(_native.lib.rp_scene_create(context.handle, ctypes.byref(handle)))
-        super().__init__(handle.value)
-        self.context = context  # kept alive while the scene is
 
     def add_gltf(self, path, base_id=0):
         """Adds a .gltf or .glb file's default scene; node i gets id base_id + i."""
