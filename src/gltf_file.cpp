@@ -3,6 +3,7 @@
 #include "gltf_compression.hpp"
 #include "gltf_schema.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -75,6 +76,22 @@ bool extension_supported(const std::string& name) {
   return name.rfind("KHR_materials_", 0) == 0 || name.rfind("KHR_texture_", 0) == 0;
 }
 
+// tinygltf 2.7 lets a .glb's BIN chunk claim up to 8 bytes more than the file holds (it forgets
+// the chunk's own header) and then copies them; refuse that before it reads.
+void check_bin_chunk(const unsigned char* bytes, size_t size, const GltfFile& file) {
+  if (size < 20) return;  // tinygltf refuses it
+  uint32_t declared_length, json_length, bin_length;
+  std::memcpy(&declared_length, bytes + 8, 4);
+  std::memcpy(&json_length, bytes + 12, 4);
+  const uint64_t end = std::min<uint64_t>(declared_length, size);
+  const uint64_t bin_header = 20ull + json_length;
+  if (bin_header + 8 > end) return;  // no BIN chunk, or tinygltf refuses its header
+  std::memcpy(&bin_length, bytes + bin_header, 4);
+  if (bin_header + 8 + bin_length > end)
+    file.fail(RP_ERROR_PARSE, "the .glb's BIN chunk claims " + std::to_string(bin_length) + " bytes, but only " +
+                                  std::to_string(end - bin_header - 8) + " follow its header");
+}
+
 }  // namespace
 
 void load_model(const GltfSource& source, const GltfFile& file, tinygltf::Model& model,
@@ -98,6 +115,8 @@ void load_model(const GltfSource& source, const GltfFile& file, tinygltf::Model&
     bytes = rewritten.data();
     size = rewritten.size();
   }
+
+  if (binary) check_bin_chunk(bytes, size, file);
 
   FileLog log;
   tinygltf::TinyGLTF loader;

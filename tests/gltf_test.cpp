@@ -544,9 +544,15 @@ TEST(GltfWritten, BadFilesGetClearErrorsAndChangeNothing) {
   };
   std::string truncated = triangle_file([](tinygltf::Model&) {}, true);
   truncated.resize(truncated.size() / 2);
+  // The BIN chunk's length counts 8 bytes that are not there, the file's own length agreeing.
+  std::string short_bin = triangle_file([](tinygltf::Model&) {}, true);
+  short_bin.resize(short_bin.size() - 8);
+  const uint32_t short_length = uint32_t(short_bin.size());
+  std::memcpy(&short_bin[8], &short_length, 4);
   const Bad cases[] = {
       {"malformed JSON", "{ \"asset\": { \"version\": ", RP_ERROR_PARSE, "glTF in memory"},
       {"truncated .glb", truncated, RP_ERROR_PARSE, "glTF in memory"},
+      {"BIN chunk past the end", short_bin, RP_ERROR_PARSE, "BIN chunk claims"},
       {"cycle", triangle_file([](tinygltf::Model& m) {
          m.nodes[1].children = {2};
          m.nodes[2].children = {1};
