@@ -73,6 +73,8 @@ class Bench {
   void instancing_memory();
   void gltf_loading();
   void compressed_gltf_loading(const std::string& path);
+  // engine.cpp
+  void threading_modes();
 
   rp_scene build(rp_context context, const SceneData& data);
 

@@ -69,7 +69,8 @@ std::string cpu_model() {
 }  // namespace
 
 Bench::Bench(const Options& options) : options_(options), settings_(settings_for(options.quick)) {
-  const rp_context_desc all = {0, nullptr, 0}, one = {1, nullptr, 0};
+  rp_context_desc all = {}, one = {};
+  one.thread_count = 1;
   check(rp_context_create(&all, &context_), "creating the context");
   check(rp_context_create(&one, &one_thread_), "creating the one-thread context");
   rp_context_info info;
@@ -103,10 +104,10 @@ void Bench::run() {
   // The steps of the progress line: scenes built (terrain, the sphere series, boxes, mixed,
   // instances), their rows (three distributions on five scenes, uniform only on the rest of the
   // series), two latency runs, two rp_intersect scenes, the ten of queries.cpp, and the four
-  // parts of commits.cpp.
+  // parts of commits.cpp, and engine.cpp's.
   const Settings& s = settings_;
   const size_t builds = 4 + s.scaling.size(), rows = 5 * 3 + s.scaling.size() - 1;
-  progress_.total = int(builds + rows + 2 + 2 + 4 + 10);
+  progress_.total = int(builds + rows + 2 + 2 + 4 + 10 + 1);
   auto label = [&](const char* kind, size_t n) {
     return std::string(kind) + " " + (options_.quick ? std::to_string(n) : std::to_string(n / 1000) + "k");
   };
@@ -149,6 +150,7 @@ void Bench::run() {
   moving_spheres();
   instancing_memory();
   gltf_loading();
+  threading_modes();
   std::fprintf(stderr, "\r\033[K");
 
   struct rusage usage;

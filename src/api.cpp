@@ -46,9 +46,22 @@ rp_result rp_context_create(const rp_context_desc* desc, rp_context* out) {
   return guarded(__func__, [&] {
     require(out, "out");
     const uint32_t threads = desc ? desc->thread_count : 0;
+    rp::Threading threading;
+    if (desc) {
+      threading = rp::Threading{desc->threading, desc->run_tasks, desc->run_tasks_user_data};
+      const int mode = static_cast<int>(desc->threading);
+      if (mode < RP_THREADS_POOL || mode > RP_THREADS_TASKS)
+        rp::fail(RP_ERROR_INVALID_ARGUMENT, "desc.threading is " + std::to_string(mode) +
+                                                "; it must be RP_THREADS_POOL, RP_THREADS_CALLER or RP_THREADS_TASKS");
+      if (mode == RP_THREADS_TASKS && !desc->run_tasks)
+        rp::fail(RP_ERROR_INVALID_ARGUMENT, "desc.run_tasks is NULL but desc.threading is RP_THREADS_TASKS");
+      if (mode != RP_THREADS_TASKS && desc->run_tasks)
+        rp::fail(RP_ERROR_INVALID_ARGUMENT,
+                 "desc.run_tasks is set but desc.threading is not RP_THREADS_TASKS; the engine's tasks would not run");
+    }
     auto handle = std::make_unique<rp_context_s>();
     handle->context = std::make_shared<rp::Context>(threads, rp::embree_config(desc ? desc->embree_config : nullptr),
-                                                    desc ? desc->memory_limit : 0);
+                                                    desc ? desc->memory_limit : 0, threading);
     *out = handle.release();
   });
 }

@@ -2,6 +2,7 @@
 
 #include "error.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <string>
 #include <thread>
@@ -111,10 +112,54 @@ void check_embree(const char* what) {
   fail(failure.code == RTC_ERROR_OUT_OF_MEMORY ? RP_ERROR_OUT_OF_MEMORY : RP_ERROR_INTERNAL, std::move(message));
 }
 
+tbb::task_arena& calling_thread_arena() {
+  thread_local tbb::task_arena arena(1, 1);
+  return arena;
+}
+
+size_t Context::task_count(const tbb::blocked_range<size_t>& range) const {
+  const size_t pieces = (range.size() + range.grainsize() - 1) / range.grainsize();
+  return std::max<size_t>(1, std::min<size_t>(pieces, 4 * size_t(thread_count_)));
+}
+
+namespace detail {
+
+void run_task(void* opaque, uint32_t index) {
+  TaskBatch& batch = *static_cast<TaskBatch*>(opaque);
+  if (index < batch.tasks) {
+    // Task i takes the i-th of `tasks` near-equal parts, so the parts depend on the count alone.
+    const size_t begin = batch.begin + batch.size * index / batch.tasks;
+    const size_t end = batch.begin + batch.size * (index + 1) / batch.tasks;
+    try {
+      if (begin < end) batch.run_piece(batch.piece, tbb::blocked_range<size_t>(begin, end, end - begin), index);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(batch.failure_mutex);
+      if (!batch.failure) batch.failure = std::current_exception();
+    }
+  }
+  batch.done.fetch_add(1, std::memory_order_acq_rel);
+}
+
+void run_engine_tasks(const Threading& threading, TaskBatch& batch) {
+  if (batch.tasks == 1)  // nothing to share: no round trip through the engine's queue
+    run_task(&batch, 0);
+  else
+    threading.run_tasks(threading.run_tasks_user_data, run_task, &batch, static_cast<uint32_t>(batch.tasks));
+  const size_t done = batch.done.load(std::memory_order_acquire);
+  if (batch.failure) std::rethrow_exception(batch.failure);
+  if (done != batch.tasks)
+    fail(RP_ERROR_INTERNAL, "rp_context_desc.run_tasks returned after " + std::to_string(done) + " of " +
+                                std::to_string(batch.tasks) + " tasks had run; it must run every task once");
+}
+
+}  // namespace detail
+
 // Embree's own "threads=N" would set a process-wide TBB limit; instead every Embree build and
-// every batch runs inside this context's arena, which caps it at thread_count threads.
-Context::Context(uint32_t thread_count, const std::string& config, size_t memory_limit)
-    : thread_count_(resolve_thread_count(thread_count)),
+// every batch runs inside this context's arena, which caps it at thread_count threads (or in the
+// calling thread's own one-thread arena when the context has no pool).
+Context::Context(uint32_t thread_count, const std::string& config, size_t memory_limit, const Threading& threading)
+    : threading_(threading),
+      thread_count_(threading.mode == RP_THREADS_CALLER ? 1u : resolve_thread_count(thread_count)),
       arena_(static_cast<int>(thread_count_)),
       isa_(selected_isa(config)),
       budget_(std::make_shared<MemoryBudget>(memory_limit)) {

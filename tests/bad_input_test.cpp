@@ -569,7 +569,9 @@ TEST(Lifetime, EmbreeConfigForAMissingInstructionSetIsUnsupported) {
                           __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl") &&
                           __builtin_cpu_supports("avx512cd");
   const WithoutConfigVariable without;
-  rp_context_desc desc = {1, "isa=avx512", 0};
+  rp_context_desc desc = {};
+  desc.thread_count = 1;
+  desc.embree_config = "isa=avx512";
   rp_context context = reinterpret_cast<rp_context>(&desc);  // must stay untouched on failure
   const rp_result through_desc = rp_context_create(&desc, &context);
   if (has_avx512) {

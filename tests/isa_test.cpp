@@ -56,7 +56,8 @@ TEST(CrossIsa, EveryInstructionSetPathGivesTheSameAnswers) {
   std::vector<Path> paths;
   for (const char* isa : isas) {
     const std::string config = std::string("isa=") + isa;
-    rp_context_desc desc = {0, config.c_str(), 0};
+    rp_context_desc desc = {};
+    desc.embree_config = config.c_str();
     rp_context context = nullptr;
     const rp_result result = rp_context_create(&desc, &context);
     if (result == RP_ERROR_UNSUPPORTED) {

@@ -87,7 +87,8 @@ TEST(Memory, OutOfMemoryIsReportedAndChangesNothing) {
   if (kSanitized) GTEST_SKIP() << "skipped under a sanitizer: its shadow memory takes the address space";
   const int code = in_child([] {
     rp_context context = nullptr;
-    rp_context_desc desc = {1, nullptr, 0};
+    rp_context_desc desc = {};
+    desc.thread_count = 1;
     if (rp_context_create(&desc, &context) != RP_OK) return 10;
     rp_scene scene = nullptr;
     if (rp_scene_create(context, &scene) != RP_OK) return 11;
@@ -228,7 +229,9 @@ TEST(Memory, UsageIsReportedAndTheLimitIsKept) {
   // A limit a little above an empty scene's usage: 200k spheres do not fit.
   Context probe(1);
   const size_t base = usage(probe);
-  rp_context_desc desc = {1, nullptr, base + (size_t(4) << 20)};
+  rp_context_desc desc = {};
+  desc.thread_count = 1;
+  desc.memory_limit = base + (size_t(4) << 20);
   rp_context limited = nullptr;
   ASSERT_EQ(rp_context_create(&desc, &limited), RP_OK);
   {

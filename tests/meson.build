@@ -32,6 +32,7 @@ unit_tests = executable('raypick_tests',
   'compressed_gltf_test.cpp',
   'compressed_tools_test.cpp',
   'vectors_test.cpp',
+  'threading_test.cpp',
   dependencies: [raypick_dep, gtest_dep, gmock_dep, glm_dep, json_dep, thread_dep, meshopt_dep],
   link_with: tests_tinygltf,
   include_directories: include_directories('../src'),
@@ -51,6 +52,11 @@ test('unit', unit_tests, args: ['--gtest_filter=-CrossIsa.*'], suite: 'unit', ti
   depends: [raypick_render, make_vectors])
 test('cross-isa', unit_tests, args: ['--gtest_filter=CrossIsa.*'], suite: 'unit', timeout: 3600,
   is_parallel: false)
+
+# Which threads each threading mode starts: a process of its own (TBB's workers stay once started).
+threads_tests = executable('threads_tests', 'threads_started_test.cpp',
+  dependencies: [raypick_dep, gtest_dep, glm_dep, thread_dep])
+test('threads', threads_tests, suite: 'threads', timeout: 600, is_parallel: false)
 
 # A C99 program using only the header, strictly compiled.
 c99_consumer = executable('c99_consumer', 'c99_consumer.c',

@@ -24,7 +24,8 @@ namespace rptest {
 struct Context {
   rp_context handle = nullptr;
   explicit Context(uint32_t threads = 0) {
-    rp_context_desc desc = {threads, nullptr, 0};
+    rp_context_desc desc = {};
+    desc.thread_count = threads;
     EXPECT_EQ(rp_context_create(&desc, &handle), RP_OK) << rp_last_error();
   }
   ~Context() { rp_context_destroy(handle); }

@@ -19,9 +19,14 @@
  *
  * Threads: every function may be called from any thread. Calls that change one scene (add, update,
  * remove, commit...) are serialised internally, and picks may run concurrently with them and with
- * each other: a pick sees the state of the last commit that finished before it started (a pick
- * that starts during a commit which only moved spheres or boxes may wait for that commit). The
- * only calls that must not overlap any other call on the same handle are the destroy functions.
+ * each other: a pick sees the state of the last commit that finished before it started. A pick
+ * never waits for a commit that rebuilds. It may wait for one refit: a commit whose only changes
+ * are moved spheres and boxes or new mesh vertices (rp_scene_update_mesh_vertices) refits their
+ * structures in place if no query is using them at that moment (else it rebuilds copies), and a
+ * pick that starts during that refit waits until it is done: never longer than the refit itself,
+ * which rp_stats.refits counts. The only calls that must not overlap any other call on the same
+ * handle are the destroy functions. Where a context's work runs (its own TBB pool, the calling
+ * thread only, or the engine's job system) is rp_context_desc.threading.
  *
  * Platforms: Linux on x86-64, built with GCC or Clang (the library uses ifunc-based function
  * clones, a GNU version script and x86 CPU checks). There is no Windows build.
@@ -104,21 +109,45 @@ typedef uint64_t rp_id;          /* the caller's object id, unique within a scen
 
 /* ---- Context ------------------------------------------------------------------------------ */
 
+/* Where a context's batches and commits run.
+   - RP_THREADS_POOL (the default): a pool of thread_count threads (0 = every hardware thread),
+     the calling thread included: a oneTBB task arena that the context owns. Other TBB work in
+     the process shares TBB's worker threads with it, but never more than thread_count of them
+     work for this context at once.
+   - RP_THREADS_CALLER: every batch and commit runs on the thread that calls it, and on no other;
+     raypick starts no thread. thread_count is ignored (rp_context_info reports 1).
+   - RP_THREADS_TASKS: the engine's job system runs the work: a batch (and a commit's own sorting)
+     hands its pieces to run_tasks, which must call task(task_data, i) once for every i in
+     [0, count), on any of its threads, in any order, at once or one after another (tasks never
+     wait for each other), and return when all have returned. It may be called from several
+     threads at once, never from inside one of its own tasks. thread_count (0 = every hardware
+     thread) says how many threads it has, so that work is cut into enough tasks. Embree's
+     acceleration-structure builds run on the committing thread: Embree's builder runs on TBB and
+     cannot be handed to another scheduler.
+   Every mode gives the same bit-identical hits. */
+typedef enum rp_threading { RP_THREADS_POOL = 0, RP_THREADS_CALLER = 1, RP_THREADS_TASKS = 2 } rp_threading;
+typedef void (*rp_task_function)(void* task_data, uint32_t index);
+typedef void (*rp_run_tasks)(void* user_data, rp_task_function task, void* task_data, uint32_t count);
+
 typedef struct rp_context_desc {
   uint32_t thread_count;     /* 0 = all hardware threads */
   const char* embree_config; /* appended to Embree's device config, e.g. "isa=avx2"
                                 or "max_isa=sse4.2"; NULL or "" = Embree's defaults */
   size_t memory_limit;       /* bytes the context's scenes and prototypes may hold,
                                 Embree's structures included; 0 = no limit */
+  rp_threading threading;    /* RP_THREADS_POOL (0), RP_THREADS_CALLER or RP_THREADS_TASKS */
+  rp_run_tasks run_tasks;    /* RP_THREADS_TASKS only: the engine's scheduler */
+  void* run_tasks_user_data; /* passed to run_tasks */
 } rp_context_desc;
 
-/* Creates a context: an Embree device plus the worker threads that batches and commits run on.
-   desc may be NULL (defaults; a zero-initialised desc is the same). *out is written on RP_OK.
+/* Creates a context: an Embree device plus the threads that batches and commits run on (see
+   rp_threading). desc may be NULL (defaults; a zero-initialised desc is the same). *out is written on RP_OK.
    The device config is desc->embree_config followed by the environment variable
    RAYPICK_EMBREE_CONFIG when it is set (so the variable wins where both name a setting): a way to
    choose Embree's instruction-set path (isa=sse4.2, avx, avx2, avx512) without rebuilding.
    Errors: an instruction set this CPU lacks: RP_ERROR_UNSUPPORTED; a config Embree rejects:
-   RP_ERROR_INVALID_ARGUMENT; the message quotes the config. */
+   RP_ERROR_INVALID_ARGUMENT; the message quotes the config. An unknown threading mode, or
+   run_tasks NULL with RP_THREADS_TASKS or given with another mode: RP_ERROR_INVALID_ARGUMENT. */
 RP_API rp_result rp_context_create(const rp_context_desc* desc /* NULL = defaults */, rp_context* out);
 
 /* What the context's scenes, prototypes and their committed states hold now, in bytes: Embree's

@@ -503,7 +503,8 @@ class Run {
 
 rp_context shared_context() {
   static rp_context context = [] {
-    rp_context_desc desc = {1, nullptr, 0};
+    rp_context_desc desc = {};
+    desc.thread_count = 1;
     rp_context made = nullptr;
     if (rp_context_create(&desc, &made) != RP_OK) mismatch("rp_context_create failed");
     return made;
