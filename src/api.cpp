@@ -223,6 +223,14 @@ rp_result rp_scene_set_transform(rp_scene scene, rp_id id, const float transform
   });
 }
 
+rp_result rp_scene_update_mesh_vertices(rp_scene scene, rp_id id, const float* vertices, size_t vertex_count,
+                                        size_t vertex_stride) {
+  return guarded(__func__, [&] {
+    require(scene, "scene");
+    scene->scene.update_mesh_vertices(id, vertices, vertex_count, vertex_stride);
+  });
+}
+
 rp_result rp_scene_update_spheres(rp_scene scene, const rp_sphere* spheres, size_t count) {
   return guarded(__func__, [&] {
     require(scene, "scene");

@@ -114,7 +114,8 @@ void commit_scene(Context& context, RTCScene scene, const char* what) {
   take_over(build_token());
 }
 
-std::shared_ptr<Blas> build_blas(const std::shared_ptr<Context>& context, BlasContents contents, bool dynamic) {
+std::shared_ptr<Blas> build_blas(const std::shared_ptr<Context>& context, BlasContents contents, bool dynamic,
+                                 bool refittable_meshes) {
   auto blas = std::make_shared<Blas>();
   blas->context = context;
   blas->charge = MemoryCharge(context->budget(), contents.stored_shape_bytes(), "the committed shapes");
@@ -140,8 +141,10 @@ std::shared_ptr<Blas> build_blas(const std::shared_ptr<Context>& context, BlasCo
     attach(blas->scene, refittable(new_aabb_geometry(device, c.aabbs.prims), dynamic), kAabbGeometry);
   if (!c.obbs.prims.empty())
     attach(blas->scene, refittable(new_obb_geometry(device, c.obbs.prims), dynamic), kObbGeometry);
+  blas->refittable_meshes = dynamic && refittable_meshes;
   for (size_t i = 0; i < c.meshes.size(); ++i)
-    attach(blas->scene, new_mesh_geometry(device, *c.meshes[i].data), kFirstMeshGeometry + static_cast<unsigned>(i));
+    attach(blas->scene, refittable(new_mesh_geometry(device, *c.meshes[i].data), blas->refittable_meshes),
+           kFirstMeshGeometry + static_cast<unsigned>(i));
   commit_scene(*context, blas->scene, "building the scene");
   return blas;
 }
@@ -159,6 +162,31 @@ bool refit_shapes(Blas& blas, const BlasContents& given) {
     if (present[k]) rtcCommitGeometry(rtcGetGeometry(blas.scene, ids[k]));
   check_embree("refitting shapes");
   commit_scene(*blas.context, blas.scene, "refitting the scene");
+  return true;
+}
+
+}  // namespace rp
+
+namespace rp {
+
+bool refit_mesh(Blas& blas, const MeshData& next) {
+  if (!blas.refittable_meshes || blas.contents.meshes.size() != 1) return false;
+  // The BLAS's mesh data is its own (made non-const, shared only with the scene's registry,
+  // which takes it back once refitted): written in place while no query reads it.
+  MeshData& live = const_cast<MeshData&>(*blas.contents.meshes[0].data);
+  const bool traced = live.triangle_count > 0 && !live.collapsed;
+  const bool traced_next = next.triangle_count > 0 && !next.collapsed;
+  if (!traced || !traced_next || live.vertex_count != next.vertex_count || live.indices != next.indices) return false;
+  std::copy(next.vertices.begin(), next.vertices.end(), live.vertices.begin());
+  for (int k = 0; k < 3; ++k) {
+    live.lo[k] = next.lo[k];
+    live.hi[k] = next.hi[k];
+  }
+  RTCGeometry geometry = rtcGetGeometry(blas.scene, kFirstMeshGeometry);
+  rtcUpdateGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0);
+  rtcCommitGeometry(geometry);
+  check_embree("refitting a mesh");
+  commit_scene(*blas.context, blas.scene, "refitting a mesh");
   return true;
 }
 

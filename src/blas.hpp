@@ -3,8 +3,8 @@
 // (what was added to it directly, at world coordinates) is one BLAS; every prototype and every
 // glTF mesh is another, placed by instances. A BLAS is immutable once built and shared by
 // shared_ptr, so that a query never sees one change under it, with one exception: the shape
-// values of a dynamic BLAS, which only the scene that built it refits in place (refit_shapes),
-// while it holds the scene's refit gate (scene.hpp).
+// values and mesh vertices of a dynamic BLAS, which only the scene that built it refits in place
+// (refit_shapes, refit_mesh), while it holds the scene's refit gate (scene.hpp).
 #pragma once
 
 #include "context.hpp"
@@ -74,7 +74,8 @@ struct Blas {
   // Built for moving shapes: a two-level structure whose shape geometries can be refitted in
   // place when only their values change (Scene::commit), at some cost in tracing speed.
   bool dynamic = false;
-  MemoryCharge charge;  // for the shapes' copies in contents
+  bool refittable_meshes = false;  // its meshes take new vertices in place (refit_mesh)
+  MemoryCharge charge;             // for the shapes' copies in contents
 
   Blas() = default;
   Blas(const Blas&) = delete;
@@ -90,8 +91,10 @@ struct Blas {
   static bool is_mesh(unsigned geometry) { return geometry >= kFirstMeshGeometry; }
 };
 
-// Builds and commits a BLAS on the context's threads.
-std::shared_ptr<Blas> build_blas(const std::shared_ptr<Context>& context, BlasContents contents, bool dynamic = false);
+// Builds and commits a BLAS on the context's threads. refittable_meshes (in a dynamic BLAS): its
+// meshes can take new vertices in place (refit_mesh).
+std::shared_ptr<Blas> build_blas(const std::shared_ptr<Context>& context, BlasContents contents, bool dynamic = false,
+                                 bool refittable_meshes = false);
 
 // Builds `scene` on the context's threads; `what` names it in an Embree error. The callbacks
 // Embree calls from its build threads take over build_token() first and hand it over last.
@@ -101,5 +104,10 @@ void commit_scene(Context& context, RTCScene scene, const char* what);
 // the order, that build_blas was given, and refits it; false, changing nothing, when the ids
 // differ. Only for a BLAS that no query can be using.
 bool refit_shapes(Blas& blas, const BlasContents& given);
+
+// Takes the vertices of `next` (the same triangles) into the BLAS's one mesh and refits it; false,
+// changing nothing, unless the BLAS was built with refittable meshes and the mesh gives Embree a
+// geometry before and after (not empty or collapsed). Only for a BLAS no query can be using.
+bool refit_mesh(Blas& blas, const MeshData& next);
 
 }  // namespace rp

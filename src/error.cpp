@@ -35,6 +35,12 @@ std::string show(double value) {
 
 std::string show(unsigned long long value) { return std::to_string(value); }
 
+std::string show_id(unsigned long long id) {
+  char hex[24];
+  std::snprintf(hex, sizeof hex, "%llx", id);
+  return std::to_string(id) + " (0x" + hex + ")";
+}
+
 void report_error(rp_result code, const std::string& message) {
   last_error_message = message;
   rp_error_callback callback;

@@ -18,6 +18,8 @@ struct Error {
 // "17", "-1", "0.5", "nan", "inf": numbers as a user wrote them, for messages.
 std::string show(double value);
 std::string show(unsigned long long value);
+// An id in decimal and hex, "4096 (0x1000)", so that ids with tag bits can be read.
+std::string show_id(unsigned long long id);
 
 // Records a failure for rp_last_error() and calls the user's error callback.
 void report_error(rp_result code, const std::string& message);

@@ -29,11 +29,10 @@ void Scene::check_new_ids(size_t count, const IdOf& id_of, const Where& where) c
     if (id == RP_INVALID_ID)
       fail(RP_ERROR_INVALID_OPERATION, where(i) + " is RP_INVALID_ID, which is reserved for misses");
     if (where_.count(id))
-      fail(RP_ERROR_INVALID_OPERATION, where(i) + " " + std::to_string(id) + " is already used in this scene");
+      fail(RP_ERROR_INVALID_OPERATION, where(i) + " " + show_id(id) + " is already used in this scene");
     auto inserted = first_index.emplace(id, i);
     if (!inserted.second)
-      fail(RP_ERROR_INVALID_OPERATION,
-           where(i) + " " + std::to_string(id) + " repeats " + where(inserted.first->second));
+      fail(RP_ERROR_INVALID_OPERATION, where(i) + " " + show_id(id) + " repeats " + where(inserted.first->second));
   }
 }
 
@@ -96,13 +95,14 @@ void Scene::add_obbs(const rp_obb* boxes, size_t count) {
 }
 
 void Scene::add_mesh(const rp_mesh& mesh) {
-  auto data = std::make_shared<const MeshData>(make_mesh_data(mesh, context_->budget()));
+  std::shared_ptr<const MeshData> data = std::make_shared<MeshData>(make_mesh_data(mesh, context_->budget()));
   std::lock_guard<std::mutex> lock(edit_mutex_);
   check_new_ids(
       1, [&](size_t) { return mesh.id; }, [](size_t) { return std::string("mesh.id"); });
   meshes_.reserve(meshes_.size() + 1);
   where_.emplace(mesh.id, Location{Kind::mesh, meshes_.size()});
-  meshes_.push_back(MeshItem{std::move(data), mesh.id, true, kAllLayers, false, glm::dmat4(1.0), nullptr});
+  MeshItem item{std::move(data), mesh.id, true, kAllLayers, false, glm::dmat4(1.0), nullptr};
+  meshes_.push_back(std::move(item));
   world_changed_ = true;
 }
 
@@ -124,7 +124,7 @@ void Scene::add_instances(const std::vector<NewInstance>& instances, const char*
       count, [&](size_t i) { return instances[i].id; }, [&](size_t) { return std::string(what) + " id"; });
   for (const NewInstance& instance : instances)
     require_blas_placed_in_range(*instance.blas, instance.transform,
-                                 std::string(what) + " id " + std::to_string(instance.id) + " under its transform");
+                                 std::string(what) + " id " + show_id(instance.id) + " under its transform");
   instances_.reserve(instances_.size() + count);
   insert_locations(
       count, [&](size_t i) { return instances[i].id; }, Kind::instance, instances_.size());
@@ -135,14 +135,14 @@ void Scene::add_instances(const std::vector<NewInstance>& instances, const char*
 
 const Scene::Location& Scene::find(rp_id id) const {
   auto it = where_.find(id);
-  if (it == where_.end()) fail(RP_ERROR_INVALID_OPERATION, "id " + std::to_string(id) + " is not in this scene");
+  if (it == where_.end()) fail(RP_ERROR_INVALID_OPERATION, "id " + show_id(id) + " is not in this scene");
   return it->second;
 }
 
 void Scene::set_transform(rp_id id, const glm::dmat4& transform) {
   std::lock_guard<std::mutex> lock(edit_mutex_);
   const Location& at = find(id);
-  const std::string placed = "id " + std::to_string(id) + " under this transform";
+  const std::string placed = "id " + show_id(id) + " under this transform";
   if (at.kind == Kind::instance) {
     require_blas_placed_in_range(*instances_[at.index].blas, transform, placed);
     instances_[at.index].transform = transform;
@@ -150,14 +150,39 @@ void Scene::set_transform(rp_id id, const glm::dmat4& transform) {
   } else if (at.kind == Kind::mesh) {
     MeshItem& mesh = meshes_[at.index];
     require_placed_in_range(mesh.data->lo, mesh.data->hi, transform, placed);
-    if (!mesh.placed) world_changed_ = true;  // it leaves the world BLAS
+    if (!mesh.own_blas()) world_changed_ = true;  // it leaves the world BLAS
     mesh.placed = true;
     mesh.transform = transform;
     top_changed_ = true;
   } else {
     fail(RP_ERROR_INVALID_OPERATION,
-         "id " + std::to_string(id) + " is a sphere or box; move it with rp_scene_update_spheres, _aabbs or _obbs");
+         "id " + show_id(id) + " is a sphere or box; move it with rp_scene_update_spheres, _aabbs or _obbs");
   }
+}
+
+void Scene::update_mesh_vertices(rp_id id, const float* vertices, size_t vertex_count, size_t vertex_stride) {
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  const Location& at = find(id);
+  if (at.kind != Kind::mesh)
+    fail(RP_ERROR_INVALID_OPERATION,
+         "id " + show_id(id) + " is not a mesh; only meshes added with " + "rp_scene_add_mesh take new vertices");
+  MeshItem& item = meshes_[at.index];
+  const MeshData& now = *item.data;
+  if (vertex_count != now.vertex_count)
+    fail(RP_ERROR_INVALID_ARGUMENT, "vertex_count is " + show(static_cast<unsigned long long>(vertex_count)) +
+                                        " but mesh id " + show_id(id) + " has " +
+                                        show(static_cast<unsigned long long>(now.vertex_count)) +
+                                        " vertices; its triangles stay, so the count must too");
+  // Checked as an add checks them, against the mesh's own triangles.
+  const rp_mesh next_mesh = {vertices, vertex_count, vertex_stride, now.indices.data(), now.triangle_count, id};
+  auto next = std::make_shared<MeshData>(make_mesh_data(next_mesh, context_->budget()));
+  if (item.placed)
+    require_placed_in_range(next->lo, next->hi, item.transform,
+                            "id " + show_id(id) + " with these vertices under its transform");
+  if (!item.own_blas()) world_changed_ = true;  // it leaves the world BLAS for a refittable one
+  item.data = std::move(next);
+  item.deforming = item.deformed = true;
+  meshes_deformed_ = true;
 }
 
 template <class Prim, class Item>
@@ -170,16 +195,15 @@ void Scene::update(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, con
     const rp_id id = items[i].id;
     auto it = where_.find(id);
     if (it == where_.end())
-      fail(RP_ERROR_INVALID_OPERATION,
-           element_field(name, i, "id") + " " + std::to_string(id) + " is not in this scene");
+      fail(RP_ERROR_INVALID_OPERATION, element_field(name, i, "id") + " " + show_id(id) + " is not in this scene");
     if (it->second.kind != kind)
-      fail(RP_ERROR_INVALID_OPERATION, element_field(name, i, "id") + " " + std::to_string(id) + " is not a " +
+      fail(RP_ERROR_INVALID_OPERATION, element_field(name, i, "id") + " " + show_id(id) + " is not a " +
                                            (kind == Kind::sphere ? "sphere"
                                             : kind == Kind::aabb ? "AABB"
                                                                  : "OBB"));
     auto inserted = first_index.emplace(id, i);
     if (!inserted.second)
-      fail(RP_ERROR_INVALID_OPERATION, element_field(name, i, "id") + " " + std::to_string(id) + " repeats " +
+      fail(RP_ERROR_INVALID_OPERATION, element_field(name, i, "id") + " " + show_id(id) + " repeats " +
                                            element_field(name, inserted.first->second, "id"));
     index[i] = it->second.index;
   }
@@ -218,7 +242,7 @@ void Scene::set_enabled(rp_id id, bool enabled) {
     case Kind::sphere: toggle(spheres_.enabled[at.index], true); break;
     case Kind::aabb: toggle(aabbs_.enabled[at.index], true); break;
     case Kind::obb: toggle(obbs_.enabled[at.index], true); break;
-    case Kind::mesh: toggle(meshes_[at.index].enabled, !meshes_[at.index].placed); break;
+    case Kind::mesh: toggle(meshes_[at.index].enabled, !meshes_[at.index].own_blas()); break;
     case Kind::instance: toggle(instances_[at.index].enabled, false); break;
   }
 }
@@ -235,7 +259,7 @@ void Scene::set_mask(rp_id id, uint32_t mask) {
     case Kind::sphere: change(spheres_.set.masks[at.index], true); break;
     case Kind::aabb: change(aabbs_.set.masks[at.index], true); break;
     case Kind::obb: change(obbs_.set.masks[at.index], true); break;
-    case Kind::mesh: change(meshes_[at.index].mask, !meshes_[at.index].placed); break;
+    case Kind::mesh: change(meshes_[at.index].mask, !meshes_[at.index].own_blas()); break;
     case Kind::instance: change(instances_[at.index].mask, false); break;
   }
 }
@@ -267,7 +291,7 @@ void Scene::remove(rp_id id) {
     case Kind::aabb: remove_shape(aabbs_, at.index); break;
     case Kind::obb: remove_shape(obbs_, at.index); break;
     case Kind::mesh: {
-      (meshes_[at.index].placed ? top_changed_ : world_changed_) = true;
+      (meshes_[at.index].own_blas() ? top_changed_ : world_changed_) = true;
       if (at.index + 1 != meshes_.size()) {
         meshes_[at.index] = std::move(meshes_.back());
         where_[meshes_[at.index].id].index = at.index;

@@ -63,8 +63,10 @@ struct Snapshot {
   }
   // Fills `out` and turns the normal ng from the hit object's space into world space.
   void resolve(unsigned instance, unsigned geometry, unsigned primitive, float ng[3], ResolvedHit& out) const;
-  // Whether a commit may refit this snapshot's world BLAS in place, so queries must hold the gate.
-  bool world_is_refittable() const { return world && world->dynamic; }
+  // Placements of meshes that take new vertices (rp_scene_update_mesh_vertices), refitted in place.
+  bool has_deforming_meshes = false;
+  // Whether a commit may refit something of this snapshot in place, so queries must hold the gate.
+  bool refittable() const { return (world && world->dynamic) || has_deforming_meshes; }
 };
 
 // A BLAS placed by a transform, for rp_scene_add_instance and glTF nodes.
@@ -94,6 +96,8 @@ class Scene {
   // `what` names the batch in messages ("instance", "node").
   void add_instances(const std::vector<NewInstance>& instances, const char* what);
   void set_transform(rp_id id, const glm::dmat4& transform);
+  // New vertices for a mesh (rp_scene_update_mesh_vertices): the same count, the same triangles.
+  void update_mesh_vertices(rp_id id, const float* vertices, size_t vertex_count, size_t vertex_stride);
   void update_spheres(const rp_sphere* spheres, size_t count);
   void update_aabbs(const rp_aabb* boxes, size_t count);
   void update_obbs(const rp_obb* boxes, size_t count);
@@ -124,9 +128,14 @@ class Scene {
     rp_id id;
     bool enabled;
     uint32_t mask;
-    bool placed;                        // given a transform: traced as an instance of `alone`
-    glm::dmat4 transform;               // world from local, when placed
-    std::shared_ptr<const Blas> alone;  // this mesh as a BLAS of its own, built when first placed
+    bool placed;                  // given a transform: traced as an instance of `alone`
+    glm::dmat4 transform;         // world from local, when placed
+    std::shared_ptr<Blas> alone;  // this mesh as a BLAS of its own, built when first placed or deformed
+    // Given new vertices once: traced as an instance of `alone` (at identity unless placed), built
+    // refittable; `deformed` while new vertices wait for the commit.
+    bool deforming = false;
+    bool deformed = false;
+    bool own_blas() const { return placed || deforming; }
   };
   struct InstanceItem {
     std::shared_ptr<const Blas> blas;
@@ -157,9 +166,10 @@ class Scene {
   BlasContents enabled_shapes() const;
   // The world geometry's new BLAS; null when there is none.
   std::shared_ptr<Blas> build_world_blas(bool dynamic);
-  // When only shape values changed and no query holds the world BLAS: refits it in place
-  // (blocking new queries meanwhile) and returns true.
-  bool refit_world_blas();
+  // Refits in place, if no query holds the gate: the world BLAS when refit_world, and each
+  // deformed mesh whose BLAS can be (their `deformed` cleared); then the published top level over
+  // them, blocking new queries meanwhile. Returns whether it ran; the counts say what it refitted.
+  bool refit_in_place(bool refit_world, bool& world_refitted, size_t& meshes_refitted);
   // The top level of the snapshot being published: instances, placed meshes, and the world BLAS
   // at identity when there are any of those.
   void build_top(Snapshot& next);
@@ -178,6 +188,7 @@ class Scene {
   bool world_changed_ = true;
   bool world_moved_ = false;
   bool top_changed_ = true;
+  bool meshes_deformed_ = false;  // some mesh has new vertices waiting
   // The world BLAS of the last commit. Not const: the scene alone refits a dynamic one in place.
   std::shared_ptr<Blas> world_;
   MemoryCharge shapes_charge_;  // for spheres_, aabbs_ and obbs_

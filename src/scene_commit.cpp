@@ -5,6 +5,8 @@
 #include "error.hpp"
 #include "transform.hpp"
 
+#include <algorithm>
+
 namespace rp {
 
 Snapshot::~Snapshot() {
@@ -69,25 +71,37 @@ BlasContents Scene::enabled_shapes() const {
 std::shared_ptr<Blas> Scene::build_world_blas(bool dynamic) {
   BlasContents contents = enabled_shapes();
   for (const MeshItem& mesh : meshes_)
-    if (mesh.enabled && !mesh.placed) contents.meshes.push_back(MeshEntry{mesh.data, mesh.id, mesh.mask});
+    if (mesh.enabled && !mesh.own_blas()) contents.meshes.push_back(MeshEntry{mesh.data, mesh.id, mesh.mask});
   if (contents.empty()) return nullptr;
   return build_blas(context_, std::move(contents), dynamic);
 }
 
-bool Scene::refit_world_blas() {
-  if (!world_ || !world_->dynamic) return false;
-  // Every query holding a snapshot with this BLAS took its share of the gate with the snapshot,
-  // under snapshot_mutex_, which is held here throughout: so the gate taken whole means no query
-  // holds the BLAS, and none can take it until the refit is done.
+bool Scene::refit_in_place(bool refit_world, bool& world_refitted, size_t& meshes_refitted) {
+  world_refitted = false;
+  meshes_refitted = 0;
+  // Every query holding a snapshot with a refittable BLAS took its share of the gate with the
+  // snapshot, under snapshot_mutex_, which is held here throughout: so the gate taken whole means
+  // no query holds such a BLAS, and none can take one until the refit is done.
   std::lock_guard<std::mutex> snapshot_lock(snapshot_mutex_);
   std::unique_lock<std::shared_mutex> gate(refit_gate_, std::try_to_lock);
   if (!gate.owns_lock()) return false;
-  if (!refit_shapes(*world_, enabled_shapes())) return false;
-  if (snapshot_ && snapshot_->instance_top) {
-    // The world BLAS's bounds changed under its instance in the top level.
-    for (size_t i = 0; i < snapshot_->placements.size(); ++i)
-      if (snapshot_->placements[i].world_geometry)
+  if (refit_world && world_ && world_->dynamic) world_refitted = refit_shapes(*world_, enabled_shapes());
+  std::vector<const Blas*> refitted;
+  for (MeshItem& mesh : meshes_) {
+    if (!mesh.deformed || !mesh.alone || !refit_mesh(*mesh.alone, *mesh.data)) continue;
+    mesh.data = mesh.alone->contents.meshes[0].data;  // holds the new vertices now: one copy
+    mesh.deformed = false;
+    refitted.push_back(mesh.alone.get());
+  }
+  meshes_refitted = refitted.size();
+  if (snapshot_ && snapshot_->instance_top && (world_refitted || !refitted.empty())) {
+    // The refitted BLASes' bounds changed under their instances in the top level.
+    for (size_t i = 0; i < snapshot_->placements.size(); ++i) {
+      const Placement& placement = snapshot_->placements[i];
+      if ((placement.world_geometry && world_refitted) ||
+          std::find(refitted.begin(), refitted.end(), placement.blas.get()) != refitted.end())
         rtcCommitGeometry(rtcGetGeometry(snapshot_->instance_top, unsigned(i)));
+    }
     commit_scene(*context_, snapshot_->instance_top, "refitting the top-level scene");
   }
   return true;
@@ -107,13 +121,18 @@ void Scene::build_top(Snapshot& next) {
   for (const InstanceItem& instance : instances_)
     if (instance.enabled) place(instance.blas, instance.transform, instance.id, instance.mask, false);
   for (MeshItem& mesh : meshes_) {
-    if (!mesh.enabled || !mesh.placed) continue;
-    if (!mesh.alone) {
+    if (!mesh.own_blas()) continue;
+    // A deformed mesh not refitted in place gets a new BLAS, so that queries on the last
+    // snapshot keep the vertices they trace.
+    if (!mesh.alone || mesh.deformed) {
       BlasContents contents;
       contents.meshes.push_back(MeshEntry{mesh.data, 0});
-      mesh.alone = build_blas(context_, std::move(contents));
+      mesh.alone = build_blas(context_, std::move(contents), mesh.deforming, mesh.deforming);
+      mesh.deformed = false;
     }
-    place(mesh.alone, mesh.transform, mesh.id, mesh.mask, false);
+    if (!mesh.enabled) continue;
+    place(mesh.alone, mesh.placed ? mesh.transform : glm::dmat4(1.0), mesh.id, mesh.mask, false);
+    if (mesh.deforming) next.has_deforming_meshes = true;
   }
   if (next.placements.empty()) {
     next.top = next.world ? next.world->scene : nullptr;
@@ -132,28 +151,34 @@ void Scene::build_top(Snapshot& next) {
 
 void Scene::commit() {
   std::lock_guard<std::mutex> lock(edit_mutex_);
-  if (!world_changed_ && !world_moved_ && !top_changed_ && snapshot_) return;
+  if (!world_changed_ && !world_moved_ && !top_changed_ && !meshes_deformed_ && snapshot_) return;
 
   // The world BLAS: rebuilt when objects came, went or were hidden; refitted in place when shapes
-  // only moved and no query holds it, else rebuilt as a dynamic (refittable) one.
+  // only moved and no query holds it, else rebuilt as a dynamic (refittable) one. Deformed meshes
+  // likewise: refitted in place, or given new BLASes by build_top.
   std::shared_ptr<Blas> world = world_;
-  bool refitted = false, rebuilt = false;
+  bool world_refitted = false, rebuilt = false;
+  size_t meshes_refitted = 0;
+  const bool refit_world = world_moved_ && !world_changed_ && snapshot_;
+  const bool in_place =
+      (refit_world || meshes_deformed_) && snapshot_ && refit_in_place(refit_world, world_refitted, meshes_refitted);
+  bool meshes_left = false;  // deformed meshes that were not refitted
+  for (const MeshItem& mesh : meshes_) meshes_left = meshes_left || mesh.deformed;
   if (world_changed_ || !snapshot_) {
     world = build_world_blas(world_ && world_->dynamic);
     rebuilt = true;
-  } else if (world_moved_) {
-    refitted = refit_world_blas();
-    if (!refitted) {
-      world = build_world_blas(true);
-      rebuilt = true;
-    }
+  } else if (world_moved_ && !world_refitted) {
+    world = build_world_blas(true);
+    rebuilt = true;
   }
+  const bool refitted = world_refitted || meshes_refitted > 0;
   Stats& stats = context_->stats();
-  if (refitted && !top_changed_) {  // the published snapshot already traces the refitted BLAS
-    world_moved_ = false;
+  if (in_place && !rebuilt && !meshes_left && !top_changed_) {  // the published snapshot traces the refits
+    world_moved_ = meshes_deformed_ = false;
     if (stats.enabled()) stats.count_commit(true, false);
     return;
   }
+  if (meshes_left) rebuilt = true;
 
   auto next = std::make_shared<Snapshot>();
   next->context = context_;
@@ -167,7 +192,7 @@ void Scene::commit() {
     snapshot_ = next;
   }
   world_ = std::move(world);
-  world_changed_ = world_moved_ = top_changed_ = false;
+  world_changed_ = world_moved_ = top_changed_ = meshes_deformed_ = false;
   if (stats.enabled()) stats.count_commit(refitted, rebuilt);
 }
 
@@ -176,8 +201,7 @@ QueryState Scene::begin_query() const {
   std::lock_guard<std::mutex> lock(snapshot_mutex_);
   state.snapshot = snapshot_;
   // With the snapshot, under the same lock: a refit that holds the gate holds the lock too.
-  if (state.snapshot && state.snapshot->world_is_refittable())
-    state.gate = std::shared_lock<std::shared_mutex>(refit_gate_);
+  if (state.snapshot && state.snapshot->refittable()) state.gate = std::shared_lock<std::shared_mutex>(refit_gate_);
   return state;
 }
 

@@ -230,7 +230,8 @@ typedef struct rp_obb {
   rp_id id;
 } rp_obb;
 typedef struct rp_mesh {
-  const float* vertices; /* xyz per vertex, world space */
+  const float* vertices; /* xyz per vertex, in the mesh's local space, which is world space until
+                            rp_scene_set_transform places the mesh (a prototype's: its own space) */
   size_t vertex_count;
   size_t vertex_stride;    /* bytes between vertices; 0 = 12; else >= 12, multiple of 4 */
   const uint32_t* indices; /* 3 per triangle */
@@ -481,6 +482,18 @@ RP_API rp_result rp_scene_set_transform(rp_scene scene, rp_id id, const float tr
 RP_API rp_result rp_scene_update_spheres(rp_scene scene, const rp_sphere* spheres, size_t count);
 RP_API rp_result rp_scene_update_aabbs(rp_scene scene, const rp_aabb* aabbs, size_t count);
 RP_API rp_result rp_scene_update_obbs(rp_scene scene, const rp_obb* obbs, size_t count);
+/* Deforming meshes (skinned, sculpted, edited): new positions for the vertices of a mesh added
+   with rp_scene_add_mesh, its triangles kept. vertex_count must be the mesh's own, vertices laid
+   out as rp_mesh's (vertex_stride 0 = 12), in the mesh's local space as given to rp_scene_add_mesh.
+   From its first update on, the mesh is traced as a structure of its own that later commits refit
+   in place rather than rebuild (see Threads above: if a query is using it at that moment, the
+   commit builds a copy instead). Checked as rp_scene_add_mesh checks vertices; atomic.
+   Errors: NULL scene or vertices (vertex_count > 0), a non-finite value, a bad stride, a vertex
+   beyond +-1.844e18 or, under the mesh's transform, out of range, a triangle spanning more than
+   1e9, vertex_count not the mesh's: RP_ERROR_INVALID_ARGUMENT; an unknown id, or one that is not
+   a mesh: RP_ERROR_INVALID_OPERATION. */
+RP_API rp_result rp_scene_update_mesh_vertices(rp_scene scene, rp_id id, const float* vertices, size_t vertex_count,
+                                               size_t vertex_stride /* 0 = 12 */);
 /* A disabled object is not hit; enabled is a boolean (0 = disabled, anything else = enabled). */
 RP_API rp_result rp_scene_set_enabled(rp_scene scene, rp_id id, int enabled);
 /* Layers: every object (sphere, box, mesh, instance, glTF node) has a 32-bit mask, 0xFFFFFFFF until
