@@ -194,24 +194,25 @@ TEST_F(BadInput, Ids) {
   std::vector<rp_sphere> spheres = good_spheres(5, 100);
   spheres[2].id = 3;  // the OBB's id
   expect_error(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), RP_ERROR_INVALID_OPERATION,
-               "spheres[2].id 3 is already used in this scene");
+               "spheres[2].id 3 (0x3) is already used in this scene");
   spheres[2].id = 101;  // repeats spheres[1]
   expect_error(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), RP_ERROR_INVALID_OPERATION,
-               "spheres[2].id 101 repeats spheres[1].id");
+               "spheres[2].id 101 (0x65) repeats spheres[1].id");
   spheres[2].id = RP_INVALID_ID;
   expect_error(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), RP_ERROR_INVALID_OPERATION,
                "spheres[2].id is RP_INVALID_ID");
   const rp_aabb aabb = {{0, 0, 0}, {1, 1, 1}, 1};  // the sphere's id, on another kind
-  expect_error(rp_scene_add_aabbs(scene, &aabb, 1), RP_ERROR_INVALID_OPERATION, "aabbs[0].id 1 is already used");
+  expect_error(rp_scene_add_aabbs(scene, &aabb, 1), RP_ERROR_INVALID_OPERATION, "aabbs[0].id 1 (0x1) is already used");
   const float vertices[] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
   const uint32_t indices[] = {0, 1, 2};
   const rp_mesh mesh = {vertices, 3, 0, indices, 1, 2};
-  expect_error(rp_scene_add_mesh(scene, &mesh), RP_ERROR_INVALID_OPERATION, "mesh.id 2 is already used");
+  expect_error(rp_scene_add_mesh(scene, &mesh), RP_ERROR_INVALID_OPERATION, "mesh.id 2 (0x2) is already used");
   // Ids added but not yet committed count too.
   const rp_sphere pending = {{0, 0, 50}, 1, 500};
   ASSERT_EQ(rp_scene_add_spheres(scene, &pending, 1), RP_OK);
   const rp_obb clash = {{0, 0, 0}, {1, 1, 1}, {0, 0, 0, 1}, 500};
-  expect_error(rp_scene_add_obbs(scene, &clash, 1), RP_ERROR_INVALID_OPERATION, "obbs[0].id 500 is already used");
+  expect_error(rp_scene_add_obbs(scene, &clash, 1), RP_ERROR_INVALID_OPERATION,
+               "obbs[0].id 500 (0x1f4) is already used");
   expect_unchanged();  // the pending sphere is behind the probes
 }
 
@@ -401,16 +402,16 @@ TEST_F(BadInput, GeometryBeyondEmbreesRangeIsRefused) {
   ASSERT_EQ(rp_prototype_commit(proto), RP_OK);
   const glm::mat4 out_there = glm::translate(glm::mat4(1), glm::vec3(1.85e18f, 0, 0));
   expect_error(rp_scene_add_instance(scene, proto, glm::value_ptr(out_there), 60), RP_ERROR_INVALID_ARGUMENT,
-               "instance id 60 under its transform reaches 1.85e+18");
+               "instance id 60 (0x3c) under its transform reaches 1.85e+18");
   const glm::mat4 aside = glm::translate(glm::mat4(1), glm::vec3(0, 100, 0));
   ASSERT_EQ(rp_scene_add_instance(scene, proto, glm::value_ptr(aside), 60), RP_OK);  // id 60 stayed free
   const glm::mat4 sent_away = glm::translate(glm::mat4(1), glm::vec3(0, 0, -1.9e18f));
   expect_error(rp_scene_set_transform(scene, 60, glm::value_ptr(sent_away)), RP_ERROR_INVALID_ARGUMENT,
-               "id 60 under this transform reaches -1.9e+18");
+               "id 60 (0x3c) under this transform reaches -1.9e+18");
   expect_error(rp_scene_set_transform(scene, 60, glm::value_ptr(sent_away)), RP_ERROR_INVALID_ARGUMENT,
                "on axis 2" + beyond);
   expect_error(rp_scene_set_transform(scene, 4, glm::value_ptr(sent_away)), RP_ERROR_INVALID_ARGUMENT,
-               "id 4 under this transform reaches -1.9e+18");  // the mesh
+               "id 4 (0x4) under this transform reaches -1.9e+18");  // the mesh
   rp_prototype_destroy(proto);
   ASSERT_EQ(rp_scene_remove(scene, 60), RP_OK);
   expect_unchanged();
@@ -653,7 +654,7 @@ TEST(Placements, ShrinkingInstancesNeverAbortTheTrace) {
   ASSERT_EQ(rp_prototype_commit(proto), RP_OK);
   const glm::mat4 tiny = glm::scale(glm::mat4(1), glm::vec3(1e-12f));
   EXPECT_EQ(rp_scene_add_instance(scene, proto, glm::value_ptr(tiny), 1), RP_ERROR_INVALID_ARGUMENT);
-  EXPECT_THAT(rp_last_error(), HasSubstr("instance id 1 under its transform shrinks space so much"));
+  EXPECT_THAT(rp_last_error(), HasSubstr("instance id 1 (0x1) under its transform shrinks space so much"));
   // Scaled 1e-6 at 20 units ahead: rays may start within about 1.8e12 of the origin.
   const glm::mat4 small = glm::scale(glm::translate(glm::mat4(1), glm::vec3(0, 0, -20)), glm::vec3(1e-6f));
   ASSERT_EQ(rp_scene_add_instance(scene, proto, glm::value_ptr(small), 2), RP_OK) << rp_last_error();
@@ -903,6 +904,6 @@ TEST_F(BadInput, QueryFieldsAndTheNewCalls) {
   EXPECT_EQ(count, 4u) << "a huge TOUCHING rectangle is fine";
   // rp_scene_set_mask
   expect_error(rp_scene_set_mask(nullptr, 1, 1), RP_ERROR_INVALID_ARGUMENT, "scene is NULL");
-  expect_error(rp_scene_set_mask(scene, 77, 1), RP_ERROR_INVALID_OPERATION, "id 77 is not in this scene");
+  expect_error(rp_scene_set_mask(scene, 77, 1), RP_ERROR_INVALID_OPERATION, "id 77 (0x4d) is not in this scene");
   expect_unchanged();
 }

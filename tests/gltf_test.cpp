@@ -164,7 +164,7 @@ TEST(GltfFiles, BrokenFilesGetTheRightErrorAndChangeNothing) {
   // The ids the failed loads would have used are still free; the cube's are taken.
   load(scene, kData + "/tinygltf/Cube/Cube.gltf", 0);
   load(scene, kData + "/tinygltf/Cube/Cube.gltf", 100, RP_ERROR_INVALID_OPERATION);
-  EXPECT_THAT(rp_last_error(), HasSubstr("node id 100 is already used"));
+  EXPECT_THAT(rp_last_error(), HasSubstr("node id 100 (0x64) is already used"));
 }
 
 namespace {
@@ -584,7 +584,7 @@ TEST(GltfWritten, BadFilesGetClearErrorsAndChangeNothing) {
       {"node beyond Embree's range", triangle_file([](tinygltf::Model& m) {
          m.nodes[0].translation = {5e18, 0, 0};
        }),
-       RP_ERROR_INVALID_ARGUMENT, "node id 0 under its transform reaches 5e+18 on axis 0"},
+       RP_ERROR_INVALID_ARGUMENT, "node id 0 (0x0) under its transform reaches 5e+18 on axis 0"},
       {"vertex beyond Embree's range", triangle_file([](tinygltf::Model& m) {
          std::vector<unsigned char>& data = m.buffers[0].data;
          const size_t at = m.bufferViews[size_t(m.accessors[0].bufferView)].byteOffset;
@@ -749,7 +749,7 @@ TEST(GltfWritten, SchemaViolationsAndHostileFilesAreRefused) {
       {"scaled 1e-20 along one axis", edited_json([](json& j) {
          j["nodes"][0]["scale"] = {1.0, 1e-20, 1.0};
        }),
-       RP_ERROR_INVALID_ARGUMENT, "node id 1000 under its transform shrinks space so much"},
+       RP_ERROR_INVALID_ARGUMENT, "node id 1000 (0x3e8) under its transform shrinks space so much"},
       {"a chain of 420 nodes scaled 0.9", edited_json([&](json& j) {
          j["nodes"] = chain_nodes;
          j["scenes"][0]["nodes"] = {0};

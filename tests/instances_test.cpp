@@ -126,7 +126,7 @@ TEST(Instances, BadInstancesAreRejectedAndChangeNothing) {
          "never committed");
   expect(rp_scene_add_instance(scene, stranger, identity.data(), 2), RP_ERROR_INVALID_OPERATION, "another context");
   expect(rp_scene_add_instance(scene, proto, identity.data(), 1), RP_ERROR_INVALID_OPERATION,
-         "instance id 1 is already used");
+         "instance id 1 (0x1) is already used");
   expect(rp_scene_add_instance(scene, proto, identity.data(), RP_INVALID_ID), RP_ERROR_INVALID_OPERATION,
          "RP_INVALID_ID");
   expect(rp_scene_add_instance(scene, nullptr, identity.data(), 2), RP_ERROR_INVALID_ARGUMENT, "prototype is NULL");
@@ -141,7 +141,8 @@ TEST(Instances, BadInstancesAreRejectedAndChangeNothing) {
   bad = identity;
   bad[10] = 0;  // flattens z: singular
   expect(rp_scene_add_instance(scene, proto, bad.data(), 2), RP_ERROR_INVALID_ARGUMENT, "not invertible");
-  expect(rp_scene_set_transform(scene, 2, identity.data()), RP_ERROR_INVALID_OPERATION, "id 2 is not in this scene");
+  expect(rp_scene_set_transform(scene, 2, identity.data()), RP_ERROR_INVALID_OPERATION,
+         "id 2 (0x2) is not in this scene");
   expect(rp_scene_set_transform(scene, 1, bad.data()), RP_ERROR_INVALID_ARGUMENT, "not invertible");
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   const rp_hit hit = intersect_one(scene, {0, 0, 0}, {0, 0, -1});
@@ -182,7 +183,7 @@ TEST(Changes, EnableDisableRemoveAndBadUpdates) {
   // A batch update with one bad element changes nothing.
   rp_sphere moved[2] = {{{0, 0, -3}, 1, 1}, {{0, 0, -4}, 1, 3}};  // id 3 is the mesh
   EXPECT_EQ(rp_scene_update_spheres(scene, moved, 2), RP_ERROR_INVALID_OPERATION);
-  EXPECT_THAT(rp_last_error(), HasSubstr("spheres[1].id 3 is not a sphere"));
+  EXPECT_THAT(rp_last_error(), HasSubstr("spheres[1].id 3 (0x3) is not a sphere"));
   moved[1] = rp_sphere{{0, 0, -4}, 1, 1};
   EXPECT_EQ(rp_scene_update_spheres(scene, moved, 2), RP_ERROR_INVALID_OPERATION);
   EXPECT_THAT(rp_last_error(), HasSubstr("repeats spheres[0].id"));
@@ -191,7 +192,7 @@ TEST(Changes, EnableDisableRemoveAndBadUpdates) {
   moved[1].id = 42;
   moved[1].radius = 1;
   EXPECT_EQ(rp_scene_update_spheres(scene, moved, 2), RP_ERROR_INVALID_OPERATION);
-  EXPECT_THAT(rp_last_error(), HasSubstr("spheres[1].id 42 is not in this scene"));
+  EXPECT_THAT(rp_last_error(), HasSubstr("spheres[1].id 42 (0x2a) is not in this scene"));
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   EXPECT_FLOAT_EQ(intersect_one(scene, {0, 0, 0}, {0, 0, -1}).distance, 4.0f);  // sphere 1 unmoved
   moved[1].id = 2;

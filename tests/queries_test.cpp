@@ -98,7 +98,8 @@ TEST(Masks, SelectLayersFromTheNextCommitOn) {
   for (int i = 0; i < 1000; ++i) clicks.insert(clicks.end(), {400.0f + (i % 10) * 0.1f, 300.0f});
   for (const rp_hit& hit : pick_batch(c.scene, c.camera, clicks, &query)) EXPECT_EQ(hit.id, 2u);
   EXPECT_EQ(rp_scene_set_mask(c.scene, 99, 1), RP_ERROR_INVALID_OPERATION);
-  EXPECT_NE(std::string(rp_last_error()).find("id 99 is not in this scene"), std::string::npos) << rp_last_error();
+  EXPECT_NE(std::string(rp_last_error()).find("id 99 (0x63) is not in this scene"), std::string::npos)
+      << rp_last_error();
   EXPECT_EQ(rp_scene_set_mask(nullptr, 1, 1), RP_ERROR_INVALID_ARGUMENT);
 }
 

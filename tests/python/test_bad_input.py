@@ -78,7 +78,7 @@ def test_shape_arrays_must_match_in_length_and_kind(scene, camera):
 def test_the_library_refusals_raise_its_error_with_its_message(scene, camera, tmp_path):
     with pytest.raises(raypick.InvalidOperationError) as caught:
         scene.add_spheres(np.array([[0, 0, -5], [0, 0, -3]]), np.array([1.0, 1.0]), np.array([7, 1]))
-    assert caught.value.result == 2 and "spheres[1].id 1 is already used" in str(caught.value)
+    assert caught.value.result == 2 and "spheres[1].id 1 (0x1) is already used" in str(caught.value)
     with pytest.raises(raypick.InvalidArgumentError) as caught:
         scene.add_spheres(np.array([[0, 0, -5]]), np.array([math.nan]), np.array([7]))
     assert isinstance(caught.value, ValueError) and "spheres[0].radius" in str(caught.value)
