@@ -75,6 +75,7 @@ class Bench {
   void compressed_gltf_loading(const std::string& path);
   // engine.cpp
   void threading_modes();
+  void mesh_updates();
 
   rp_scene build(rp_context context, const SceneData& data);
 

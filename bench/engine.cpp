@@ -5,6 +5,9 @@
 
 #include "../tests/engine_jobs.hpp"
 
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <cmath>
 #include <thread>
 
 namespace bench {
@@ -59,6 +62,64 @@ void Bench::threading_modes() {
     rp_scene_destroy(mode.scene);
     rp_context_destroy(mode.context);
   }
+}
+
+// A 3,200-triangle mesh (a 40 x 40 grid) deforming every frame, beside 10,000 spheres and 100
+// instances: new vertices and a commit, against removing, re-adding and committing the mesh, and
+// against moving one instance. Alternated rounds; medians.
+void Bench::mesh_updates() {
+  progress_.step("deforming a mesh: new vertices against remove and re-add");
+  const int columns = 40;
+  Grid grid = make_grid(columns, 20, 2, 21);
+  const rp_id mesh_id = 1000000, instance_id = 2000000;
+  auto fill = [&](rp_scene scene, rp_prototype prototype) {
+    const std::vector<rp_sphere> spheres = make_spheres(10000, 22, 1);
+    check(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), "adding spheres");
+    const rp_mesh mesh = {grid.vertices.data(), grid.vertices.size() / 3, 0, grid.indices.data(),
+                          grid.indices.size() / 3, mesh_id};
+    check(rp_scene_add_mesh(scene, &mesh), "adding the mesh");
+    const std::vector<glm::mat4> placements = random_placements(100, 23);
+    for (size_t i = 0; i < placements.size(); ++i)
+      check(rp_scene_add_instance(scene, prototype, &placements[i][0][0], instance_id + i), "placing an instance");
+    check(rp_scene_commit(scene), "committing");
+  };
+  rp_prototype prototype;
+  check(rp_prototype_create(context_, &prototype), "creating a prototype");
+  const rp_sphere member = {{0, 0, 0}, 1, 0};
+  check(rp_prototype_add_spheres(prototype, &member, 1), "adding a member");
+  check(rp_prototype_commit(prototype), "committing the prototype");
+  rp_scene updated, readded;
+  check(rp_scene_create(context_, &updated), "creating a scene");
+  check(rp_scene_create(context_, &readded), "creating a scene");
+  fill(updated, prototype);
+  fill(readded, prototype);
+  std::vector<double> update_ms, readd_ms, move_ms;
+  std::vector<float> moved = grid.vertices;
+  for (int frame = 0; frame < 60; ++frame) {
+    for (size_t i = 2; i < moved.size(); i += 3) moved[i] = grid.vertices[i] + 0.5f * std::sin(0.1f * float(frame + i));
+    Clock::time_point start = Clock::now();
+    check(rp_scene_update_mesh_vertices(updated, mesh_id, moved.data(), moved.size() / 3, 0), "updating vertices");
+    check(rp_scene_commit(updated), "committing");
+    if (frame >= 2) update_ms.push_back(1e3 * seconds_since(start));  // the first frames rebuild once
+    start = Clock::now();
+    check(rp_scene_remove(readded, mesh_id), "removing the mesh");
+    const rp_mesh mesh = {moved.data(), moved.size() / 3, 0, grid.indices.data(), grid.indices.size() / 3, mesh_id};
+    check(rp_scene_add_mesh(readded, &mesh), "re-adding the mesh");
+    check(rp_scene_commit(readded), "committing");
+    readd_ms.push_back(1e3 * seconds_since(start));
+    const glm::mat4 to = glm::translate(glm::mat4(1), glm::vec3(0.01f * float(frame), 0, 0));
+    start = Clock::now();
+    check(rp_scene_set_transform(updated, instance_id, &to[0][0]), "moving an instance");
+    check(rp_scene_commit(updated), "committing");
+    move_ms.push_back(1e3 * seconds_since(start));
+  }
+  report_.figures.push_back({"commit of new vertices, 3,200-triangle mesh beside 10k spheres", median(update_ms), "ms",
+                             "rp_scene_remove + add_mesh + commit", median(readd_ms)});
+  report_.figures.push_back({"commit of new vertices, 3,200-triangle mesh", median(update_ms), "ms",
+                             "moving one instance + commit", median(move_ms)});
+  rp_scene_destroy(updated);
+  rp_scene_destroy(readded);
+  rp_prototype_destroy(prototype);
 }
 
 }  // namespace bench
