@@ -58,6 +58,8 @@ raypick_sources = files(
   'src/ray_sort.cpp',
   'src/scene.cpp',
   'src/scene_commit.cpp',
+  'src/scene_nodes.cpp',
+  'src/gltf_cache.cpp',
   'src/select_rect.cpp',
   'src/spatial_order.cpp',
   'src/stats.cpp',

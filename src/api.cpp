@@ -278,12 +278,18 @@ rp_result rp_scene_remove(rp_scene scene, rp_id id) {
 
 namespace {
 
-rp_id gltf_base_id(const rp_gltf_desc* desc) {
-  if (!desc) return 0;
-  if (desc->flags != 0)
+rp::GltfPlacement gltf_placement(const rp_gltf_desc* desc) {
+  rp::GltfPlacement placement;
+  if (!desc) return placement;
+  if (desc->flags & ~RP_GLTF_CHILDREN_FOLLOW)
     rp::fail(RP_ERROR_INVALID_ARGUMENT,
-             "desc->flags is " + std::to_string(desc->flags) + "; it is reserved and must be 0");
-  return desc->base_id;
+             "desc->flags is " + std::to_string(desc->flags) + "; only RP_GLTF_CHILDREN_FOLLOW (1) is defined");
+  placement.base_id = desc->base_id;
+  placement.children_follow = (desc->flags & RP_GLTF_CHILDREN_FOLLOW) != 0;
+  if (desc->root_transform) placement.root = rp::affine_transform(desc->root_transform, "desc->root_transform");
+  placement.on_node = desc->on_node;
+  placement.user_data = desc->user_data;
+  return placement;
 }
 
 }  // namespace
@@ -294,7 +300,7 @@ rp_result rp_scene_add_gltf(rp_scene scene, const char* path, const rp_gltf_desc
     require(path, "path");
     rp::GltfSource source;
     source.path = path;
-    const rp_gltf_info loaded = rp::add_gltf(scene->scene, source, gltf_base_id(desc));
+    const rp_gltf_info loaded = rp::add_gltf(scene->scene, source, gltf_placement(desc));
     if (info) *info = loaded;
   });
 }
@@ -309,7 +315,7 @@ rp_result rp_scene_add_gltf_memory(rp_scene scene, const void* data, size_t size
     source.data = data;
     source.size = size;
     source.base_dir = base_dir ? base_dir : ".";
-    const rp_gltf_info loaded = rp::add_gltf(scene->scene, source, gltf_base_id(desc));
+    const rp_gltf_info loaded = rp::add_gltf(scene->scene, source, gltf_placement(desc));
     if (info) *info = loaded;
   });
 }

@@ -3,6 +3,7 @@
 
 #include "handover.hpp"
 #include "counting_sort.hpp"
+#include "gltf_cache.hpp"
 #include "memory_budget.hpp"
 #include "stats.hpp"
 
@@ -119,6 +120,9 @@ class Context {
     return result;
   }
 
+  // The meshes built from glTF files, shared by later placements of the same file.
+  GltfMeshCache& gltf_meshes() { return gltf_meshes_; }
+
   // A scratch block for one batch; give it back with release_scratch.
   std::unique_ptr<Scratch> acquire_scratch();
   void release_scratch(std::unique_ptr<Scratch> scratch);
@@ -186,6 +190,7 @@ class Context {
   Stats stats_;
   std::mutex scratch_mutex_;
   std::vector<std::unique_ptr<Scratch>> free_scratch_;
+  GltfMeshCache gltf_meshes_;
 };
 
 namespace detail {

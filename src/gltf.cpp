@@ -7,6 +7,7 @@
 #include "gltf_compression.hpp"
 #include "gltf_file.hpp"
 #include "gltf_nodes.hpp"
+#include "transform.hpp"
 
 #include <glm/mat3x3.hpp>
 
@@ -87,7 +88,7 @@ std::shared_ptr<const MeshData> primitive_mesh(const Model& model, const GltfFil
 
 }  // namespace
 
-rp_gltf_info add_gltf(Scene& scene, const GltfSource& source, rp_id base_id) {
+rp_gltf_info add_gltf(Scene& scene, const GltfSource& source, const GltfPlacement& placement) {
   const GltfFile file(source.path.empty() ? std::string("glTF in memory") : source.path,
                       scene.shared_context()->budget());
   Model model;
@@ -100,44 +101,87 @@ rp_gltf_info add_gltf(Scene& scene, const GltfSource& source, rp_id base_id) {
   if (scene_index >= model.scenes.size())
     file.fail(RP_ERROR_PARSE, "the default scene " + std::to_string(scene_index) + " is out of range (the file has " +
                                   std::to_string(model.scenes.size()) + ")");
-  const std::vector<PlacedNode> placed = placed_mesh_nodes(model, file, scene_index);
+  const std::vector<SceneNode> reached = scene_nodes(model, file, scene_index);
 
-  std::vector<std::shared_ptr<const Blas>> mesh_blas(model.meshes.size());
+  // What the meshes are built from: the file and every buffer it loaded.
+  GltfKey key;
+  if (source.data)
+    add_to_key(key, static_cast<const unsigned char*>(source.data), source.size);
+  else
+    add_to_key(key, bytes_read.data(), bytes_read.size());
+  for (const tinygltf::Buffer& buffer : model.buffers) add_to_key(key, buffer.data.data(), buffer.data.size());
+  GltfMeshCache& cache = scene.context().gltf_meshes();
+  std::vector<CachedMesh> meshes = cache.find(key, model.meshes.size());
+  std::vector<uint8_t> counted(model.meshes.size(), 0);
+
   std::vector<NewInstance> instances;
+  std::vector<NewNode> parents;
+  std::vector<NewLink> links;
   std::vector<MemoryCharge> decoded;  // what decompressed geometry holds until the load ends
-  for (const PlacedNode& node : placed) {
+  for (const SceneNode& node : reached) {
+    // Node ids must not wrap or reach RP_INVALID_ID.
+    if (node.node >= RP_INVALID_ID - placement.base_id)
+      file.fail(RP_ERROR_INVALID_OPERATION, "node " + std::to_string(node.node) + " would get id base_id + " +
+                                                std::to_string(node.node) + ", past the last valid id");
+    const rp_id id = placement.base_id + node.node;
+    const glm::dmat4 world = placement.root * node.world;
+    if (placement.children_follow)
+      links.push_back(NewLink{id, node.parent < 0 ? RP_INVALID_ID : placement.base_id + size_t(node.parent),
+                              node.parent < 0 ? world : node.local});
     const int mesh = model.nodes[node.node].mesh;
+    if (mesh < 0) {
+      parents.push_back(NewNode{id, world});
+      continue;
+    }
     if (size_t(mesh) >= model.meshes.size())
       file.fail(RP_ERROR_PARSE, "node " + std::to_string(node.node) + " names mesh " + std::to_string(mesh) +
                                     ", which is out of range (the file has " + std::to_string(model.meshes.size()) +
                                     ")");
-    if (!mesh_blas[size_t(mesh)]) {
-      // Draco first: it points accessors at new, uncompressed views.
-      decode_draco_primitives(model, file, size_t(mesh), decoded);
-      decode_meshopt_views(model, file, size_t(mesh), decoded);
-      BlasContents contents;
-      for (size_t part = 0; part < model.meshes[size_t(mesh)].primitives.size(); ++part) {
-        std::shared_ptr<const MeshData> data = primitive_mesh(model, file, size_t(mesh), part);
-        if (!data) {
-          ++info.skipped_primitives;
-          continue;
+    CachedMesh& built = meshes[size_t(mesh)];
+    if (!counted[size_t(mesh)]) {
+      counted[size_t(mesh)] = 1;
+      if (built.blas) {
+        ++info.shared_mesh_count;
+      } else {
+        // Draco first: it points accessors at new, uncompressed views.
+        decode_draco_primitives(model, file, size_t(mesh), decoded);
+        decode_meshopt_views(model, file, size_t(mesh), decoded);
+        BlasContents contents;
+        for (size_t part = 0; part < model.meshes[size_t(mesh)].primitives.size(); ++part) {
+          std::shared_ptr<const MeshData> data = primitive_mesh(model, file, size_t(mesh), part);
+          if (!data) {
+            ++built.skipped_primitives;
+            continue;
+          }
+          built.triangles += data->triangle_count;
+          if (data->triangle_count) contents.meshes.push_back(MeshEntry{std::move(data), part});
         }
-        info.triangle_count += data->triangle_count;
-        if (data->triangle_count) contents.meshes.push_back(MeshEntry{std::move(data), part});
+        built.blas = build_blas(scene.shared_context(), std::move(contents));
       }
-      mesh_blas[size_t(mesh)] = build_blas(scene.shared_context(), std::move(contents));
       ++info.mesh_count;
+      info.triangle_count += built.triangles;
+      info.skipped_primitives += built.skipped_primitives;
     }
-    // Node ids must not wrap or reach RP_INVALID_ID.
-    if (node.node >= RP_INVALID_ID - base_id)
-      file.fail(RP_ERROR_INVALID_OPERATION, "node " + std::to_string(node.node) + " would get id base_id + " +
-                                                std::to_string(node.node) + ", past the last valid id");
-    if (!(std::fabs(glm::determinant(glm::dmat3(node.world))) > 0))
+    if (!(std::fabs(glm::determinant(glm::dmat3(world))) > 0))
       file.fail(RP_ERROR_PARSE, "node " + std::to_string(node.node) + " has a singular world transform");
-    instances.push_back(NewInstance{mesh_blas[size_t(mesh)], node.world, base_id + node.node});
+    instances.push_back(NewInstance{built.blas, world, id});
   }
-  file.named([&] { scene.add_instances(instances, "node"); });
+  file.named([&] { scene.add_nodes(instances, parents, links); });
+  cache.store(key, meshes);
   info.instance_count = instances.size();
+  info.node_count = reached.size();
+  if (placement.on_node)
+    for (const SceneNode& node : reached) {
+      const tinygltf::Node& source_node = model.nodes[node.node];
+      rp_gltf_node out = {};
+      out.index = uint32_t(node.node);
+      out.mesh = source_node.mesh;
+      out.parent = node.parent;
+      out.id = placement.base_id + node.node;
+      out.name = source_node.name.c_str();
+      to_floats(placement.root * node.world, out.world);
+      placement.on_node(placement.user_data, &out);
+    }
   return info;
 }
 

@@ -7,6 +7,8 @@
 
 #include <raypick/raypick.h>
 
+#include <glm/mat4x4.hpp>
+
 #include <string>
 
 namespace rp {
@@ -18,9 +20,20 @@ struct GltfSource {
   std::string base_dir;  // where external buffers are looked up
 };
 
-// Loads the file's default scene (scene 0 when none is named) and adds one instance per node with
-// a mesh, with id base_id + node index. Atomic: on any error (rp::Error naming the file and what
-// is wrong) nothing is added.
-rp_gltf_info add_gltf(Scene& scene, const GltfSource& source, rp_id base_id);
+// How one placement of a file enters the scene (rp_gltf_desc).
+struct GltfPlacement {
+  rp_id base_id = 0;
+  bool children_follow = false;  // RP_GLTF_CHILDREN_FOLLOW
+  glm::dmat4 root = glm::dmat4(1.0);
+  rp_gltf_node_callback on_node = nullptr;
+  void* user_data = nullptr;
+};
+
+// Loads the file's default scene (scene 0 when none is named) and adds every node it reaches, with
+// id base_id + node index: one instance per node with a mesh, placed by root * the node's world
+// transform. Meshes another placement of the same file built are placed, not built again.
+// Atomic: on any error (rp::Error naming the file and what is wrong) nothing is added. The
+// callback runs for every node once all are added.
+rp_gltf_info add_gltf(Scene& scene, const GltfSource& source, const GltfPlacement& placement);
 
 }  // namespace rp

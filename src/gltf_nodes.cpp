@@ -85,7 +85,7 @@ std::vector<int> parents(const tinygltf::Model& model, const GltfFile& file) {
 
 }  // namespace
 
-std::vector<PlacedNode> placed_mesh_nodes(const tinygltf::Model& model, const GltfFile& file, size_t scene_index) {
+std::vector<SceneNode> scene_nodes(const tinygltf::Model& model, const GltfFile& file, size_t scene_index) {
   const std::vector<int> parent = parents(model, file);
   const std::vector<int>& roots = model.scenes[scene_index].nodes;
   // The graph is trees, so a walk from distinct roots that have no parent reaches each node once.
@@ -98,18 +98,25 @@ std::vector<PlacedNode> placed_mesh_nodes(const tinygltf::Model& model, const Gl
       file.fail(RP_ERROR_PARSE, "node " + std::to_string(root) + " is reached twice from the scene's roots");
     is_root[size_t(root)] = 1;
   }
-  std::vector<PlacedNode> placed;
-  std::vector<std::pair<size_t, glm::dmat4>> stack;
-  for (int root : roots) stack.emplace_back(size_t(root), glm::dmat4(1.0));
+  std::vector<SceneNode> reached;
+  struct Pending {
+    size_t index;
+    int parent;
+    glm::dmat4 parent_world;
+  };
+  std::vector<Pending> stack;
+  for (auto root = roots.rbegin(); root != roots.rend(); ++root) stack.push_back({size_t(*root), -1, glm::dmat4(1.0)});
   while (!stack.empty()) {
-    const auto [index, parent_world] = stack.back();
+    const Pending at = stack.back();
     stack.pop_back();
-    const tinygltf::Node& node = model.nodes[index];
-    const glm::dmat4 world = parent_world * local_transform(node, file, index);
-    if (node.mesh >= 0) placed.push_back(PlacedNode{index, world});
-    for (int child : node.children) stack.emplace_back(size_t(child), world);
+    const tinygltf::Node& node = model.nodes[at.index];
+    const glm::dmat4 local = local_transform(node, file, at.index);
+    const glm::dmat4 world = at.parent_world * local;
+    reached.push_back(SceneNode{at.index, at.parent, local, world});
+    for (auto child = node.children.rbegin(); child != node.children.rend(); ++child)
+      stack.push_back({size_t(*child), int(at.index), world});
   }
-  return placed;
+  return reached;
 }
 
 }  // namespace rp

@@ -10,12 +10,14 @@
 
 namespace rp {
 
-struct PlacedNode {
+struct SceneNode {
   size_t node;       // index in the file
-  glm::dmat4 world;  // world from the node's local space
+  int parent;        // its parent's index, or -1 for a root of the scene
+  glm::dmat4 local;  // parent from node (the node's own transform)
+  glm::dmat4 world;  // the file's scene from the node's local space
 };
 
-// The nodes with a mesh that scene `scene_index` reaches from its roots, parents first.
-std::vector<PlacedNode> placed_mesh_nodes(const tinygltf::Model& model, const GltfFile& file, size_t scene_index);
+// Every node that scene `scene_index` reaches from its roots, parents first.
+std::vector<SceneNode> scene_nodes(const tinygltf::Model& model, const GltfFile& file, size_t scene_index);
 
 }  // namespace rp

@@ -106,16 +106,11 @@ void Scene::add_mesh(const rp_mesh& mesh) {
   world_changed_ = true;
 }
 
-namespace {
-
-// Everything in the BLAS, placed by the transform, must lie within Embree's range.
 void require_blas_placed_in_range(const Blas& blas, const glm::dmat4& transform, const std::string& what) {
   float lo[3], hi[3];
   blas.bounds(lo, hi);
   require_placed_in_range(lo, hi, transform, what);
 }
-
-}  // namespace
 
 void Scene::add_instances(const std::vector<NewInstance>& instances, const char* what) {
   std::lock_guard<std::mutex> lock(edit_mutex_);
@@ -133,6 +128,40 @@ void Scene::add_instances(const std::vector<NewInstance>& instances, const char*
   if (count) top_changed_ = true;
 }
 
+void Scene::add_nodes(const std::vector<NewInstance>& instances, const std::vector<NewNode>& nodes,
+                      const std::vector<NewLink>& links) {
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  const size_t with_mesh = instances.size(), count = with_mesh + nodes.size();
+  auto id_of = [&](size_t i) { return i < with_mesh ? instances[i].id : nodes[i - with_mesh].id; };
+  check_new_ids(count, id_of, [](size_t) { return std::string("node id"); });
+  for (const NewInstance& instance : instances)
+    require_blas_placed_in_range(*instance.blas, instance.transform,
+                                 "node id " + show_id(instance.id) + " under its transform");
+  // Everything that can fail (allocations) before anything changes.
+  instances_.reserve(instances_.size() + with_mesh);
+  nodes_.reserve(nodes_.size() + nodes.size());
+  std::unordered_map<rp_id, Link> new_links;
+  new_links.reserve(links.size());
+  for (const NewLink& link : links) new_links.emplace(link.id, Link{link.parent, {}, link.local});
+  for (const NewLink& link : links)
+    if (link.parent != RP_INVALID_ID) new_links.at(link.parent).children.push_back(link.id);
+  links_.reserve(links_.size() + new_links.size());
+  insert_locations(
+      with_mesh, [&](size_t i) { return instances[i].id; }, Kind::instance, instances_.size());
+  try {
+    insert_locations(
+        nodes.size(), [&](size_t i) { return nodes[i].id; }, Kind::node, nodes_.size());
+  } catch (...) {
+    for (size_t i = 0; i < with_mesh; ++i) where_.erase(instances[i].id);
+    throw;
+  }
+  for (const NewInstance& instance : instances)
+    instances_.push_back(InstanceItem{instance.blas, instance.transform, instance.id, true, kAllLayers});
+  for (const NewNode& node : nodes) nodes_.push_back(NodeItem{node.id, node.transform, true, kAllLayers});
+  for (auto& entry : new_links) links_.emplace(entry.first, std::move(entry.second));
+  if (with_mesh) top_changed_ = true;
+}
+
 const Scene::Location& Scene::find(rp_id id) const {
   auto it = where_.find(id);
   if (it == where_.end()) fail(RP_ERROR_INVALID_OPERATION, "id " + show_id(id) + " is not in this scene");
@@ -143,7 +172,11 @@ void Scene::set_transform(rp_id id, const glm::dmat4& transform) {
   std::lock_guard<std::mutex> lock(edit_mutex_);
   const Location& at = find(id);
   const std::string placed = "id " + show_id(id) + " under this transform";
-  if (at.kind == Kind::instance) {
+  if (links_.count(id)) {
+    move_linked(id, transform);
+  } else if (at.kind == Kind::node) {
+    nodes_[at.index].transform = transform;
+  } else if (at.kind == Kind::instance) {
     require_blas_placed_in_range(*instances_[at.index].blas, transform, placed);
     instances_[at.index].transform = transform;
     top_changed_ = true;
@@ -244,6 +277,7 @@ void Scene::set_enabled(rp_id id, bool enabled) {
     case Kind::obb: toggle(obbs_.enabled[at.index], true); break;
     case Kind::mesh: toggle(meshes_[at.index].enabled, !meshes_[at.index].own_blas()); break;
     case Kind::instance: toggle(instances_[at.index].enabled, false); break;
+    case Kind::node: nodes_[at.index].enabled = enabled; break;
   }
 }
 
@@ -261,6 +295,7 @@ void Scene::set_mask(rp_id id, uint32_t mask) {
     case Kind::obb: change(obbs_.set.masks[at.index], true); break;
     case Kind::mesh: change(meshes_[at.index].mask, !meshes_[at.index].own_blas()); break;
     case Kind::instance: change(instances_[at.index].mask, false); break;
+    case Kind::node: nodes_[at.index].mask = mask; break;
   }
 }
 
@@ -285,6 +320,7 @@ void Scene::remove_shape(Shapes<Prim>& shapes, size_t index) {
 void Scene::remove(rp_id id) {
   std::lock_guard<std::mutex> lock(edit_mutex_);
   const Location at = find(id);
+  unlink(id);
   where_.erase(id);
   switch (at.kind) {
     case Kind::sphere: remove_shape(spheres_, at.index); break;
@@ -306,6 +342,14 @@ void Scene::remove(rp_id id) {
         where_[instances_[at.index].id].index = at.index;
       }
       instances_.pop_back();
+      break;
+    }
+    case Kind::node: {
+      if (at.index + 1 != nodes_.size()) {
+        nodes_[at.index] = std::move(nodes_.back());
+        where_[nodes_[at.index].id].index = at.index;
+      }
+      nodes_.pop_back();
       break;
     }
   }

@@ -11,6 +11,7 @@
 #include <memory>
 #include <mutex>
 #include <shared_mutex>
+#include <string>
 #include <unordered_map>
 #include <vector>
 
@@ -83,6 +84,22 @@ struct QueryState {
   std::shared_ptr<const Snapshot> snapshot;  // nullptr before the first commit
 };
 
+// Throws rp::Error (RP_ERROR_INVALID_ARGUMENT) unless everything in the BLAS, placed by the
+// transform, lies within Embree's range; `what` names the placement.
+void require_blas_placed_in_range(const Blas& blas, const glm::dmat4& transform, const std::string& what);
+
+// A glTF node without a mesh (a parent), for rp_scene_add_gltf: an id with a transform.
+struct NewNode {
+  rp_id id;
+  glm::dmat4 transform;
+};
+// A node's place in its file's hierarchy, for RP_GLTF_CHILDREN_FOLLOW.
+struct NewLink {
+  rp_id id;
+  rp_id parent;      // RP_INVALID_ID for a root of the file's scene
+  glm::dmat4 local;  // parent from node
+};
+
 class Scene {
  public:
   explicit Scene(std::shared_ptr<Context> context);
@@ -95,6 +112,10 @@ class Scene {
   void add_mesh(const rp_mesh& mesh);
   // `what` names the batch in messages ("instance", "node").
   void add_instances(const std::vector<NewInstance>& instances, const char* what);
+  // A glTF file's nodes, all or none: those with a mesh as instances, the others as nodes, and,
+  // when links are given, the hierarchy along which moving a node moves its descendants.
+  void add_nodes(const std::vector<NewInstance>& instances, const std::vector<NewNode>& nodes,
+                 const std::vector<NewLink>& links);
   void set_transform(rp_id id, const glm::dmat4& transform);
   // New vertices for a mesh (rp_scene_update_mesh_vertices): the same count, the same triangles.
   void update_mesh_vertices(rp_id id, const float* vertices, size_t vertex_count, size_t vertex_stride);
@@ -113,7 +134,7 @@ class Scene {
   const std::shared_ptr<Context>& shared_context() const { return context_; }
 
  private:
-  enum class Kind { sphere, aabb, obb, mesh, instance };
+  enum class Kind { sphere, aabb, obb, mesh, instance, node };
   struct Location {
     Kind kind;
     size_t index;
@@ -145,6 +166,18 @@ class Scene {
     uint32_t mask;
   };
 
+  struct NodeItem {  // a glTF node without a mesh: nothing to hit
+    rp_id id;
+    glm::dmat4 transform;
+    bool enabled;
+    uint32_t mask;
+  };
+  struct Link {
+    rp_id parent;  // RP_INVALID_ID: a root
+    std::vector<rp_id> children;
+    glm::dmat4 local;  // parent from node
+  };
+
   // Throws unless every id is new to the scene and to the batch, and not RP_INVALID_ID.
   // where(i) names item i in messages ("spheres[3].id").
   template <class IdOf, class Where>
@@ -160,6 +193,12 @@ class Scene {
   void update(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, const Item* items, size_t count,
               const char* name);
   const Location& find(rp_id id) const;  // throws RP_ERROR_INVALID_OPERATION for an unknown id
+  // The world transform of an instance or node.
+  glm::dmat4 world_of(const Location& at) const;
+  // set_transform for an object with a link: its descendants follow (scene_nodes.cpp).
+  void move_linked(rp_id id, const glm::dmat4& transform);
+  // Takes a removed object out of the hierarchy: its children become roots where they stand.
+  void unlink(rp_id id);
   template <class Prim>
   void remove_shape(Shapes<Prim>& shapes, size_t index);
   // The enabled spheres and boxes, as the world BLAS is built from them (no meshes).
@@ -182,6 +221,8 @@ class Scene {
   Shapes<ObbPrim> obbs_;
   std::vector<MeshItem> meshes_;
   std::vector<InstanceItem> instances_;
+  std::vector<NodeItem> nodes_;
+  std::unordered_map<rp_id, Link> links_;
   std::unordered_map<rp_id, Location> where_;
   // Since the last commit: shapes or unplaced meshes added, removed, enabled or disabled; shape
   // values updated; instances or placed meshes changed.

@@ -43,7 +43,7 @@ bool shared_data_present() {
                   "lives beside the project, in ../shared)"
 
 rp_gltf_info load(rp_scene scene, const std::string& path, rp_id base, rp_result expected = RP_OK) {
-  rp_gltf_desc desc = {base, 0};
+  rp_gltf_desc desc = {base, 0, nullptr, nullptr, nullptr};
   rp_gltf_info info = {};
   EXPECT_EQ(rp_scene_add_gltf(scene, path.c_str(), &desc, &info), expected) << path << ": " << rp_last_error();
   return info;
@@ -430,7 +430,7 @@ TEST(GltfWritten, MatchesTheFlattenedGeometry) {
   for (bool binary : {false, true}) {
     const std::string file = b.write(binary);
     Scene gltf(context), flat(context);
-    rp_gltf_desc desc = {1000, 0};
+    rp_gltf_desc desc = {1000, 0, nullptr, nullptr, nullptr};
     rp_gltf_info info;
     ASSERT_EQ(rp_scene_add_gltf_memory(gltf, file.data(), file.size(), nullptr, &desc, &info), RP_OK)
         << rp_last_error();
@@ -529,7 +529,7 @@ TEST(GltfWritten, BadFilesGetClearErrorsAndChangeNothing) {
   Context context;
   Scene scene(context);
   const std::string good = triangle_file([](tinygltf::Model&) {});
-  rp_gltf_desc desc = {50, 0};
+  rp_gltf_desc desc = {50, 0, nullptr, nullptr, nullptr};
   ASSERT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_OK)
       << rp_last_error();
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
@@ -606,18 +606,26 @@ TEST(GltfWritten, BadFilesGetClearErrorsAndChangeNothing) {
       }
     }
     desc.base_id = 0;
-    rp_gltf_info info = {7, 7, 7, 7};
+    rp_gltf_info info = {7, 7, 7, 7, 7, 7};
     EXPECT_EQ(rp_scene_add_gltf_memory(scene, file.data(), file.size(), "/nonexistent-dir", &desc, &info), bad.expected)
         << bad.name << ": " << rp_last_error();
     EXPECT_THAT(rp_last_error(), HasSubstr(bad.words)) << bad.name;
     EXPECT_EQ(info.instance_count, 7u) << "info is written only on success";
   }
-  desc.flags = 1;
+  desc.flags = 2;
   EXPECT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr),
             RP_ERROR_INVALID_ARGUMENT);
+  EXPECT_THAT(rp_last_error(), HasSubstr("desc->flags is 2; only RP_GLTF_CHILDREN_FOLLOW (1) is defined"));
+  desc.flags = 0;
+  const float projective[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0.5f, 0, 0, 0, 1};
+  desc.root_transform = projective;
+  EXPECT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr),
+            RP_ERROR_INVALID_ARGUMENT);
+  EXPECT_THAT(rp_last_error(), HasSubstr("desc->root_transform"));
+  desc.root_transform = nullptr;
   EXPECT_EQ(rp_scene_add_gltf(scene, nullptr, nullptr, nullptr), RP_ERROR_INVALID_ARGUMENT);
   EXPECT_EQ(rp_scene_add_gltf_memory(scene, nullptr, 10, nullptr, nullptr, nullptr), RP_ERROR_INVALID_ARGUMENT);
-  desc = rp_gltf_desc{RP_INVALID_ID, 0};  // node 0 would get RP_INVALID_ID
+  desc = rp_gltf_desc{RP_INVALID_ID, 0, nullptr, nullptr, nullptr};  // node 0 would get RP_INVALID_ID
   EXPECT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr),
             RP_ERROR_INVALID_OPERATION);
 
@@ -657,7 +665,7 @@ TEST(GltfWritten, SchemaViolationsAndHostileFilesAreRefused) {
   Context context;
   Scene scene(context);
   const std::string good = triangle_file([](tinygltf::Model&) {});
-  rp_gltf_desc desc = {50, 0};
+  rp_gltf_desc desc = {50, 0, nullptr, nullptr, nullptr};
   ASSERT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_OK)
       << rp_last_error();
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
@@ -761,7 +769,7 @@ TEST(GltfWritten, SchemaViolationsAndHostileFilesAreRefused) {
     std::string file = bad.file;
     const size_t deep_at = file.find("\"DEEP\"");
     if (deep_at != std::string::npos) file = file.substr(0, deep_at) + deep + file.substr(deep_at + 6);
-    rp_gltf_info info = {7, 7, 7, 7};
+    rp_gltf_info info = {7, 7, 7, 7, 7, 7};
     const auto start = std::chrono::steady_clock::now();
     EXPECT_EQ(rp_scene_add_gltf_memory(scene, file.data(), file.size(), ".", &desc, &info), bad.expected)
         << bad.name << ": " << rp_last_error();
@@ -863,7 +871,7 @@ TEST(GltfWritten, CoversWhatTheSharedFilesTest) {
   };
   for (const Loads& l : loads) {
     Scene scene(context);
-    rp_gltf_desc desc = {0, 0};
+    rp_gltf_desc desc = {0, 0, nullptr, nullptr, nullptr};
     rp_gltf_info info = {};
     ASSERT_EQ(rp_scene_add_gltf_memory(scene, l.file.data(), l.file.size(), "/nonexistent-dir", &desc, &info), RP_OK)
         << l.name << ": " << rp_last_error();
@@ -875,7 +883,7 @@ TEST(GltfWritten, CoversWhatTheSharedFilesTest) {
 
   Scene scene(context);
   const std::string good = triangle_file([](tinygltf::Model&) {});
-  rp_gltf_desc desc = {50, 0};
+  rp_gltf_desc desc = {50, 0, nullptr, nullptr, nullptr};
   ASSERT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_OK);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   const rp_hit before = intersect_one(scene, {0, 0, 0}, {0, 0, -1});

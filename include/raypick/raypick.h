@@ -474,8 +474,9 @@ RP_API rp_result rp_scene_add_instance(rp_scene scene, rp_prototype prototype, c
 /* All of these take effect at the next rp_scene_commit. An unknown id is
    RP_ERROR_INVALID_OPERATION; a batch update is atomic like adds: on any error nothing changes.
    rp_scene_set_transform: instances, glTF nodes and meshes; the transform replaces the object's
-   world-from-local transform (a mesh's vertices count as local; a glTF node's children do not
-   follow it). Spheres and boxes are moved with the update calls instead
+   world-from-local transform (a mesh's vertices count as local; a glTF node's children follow it
+   when its file was loaded with RP_GLTF_CHILDREN_FOLLOW, and a node that has a parent keeps its
+   new place relative to it). Spheres and boxes are moved with the update calls instead
    (RP_ERROR_INVALID_OPERATION). Same rules for the matrix as rp_scene_add_instance. */
 RP_API rp_result rp_scene_set_transform(rp_scene scene, rp_id id, const float transform[16]);
 /* Replace the shapes with these ids (which must already be shapes of that kind) by the values given. */
@@ -506,22 +507,52 @@ RP_API rp_result rp_scene_remove(rp_scene scene, rp_id id);
 
 /* ---- glTF scenes -------------------------------------------------------------------------- */
 
+/* One node of a loaded file, as rp_gltf_desc.on_node receives it. */
+typedef struct rp_gltf_node {
+  uint32_t index;   /* the node's index in the file */
+  int32_t mesh;     /* its mesh's index, or -1 for a node without a mesh (a parent, a camera...) */
+  int32_t parent;   /* its parent's index, or -1 for a root of the file's scene */
+  uint32_t reserved;
+  rp_id id;         /* base_id + index */
+  const char* name; /* the node's name, "" when it has none; valid during the callback only */
+  float world[16];  /* world from node, column-major: root_transform times the file's own placement */
+} rp_gltf_node;
+typedef void (*rp_gltf_node_callback)(void* user_data, const rp_gltf_node* node);
+
+/* rp_gltf_desc.flags: rp_scene_set_transform on a node of this file moves its descendants with it
+   (each keeps its transform relative to its parent). Without it, every node moves alone. */
+#define RP_GLTF_CHILDREN_FOLLOW 1u
+
 typedef struct rp_gltf_desc {
-  rp_id base_id;  /* a node with index i gets id base_id + i */
-  uint32_t flags; /* reserved, 0 */
+  rp_id base_id;                 /* a node with index i gets id base_id + i */
+  uint32_t flags;                /* RP_GLTF_CHILDREN_FOLLOW or 0 */
+  const float* root_transform;   /* 16 floats, column-major: world from the file's scene, so that
+                                    one file can be placed many times; NULL = identity */
+  rp_gltf_node_callback on_node; /* called once per node added, parents first, after the whole
+                                    file is in the scene (never for a failed load); NULL = none */
+  void* user_data;               /* passed to on_node */
 } rp_gltf_desc;
 typedef struct rp_gltf_info {
   size_t instance_count;     /* nodes with a mesh that were added */
-  size_t mesh_count;         /* distinct meshes built (each once, however often it is placed) */
+  size_t mesh_count;         /* distinct meshes placed (each built once, however often it is placed) */
   size_t triangle_count;     /* triangles in those meshes */
   size_t skipped_primitives; /* points and lines, which cannot be picked as triangles */
+  size_t node_count;         /* nodes added, with a mesh or without */
+  size_t shared_mesh_count;  /* of mesh_count, those an earlier load of the same file on this
+                                context had built and that were placed again, not rebuilt */
 } rp_gltf_info;
 
 /* Adds the default scene of a glTF 2.0 file (.gltf with external .bin files or data URIs, or
-   .glb; scene 0 when none is named): every node with a mesh becomes an instance of that mesh,
-   placed by the node's world transform (matrix, or translation * rotation * scale, composed from
-   parent to child). Each glTF mesh is built once, however many nodes use it. A hit on a node
-   reports id = base_id + node index, part = the mesh's primitive index and primitive = the
+   .glb; scene 0 when none is named): every node it reaches gets id base_id + node index, and
+   every node with a mesh becomes an instance of that mesh, placed by root_transform times the
+   node's world transform (matrix, or translation * rotation * scale, composed from parent to
+   child). A node without a mesh has nothing to hit; its id is there to be moved (with
+   RP_GLTF_CHILDREN_FOLLOW, its children follow), and enabling or masking it changes nothing.
+   Removing a node leaves its children where they are, no longer following it.
+   Each glTF mesh is built once, however many nodes use it, and once per context however many
+   times the file is loaded (prefabs): a load of a file whose bytes and buffers are those of an
+   earlier load places the meshes that load built while any of them is still in a scene. A hit on
+   a node reports id = base_id + node index, part = the mesh's primitive index and primitive = the
    triangle index within that primitive. Triangle lists, strips and fans, indexed or not, every
    accessor type glTF allows for positions and indices (normalised integers of
    KHR_mesh_quantization included), byteStride and sparse accessors, and compressed geometry:
@@ -542,7 +573,9 @@ typedef struct rp_gltf_info {
    accessors or views that describe it: RP_ERROR_PARSE; a required extension raypick does not
    implement (EXT_mesh_gpu_instancing, ...): RP_ERROR_UNSUPPORTED, checked before
    anything else in the file; a node id that is taken or would reach RP_INVALID_ID:
-   RP_ERROR_INVALID_OPERATION. The message names the file
+   RP_ERROR_INVALID_OPERATION; unknown flags, or a root_transform that rp_scene_add_instance would
+   refuse: RP_ERROR_INVALID_ARGUMENT. on_node must not throw (C++) or longjmp out; it may call any
+   raypick function. The message names the file
    and what is wrong in it. info may be NULL; it is written only on RP_OK. */
 RP_API rp_result rp_scene_add_gltf(rp_scene scene, const char* path, const rp_gltf_desc* desc /* NULL = defaults */,
                                    rp_gltf_info* info /* may be NULL */);

@@ -60,7 +60,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::vector<rp_hit> before, after;
   trace(scene, rays, before);
 
-  rp_gltf_desc desc = {kBaseId, 0};
+  rp_gltf_desc desc = {kBaseId, 0, nullptr, nullptr, nullptr};
   rp_gltf_info info = {};
   const rp_result result = rp_scene_add_gltf_memory(scene, data, size, "/nonexistent", &desc, &info);
   require(result >= RP_OK && result <= RP_ERROR_INTERNAL, "an unknown result code");
