@@ -76,6 +76,7 @@ class Bench {
   // engine.cpp
   void threading_modes();
   void mesh_updates();
+  void prefab_placements(const std::string& path);
 
   rp_scene build(rp_context context, const SceneData& data);
 

@@ -151,6 +151,7 @@ void Bench::gltf_loading() {
                              (after - before) * 1024 * 1024 / double(triangles), "bytes", "", 0});
   rp_scene_destroy(direct);
   rp_scene_destroy(scene);
+  prefab_placements(path);
   compressed_gltf_loading(path);
   std::filesystem::remove(path);
 }

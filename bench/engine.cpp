@@ -122,4 +122,42 @@ void Bench::mesh_updates() {
   rp_prototype_destroy(prototype);
 }
 
+// One glTF file (the terrain) placed as a prefab twice: the second load shares the first's
+// mesh. Three rounds, each in a new scene so that the first load builds; medians.
+void Bench::prefab_placements(const std::string& path) {
+  progress_.step("placing a glTF file twice (prefabs)");
+  std::vector<double> first_ms, second_ms, first_mib, second_mib, first_bytes, second_bytes;
+  for (int round = 0; round < 3; ++round) {
+    rp_scene scene;
+    check(rp_scene_create(context_, &scene), "creating a scene");
+    for (int placement = 0; placement < 2; ++placement) {
+      const glm::mat4 root = glm::translate(glm::mat4(1), glm::vec3(2500.0f * float(placement), 0, 0));
+      rp_gltf_desc desc = {};
+      desc.base_id = rp_id(placement) << 32;
+      desc.root_transform = &root[0][0];
+      size_t bytes_before = 0, bytes_after = 0;
+      check(rp_context_memory_usage(context_, &bytes_before), "reading memory");
+      const double resident_before = resident_mib();
+      const Clock::time_point start = Clock::now();
+      rp_gltf_info info;
+      check(rp_scene_add_gltf(scene, path.c_str(), &desc, &info), "placing the glTF file");
+      (placement ? second_ms : first_ms).push_back(1e3 * seconds_since(start));
+      (placement ? second_mib : first_mib).push_back(resident_mib() - resident_before);
+      check(rp_context_memory_usage(context_, &bytes_after), "reading memory");
+      (placement ? second_bytes : first_bytes).push_back(double(bytes_after - bytes_before));
+      if (placement && info.shared_mesh_count != 1)
+        std::fprintf(stderr, "raypick_bench: the second placement built its mesh again\n");
+    }
+    check(rp_scene_commit(scene), "committing");
+    rp_scene_destroy(scene);
+  }
+  report_.figures.push_back({"rp_scene_add_gltf, second placement of the terrain", median(second_ms), "ms",
+                             "first placement", median(first_ms)});
+  report_.figures.push_back({"resident memory of the second placement", median(second_mib), "MiB", "first placement",
+                             median(first_mib)});
+  report_.figures.push_back({"context memory (rp_context_memory_usage) of the second placement",
+                             median(second_bytes) / (1024 * 1024), "MiB", "first placement",
+                             median(first_bytes) / (1024 * 1024)});
+}
+
 }  // namespace bench

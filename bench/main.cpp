@@ -107,7 +107,7 @@ void Bench::run() {
   // parts of commits.cpp, and engine.cpp's.
   const Settings& s = settings_;
   const size_t builds = 4 + s.scaling.size(), rows = 5 * 3 + s.scaling.size() - 1;
-  progress_.total = int(builds + rows + 2 + 2 + 4 + 10 + 2);
+  progress_.total = int(builds + rows + 2 + 2 + 4 + 10 + 3);
   auto label = [&](const char* kind, size_t n) {
     return std::string(kind) + " " + (options_.quick ? std::to_string(n) : std::to_string(n / 1000) + "k");
   };
