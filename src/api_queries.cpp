@@ -61,6 +61,41 @@ void require_all_hits(const rp_hit* hits, size_t count, size_t max_hits) {
 
 extern "C" {
 
+rp_result rp_camera_get_info(const rp_camera* camera, rp_camera_info* info) {
+  return guarded(__func__, [&] {
+    require(camera, "camera");
+    require(info, "info");
+    const rp::Camera checked_camera(*camera);
+    const rp::Camera::Info& derived = checked_camera.info();
+    rp_camera_info out = {};
+    out.near_distance = static_cast<float>(derived.near_distance);
+    out.far_distance = static_cast<float>(derived.far_distance);
+    out.orthographic = derived.orthographic;
+    out.reversed_z = derived.reversed_z;
+    out.infinite_far = derived.infinite_far;
+    for (int k = 0; k < 3; ++k) {
+      out.eye[k] = static_cast<float>(derived.eye[k]);
+      out.forward[k] = static_cast<float>(derived.forward[k]);
+    }
+    *info = out;
+  });
+}
+
+rp_result rp_camera_eye_distance(const rp_camera* camera, const rp_hit* hit, float* distance) {
+  return guarded(__func__, [&] {
+    require(camera, "camera");
+    require(hit, "hit");
+    require(distance, "distance");
+    const rp::Camera checked_camera(*camera);
+    if (hit->id == RP_INVALID_ID) {
+      *distance = INFINITY;
+      return;
+    }
+    const double point[3] = {hit->position[0], hit->position[1], hit->position[2]};
+    *distance = static_cast<float>(checked_camera.distance_from_eye(point));
+  });
+}
+
 rp_result rp_camera_ray(const rp_camera* camera, float x, float y, rp_ray* out) {
   return guarded(__func__, [&] {
     require(camera, "camera");

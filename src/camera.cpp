@@ -23,6 +23,19 @@ void require_finite_matrix(const float* m, const char* name) {
 
 glm::dmat4 to_dmat4(const float* m) { return glm::dmat4(glm::make_mat4(m)); }
 
+// A view matrix maps world to eye rigidly or with a scale: affine. Anything else in its last row
+// is a mistake, most often a row-major (transposed) matrix, whose translation lands there.
+void require_affine_view(const float* m) {
+  for (int column = 0; column < 4; ++column) {
+    const float value = m[column * 4 + 3], expected = column == 3 ? 1.0f : 0.0f;
+    if (std::fabs(value - expected) <= 1e-6f) continue;
+    fail(RP_ERROR_INVALID_ARGUMENT, "camera.view[" + std::to_string(column * 4 + 3) + "] (row 3, column " +
+                                        std::to_string(column) + ") is " + show(value) +
+                                        "; a view matrix is affine, its last row 0 0 0 1 (elements 3, 7, 11 and 15 "
+                                        "of the column-major array): is it transposed (row-major)?");
+  }
+}
+
 // True when inverse * matrix is the identity to within rounding: glm::inverse of a singular
 // matrix returns garbage rather than failing. Each element's tolerance scales with the terms of
 // its dot product, so that a camera far from the origin (a view translation of 1e6 times a
@@ -55,6 +68,7 @@ double eye_distance(const glm::dmat4& clip_to_eye, double depth) {
 Camera::Camera(const rp_camera& camera) {
   require_finite_matrix(camera.view, "view");
   require_finite_matrix(camera.projection, "projection");
+  require_affine_view(camera.view);
   for (int i = 0; i < 4; ++i) {
     if (std::isfinite(camera.viewport[i])) continue;
     fail(RP_ERROR_INVALID_ARGUMENT,
@@ -90,6 +104,26 @@ Camera::Camera(const rp_camera& camera) {
   const bool high_is_near = high_distance < low_distance * (1.0 - 1e-9);
   const double near_depth = high_is_near ? high : low, far_depth = high_is_near ? low : high;
   const double mid_depth = 0.5 * (low + high);
+
+  // What the engine can assert on: the eye, the view axis, the planes' distances along it.
+  const glm::dvec4 eye = view_inverse * glm::dvec4(0, 0, 0, 1);
+  const glm::dvec3 forward = glm::normalize(glm::dvec3(view_inverse * glm::dvec4(0, 0, -1, 0)));
+  const double world_per_eye_unit = glm::length(glm::dvec3(view_inverse[2]));
+  auto axis_distance = [&](double depth) {
+    const glm::dvec4 p = projection_inverse * glm::dvec4(0.0, 0.0, depth, 1.0);
+    if (std::fabs(p.w) <= 1e-12 * (std::fabs(p.x) + std::fabs(p.y) + std::fabs(p.z))) return double(INFINITY);
+    return -p.z / p.w * world_per_eye_unit;
+  };
+  for (int k = 0; k < 3; ++k) {
+    info_.eye[k] = eye[k] / eye.w;
+    info_.forward[k] = forward[k];
+  }
+  info_.orthographic = camera.projection[3] == 0.0f && camera.projection[7] == 0.0f && camera.projection[11] == 0.0f;
+  info_.reversed_z = high_is_near;
+  info_.near_distance = axis_distance(near_depth);
+  info_.far_distance = axis_distance(far_depth);
+  info_.infinite_far = std::isinf(info_.far_distance);
+  if (info_.infinite_far) info_.far_distance = INFINITY;
 
   // ndc_x = scale_x * x + offset_x, and likewise y (downward pixels flip the sign).
   const double scale_x = 2.0 / camera.viewport[2], offset_x = -2.0 * camera.viewport[0] / camera.viewport[2] - 1.0;
@@ -147,6 +181,12 @@ __attribute__((always_inline)) inline PixelRay unproject(const Camera::Maps& m, 
 }
 
 }  // namespace
+
+double Camera::distance_from_eye(const double point[3]) const {
+  const double d[3] = {point[0] - info_.eye[0], point[1] - info_.eye[1], point[2] - info_.eye[2]};
+  if (info_.orthographic) return d[0] * info_.forward[0] + d[1] * info_.forward[1] + d[2] * info_.forward[2];
+  return std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+}
 
 bool Camera::ray(float x, float y, Ray& out) const {
   const PixelRay r = unproject(maps_, x, y);

@@ -10,8 +10,8 @@ namespace rp {
 
 class Camera {
  public:
-  // Validates the camera (finite, invertible, non-empty viewport, known flags); throws rp::Error
-  // with RP_ERROR_INVALID_ARGUMENT naming what is wrong.
+  // Validates the camera (finite, invertible, an affine view, a non-empty viewport, known flags);
+  // throws rp::Error with RP_ERROR_INVALID_ARGUMENT naming what is wrong.
   explicit Camera(const rp_camera& camera);
 
   // The ray through pixel position (x, y): origin on the near plane, unit direction, tnear = 0,
@@ -31,6 +31,17 @@ class Camera {
 
   const float* viewport() const { return viewport_; }
 
+  // What the camera is, as derived from its matrices (rp_camera_info).
+  struct Info {
+    double eye[3], forward[3];           // world space; forward unit
+    double near_distance, far_distance;  // along the view axis from the eye, world units
+    bool orthographic, reversed_z, infinite_far;
+  };
+  const Info& info() const { return info_; }
+  // From the eye to a world point: straight for a perspective camera, along the view axis (from
+  // the plane of the eye) for an orthographic one. In double.
+  double distance_from_eye(const double point[3]) const;
+
   // The homogeneous world point of pixel (x, y) at a clip depth is x * per_x + y * per_y +
   // at_depth: inverse(projection * view) applied to the pixel's NDC, folded into three affine maps.
   struct Maps {
@@ -40,6 +51,7 @@ class Camera {
  private:
   float viewport_[4];
   Maps maps_;
+  Info info_;
 };
 
 }  // namespace rp

@@ -295,13 +295,32 @@ typedef struct rp_ray {
    tmax = distance from the origin to the far plane (INFINITY for an infinite far plane). Near and
    far are found from the projection matrix itself, so reversed-Z needs no flag. Works for
    orthographic cameras (origin differs per pixel) and for positions outside the viewport. Non-finite
-   x/y, a camera with non-finite or non-invertible matrices, or a viewport with width or height <= 0:
-   RP_ERROR_INVALID_ARGUMENT. So is a pixel whose point on the near plane has a coordinate beyond
+   x/y, a camera with non-finite or non-invertible matrices, a view matrix that is not affine (its
+   last row must be 0 0 0 1, elements 3, 7, 11 and 15: a row-major, transposed view fails here, the
+   message naming the element), or a viewport with width or height <= 0: RP_ERROR_INVALID_ARGUMENT. So is a pixel whose point on the near plane has a coordinate beyond
    +-1.844e18, the farthest out Embree traces a ray from; rp_pick flags such a click RP_HIT_INVALID_INPUT.
    Near is the depth end (clip depth -1 or 0) or the far one (1), whichever unprojects closer to the
    eye (the center of projection of a perspective camera); on an exact tie (an orthographic camera
    with near = -far), the smaller depth. Flags other than RP_CAMERA_* are RP_ERROR_INVALID_ARGUMENT. */
 RP_API rp_result rp_camera_ray(const rp_camera* camera, float x, float y, rp_ray* out);
+
+/* What raypick derived from a camera's matrices, for an engine to assert on: a perspectiveZO
+   projection passed without RP_CAMERA_DEPTH_ZERO_TO_ONE shows as a near distance half the one it
+   was made with, a transposed projection as orthographic or reversed where it should not be. */
+typedef struct rp_camera_info {
+  float near_distance;   /* from the eye to the near plane along the view axis, in world units
+                            (negative when an orthographic near plane lies behind the eye) */
+  float far_distance;    /* the same to the far plane; INFINITY for an infinite far plane */
+  uint32_t orthographic; /* 1: parallel rays (the projection's last row is 0 0 0 w) */
+  uint32_t reversed_z;   /* 1: the near plane is at clip depth 1 */
+  uint32_t infinite_far; /* 1: the far plane is at infinity */
+  float eye[3];          /* the eye in world space (for an orthographic camera, the view's origin) */
+  float forward[3];      /* the unit view direction in world space */
+} rp_camera_info;
+/* Errors: as rp_camera_ray's for the camera (a non-affine view included); NULL camera or info:
+   RP_ERROR_INVALID_ARGUMENT, *info then untouched. */
+RP_API rp_result rp_camera_get_info(const rp_camera* camera, rp_camera_info* info);
+
 
 /* ---- Queries ------------------------------------------------------------------------------ */
 
@@ -354,6 +373,14 @@ typedef struct rp_query {
         a negative determinant, flips it so that its front faces stay the ones it shows) are not  \
         hit, and a ray does not hit a sphere or box from inside */
 #define RP_HIT_NEAR 2u /* rp_hit.flags: found within pick_radius, not under the exact click */
+
+/* Distances in rp_hit are measured from the ray's origin on the near plane, not from the eye (a
+   box centre 13.35 from the eye of a camera whose near plane is at 0.5 is hit at about 12.85).
+   This gives a hit's distance from the eye of the camera that picked it: |position - eye| for a
+   perspective camera, the depth along the view axis from the plane of the eye for an
+   orthographic one; INFINITY for a miss. Errors: NULL camera, hit or distance, or an invalid
+   camera: RP_ERROR_INVALID_ARGUMENT. */
+RP_API rp_result rp_camera_eye_distance(const rp_camera* camera, const rp_hit* hit, float* distance);
 
 /* Nearest hit for each of `count` clicks; xy holds 2*count floats (x0, y0, x1, y1, ...) in the camera's
    pixel coordinates; hits[i] answers click i, along rp_camera_ray's ray for it: distance is measured

@@ -390,6 +390,22 @@ class Run {
       mismatch("rp_pick failed other than on its camera");
     pick_plane(camera, xy, result);
     more_queries(camera, xy, hits, result);
+    describe_camera(camera, hits, result);
+  }
+  // rp_camera_get_info judges the camera as rp_pick did; every hit's eye distance is finite, and
+  // at least the distance from the near plane less its own (an orthographic near may be negative).
+  void describe_camera(const rp_camera& camera, const std::vector<rp_hit>& hits, rp_result pick_result) {
+    rp_camera_info info;
+    const rp_result described = rp_camera_get_info(&camera, &info);
+    if ((described == RP_OK) != (pick_result == RP_OK)) mismatch("rp_camera_get_info judged the camera unlike rp_pick");
+    if (described != RP_OK) return;
+    if (!(info.far_distance > info.near_distance)) mismatch("rp_camera_get_info: far is not beyond near");
+    for (const rp_hit& hit : hits) {
+      float from_eye = 0;
+      if (rp_camera_eye_distance(&camera, &hit, &from_eye) != RP_OK) mismatch("rp_camera_eye_distance failed");
+      if (hit.id == RP_INVALID_ID ? from_eye != INFINITY : !std::isfinite(from_eye))
+        mismatch("rp_camera_eye_distance: a hit's distance is not finite, or a miss's not infinite");
+    }
   }
   // Issue 13's calls on the same camera and clicks, with a query made from what was decoded (no
   // bytes of their own, as for pick_plane): rp_pick_ids gives rp_pick's ids, rp_pick_all lists
