@@ -1,5 +1,5 @@
 project('raypick', 'cpp', 'c',
-  version: '0.2.0',
+  version: '0.3.0',
   license: 'MIT',
   meson_version: '>=1.0',
   default_options: [
@@ -10,8 +10,9 @@ project('raypick', 'cpp', 'c',
     'b_ndebug=if-release',
   ])
 
-# Bumped as raypick.h's ABI rules say (1: rp_query grew in 0.2).
-soversion = '1'
+# Bumped as raypick.h's ABI rules say (1: rp_query grew in 0.2; 2: rp_context_desc, rp_gltf_desc and
+# rp_gltf_info grew in 0.3).
+soversion = '2'
 
 embree_dep = dependency('embree', version: '>=3.13', method: 'cmake', modules: ['embree'])
 tbb_dep = dependency('tbb')
@@ -59,6 +60,8 @@ raypick_sources = files(
   'src/scene.cpp',
   'src/scene_commit.cpp',
   'src/scene_nodes.cpp',
+  'src/scene_info.cpp',
+  'src/object_bounds.cpp',
   'src/gltf_cache.cpp',
   'src/select_rect.cpp',
   'src/spatial_order.cpp',
@@ -90,7 +93,8 @@ raypick_core = static_library('raypick_core', raypick_sources,
   # errno and the floating-point exception flags are never read, so sqrt may vectorise and a
   # conditional conversion may be if-converted (else GCC leaves the camera's lane loop scalar).
   cpp_args: ['-ffp-contract=off', '-fno-math-errno', '-fno-trapping-math'] +
-    (get_option('target_clones') ? [] : ['-DRAYPICK_NO_TARGET_CLONES']),
+    (get_option('target_clones') ? [] : ['-DRAYPICK_NO_TARGET_CLONES']) +
+    (get_option('static') ? ['-DRAYPICK_STATIC'] : []),
   gnu_symbol_visibility: 'hidden',
   pic: true,
   install: false)
@@ -110,6 +114,24 @@ if get_option('python')
   raypick_lib = shared_library('raypick', kwargs: raypick_lib_kwargs, install_dir: py.get_install_dir() / 'raypick')
   subdir('src/python/raypick')
   raypick_dep = declare_dependency(link_with: raypick_lib, include_directories: inc)
+elif get_option('static')
+  # libraypick.a for engines that link statically: RAYPICK_STATIC keeps its symbols hidden, so that
+  # a plugin linking it does not export raypick's functions to the rest of the process.
+  raypick_lib = static_library('raypick', objects: raypick_core.extract_all_objects(recursive: true),
+    dependencies: raypick_deps, install: true)
+  install_headers('include/raypick/raypick.h', subdir: 'raypick')
+  pkg = import('pkgconfig')
+  pkg.generate(raypick_lib,
+    name: 'raypick',
+    description: 'Batches of screen-space mouse picks answered with Intel Embree (static library)',
+    extra_cflags: ['-DRAYPICK_STATIC'],
+    libraries_private: ['-lstdc++', '-lm'],
+    subdirs: [])
+  raypick_dep = declare_dependency(link_with: raypick_lib, include_directories: inc,
+    compile_args: ['-DRAYPICK_STATIC'])
+  raypick_render = executable('raypick-render', 'src/render/raypick_render.cpp',
+    dependencies: [raypick_dep, glm_dep, json_dep],
+    link_with: tinygltf_impl)
 else
   raypick_lib = shared_library('raypick', kwargs: raypick_lib_kwargs, version: meson.project_version(),
     soversion: soversion)
@@ -122,7 +144,7 @@ else
     description: 'Batches of screen-space mouse picks answered with Intel Embree',
     subdirs: [])
 
-  # The CMake package (src/cmake): find_package(raypick 0.2 CONFIG) against the installed tree.
+  # The CMake package (src/cmake): find_package(raypick 0.3 CONFIG) against the installed tree.
   cmake = import('cmake')
   cmake_conf = configuration_data()
   cmake_conf.set('RAYPICK_LIBDIR', get_option('libdir'))

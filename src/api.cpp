@@ -17,6 +17,7 @@
 using rp::api::guarded;
 using rp::api::require;
 using rp::api::require_array;
+using rp::api::slot_of;
 
 extern "C" {
 
@@ -68,8 +69,15 @@ rp_result rp_context_create(const rp_context_desc* desc, rp_context* out) {
 
 void rp_context_destroy(rp_context context) { delete context; }
 
-rp_result rp_context_memory_usage(rp_context context, size_t* bytes) {
+rp_result rp_context_set_error_callback(rp_context context, rp_error_callback callback, void* user_data) {
   return guarded(__func__, [&] {
+    require(context, "context");
+    context->context->error_callbacks().set(callback, user_data);
+  });
+}
+
+rp_result rp_context_memory_usage(rp_context context, size_t* bytes) {
+  return guarded(__func__, slot_of(context), [&] {
     require(context, "context");
     require(bytes, "bytes");
     *bytes = context->context->budget()->used();
@@ -77,7 +85,7 @@ rp_result rp_context_memory_usage(rp_context context, size_t* bytes) {
 }
 
 rp_result rp_context_get_info(rp_context context, rp_context_info* info) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(context), [&] {
     require(context, "context");
     require(info, "info");
     const rp::Context& inside = *context->context;
@@ -86,14 +94,14 @@ rp_result rp_context_get_info(rp_context context, rp_context_info* info) {
 }
 
 rp_result rp_context_enable_stats(rp_context context, int enabled) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(context), [&] {
     require(context, "context");
     context->context->stats().enable(enabled != 0);
   });
 }
 
 rp_result rp_context_get_stats(rp_context context, rp_stats* stats, size_t stats_size) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(context), [&] {
     require(context, "context");
     require(stats, "stats");
     if (stats_size == 0) rp::fail(RP_ERROR_INVALID_ARGUMENT, "stats_size is 0; pass sizeof(rp_stats)");
@@ -103,7 +111,7 @@ rp_result rp_context_get_stats(rp_context context, rp_stats* stats, size_t stats
 }
 
 rp_result rp_scene_create(rp_context context, rp_scene* out) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(context), [&] {
     require(context, "context");
     require(out, "out");
     *out = new rp_scene_s{rp::Scene(context->context)};
@@ -113,7 +121,7 @@ rp_result rp_scene_create(rp_context context, rp_scene* out) {
 void rp_scene_destroy(rp_scene scene) { delete scene; }
 
 rp_result rp_scene_add_spheres(rp_scene scene, const rp_sphere* spheres, size_t count) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
     require_array(spheres, count, sizeof(rp_sphere), "spheres");
     scene->scene.add_spheres(spheres, count);
@@ -121,7 +129,7 @@ rp_result rp_scene_add_spheres(rp_scene scene, const rp_sphere* spheres, size_t 
 }
 
 rp_result rp_scene_add_aabbs(rp_scene scene, const rp_aabb* aabbs, size_t count) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
     require_array(aabbs, count, sizeof(rp_aabb), "aabbs");
     scene->scene.add_aabbs(aabbs, count);
@@ -129,7 +137,7 @@ rp_result rp_scene_add_aabbs(rp_scene scene, const rp_aabb* aabbs, size_t count)
 }
 
 rp_result rp_scene_add_obbs(rp_scene scene, const rp_obb* obbs, size_t count) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
     require_array(obbs, count, sizeof(rp_obb), "obbs");
     scene->scene.add_obbs(obbs, count);
@@ -137,7 +145,7 @@ rp_result rp_scene_add_obbs(rp_scene scene, const rp_obb* obbs, size_t count) {
 }
 
 rp_result rp_scene_add_mesh(rp_scene scene, const rp_mesh* mesh) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
     require(mesh, "mesh");
     scene->scene.add_mesh(*mesh);
@@ -145,14 +153,14 @@ rp_result rp_scene_add_mesh(rp_scene scene, const rp_mesh* mesh) {
 }
 
 rp_result rp_scene_commit(rp_scene scene) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
     scene->scene.commit();
   });
 }
 
 rp_result rp_prototype_create(rp_context context, rp_prototype* out) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(context), [&] {
     require(context, "context");
     require(out, "out");
     *out = new rp_prototype_s{rp::Prototype(context->context)};
@@ -162,7 +170,7 @@ rp_result rp_prototype_create(rp_context context, rp_prototype* out) {
 void rp_prototype_destroy(rp_prototype prototype) { delete prototype; }
 
 rp_result rp_prototype_add_spheres(rp_prototype prototype, const rp_sphere* spheres, size_t count) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(prototype), [&] {
     require(prototype, "prototype");
     require_array(spheres, count, sizeof(rp_sphere), "spheres");
     prototype->prototype.add_spheres(spheres, count);
@@ -170,7 +178,7 @@ rp_result rp_prototype_add_spheres(rp_prototype prototype, const rp_sphere* sphe
 }
 
 rp_result rp_prototype_add_aabbs(rp_prototype prototype, const rp_aabb* aabbs, size_t count) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(prototype), [&] {
     require(prototype, "prototype");
     require_array(aabbs, count, sizeof(rp_aabb), "aabbs");
     prototype->prototype.add_aabbs(aabbs, count);
@@ -178,7 +186,7 @@ rp_result rp_prototype_add_aabbs(rp_prototype prototype, const rp_aabb* aabbs, s
 }
 
 rp_result rp_prototype_add_obbs(rp_prototype prototype, const rp_obb* obbs, size_t count) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(prototype), [&] {
     require(prototype, "prototype");
     require_array(obbs, count, sizeof(rp_obb), "obbs");
     prototype->prototype.add_obbs(obbs, count);
@@ -186,7 +194,7 @@ rp_result rp_prototype_add_obbs(rp_prototype prototype, const rp_obb* obbs, size
 }
 
 rp_result rp_prototype_add_mesh(rp_prototype prototype, const rp_mesh* mesh) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(prototype), [&] {
     require(prototype, "prototype");
     require(mesh, "mesh");
     prototype->prototype.add_mesh(*mesh);
@@ -194,14 +202,14 @@ rp_result rp_prototype_add_mesh(rp_prototype prototype, const rp_mesh* mesh) {
 }
 
 rp_result rp_prototype_commit(rp_prototype prototype) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(prototype), [&] {
     require(prototype, "prototype");
     prototype->prototype.commit();
   });
 }
 
 rp_result rp_scene_add_instance(rp_scene scene, rp_prototype prototype, const float transform[16], rp_id id) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
     require(prototype, "prototype");
     require(transform, "transform");
@@ -216,7 +224,7 @@ rp_result rp_scene_add_instance(rp_scene scene, rp_prototype prototype, const fl
 }
 
 rp_result rp_scene_set_transform(rp_scene scene, rp_id id, const float transform[16]) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
     require(transform, "transform");
     scene->scene.set_transform(id, rp::affine_transform(transform, "transform"));
@@ -225,14 +233,14 @@ rp_result rp_scene_set_transform(rp_scene scene, rp_id id, const float transform
 
 rp_result rp_scene_update_mesh_vertices(rp_scene scene, rp_id id, const float* vertices, size_t vertex_count,
                                         size_t vertex_stride) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
     scene->scene.update_mesh_vertices(id, vertices, vertex_count, vertex_stride);
   });
 }
 
 rp_result rp_scene_update_spheres(rp_scene scene, const rp_sphere* spheres, size_t count) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
     require_array(spheres, count, sizeof(rp_sphere), "spheres");
     scene->scene.update_spheres(spheres, count);
@@ -240,7 +248,7 @@ rp_result rp_scene_update_spheres(rp_scene scene, const rp_sphere* spheres, size
 }
 
 rp_result rp_scene_update_aabbs(rp_scene scene, const rp_aabb* aabbs, size_t count) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
     require_array(aabbs, count, sizeof(rp_aabb), "aabbs");
     scene->scene.update_aabbs(aabbs, count);
@@ -248,7 +256,7 @@ rp_result rp_scene_update_aabbs(rp_scene scene, const rp_aabb* aabbs, size_t cou
 }
 
 rp_result rp_scene_update_obbs(rp_scene scene, const rp_obb* obbs, size_t count) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
     require_array(obbs, count, sizeof(rp_obb), "obbs");
     scene->scene.update_obbs(obbs, count);
@@ -256,23 +264,53 @@ rp_result rp_scene_update_obbs(rp_scene scene, const rp_obb* obbs, size_t count)
 }
 
 rp_result rp_scene_set_enabled(rp_scene scene, rp_id id, int enabled) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
     scene->scene.set_enabled(id, enabled != 0);
   });
 }
 
 rp_result rp_scene_set_mask(rp_scene scene, rp_id id, uint32_t mask) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
     scene->scene.set_mask(id, mask);
   });
 }
 
 rp_result rp_scene_remove(rp_scene scene, rp_id id) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
     scene->scene.remove(id);
+  });
+}
+
+int rp_scene_contains(rp_scene scene, rp_id id) {
+  int contains = 0;
+  guarded(__func__, slot_of(scene), [&] {
+    if (scene) contains = scene->scene.contains(id) ? 1 : 0;
+  });
+  return contains;
+}
+
+rp_result rp_scene_bounds(rp_scene scene, rp_id id, float min[3], float max[3]) {
+  return guarded(__func__, slot_of(scene), [&] {
+    require(scene, "scene");
+    require(min, "min");
+    require(max, "max");
+    float lo[3], hi[3];
+    scene->scene.bounds(id, lo, hi);
+    std::memcpy(min, lo, sizeof lo);
+    std::memcpy(max, hi, sizeof hi);
+  });
+}
+
+rp_result rp_scene_stats(rp_scene scene, rp_scene_info* info, size_t info_size) {
+  return guarded(__func__, slot_of(scene), [&] {
+    require(scene, "scene");
+    require(info, "info");
+    if (info_size == 0) rp::fail(RP_ERROR_INVALID_ARGUMENT, "info_size is 0; pass sizeof(rp_scene_info)");
+    const rp_scene_info now = scene->scene.info();
+    std::memcpy(info, &now, std::min(info_size, sizeof now));  // an older, smaller struct gets its prefix
   });
 }
 
@@ -295,7 +333,7 @@ rp::GltfPlacement gltf_placement(const rp_gltf_desc* desc) {
 }  // namespace
 
 rp_result rp_scene_add_gltf(rp_scene scene, const char* path, const rp_gltf_desc* desc, rp_gltf_info* info) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
     require(path, "path");
     rp::GltfSource source;
@@ -307,7 +345,7 @@ rp_result rp_scene_add_gltf(rp_scene scene, const char* path, const rp_gltf_desc
 
 rp_result rp_scene_add_gltf_memory(rp_scene scene, const void* data, size_t size, const char* base_dir,
                                    const rp_gltf_desc* desc, rp_gltf_info* info) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
     require_array(data, size, 1, "data");
     if (size == 0) rp::fail(RP_ERROR_PARSE, "glTF in memory: the data is empty");

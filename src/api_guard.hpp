@@ -11,46 +11,54 @@
 #include <new>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace rp::api {
 
-// Runs body; on any exception, reports it prefixed with the function's name.
+// Runs body; on any exception, reports it prefixed with the function's name, to the context's
+// error callback too when slot is not null.
 template <class Body>
-inline rp_result guarded(const char* function, Body&& body) noexcept {
+inline rp_result guarded(const char* function, ErrorCallbackSlot* slot, Body&& body) noexcept {
   try {
     body();
     return RP_OK;
   } catch (const rp::Error& error) {
     try {
-      rp::report_error(error.code, std::string(function) + ": " + error.message);
+      rp::report_error(error.code, std::string(function) + ": " + error.message, slot);
     } catch (...) {
     }
     return error.code;
   } catch (const std::bad_alloc&) {
     try {
-      rp::report_error(RP_ERROR_OUT_OF_MEMORY, std::string(function) + ": out of memory");
+      rp::report_error(RP_ERROR_OUT_OF_MEMORY, std::string(function) + ": out of memory", slot);
     } catch (...) {
     }
     return RP_ERROR_OUT_OF_MEMORY;
   } catch (const std::length_error&) {  // a container asked for more than it can address
     try {
-      rp::report_error(RP_ERROR_OUT_OF_MEMORY, std::string(function) + ": out of memory (more than can be addressed)");
+      rp::report_error(RP_ERROR_OUT_OF_MEMORY, std::string(function) + ": out of memory (more than can be addressed)",
+                       slot);
     } catch (...) {
     }
     return RP_ERROR_OUT_OF_MEMORY;
   } catch (const std::exception& error) {
     try {
-      rp::report_error(RP_ERROR_INTERNAL, std::string(function) + ": internal error: " + error.what());
+      rp::report_error(RP_ERROR_INTERNAL, std::string(function) + ": internal error: " + error.what(), slot);
     } catch (...) {
     }
     return RP_ERROR_INTERNAL;
   } catch (...) {
     try {
-      rp::report_error(RP_ERROR_INTERNAL, std::string(function) + ": internal error");
+      rp::report_error(RP_ERROR_INTERNAL, std::string(function) + ": internal error", slot);
     } catch (...) {
     }
     return RP_ERROR_INTERNAL;
   }
+}
+
+template <class Body>
+inline rp_result guarded(const char* function, Body&& body) noexcept {
+  return guarded(function, nullptr, std::forward<Body>(body));
 }
 
 inline void require(const void* pointer, const char* name) {

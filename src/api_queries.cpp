@@ -21,6 +21,7 @@ namespace {
 using rp::api::guarded;
 using rp::api::require;
 using rp::api::require_array;
+using rp::api::slot_of;
 
 // The query as raypick uses it; NULL is the defaults.
 rp::QueryOptions options_of(const rp_query* query) {
@@ -124,7 +125,7 @@ rp_result rp_camera_ray(const rp_camera* camera, float x, float y, rp_ray* out) 
 
 rp_result rp_pick(rp_scene scene, const rp_camera* camera, const float* xy, size_t count, rp_hit* hits,
                   const rp_query* query) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
     require(camera, "camera");
     require_array(xy, count, 2 * sizeof(float), "xy");
@@ -137,7 +138,7 @@ rp_result rp_pick(rp_scene scene, const rp_camera* camera, const float* xy, size
 
 rp_result rp_pick_ids(rp_scene scene, const rp_camera* camera, const float* xy, size_t count, rp_id* ids,
                       const rp_query* query) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
     require(camera, "camera");
     require_array(xy, count, 2 * sizeof(float), "xy");
@@ -149,7 +150,7 @@ rp_result rp_pick_ids(rp_scene scene, const rp_camera* camera, const float* xy, 
 }
 
 rp_result rp_intersect(rp_scene scene, const rp_ray* rays, size_t count, rp_hit* hits, const rp_query* query) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
     require_array(rays, count, sizeof(rp_ray), "rays");
     require_array(hits, count, sizeof(rp_hit), "hits");
@@ -160,7 +161,7 @@ rp_result rp_intersect(rp_scene scene, const rp_ray* rays, size_t count, rp_hit*
 
 rp_result rp_pick_all(rp_scene scene, const rp_camera* camera, const float* xy, size_t count, size_t max_hits,
                       rp_hit* hits, const rp_query* query) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
     require(camera, "camera");
     require_array(xy, count, 2 * sizeof(float), "xy");
@@ -173,7 +174,7 @@ rp_result rp_pick_all(rp_scene scene, const rp_camera* camera, const float* xy, 
 
 rp_result rp_intersect_all(rp_scene scene, const rp_ray* rays, size_t count, size_t max_hits, rp_hit* hits,
                            const rp_query* query) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
     require_array(rays, count, sizeof(rp_ray), "rays");
     require_all_hits(hits, count, max_hits);
@@ -184,7 +185,7 @@ rp_result rp_intersect_all(rp_scene scene, const rp_ray* rays, size_t count, siz
 
 rp_result rp_select_rect(rp_scene scene, const rp_camera* camera, const float rect[4], rp_select_mode mode,
                          const rp_query* query, rp_id* ids, size_t capacity, size_t* count) {
-  return guarded(__func__, [&] {
+  return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
     require(camera, "camera");
     require(rect, "rect");

@@ -1,6 +1,7 @@
 // The Embree device and the worker threads that batches and commits run on.
 #pragma once
 
+#include "error.hpp"
 #include "handover.hpp"
 #include "counting_sort.hpp"
 #include "gltf_cache.hpp"
@@ -120,6 +121,9 @@ class Context {
     return result;
   }
 
+  // rp_context_set_error_callback's: failures of calls on this context's objects.
+  ErrorCallbackSlot& error_callbacks() { return error_callbacks_; }
+
   // The meshes built from glTF files, shared by later placements of the same file.
   GltfMeshCache& gltf_meshes() { return gltf_meshes_; }
 
@@ -191,6 +195,7 @@ class Context {
   std::mutex scratch_mutex_;
   std::vector<std::unique_ptr<Scratch>> free_scratch_;
   GltfMeshCache gltf_meshes_;
+  ErrorCallbackSlot error_callbacks_;
 };
 
 namespace detail {

@@ -11,15 +11,11 @@ namespace {
 
 thread_local std::string last_error_message;
 
-// The callback and its user pointer change together, under one mutex. `running` counts the
-// callbacks in flight on every thread, running_here those on this thread's stack, so that
-// set_error_callback can wait for the others to finish.
-std::mutex callback_mutex;
-std::condition_variable callback_idle;
-rp_error_callback error_callback = nullptr;
-void* error_callback_user = nullptr;
-size_t running = 0;
+// Callbacks in flight on this thread's stack, in any slot: set() called from inside one must not
+// wait, or it could deadlock with another thread's callback doing the same.
 thread_local size_t running_here = 0;
+
+ErrorCallbackSlot process_slot;
 
 }  // namespace
 
@@ -41,38 +37,43 @@ std::string show_id(unsigned long long id) {
   return std::to_string(id) + " (0x" + hex + ")";
 }
 
-void report_error(rp_result code, const std::string& message) {
-  last_error_message = message;
+void ErrorCallbackSlot::call(rp_result code, const std::string& message) {
   rp_error_callback callback;
   void* user;
   {
-    std::lock_guard<std::mutex> lock(callback_mutex);
-    callback = error_callback;
-    user = error_callback_user;
+    std::lock_guard<std::mutex> lock(mutex_);
+    callback = callback_;
+    user = user_;
     if (!callback) return;
-    ++running;
+    ++running_;
   }
-  // The callback's own copy: a failing raypick call inside it replaces last_error_message.
+  // The callback's own copy: a failing raypick call inside it replaces the last error.
   const std::string own = message;
   ++running_here;
   callback(user, code, own.c_str());
   --running_here;
   {
-    std::lock_guard<std::mutex> lock(callback_mutex);
-    --running;
+    std::lock_guard<std::mutex> lock(mutex_);
+    --running_;
   }
-  callback_idle.notify_all();
+  idle_.notify_all();
+}
+
+void ErrorCallbackSlot::set(rp_error_callback callback, void* user) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  callback_ = callback;
+  user_ = user;
+  if (running_here == 0) idle_.wait(lock, [this] { return running_ == 0; });
+}
+
+void report_error(rp_result code, const std::string& message, ErrorCallbackSlot* context_slot) {
+  last_error_message = message;
+  if (context_slot) context_slot->call(code, message);
+  process_slot.call(code, message);
 }
 
 const char* last_error() { return last_error_message.c_str(); }
 
-void set_error_callback(rp_error_callback callback, void* user) {
-  std::unique_lock<std::mutex> lock(callback_mutex);
-  error_callback = callback;
-  error_callback_user = user;
-  // Called from inside a callback, waiting could deadlock with another thread's callback doing
-  // the same; only callbacks up this thread's own stack are left running then.
-  if (running_here == 0) callback_idle.wait(lock, [] { return running == 0; });
-}
+void set_error_callback(rp_error_callback callback, void* user) { process_slot.set(callback, user); }
 
 }  // namespace rp

@@ -4,6 +4,8 @@
 
 #include <raypick/raypick.h>
 
+#include <condition_variable>
+#include <mutex>
 #include <string>
 
 namespace rp {
@@ -21,8 +23,24 @@ std::string show(unsigned long long value);
 // An id in decimal and hex, "4096 (0x1000)", so that ids with tag bits can be read.
 std::string show_id(unsigned long long id);
 
-// Records a failure for rp_last_error() and calls the user's error callback.
-void report_error(rp_result code, const std::string& message);
+// An error callback and its user pointer, changed together; set() returns once no other thread
+// runs the previous callback (unless called from inside a callback).
+class ErrorCallbackSlot {
+ public:
+  void set(rp_error_callback callback, void* user);
+  void call(rp_result code, const std::string& message);  // nothing without a callback
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable idle_;
+  rp_error_callback callback_ = nullptr;
+  void* user_ = nullptr;
+  size_t running_ = 0;  // callbacks in flight on every thread
+};
+
+// Records a failure for rp_last_error() and calls the error callbacks: the context's (when the
+// failing call was on a context's object), then the process-wide one.
+void report_error(rp_result code, const std::string& message, ErrorCallbackSlot* context_slot = nullptr);
 const char* last_error();
 void set_error_callback(rp_error_callback callback, void* user);
 

@@ -20,3 +20,18 @@ struct rp_scene_s {
 struct rp_prototype_s {
   rp::Prototype prototype;
 };
+
+namespace rp::api {
+
+// Where a failing call on a handle reports besides the process-wide callback; null for a NULL handle.
+inline ErrorCallbackSlot* slot_of(const rp_context_s* context) {
+  return context ? &context->context->error_callbacks() : nullptr;
+}
+inline ErrorCallbackSlot* slot_of(const rp_scene_s* scene) {
+  return scene ? &scene->scene.context().error_callbacks() : nullptr;
+}
+inline ErrorCallbackSlot* slot_of(const rp_prototype_s* prototype) {
+  return prototype ? &prototype->prototype.context()->error_callbacks() : nullptr;
+}
+
+}  // namespace rp::api

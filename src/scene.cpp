@@ -124,7 +124,7 @@ void Scene::add_instances(const std::vector<NewInstance>& instances, const char*
   insert_locations(
       count, [&](size_t i) { return instances[i].id; }, Kind::instance, instances_.size());
   for (const NewInstance& instance : instances)
-    instances_.push_back(InstanceItem{instance.blas, instance.transform, instance.id, true, kAllLayers});
+    instances_.push_back(InstanceItem{instance.blas, instance.transform, instance.id, true, kAllLayers, false});
   if (count) top_changed_ = true;
 }
 
@@ -156,7 +156,7 @@ void Scene::add_nodes(const std::vector<NewInstance>& instances, const std::vect
     throw;
   }
   for (const NewInstance& instance : instances)
-    instances_.push_back(InstanceItem{instance.blas, instance.transform, instance.id, true, kAllLayers});
+    instances_.push_back(InstanceItem{instance.blas, instance.transform, instance.id, true, kAllLayers, true});
   for (const NewNode& node : nodes) nodes_.push_back(NodeItem{node.id, node.transform, true, kAllLayers});
   for (auto& entry : new_links) links_.emplace(entry.first, std::move(entry.second));
   if (with_mesh) top_changed_ = true;

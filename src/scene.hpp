@@ -127,6 +127,12 @@ class Scene {
   void remove(rp_id id);
   void commit();
 
+  // What the registry holds now, changes not yet committed included (scene_info.cpp).
+  bool contains(rp_id id) const;
+  // The world box around the object's geometry; lo > hi when it has none. Throws for an unknown id.
+  void bounds(rp_id id, float lo[3], float hi[3]) const;
+  rp_scene_info info() const;
+
   // The last committed state (snapshot nullptr before the first commit), for a query, which
   // holds it, and so holds off in-place refits, until it is done.
   QueryState begin_query() const;
@@ -164,6 +170,7 @@ class Scene {
     rp_id id;
     bool enabled;
     uint32_t mask;
+    bool gltf_node;  // placed by rp_scene_add_gltf, not rp_scene_add_instance
   };
 
   struct NodeItem {  // a glTF node without a mesh: nothing to hit
@@ -215,7 +222,7 @@ class Scene {
 
   std::shared_ptr<Context> context_;
 
-  std::mutex edit_mutex_;  // serialises changes and commits
+  mutable std::mutex edit_mutex_;  // serialises changes and commits
   Shapes<SpherePrim> spheres_;
   Shapes<AabbPrim> aabbs_;
   Shapes<ObbPrim> obbs_;
@@ -230,6 +237,9 @@ class Scene {
   bool world_moved_ = false;
   bool top_changed_ = true;
   bool meshes_deformed_ = false;  // some mesh has new vertices waiting
+  // What commits did, for rp_scene_stats.
+  uint64_t commits_ = 0;
+  bool last_refitted_ = false, last_rebuilt_ = false;
   // The world BLAS of the last commit. Not const: the scene alone refits a dynamic one in place.
   std::shared_ptr<Blas> world_;
   MemoryCharge shapes_charge_;  // for spheres_, aabbs_ and obbs_

@@ -175,6 +175,9 @@ void Scene::commit() {
   Stats& stats = context_->stats();
   if (in_place && !rebuilt && !meshes_left && !top_changed_) {  // the published snapshot traces the refits
     world_moved_ = meshes_deformed_ = false;
+    ++commits_;
+    last_refitted_ = true;
+    last_rebuilt_ = false;
     if (stats.enabled()) stats.count_commit(true, false);
     return;
   }
@@ -193,6 +196,9 @@ void Scene::commit() {
   }
   world_ = std::move(world);
   world_changed_ = world_moved_ = top_changed_ = meshes_deformed_ = false;
+  ++commits_;
+  last_refitted_ = refitted;
+  last_rebuilt_ = rebuilt;
   if (stats.enabled()) stats.count_commit(refitted, rebuilt);
 }
 

@@ -82,6 +82,41 @@ int main(void) {
         "rp_select_rect");
   check(rp_select_rect(scene, &camera, rect, (rp_select_mode)7, NULL, selected, 4, &count) == RP_ERROR_INVALID_ARGUMENT,
         "an unknown marquee mode is refused");
+  /* Issue 15's (0.3): the engine's own thread, deforming meshes, camera checks, scene queries. */
+  {
+    rp_context caller = NULL;
+    rp_scene own = NULL;
+    rp_context_desc caller_desc = {0};
+    const float square[12] = {-1, -1, -5, 1, -1, -5, 1, 1, -5, -1, 1, -5};
+    float moved[12];
+    const uint32_t corners[6] = {0, 1, 2, 0, 2, 3};
+    rp_mesh mesh = {0};
+    rp_camera_info info;
+    rp_scene_info stats;
+    float eye = 0.0f, lo[3], hi[3];
+    caller_desc.threading = RP_THREADS_CALLER;
+    mesh.vertices = square;
+    mesh.vertex_count = 4;
+    mesh.indices = corners;
+    mesh.triangle_count = 2;
+    mesh.id = 21;
+    for (i = 0; i < 12; ++i) moved[i] = i % 3 == 2 ? -8.0f : square[i];
+    check(rp_context_create(&caller_desc, &caller) == RP_OK, "a context on the calling thread");
+    check(rp_scene_create(caller, &own) == RP_OK && rp_scene_add_mesh(own, &mesh) == RP_OK, "a mesh");
+    check(rp_scene_update_mesh_vertices(own, 21, moved, 4, 0) == RP_OK && rp_scene_commit(own) == RP_OK,
+          "rp_scene_update_mesh_vertices");
+    check(rp_pick(own, &camera, xy, 1, hits, NULL) == RP_OK && fabsf(hits[0].distance - 7.9f) < 1e-5f,
+          "the new vertices are picked");
+    check(rp_camera_eye_distance(&camera, &hits[0], &eye) == RP_OK && fabsf(eye - 8.0f) < 1e-5f, "the eye distance");
+    check(rp_camera_get_info(&camera, &info) == RP_OK && fabsf(info.near_distance - 0.1f) < 1e-6f && !info.reversed_z,
+          "rp_camera_get_info");
+    check(rp_scene_contains(own, 21) && !rp_scene_contains(own, 22), "rp_scene_contains");
+    check(rp_scene_bounds(own, 21, lo, hi) == RP_OK && lo[2] == -8.0f && hi[0] == 1.0f, "rp_scene_bounds");
+    check(rp_scene_stats(own, &stats, sizeof stats) == RP_OK && stats.meshes == 1 && stats.deforming_meshes == 1,
+          "rp_scene_stats");
+    rp_scene_destroy(own);
+    rp_context_destroy(caller);
+  }
   printf("c99 consumer: %s (raypick %u, %s)\n", failures ? "FAILED" : "ok", (unsigned)rp_version(),
          rp_result_string(RP_OK));
   rp_scene_destroy(scene);

@@ -36,9 +36,9 @@
  * - functions are only added; an existing function's parameters and meaning never change;
  * - enum values and #define values never change; new ones are added;
  * - the element structs of arrays (rp_sphere, rp_aabb, rp_obb, rp_ray, rp_hit) never change;
- * - a struct written with a size the caller passes (rp_stats) may grow at its end;
- * - any other struct (rp_context_desc, rp_query, rp_gltf_desc, rp_gltf_info, rp_context_info,
- *   rp_camera, rp_mesh) only grows by fields appended at its end, whose zero value keeps the
+ * - a struct written with a size the caller passes (rp_stats, rp_scene_info) may grow at its end;
+ * - any other struct (rp_context_desc, rp_query, rp_gltf_desc, rp_gltf_info, rp_gltf_node,
+ *   rp_context_info, rp_camera, rp_camera_info, rp_mesh) only grows by fields appended at its end, whose zero value keeps the
  *   earlier behaviour, and each such growth bumps the soversion: rebuilding a program that
  *   zero-initialises its structs is then all it takes.
  * RAYPICK_VERSION_MINOR goes up with every release that adds anything, PATCH with fixes only.
@@ -49,7 +49,9 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#if defined(__GNUC__)
+/* RAYPICK_STATIC: linking libraypick.a (meson -Dstatic=true; its raypick.pc defines it), whose
+   functions stay hidden inside the program or plugin that links them. */
+#if defined(__GNUC__) && !defined(RAYPICK_STATIC)
 #define RP_API __attribute__((visibility("default")))
 #else
 #define RP_API
@@ -62,7 +64,7 @@ extern "C" {
 /* ---- Version ------------------------------------------------------------------------------ */
 
 #define RAYPICK_VERSION_MAJOR 0
-#define RAYPICK_VERSION_MINOR 2
+#define RAYPICK_VERSION_MINOR 3
 #define RAYPICK_VERSION_PATCH 0
 
 /* The version of the library actually linked: MAJOR*10000 + MINOR*100 + PATCH. Compare it with
@@ -197,6 +199,15 @@ RP_API rp_result rp_context_enable_stats(rp_context context, int enabled);
    built against an older, shorter rp_stats gets its prefix). Errors: NULL context or stats,
    stats_size 0: RP_ERROR_INVALID_ARGUMENT. */
 RP_API rp_result rp_context_get_stats(rp_context context, rp_stats* stats, size_t stats_size);
+
+/* The same as rp_set_error_callback for this context alone: called for every failed call on the
+   context, its scenes and its prototypes (before the process-wide callback, which is called as
+   well), so that two plugins in one process, each with its own context, each get their own
+   failures. Calls that take no handle (rp_context_create, the camera functions, rp_pick_plane)
+   and calls given a NULL handle reach only the process-wide callback. NULL removes it. Returns
+   once no other thread runs the previous callback, as rp_set_error_callback does.
+   Errors: NULL context: RP_ERROR_INVALID_ARGUMENT. */
+RP_API rp_result rp_context_set_error_callback(rp_context context, rp_error_callback callback, void* user_data);
 
 /* Destroys the context. NULL is a no-op. Scenes should be destroyed first; a scene still alive
    keeps what it needs of the context alive and stays usable until it is destroyed. */
@@ -531,6 +542,40 @@ RP_API rp_result rp_scene_set_mask(rp_scene scene, rp_id id, uint32_t mask);
 /* Removes the object; its id is free again at once (for adds; queries see the removal from the
    next commit). Errors: NULL scene: RP_ERROR_INVALID_ARGUMENT; unknown id: RP_ERROR_INVALID_OPERATION. */
 RP_API rp_result rp_scene_remove(rp_scene scene, rp_id id);
+
+/* ---- What a scene holds ------------------------------------------------------------------- */
+
+/* 1 when an object (of any kind, glTF nodes with or without a mesh included) has this id in the
+   scene now, committed or not; 0 otherwise, and for a NULL scene. */
+RP_API int rp_scene_contains(rp_scene scene, rp_id id);
+
+/* The world-space box around the object's geometry as the scene holds it now (changes not yet
+   committed included, enabled or not): tight, through its transform (a sphere under a scale is
+   bounded as the ellipsoid it shows; a mesh by the vertices its triangles use), each bound rounded
+   outward to float. An object with nothing to hit (an empty mesh, a glTF node without a mesh)
+   gets min = +INFINITY and max = -INFINITY. Errors: NULL scene, min or max:
+   RP_ERROR_INVALID_ARGUMENT; an unknown id: RP_ERROR_INVALID_OPERATION; min and max are then
+   untouched. */
+RP_API rp_result rp_scene_bounds(rp_scene scene, rp_id id, float min[3], float max[3]);
+
+/* What a scene holds now, committed or not, and what its commits did. Written with the size the
+   caller passes, like rp_stats: it may grow at its end. */
+typedef struct rp_scene_info {
+  size_t spheres, aabbs, obbs, meshes;
+  size_t instances;        /* placed with rp_scene_add_instance */
+  size_t gltf_nodes;       /* glTF nodes with a mesh (instances of it, not counted above) */
+  size_t gltf_empty_nodes; /* glTF nodes without one */
+  size_t deforming_meshes; /* meshes given new vertices at least once */
+  uint64_t commits;        /* rp_scene_commit calls that published something */
+  uint32_t last_commit_refitted; /* 1: the last such commit refitted moved shapes or new vertices in place */
+  uint32_t last_commit_rebuilt;  /* 1: it built an acceleration structure of geometry anew (the
+                                    world geometry's, or a mesh's); 0 with last_commit_refitted
+                                    1 is the fast path of moving and deforming objects */
+  uint32_t pending;              /* 1: changes wait for the next commit */
+  uint32_t reserved;
+} rp_scene_info;
+/* Errors: NULL scene or info, info_size 0: RP_ERROR_INVALID_ARGUMENT. */
+RP_API rp_result rp_scene_stats(rp_scene scene, rp_scene_info* info, size_t info_size);
 
 /* ---- glTF scenes -------------------------------------------------------------------------- */
 

@@ -141,11 +141,37 @@ def test_gltf_nodes_are_picked_by_node_id(context, camera, tmp_path):
     path = write_gltf(tmp_path / "quads.gltf", quad, [[0, 1, 2], [0, 2, 3]], [(0, 0, -10), (0, 0, -4), (50, 0, -4)])
     scene = context.scene()
     info = scene.add_gltf(path, base_id=100)
-    assert info == raypick.GltfInfo(instance_count=3, mesh_count=1, triangle_count=2, skipped_primitives=0)
+    assert info == raypick.GltfInfo(
+        instance_count=3, mesh_count=1, triangle_count=2, skipped_primitives=0, node_count=3, shared_mesh_count=0
+    )
     assert info.triangle_count == 2
     scene.commit()
     hit = one(scene, camera)
     assert hit["id"] == 101 and hit["distance"] == pytest.approx(3.0, rel=1e-6)
+    # The same file again, as a prefab 20 further down -z: its mesh is shared.
+    root = np.eye(4)
+    root[2, 3] = -20
+    again = scene.add_gltf(path, base_id=200, root_transform=root)
+    assert (again.node_count, again.shared_mesh_count) == (3, 1)
+    assert scene.contains(201) and not scene.contains(203)
+    low, high = scene.bounds(201)
+    assert low.tolist() == [-1, -1, -24] and high.tolist() == [1, 1, -24]
+
+
+def test_mesh_vertices_update_in_place(context, camera):
+    quad = np.array([[-1, -1, -5], [1, -1, -5], [1, 1, -5], [-1, 1, -5]], np.float32)
+    triangles = np.array([[0, 1, 2], [0, 2, 3]], np.uint32)
+    scene = context.scene()
+    scene.add_mesh(quad, triangles, 7)
+    scene.commit()
+    assert one(scene, camera)["distance"] == 4.0
+    for depth in (-8, -6):
+        quad[:, 2] = depth
+        scene.update_mesh_vertices(7, quad)
+        scene.commit()
+        assert one(scene, camera)["distance"] == -depth - 1
+    with pytest.raises(raypick.InvalidArgumentError, match="vertex_count is 3 but mesh id 7"):
+        scene.update_mesh_vertices(7, quad[:3])
 
 
 def test_camera_conventions(context):

@@ -37,7 +37,14 @@ OBB_DTYPE = np.dtype(
 
 
 class ContextDesc(ctypes.Structure):
-    _fields_ = [("thread_count", ctypes.c_uint32), ("embree_config", ctypes.c_char_p), ("memory_limit", ctypes.c_size_t)]
+    _fields_ = [
+        ("thread_count", ctypes.c_uint32),
+        ("embree_config", ctypes.c_char_p),
+        ("memory_limit", ctypes.c_size_t),
+        ("threading", ctypes.c_int),
+        ("run_tasks", ctypes.c_void_p),
+        ("run_tasks_user_data", ctypes.c_void_p),
+    ]
 
 
 class ContextInfo(ctypes.Structure):
@@ -85,7 +92,13 @@ class Query(ctypes.Structure):
 
 
 class GltfDesc(ctypes.Structure):
-    _fields_ = [("base_id", rp_id), ("flags", ctypes.c_uint32)]
+    _fields_ = [
+        ("base_id", rp_id),
+        ("flags", ctypes.c_uint32),
+        ("root_transform", ctypes.c_void_p),
+        ("on_node", ctypes.c_void_p),
+        ("user_data", ctypes.c_void_p),
+    ]
 
 
 class GltfInfoStruct(ctypes.Structure):
@@ -94,6 +107,8 @@ class GltfInfoStruct(ctypes.Structure):
         ("mesh_count", ctypes.c_size_t),
         ("triangle_count", ctypes.c_size_t),
         ("skipped_primitives", ctypes.c_size_t),
+        ("node_count", ctypes.c_size_t),
+        ("shared_mesh_count", ctypes.c_size_t),
     ]
 
 
@@ -123,6 +138,9 @@ _signatures = {
     "rp_scene_set_enabled": (_res, [_p, rp_id, ctypes.c_int]),
     "rp_scene_set_mask": (_res, [_p, rp_id, ctypes.c_uint32]),
     "rp_scene_remove": (_res, [_p, rp_id]),
+    "rp_scene_update_mesh_vertices": (_res, [_p, rp_id, _p, _size, _size]),
+    "rp_scene_contains": (ctypes.c_int, [_p, rp_id]),
+    "rp_scene_bounds": (_res, [_p, rp_id, _p, _p]),
     "rp_scene_add_gltf": (_res, [_p, ctypes.c_char_p, ctypes.POINTER(GltfDesc), ctypes.POINTER(GltfInfoStruct)]),
     "rp_scene_add_gltf_memory": (
         _res,

@@ -17,7 +17,9 @@ PLANE_MISS = 4
 SELECT_TOUCHING, SELECT_ENCLOSED, SELECT_VISIBLE = 0, 1, 2
 _select_modes = {"touching": SELECT_TOUCHING, "enclosed": SELECT_ENCLOSED, "visible": SELECT_VISIBLE}
 
-GltfInfo = collections.namedtuple("GltfInfo", "instance_count mesh_count triangle_count skipped_primitives")
+GltfInfo = collections.namedtuple(
+    "GltfInfo", "instance_count mesh_count triangle_count skipped_primitives node_count shared_mesh_count"
+)
 
 
 class _Handle:
@@ -169,12 +171,44 @@ class Scene(_Geometry):
     _add_obbs = staticmethod(_native.lib.rp_scene_add_obbs)
     _add_mesh = staticmethod(_native.lib.rp_scene_add_mesh)
 
-    def add_gltf(self, path, base_id=0):
-        """Adds a .gltf or .glb file's default scene; node i gets id base_id + i."""
-        desc = _native.GltfDesc(_id("base_id", base_id), 0)
+    def add_gltf(self, path, base_id=0, root_transform=None, children_follow=False):
+        """Adds a .gltf or .glb file's default scene; node i gets id base_id + i, placed by
+        root_transform (4x4, world from the file) when given. Another load of the same file on
+        this context shares its meshes (a prefab). children_follow: set_transform on a node moves
+        its descendants."""
+        root = None if root_transform is None else arrays.matrix4("root_transform", root_transform)
+        flags = 1 if children_follow else 0
+        desc = _native.GltfDesc(_id("base_id", base_id), flags, None if root is None else root.ctypes.data, None, None)
         info = _native.GltfInfoStruct()
         check(_native.lib.rp_scene_add_gltf(self.handle, os.fsencode(path), ctypes.byref(desc), ctypes.byref(info)))
-        return GltfInfo(info.instance_count, info.mesh_count, info.triangle_count, info.skipped_primitives)
+        return GltfInfo(
+            info.instance_count,
+            info.mesh_count,
+            info.triangle_count,
+            info.skipped_primitives,
+            info.node_count,
+            info.shared_mesh_count,
+        )
+
+    def update_mesh_vertices(self, id, vertices):
+        """New (V, 3) float32 C-contiguous vertices for a mesh, its triangles kept; read in place."""
+        vertices = arrays.exact("vertices", vertices, np.float32, (3,))
+        check(
+            _native.lib.rp_scene_update_mesh_vertices(
+                self.handle, _id("id", id), vertices.ctypes.data, vertices.shape[0], 12
+            )
+        )
+
+    def contains(self, id):
+        """Whether an object has this id now, committed or not."""
+        return bool(_native.lib.rp_scene_contains(self.handle, _id("id", id)))
+
+    def bounds(self, id):
+        """The object's world box as (min, max), two float32 arrays of 3 (+inf, -inf when empty)."""
+        low = np.empty(3, np.float32)
+        high = np.empty(3, np.float32)
+        check(_native.lib.rp_scene_bounds(self.handle, _id("id", id), low.ctypes.data, high.ctypes.data))
+        return low, high
 
     def add_instance(self, prototype, transform, id):
         if not isinstance(prototype, Prototype):
