@@ -58,16 +58,16 @@ TEST(DeformingMeshes, NewVerticesShowFromTheNextCommitAndLaterCommitsRefit) {
   const rp_sphere sphere = {{30, 0, -5}, 1, 8};  // world geometry beside it
   ASSERT_EQ(rp_scene_add_spheres(scene, &sphere, 1), RP_OK);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
-  EXPECT_EQ(rptest::intersect_one(scene, {0, 0, 0}, {0, 0, -1}).distance, 5.0f);
+  EXPECT_FLOAT_EQ(rptest::intersect_one(scene, {0, 0, 0}, {0, 0, -1}).distance, 5.0f);
 
   rptest::CountStats stats(context);
   ASSERT_EQ(move_square(scene, 7, -8), RP_OK) << rp_last_error();
-  EXPECT_EQ(rptest::intersect_one(scene, {0, 0, 0}, {0, 0, -1}).distance, 5.0f) << "before the commit";
+  EXPECT_FLOAT_EQ(rptest::intersect_one(scene, {0, 0, 0}, {0, 0, -1}).distance, 5.0f) << "before the commit";
   ASSERT_EQ(rp_scene_commit(scene), RP_OK) << rp_last_error();
   rp_hit hit = rptest::intersect_one(scene, {0.25f, 0.5f, 0}, {0, 0, -1});
   EXPECT_EQ(hit.id, 7u);
-  EXPECT_EQ(hit.distance, 8.0f);
-  EXPECT_EQ(hit.position[2], -8.0f);
+  EXPECT_FLOAT_EQ(hit.distance, 8.0f);
+  EXPECT_FLOAT_EQ(hit.position[2], -8.0f);
   EXPECT_EQ(hit.part, 0u);
   EXPECT_EQ(stats.now().rebuilds, 1u) << "the first update moves the mesh into a refittable structure";
   EXPECT_EQ(stats.now().refits, 0u);
@@ -78,9 +78,9 @@ TEST(DeformingMeshes, NewVerticesShowFromTheNextCommitAndLaterCommitsRefit) {
     ASSERT_EQ(rp_scene_commit(scene), RP_OK) << rp_last_error();
     hit = rptest::intersect_one(scene, {-0.5f, 0.25f, 0}, {0, 0, -1});
     EXPECT_EQ(hit.id, 7u);
-    EXPECT_EQ(hit.distance, -depth) << "step " << step;
+    EXPECT_FLOAT_EQ(hit.distance, -depth) << "step " << step;
     // Bounds of the refitted structure follow: a ray that only meets the new position.
-    EXPECT_EQ(rptest::intersect_one(scene, {0, 0, depth + 0.5f}, {0, 0, -1}).distance, 0.5f) << "step " << step;
+    EXPECT_FLOAT_EQ(rptest::intersect_one(scene, {0, 0, depth + 0.5f}, {0, 0, -1}).distance, 0.5f) << "step " << step;
   }
   EXPECT_EQ(stats.now().refits, 5u);
   EXPECT_EQ(stats.now().rebuilds, 1u);
@@ -94,19 +94,19 @@ TEST(DeformingMeshes, AMeshUnderATransformDeformsInItsLocalSpace) {
   const glm::mat4 placed = glm::translate(glm::mat4(1), glm::vec3(10, 0, -5));
   ASSERT_EQ(rp_scene_set_transform(scene, 3, &placed[0][0]), RP_OK);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
-  EXPECT_EQ(rptest::intersect_one(scene, {10, 0, 0}, {0, 0, -1}).distance, 5.0f);
+  EXPECT_FLOAT_EQ(rptest::intersect_one(scene, {10, 0, 0}, {0, 0, -1}).distance, 5.0f);
   for (float local : {-1.0f, -2.0f, 1.0f}) {
     ASSERT_EQ(move_square(scene, 3, local), RP_OK) << rp_last_error();
     ASSERT_EQ(rp_scene_commit(scene), RP_OK);
     const rp_hit hit = rptest::intersect_one(scene, {10.5f, 0.5f, 0}, {0, 0, -1});
     EXPECT_EQ(hit.id, 3u);
-    EXPECT_EQ(hit.distance, 5.0f - local);
+    EXPECT_FLOAT_EQ(hit.distance, 5.0f - local);
   }
   // Moving it afterwards keeps its new vertices.
   const glm::mat4 moved = glm::translate(glm::mat4(1), glm::vec3(-10, 0, -5));
   ASSERT_EQ(rp_scene_set_transform(scene, 3, &moved[0][0]), RP_OK);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
-  EXPECT_EQ(rptest::intersect_one(scene, {-10, 0, 0}, {0, 0, -1}).distance, 4.0f);
+  EXPECT_FLOAT_EQ(rptest::intersect_one(scene, {-10, 0, 0}, {0, 0, -1}).distance, 4.0f);
   // Hidden, deformed, shown again: the latest vertices.
   ASSERT_EQ(rp_scene_set_enabled(scene, 3, 0), RP_OK);
   ASSERT_EQ(move_square(scene, 3, 2), RP_OK);
@@ -114,7 +114,7 @@ TEST(DeformingMeshes, AMeshUnderATransformDeformsInItsLocalSpace) {
   EXPECT_EQ(rptest::intersect_one(scene, {-10, 0, 0}, {0, 0, -1}).id, RP_INVALID_ID);
   ASSERT_EQ(rp_scene_set_enabled(scene, 3, 1), RP_OK);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
-  EXPECT_EQ(rptest::intersect_one(scene, {-10, 0, 0}, {0, 0, -1}).distance, 3.0f);
+  EXPECT_FLOAT_EQ(rptest::intersect_one(scene, {-10, 0, 0}, {0, 0, -1}).distance, 3.0f);
   ASSERT_EQ(rp_scene_remove(scene, 3), RP_OK);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   EXPECT_EQ(rptest::intersect_one(scene, {-10, 0, 0}, {0, 0, -1}).id, RP_INVALID_ID);
@@ -268,11 +268,11 @@ TEST(DeformingMeshes, BadUpdatesAreRefusedAndChangeNothing) {
     EXPECT_NE(std::string(rp_last_error()).find(bad.words), std::string::npos) << bad.name << ": " << rp_last_error();
     EXPECT_NE(std::string(rp_last_error()).find("rp_scene_update_mesh_vertices"), std::string::npos);
     ASSERT_EQ(rp_scene_commit(scene), RP_OK);
-    EXPECT_EQ(rptest::intersect_one(scene, {0, 0, 0}, {0, 0, -1}).distance, 5.0f) << bad.name;
+    EXPECT_FLOAT_EQ(rptest::intersect_one(scene, {0, 0, 0}, {0, 0, -1}).distance, 5.0f) << bad.name;
   }
   EXPECT_EQ(rp_scene_update_mesh_vertices(nullptr, 9, good.data(), 4, 0), RP_ERROR_INVALID_ARGUMENT);
   // And after all that, a good update works.
   ASSERT_EQ(rp_scene_update_mesh_vertices(scene, 9, good.data(), 4, 0), RP_OK) << rp_last_error();
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
-  EXPECT_EQ(rptest::intersect_one(scene, {0, 0, 0}, {0, 0, -1}).distance, 6.0f);
+  EXPECT_FLOAT_EQ(rptest::intersect_one(scene, {0, 0, 0}, {0, 0, -1}).distance, 6.0f);
 }

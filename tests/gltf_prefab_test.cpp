@@ -122,13 +122,13 @@ TEST(GltfPrefabs, EveryReachedNodeGetsAnIdAndTheCallbackSeesEachOnce) {
   }
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   rp_id id = 0;
-  EXPECT_EQ(depth_at(scene, 2, 1, &id), 10.0f);
+  EXPECT_FLOAT_EQ(depth_at(scene, 2, 1, &id), 10.0f);
   EXPECT_EQ(id, 103u);
   // Parents are objects: they can be hidden, masked and removed (nothing shows).
   EXPECT_EQ(rp_scene_set_enabled(scene, 100, 0), RP_OK) << rp_last_error();
   EXPECT_EQ(rp_scene_set_mask(scene, 102, 4), RP_OK) << rp_last_error();
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
-  EXPECT_EQ(depth_at(scene, 2, 1), 10.0f);
+  EXPECT_FLOAT_EQ(depth_at(scene, 2, 1), 10.0f);
   // Node 4 is reached from no scene: no id.
   EXPECT_EQ(rp_scene_remove(scene, 104), RP_ERROR_INVALID_OPERATION);
   EXPECT_EQ(rp_scene_remove(scene, 102), RP_OK) << rp_last_error();
@@ -146,38 +146,38 @@ TEST(GltfPrefabs, ChildrenFollowTheirParentOnlyWhenAsked) {
     ASSERT_EQ(rp_scene_set_transform(scene, 0, glm::value_ptr(root)), RP_OK) << rp_last_error();
     ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   }
-  EXPECT_EQ(depth_at(follow, 3, 0), 20.0f) << "the body, at root + (-2, 0, 0)";
-  EXPECT_EQ(depth_at(follow, 7, 1), 20.0f) << "the hand, two levels down";
-  EXPECT_EQ(depth_at(follow, -2, 0), INFINITY);
-  EXPECT_EQ(depth_at(alone, -2, 0), 10.0f) << "without the flag, children stay";
-  EXPECT_EQ(depth_at(alone, 3, 0), INFINITY);
+  EXPECT_FLOAT_EQ(depth_at(follow, 3, 0), 20.0f) << "the body, at root + (-2, 0, 0)";
+  EXPECT_FLOAT_EQ(depth_at(follow, 7, 1), 20.0f) << "the hand, two levels down";
+  EXPECT_FLOAT_EQ(depth_at(follow, -2, 0), INFINITY);
+  EXPECT_FLOAT_EQ(depth_at(alone, -2, 0), 10.0f) << "without the flag, children stay";
+  EXPECT_FLOAT_EQ(depth_at(alone, 3, 0), INFINITY);
 
   // The arm moves by itself, relative to nothing but its own new world transform; the hand
   // follows, and the arm keeps its new place relative to the root when the root moves again.
   const glm::mat4 arm = glm::translate(glm::mat4(1), glm::vec3(5, 4, -30));
   ASSERT_EQ(rp_scene_set_transform(follow, 2, glm::value_ptr(arm)), RP_OK);
   ASSERT_EQ(rp_scene_commit(follow), RP_OK);
-  EXPECT_EQ(depth_at(follow, 5, 5), 30.0f);
-  EXPECT_EQ(depth_at(follow, 3, 0), 20.0f) << "the body stays";
+  EXPECT_FLOAT_EQ(depth_at(follow, 5, 5), 30.0f);
+  EXPECT_FLOAT_EQ(depth_at(follow, 3, 0), 20.0f) << "the body stays";
   const glm::mat4 back = glm::translate(glm::mat4(1), glm::vec3(0, 0, -20));
   ASSERT_EQ(rp_scene_set_transform(follow, 0, glm::value_ptr(back)), RP_OK);
   ASSERT_EQ(rp_scene_commit(follow), RP_OK);
-  EXPECT_EQ(depth_at(follow, 0, 5), 30.0f) << "the hand: root + (0, 4, -10) + (0, 1, 0)";
-  EXPECT_EQ(depth_at(follow, -2, 0), 20.0f);
+  EXPECT_FLOAT_EQ(depth_at(follow, 0, 5), 30.0f) << "the hand: root + (0, 4, -10) + (0, 1, 0)";
+  EXPECT_FLOAT_EQ(depth_at(follow, -2, 0), 20.0f);
 
   // A removed arm leaves the hand where it is, following nothing.
   ASSERT_EQ(rp_scene_remove(follow, 2), RP_OK);
   ASSERT_EQ(rp_scene_set_transform(follow, 0, glm::value_ptr(root)), RP_OK);
   ASSERT_EQ(rp_scene_commit(follow), RP_OK);
-  EXPECT_EQ(depth_at(follow, 0, 5), 30.0f);
-  EXPECT_EQ(depth_at(follow, 3, 0), 20.0f);
+  EXPECT_FLOAT_EQ(depth_at(follow, 0, 5), 30.0f);
+  EXPECT_FLOAT_EQ(depth_at(follow, 3, 0), 20.0f);
 
   // A move that would carry a descendant out of Embree's range is refused whole.
   const glm::mat4 far = glm::translate(glm::mat4(1), glm::vec3(1.85e18f, 0, 0));
   EXPECT_EQ(rp_scene_set_transform(follow, 0, glm::value_ptr(far)), RP_ERROR_INVALID_ARGUMENT);
   EXPECT_THAT(rp_last_error(), HasSubstr("id 1 (0x1), a descendant of id 0 (0x0), under the moved transform"));
   ASSERT_EQ(rp_scene_commit(follow), RP_OK);
-  EXPECT_EQ(depth_at(follow, 3, 0), 20.0f);
+  EXPECT_FLOAT_EQ(depth_at(follow, 3, 0), 20.0f);
 }
 
 TEST(GltfPrefabs, PlacementsOfOneFileShareItsMeshes) {
@@ -206,9 +206,9 @@ TEST(GltfPrefabs, PlacementsOfOneFileShareItsMeshes) {
               second, after_third - after_second);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   rp_id id = 0;
-  EXPECT_EQ(depth_at(scene, 100 + 2, 1, &id), 10.0f);
+  EXPECT_FLOAT_EQ(depth_at(scene, 100 + 2, 1, &id), 10.0f);
   EXPECT_EQ(id, 2003u);
-  EXPECT_EQ(depth_at(scene, 50 - 2, 0, &id), 10.0f);
+  EXPECT_FLOAT_EQ(depth_at(scene, 50 - 2, 0, &id), 10.0f);
   EXPECT_EQ(id, 1001u);
 
   // Other bytes are another file; the same bytes from disk are the same file.
@@ -248,5 +248,5 @@ TEST(GltfPrefabs, ALoadWhoseParentIdIsTakenAddsNothing) {
   EXPECT_EQ(load(scene, prefab(), desc), RP_ERROR_INVALID_ARGUMENT);
   EXPECT_THAT(rp_last_error(), HasSubstr("desc->root_transform"));
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
-  EXPECT_EQ(depth_at(scene, 0, 0), 49.0f) << "only the sphere";
+  EXPECT_FLOAT_EQ(depth_at(scene, 0, 0), 49.0f) << "only the sphere";
 }

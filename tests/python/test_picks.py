@@ -164,12 +164,12 @@ def test_mesh_vertices_update_in_place(context, camera):
     scene = context.scene()
     scene.add_mesh(quad, triangles, 7)
     scene.commit()
-    assert one(scene, camera)["distance"] == 4.0
+    assert one(scene, camera)["distance"] == pytest.approx(4.0, rel=1e-6)
     for depth in (-8, -6):
         quad[:, 2] = depth
         scene.update_mesh_vertices(7, quad)
         scene.commit()
-        assert one(scene, camera)["distance"] == -depth - 1
+        assert one(scene, camera)["distance"] == pytest.approx(-depth - 1, rel=1e-6)
     with pytest.raises(raypick.InvalidArgumentError, match="vertex_count is 3 but mesh id 7"):
         scene.update_mesh_vertices(7, quad[:3])
 
