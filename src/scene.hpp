@@ -212,10 +212,10 @@ class Scene {
   BlasContents enabled_shapes() const;
   // The world geometry's new BLAS; null when there is none.
   std::shared_ptr<Blas> build_world_blas(bool dynamic);
-  // Refits in place, if no query holds the gate: the world BLAS when refit_world, and each
-  // deformed mesh whose BLAS can be (their `deformed` cleared); then the published top level over
+  // Refits in place, if no query holds the gate: the world BLAS when refit_world, and, when
+  // refit_meshes, each deformed mesh whose BLAS can be (their `deformed` cleared); then the published top level over
   // them, blocking new queries meanwhile. Returns whether it ran; the counts say what it refitted.
-  bool refit_in_place(bool refit_world, bool& world_refitted, size_t& meshes_refitted);
+  bool refit_in_place(bool refit_world, bool refit_meshes, bool& world_refitted, size_t& meshes_refitted);
   // The top level of the snapshot being published: instances, placed meshes, and the world BLAS
   // at identity when there are any of those.
   void build_top(Snapshot& next);

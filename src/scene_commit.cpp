@@ -76,7 +76,7 @@ std::shared_ptr<Blas> Scene::build_world_blas(bool dynamic) {
   return build_blas(context_, std::move(contents), dynamic);
 }
 
-bool Scene::refit_in_place(bool refit_world, bool& world_refitted, size_t& meshes_refitted) {
+bool Scene::refit_in_place(bool refit_world, bool refit_meshes, bool& world_refitted, size_t& meshes_refitted) {
   world_refitted = false;
   meshes_refitted = 0;
   // Every query holding a snapshot with a refittable BLAS took its share of the gate with the
@@ -88,7 +88,7 @@ bool Scene::refit_in_place(bool refit_world, bool& world_refitted, size_t& meshe
   if (refit_world && world_ && world_->dynamic) world_refitted = refit_shapes(*world_, enabled_shapes());
   std::vector<const Blas*> refitted;
   for (MeshItem& mesh : meshes_) {
-    if (!mesh.deformed || !mesh.alone || !refit_mesh(*mesh.alone, *mesh.data)) continue;
+    if (!refit_meshes || !mesh.deformed || !mesh.alone || !refit_mesh(*mesh.alone, *mesh.data)) continue;
     mesh.data = mesh.alone->contents.meshes[0].data;  // holds the new vertices now: one copy
     mesh.deformed = false;
     refitted.push_back(mesh.alone.get());
@@ -159,9 +159,12 @@ void Scene::commit() {
   std::shared_ptr<Blas> world = world_;
   bool world_refitted = false, rebuilt = false;
   size_t meshes_refitted = 0;
+  // Not when the world BLAS is rebuilt anyway: a refit is published at once, and the rebuild
+  // could still fail.
   const bool refit_world = world_moved_ && !world_changed_ && snapshot_;
+  const bool refit_meshes = meshes_deformed_ && !world_changed_ && snapshot_;
   const bool in_place =
-      (refit_world || meshes_deformed_) && snapshot_ && refit_in_place(refit_world, world_refitted, meshes_refitted);
+      (refit_world || refit_meshes) && refit_in_place(refit_world, refit_meshes, world_refitted, meshes_refitted);
   bool meshes_left = false;  // deformed meshes that were not refitted
   for (const MeshItem& mesh : meshes_) meshes_left = meshes_left || mesh.deformed;
   if (world_changed_ || !snapshot_) {
