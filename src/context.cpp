@@ -126,7 +126,11 @@ namespace detail {
 
 void run_task(void* opaque, uint32_t index) {
   TaskBatch& batch = *static_cast<TaskBatch*>(opaque);
-  if (index < batch.tasks) {
+  if (index >= batch.tasks || batch.ran[index].exchange(1)) {
+    batch.misused.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  {
     // Task i takes the i-th of `tasks` near-equal parts, so the parts depend on the count alone.
     const size_t begin = batch.begin + batch.size * index / batch.tasks;
     const size_t end = batch.begin + batch.size * (index + 1) / batch.tasks;
@@ -147,6 +151,9 @@ void run_engine_tasks(const Threading& threading, TaskBatch& batch) {
     threading.run_tasks(threading.run_tasks_user_data, run_task, &batch, static_cast<uint32_t>(batch.tasks));
   const size_t done = batch.done.load(std::memory_order_acquire);
   if (batch.failure) std::rethrow_exception(batch.failure);
+  if (batch.misused.load() != 0)
+    fail(RP_ERROR_INTERNAL, "rp_context_desc.run_tasks called a task with an index out of [0, " +
+                                std::to_string(batch.tasks) + ") or twice; it must run every task once");
   if (done != batch.tasks)
     fail(RP_ERROR_INTERNAL, "rp_context_desc.run_tasks returned after " + std::to_string(done) + " of " +
                                 std::to_string(batch.tasks) + " tasks had run; it must run every task once");

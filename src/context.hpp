@@ -204,7 +204,8 @@ struct TaskBatch {
   size_t begin, size, tasks;
   const void* piece;
   void (*run_piece)(const void* piece, const tbb::blocked_range<size_t>& range, size_t task);
-  std::atomic<size_t> done{0};
+  std::unique_ptr<std::atomic<uint8_t>[]> ran;  // per task: called once already
+  std::atomic<size_t> done{0}, misused{0};      // tasks run; calls with a bad or repeated index
   std::mutex failure_mutex;
   std::exception_ptr failure;  // the first exception a piece threw
 };
@@ -221,6 +222,7 @@ void Context::run_as_tasks(const tbb::blocked_range<size_t>& range, const PieceF
   batch.size = range.size();
   batch.tasks = task_count(range);
   batch.piece = &piece;
+  batch.ran.reset(new std::atomic<uint8_t>[batch.tasks]());
   batch.run_piece = [](const void* p, const tbb::blocked_range<size_t>& r, size_t task) {
     const PieceFunction& f = *static_cast<const PieceFunction*>(p);
     if constexpr (std::is_invocable_v<const PieceFunction&, const tbb::blocked_range<size_t>&, size_t>)

@@ -192,9 +192,13 @@ TEST(Threading, ContextInfoReportsTheThreads) {
 
 namespace {
 
-// An engine that forgets half of the tasks.
+// An engine that forgets half of the tasks, and one that runs the first twice and not the last.
 void run_half(void*, rp_task_function task, void* task_data, uint32_t count) {
   for (uint32_t i = 0; i < count / 2; ++i) task(task_data, i);
+}
+void run_first_twice(void*, rp_task_function task, void* task_data, uint32_t count) {
+  task(task_data, 0);
+  for (uint32_t i = 0; i + 1 < count; ++i) task(task_data, i);
 }
 
 }  // namespace
@@ -237,6 +241,17 @@ TEST(Threading, BadDescsAndAForgetfulEngineAreReported) {
     std::vector<rp_hit> hits(xy.size() / 2);
     EXPECT_EQ(rp_pick(scene, &camera, xy.data(), hits.size(), hits.data(), nullptr), RP_ERROR_INTERNAL);
     EXPECT_NE(std::string(rp_last_error()).find("run_tasks returned after"), std::string::npos) << rp_last_error();
+    rp_context twice = nullptr;
+    desc.run_tasks = run_first_twice;
+    ASSERT_EQ(rp_context_create(&desc, &twice), RP_OK);
+    {
+      rptest::Scene other(twice);
+      ASSERT_EQ(rp_scene_add_spheres(other, &sphere, 1), RP_OK);
+      ASSERT_EQ(rp_scene_commit(other), RP_OK);
+      EXPECT_EQ(rp_pick(other, &camera, xy.data(), hits.size(), hits.data(), nullptr), RP_ERROR_INTERNAL);
+      EXPECT_NE(std::string(rp_last_error()).find("or twice"), std::string::npos) << rp_last_error();
+    }
+    rp_context_destroy(twice);
     // Few clicks are traced on the calling thread, without the engine.
     EXPECT_EQ(rptest::pick_one(scene, camera, 32, 32).id, 1u);
   }
