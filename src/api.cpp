@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cstring>
 #include <string>
+#include <type_traits>
 
 using rp::api::guarded;
 using rp::api::require;
@@ -49,8 +50,10 @@ rp_result rp_context_create(const rp_context_desc* desc, rp_context* out) {
     const uint32_t threads = desc ? desc->thread_count : 0;
     rp::Threading threading;
     if (desc) {
-      threading = rp::Threading{desc->threading, desc->run_tasks, desc->run_tasks_user_data};
-      const int mode = static_cast<int>(desc->threading);
+      // As an integer: a C caller may store any value in the enum, which C++ must not load as one.
+      std::underlying_type_t<rp_threading> raw;
+      std::memcpy(&raw, &desc->threading, sizeof raw);
+      const long long mode = static_cast<long long>(raw);
       if (mode < RP_THREADS_POOL || mode > RP_THREADS_TASKS)
         rp::fail(RP_ERROR_INVALID_ARGUMENT, "desc.threading is " + std::to_string(mode) +
                                                 "; it must be RP_THREADS_POOL, RP_THREADS_CALLER or RP_THREADS_TASKS");
@@ -59,6 +62,7 @@ rp_result rp_context_create(const rp_context_desc* desc, rp_context* out) {
       if (mode != RP_THREADS_TASKS && desc->run_tasks)
         rp::fail(RP_ERROR_INVALID_ARGUMENT,
                  "desc.run_tasks is set but desc.threading is not RP_THREADS_TASKS; the engine's tasks would not run");
+      threading = rp::Threading{static_cast<rp_threading>(mode), desc->run_tasks, desc->run_tasks_user_data};
     }
     auto handle = std::make_unique<rp_context_s>();
     handle->context = std::make_shared<rp::Context>(threads, rp::embree_config(desc ? desc->embree_config : nullptr),
@@ -316,9 +320,9 @@ rp_result rp_scene_stats(rp_scene scene, rp_scene_info* info, size_t info_size) 
 
 namespace {
 
-rp::GltfPlacement gltf_placement(const rp_gltf_desc* desc) {
-  rp::GltfPlacement placement;
-  if (!desc) return placement;
+// An out parameter: a function in extern "C" cannot return a C++ type.
+void read_gltf_desc(const rp_gltf_desc* desc, rp::GltfPlacement& placement) {
+  if (!desc) return;
   if (desc->flags & ~RP_GLTF_CHILDREN_FOLLOW)
     rp::fail(RP_ERROR_INVALID_ARGUMENT,
              "desc->flags is " + std::to_string(desc->flags) + "; only RP_GLTF_CHILDREN_FOLLOW (1) is defined");
@@ -327,7 +331,6 @@ rp::GltfPlacement gltf_placement(const rp_gltf_desc* desc) {
   if (desc->root_transform) placement.root = rp::affine_transform(desc->root_transform, "desc->root_transform");
   placement.on_node = desc->on_node;
   placement.user_data = desc->user_data;
-  return placement;
 }
 
 }  // namespace
@@ -338,7 +341,9 @@ rp_result rp_scene_add_gltf(rp_scene scene, const char* path, const rp_gltf_desc
     require(path, "path");
     rp::GltfSource source;
     source.path = path;
-    const rp_gltf_info loaded = rp::add_gltf(scene->scene, source, gltf_placement(desc));
+    rp::GltfPlacement placement;
+    read_gltf_desc(desc, placement);
+    const rp_gltf_info loaded = rp::add_gltf(scene->scene, source, placement);
     if (info) *info = loaded;
   });
 }
@@ -353,7 +358,9 @@ rp_result rp_scene_add_gltf_memory(rp_scene scene, const void* data, size_t size
     source.data = data;
     source.size = size;
     source.base_dir = base_dir ? base_dir : ".";
-    const rp_gltf_info loaded = rp::add_gltf(scene->scene, source, gltf_placement(desc));
+    rp::GltfPlacement placement;
+    read_gltf_desc(desc, placement);
+    const rp_gltf_info loaded = rp::add_gltf(scene->scene, source, placement);
     if (info) *info = loaded;
   });
 }

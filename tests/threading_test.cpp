@@ -206,19 +206,20 @@ void run_first_twice(void*, rp_task_function task, void* task_data, uint32_t cou
 TEST(Threading, BadDescsAndAForgetfulEngineAreReported) {
   struct Bad {
     const char* name;
-    rp_threading mode;
+    int mode;  // stored as a C caller may, into the enum's bytes
     rp_run_tasks run;
     const char* words;
   };
   const Bad cases[] = {
-      {"unknown mode", static_cast<rp_threading>(7), nullptr, "desc.threading is 7"},
+      {"unknown mode", 7, nullptr, "desc.threading is 7"},
       {"tasks without run_tasks", RP_THREADS_TASKS, nullptr, "desc.run_tasks is NULL"},
       {"run_tasks for the pool", RP_THREADS_POOL, rptest::run_tasks_reversed, "not RP_THREADS_TASKS"},
       {"run_tasks for the caller", RP_THREADS_CALLER, rptest::run_tasks_reversed, "not RP_THREADS_TASKS"},
   };
   for (const Bad& bad : cases) {
     rp_context_desc desc = {};
-    desc.threading = bad.mode;
+    static_assert(sizeof desc.threading == sizeof bad.mode, "rp_threading is an int");
+    std::memcpy(&desc.threading, &bad.mode, sizeof bad.mode);
     desc.run_tasks = bad.run;
     rp_context context = reinterpret_cast<rp_context>(&desc);  // must stay untouched
     EXPECT_EQ(rp_context_create(&desc, &context), RP_ERROR_INVALID_ARGUMENT) << bad.name;
