@@ -163,7 +163,7 @@ TEST(DeformingMeshes, PicksDuringCommitsSeeOneWholeStateEach) {
   // A flat grid large enough that a refit takes a while, at z = -depth.
   const int n = 100;
   const std::vector<uint32_t> triangles = grid_triangles(n);
-  auto flat = [n](float depth) {
+  auto flat = [&](float depth) {
     std::vector<float> v = wave(n, 0);
     for (size_t i = 2; i < v.size(); i += 3) v[i] = -depth;
     return v;
