@@ -24,10 +24,13 @@ void Bench::threading_modes() {
     rp_scene scene = nullptr;
     std::vector<double> commit_ms, mclicks;
   };
-  Mode modes[3];
+  // The calling thread is also read against a pool of one thread: the same one core.
+  Mode modes[4];
   modes[0].label = "RP_THREADS_POOL";
   modes[1].label = "RP_THREADS_CALLER";
   modes[2].label = "RP_THREADS_TASKS";
+  modes[3].label = "RP_THREADS_POOL of 1 thread";
+  modes[3].desc.thread_count = 1;
   modes[1].desc.threading = RP_THREADS_CALLER;
   modes[2].desc.threading = RP_THREADS_TASKS;
   modes[2].desc.run_tasks = rptest::EngineJobs::run_tasks;
@@ -52,12 +55,15 @@ void Bench::threading_modes() {
       check(rp_pick(mode.scene, &camera_, clicks_[0].data(), settings_.clicks, hits_.data(), nullptr), "picking");
       mode.mclicks.push_back(double(settings_.clicks) / seconds_since(start) / 1e6);
     }
-  for (const Mode& mode : modes) {
+  auto report = [&](const Mode& mode, const Mode& baseline) {
     report_.figures.push_back({std::string("rp_pick, terrain, uniform clicks, ") + mode.label, median(mode.mclicks),
-                               "Mclk/s", "RP_THREADS_POOL", median(modes[0].mclicks)});
+                               "Mclk/s", baseline.label, median(baseline.mclicks)});
     report_.figures.push_back({std::string("rp_scene_commit, terrain, ") + mode.label, median(mode.commit_ms), "ms",
-                               "RP_THREADS_POOL", median(modes[0].commit_ms)});
-  }
+                               baseline.label, median(baseline.commit_ms)});
+  };
+  report(modes[1], modes[0]);
+  report(modes[2], modes[0]);
+  report(modes[1], modes[3]);
   for (Mode& mode : modes) {
     rp_scene_destroy(mode.scene);
     rp_context_destroy(mode.context);
@@ -75,8 +81,8 @@ void Bench::mesh_updates() {
   auto fill = [&](rp_scene scene, rp_prototype prototype) {
     const std::vector<rp_sphere> spheres = make_spheres(10000, 22, 1);
     check(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), "adding spheres");
-    const rp_mesh mesh = {grid.vertices.data(), grid.vertices.size() / 3, 0, grid.indices.data(),
-                          grid.indices.size() / 3, mesh_id};
+    const rp_mesh mesh = {grid.vertices.data(), grid.vertices.size() / 3, 0,
+                          grid.indices.data(),  grid.indices.size() / 3,  mesh_id};
     check(rp_scene_add_mesh(scene, &mesh), "adding the mesh");
     const std::vector<glm::mat4> placements = random_placements(100, 23);
     for (size_t i = 0; i < placements.size(); ++i)
@@ -153,8 +159,8 @@ void Bench::prefab_placements(const std::string& path) {
   }
   report_.figures.push_back({"rp_scene_add_gltf, second placement of the terrain", median(second_ms), "ms",
                              "first placement", median(first_ms)});
-  report_.figures.push_back({"resident memory of the second placement", median(second_mib), "MiB", "first placement",
-                             median(first_mib)});
+  report_.figures.push_back(
+      {"resident memory of the second placement", median(second_mib), "MiB", "first placement", median(first_mib)});
   report_.figures.push_back({"context memory (rp_context_memory_usage) of the second placement",
                              median(second_bytes) / (1024 * 1024), "MiB", "first placement",
                              median(first_bytes) / (1024 * 1024)});

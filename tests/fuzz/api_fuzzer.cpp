@@ -64,6 +64,10 @@ struct Object {
   Kind kind;
   bool enabled = true;
   float lo[3], hi[3];  // bounds of a mesh's vertices, for placements
+  // A mesh's triangles (for new vertices) and the transform it was last placed by (-1: none).
+  size_t vertex_count = 0;
+  std::vector<uint32_t> indices;
+  int transform = -1;
 };
 
 struct Model {
@@ -130,7 +134,7 @@ class Run {
   }
 
   void step(Bytes& in) {
-    switch (in.below(14)) {
+    switch (in.below(16)) {
       case 0: add_spheres(in); break;
       case 1: add_aabbs(in); break;
       case 2: add_obbs(in); break;
@@ -144,6 +148,8 @@ class Run {
       case 10:
       case 11: commit(); break;
       case 12: pick(in); break;
+      case 14: update_mesh_vertices(in); break;
+      case 15: ask(in); break;
       default: intersect(in); break;
     }
   }
@@ -274,7 +280,66 @@ class Run {
         object.lo[k] = vertex_count ? lo[k] : 0.0f;
         object.hi[k] = vertex_count ? hi[k] : 0.0f;
       }
+      object.vertex_count = vertex_count;
+      object.indices = indices;
     }
+  }
+  // New vertices for a mesh (mostly its own count), valid or not, placed or not.
+  void update_mesh_vertices(Bytes& in) {
+    const rp_id id = pick_id(in);
+    auto it = model_.objects.find(id);
+    const bool mesh = it != model_.objects.end() && it->second.kind == Kind::mesh;
+    const size_t own = mesh ? it->second.vertex_count : 3;
+    const size_t vertex_count = in.below(8) ? own : own + 1;
+    std::vector<float> vertices;
+    bool valid = vertex_count == own;
+    float lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
+    for (size_t v = 0; v < vertex_count; ++v)
+      for (int k = 0; k < 3; ++k) {
+        const float c = in.below(4) ? kCoordinates[in.below(6)] : kCoordinates[in.below(12)];
+        vertices.push_back(c);
+        valid = valid && finite(c) && within(c, c);
+        lo[k] = std::fmin(lo[k], c);
+        hi[k] = std::fmax(hi[k], c);
+      }
+    if (mesh && valid) {
+      const std::vector<uint32_t>& t = it->second.indices;
+      for (size_t i = 0; i + 2 < t.size() && valid; i += 3)
+        for (int k = 0; k < 3; ++k) {
+          const float a = vertices[3 * t[i] + k], b = vertices[3 * t[i + 1] + k], c = vertices[3 * t[i + 2] + k];
+          valid = valid && double(std::fmax(a, std::fmax(b, c))) - double(std::fmin(a, std::fmin(b, c))) <= 1e9;
+        }
+      if (!vertex_count)
+        for (int k = 0; k < 3; ++k) lo[k] = hi[k] = 0.0f;
+      if (valid && it->second.transform >= 0) valid = placement_valid(size_t(it->second.transform), lo, hi);
+    }
+    const rp_result wanted = !mesh ? RP_ERROR_INVALID_OPERATION : valid ? RP_OK : RP_ERROR_INVALID_ARGUMENT;
+    expect(rp_scene_update_mesh_vertices(scene_, id, vertices.empty() ? nullptr : vertices.data(), vertex_count, 0),
+           wanted, "rp_scene_update_mesh_vertices");
+    if (wanted == RP_OK)
+      for (int k = 0; k < 3; ++k) {
+        it->second.lo[k] = lo[k];
+        it->second.hi[k] = hi[k];
+      }
+  }
+  // What the registry says of an id: contained as the model has it, and a box with min <= max
+  // (or empty) that contains a mesh's vertices when it is not placed.
+  void ask(Bytes& in) {
+    const rp_id id = pick_id(in);
+    auto it = model_.objects.find(id);
+    const bool known = it != model_.objects.end();
+    if (rp_scene_contains(scene_, id) != (known ? 1 : 0)) mismatch("rp_scene_contains disagrees with the model");
+    float lo[3], hi[3];
+    expect(rp_scene_bounds(scene_, id, lo, hi), known ? RP_OK : RP_ERROR_INVALID_OPERATION, "rp_scene_bounds");
+    if (!known) return;
+    for (int k = 0; k < 3; ++k) {
+      const bool empty = lo[k] == kInf && hi[k] == -kInf;
+      if (!empty && !(lo[k] <= hi[k])) mismatch("rp_scene_bounds: min > max");
+    }
+    rp_scene_info info;
+    if (rp_scene_stats(scene_, &info, sizeof info) != RP_OK) mismatch("rp_scene_stats failed");
+    const size_t counted = info.spheres + info.aabbs + info.obbs + info.meshes + info.instances;
+    if (counted != model_.objects.size()) mismatch("rp_scene_stats counts other objects than the model");
   }
   void update_spheres(Bytes& in) {
     const size_t n = 1 + in.below(2);
@@ -327,6 +392,7 @@ class Run {
                    : RP_ERROR_INVALID_ARGUMENT;
     }
     expect(rp_scene_set_transform(scene_, id, m), wanted, "rp_scene_set_transform");
+    if (wanted == RP_OK && it->second.kind == Kind::mesh) it->second.transform = int(k);
   }
   void add_instance(Bytes& in) {
     const rp_id id = pick_id(in);
