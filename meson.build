@@ -153,10 +153,11 @@ else
   cmake.configure_package_config_file(name: 'raypick',
     input: 'src/cmake/raypickConfig.cmake.in',
     configuration: cmake_conf)
-  # 0.x: a new minor version may break the API, so only the same minor version matches.
+  # raypick.h only ever adds calls (its ABI rules), so any later 0.x serves a program that asked
+  # for an earlier one: find_package(raypick 0.2) finds 0.3.
   cmake.write_basic_package_version_file(name: 'raypick',
     version: meson.project_version(),
-    compatibility: 'SameMinorVersion')
+    compatibility: 'SameMajorVersion')
 
   raypick_dep = declare_dependency(link_with: raypick_lib, include_directories: inc)
 

@@ -19,9 +19,9 @@
 #include <cstdint>
 #include <exception>
 #include <memory>
-#include <type_traits>
 #include <mutex>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace rp {

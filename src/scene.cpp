@@ -198,7 +198,7 @@ void Scene::update_mesh_vertices(rp_id id, const float* vertices, size_t vertex_
   const Location& at = find(id);
   if (at.kind != Kind::mesh)
     fail(RP_ERROR_INVALID_OPERATION,
-         "id " + show_id(id) + " is not a mesh; only meshes added with " + "rp_scene_add_mesh take new vertices");
+         "id " + show_id(id) + " is not a mesh; only meshes added with rp_scene_add_mesh take new vertices");
   MeshItem& item = meshes_[at.index];
   const MeshData& now = *item.data;
   if (vertex_count != now.vertex_count)

@@ -38,9 +38,9 @@
  * - the element structs of arrays (rp_sphere, rp_aabb, rp_obb, rp_ray, rp_hit) never change;
  * - a struct written with a size the caller passes (rp_stats, rp_scene_info) may grow at its end;
  * - any other struct (rp_context_desc, rp_query, rp_gltf_desc, rp_gltf_info, rp_gltf_node,
- *   rp_context_info, rp_camera, rp_camera_info, rp_mesh) only grows by fields appended at its end, whose zero value keeps the
- *   earlier behaviour, and each such growth bumps the soversion: rebuilding a program that
- *   zero-initialises its structs is then all it takes.
+ *   rp_context_info, rp_camera, rp_camera_info, rp_mesh) only grows by fields appended at its
+ *   end, whose zero value keeps the earlier behaviour, and each such growth bumps the soversion:
+ *   rebuilding a program that zero-initialises its structs is then all it takes.
  * RAYPICK_VERSION_MINOR goes up with every release that adds anything, PATCH with fixes only.
  */
 #ifndef RAYPICK_RAYPICK_H
@@ -308,8 +308,9 @@ typedef struct rp_ray {
    orthographic cameras (origin differs per pixel) and for positions outside the viewport. Non-finite
    x/y, a camera with non-finite or non-invertible matrices, a view matrix that is not affine (its
    last row must be 0 0 0 1, elements 3, 7, 11 and 15: a row-major, transposed view fails here, the
-   message naming the element), or a viewport with width or height <= 0: RP_ERROR_INVALID_ARGUMENT. So is a pixel whose point on the near plane has a coordinate beyond
-   +-1.844e18, the farthest out Embree traces a ray from; rp_pick flags such a click RP_HIT_INVALID_INPUT.
+   message naming the element), or a viewport with width or height <= 0: RP_ERROR_INVALID_ARGUMENT.
+   So is a pixel whose point on the near plane has a coordinate beyond +-1.844e18, the farthest out
+   Embree traces a ray from; rp_pick flags such a click RP_HIT_INVALID_INPUT.
    Near is the depth end (clip depth -1 or 0) or the far one (1), whichever unprojects closer to the
    eye (the center of projection of a perspective camera); on an exact tie (an orthographic camera
    with near = -far), the smaller depth. Flags other than RP_CAMERA_* are RP_ERROR_INVALID_ARGUMENT. */
@@ -331,7 +332,6 @@ typedef struct rp_camera_info {
 /* Errors: as rp_camera_ray's for the camera (a non-affine view included); NULL camera or info:
    RP_ERROR_INVALID_ARGUMENT, *info then untouched. */
 RP_API rp_result rp_camera_get_info(const rp_camera* camera, rp_camera_info* info);
-
 
 /* ---- Queries ------------------------------------------------------------------------------ */
 

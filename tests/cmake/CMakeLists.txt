@@ -2,7 +2,11 @@
 # (tests/run points CMAKE_PREFIX_PATH at the install tree).
 cmake_minimum_required(VERSION 3.13)
 project(raypick_cmake_consumer C)
-find_package(raypick 0.3 REQUIRED CONFIG)
+# 0.2, as engines written against 0.2 ask for it: a later 0.x must be found too.
+find_package(raypick 0.2 REQUIRED CONFIG)
+if(raypick_VERSION VERSION_LESS 0.3)
+  message(FATAL_ERROR "found raypick ${raypick_VERSION}; the consumer calls 0.3's functions")
+endif()
 add_executable(c99_consumer ../c99_consumer.c)
 set_target_properties(c99_consumer PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 target_compile_options(c99_consumer PRIVATE -Wall -Wextra -pedantic -Werror)
