@@ -1,6 +1,8 @@
 // libFuzzer target: rp_scene_add_gltf_memory over arbitrary .gltf and .glb bytes. A load that
-// succeeds must give a scene whose hits are finite and name its nodes; a load that fails must
-// leave the scene exactly as it was (a sphere at the origin, hit and missed bit for bit as before).
+// succeeds must give a scene whose hits are finite and name its nodes, report each node once to
+// on_node, and take the same file again as a prefab (its meshes shared), a node moved with its
+// children and a node removed; a load that fails must leave the scene exactly as it was (a
+// sphere at the origin, hit and missed bit for bit as before).
 #include <raypick/raypick.h>
 
 #include <cmath>
@@ -13,6 +15,7 @@
 namespace {
 
 constexpr rp_id kBaseId = 1000;
+constexpr rp_id kPrefabBaseId = rp_id(1) << 40;  // the second placement's
 constexpr int kProbes = 64;
 
 void require(bool ok, const char* what) {
@@ -48,6 +51,66 @@ void trace(rp_scene scene, const std::vector<rp_ray>& rays, std::vector<rp_hit>&
   require(rp_intersect(scene, rays.data(), rays.size(), hits.data(), nullptr) == RP_OK, "rp_intersect failed");
 }
 
+struct NodesSeen {
+  rp_id base_id;
+  std::vector<rp_gltf_node> nodes;
+};
+
+void on_node(void* user_data, const rp_gltf_node* node) {
+  NodesSeen& seen = *static_cast<NodesSeen*>(user_data);
+  require(node->id == seen.base_id + node->index, "on_node: the id is not base_id + index");
+  require(node->name != nullptr, "on_node: a NULL name");
+  require(node->mesh >= -1 && node->parent >= -1, "on_node: a mesh or parent index below -1");
+  seen.nodes.push_back(*node);
+  seen.nodes.back().name = nullptr;  // valid during the callback only
+}
+
+bool is_unit_normal_hit(const rp_hit& hit) {
+  const float fields[] = {hit.distance,  hit.position[0], hit.position[1], hit.position[2], hit.normal[0],
+                          hit.normal[1], hit.normal[2],   hit.uv[0],       hit.uv[1]};
+  for (float field : fields)
+    if (!std::isfinite(field)) return false;
+  const double length = std::sqrt(double(hit.normal[0]) * hit.normal[0] + double(hit.normal[1]) * hit.normal[1] +
+                                  double(hit.normal[2]) * hit.normal[2]);
+  return std::fabs(length - 1.0) < 1e-3;
+}
+
+// The loaded file placed again, a node moved with its descendants, one removed: each either
+// works or is refused as bad input, and the scene still answers with finite hits.
+void place_again_and_edit(rp_scene scene, const uint8_t* data, size_t size, const rp_gltf_info& first,
+                          const NodesSeen& seen, const std::vector<rp_ray>& rays) {
+  const float root[16] = {0, 0, -2, 0, 0, 2, 0, 0, 2, 0, 0, 0, 0.5f, -3, 1, 1};  // a turn, a scale of 2, a shift
+  NodesSeen again{kPrefabBaseId, {}};
+  rp_gltf_desc desc = {kPrefabBaseId, RP_GLTF_CHILDREN_FOLLOW, root, on_node, &again};
+  rp_gltf_info info = {};
+  const rp_result placed = rp_scene_add_gltf_memory(scene, data, size, "/nonexistent", &desc, &info);
+  // Scaled by 2, a mesh near Embree's range may leave it: bad input, nothing else.
+  require(placed == RP_OK || placed == RP_ERROR_INVALID_ARGUMENT, "placing the file again failed");
+  if (placed == RP_OK) {
+    require(info.node_count == first.node_count && again.nodes.size() == info.node_count,
+            "the second placement reached other nodes");
+    require(info.mesh_count == first.mesh_count && info.shared_mesh_count == first.mesh_count,
+            "the second placement did not share every mesh of the first");
+  }
+  if (!seen.nodes.empty()) {
+    const rp_id moved = seen.nodes.front().id;  // a root, whose descendants follow
+    const float shift[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0.25f, 0.5f, -0.75f, 1};
+    const rp_result result = rp_scene_set_transform(scene, moved, shift);
+    require(result == RP_OK || result == RP_ERROR_INVALID_ARGUMENT, "moving a node failed");
+    require(rp_scene_commit(scene) == RP_OK, "the commit after moving a node failed");
+    require(rp_scene_remove(scene, seen.nodes.back().id) == RP_OK, "removing a node failed");
+    if (seen.nodes.size() > 1) {
+      const rp_result again_moved = rp_scene_set_transform(scene, moved, root);
+      require(again_moved == RP_OK || again_moved == RP_ERROR_INVALID_ARGUMENT, "moving a node again failed");
+    }
+  }
+  require(rp_scene_commit(scene) == RP_OK, "the commit after editing the nodes failed");
+  std::vector<rp_hit> hits;
+  trace(scene, rays, hits);
+  for (const rp_hit& hit : hits)
+    require(hit.id == RP_INVALID_ID || is_unit_normal_hit(hit), "a hit after editing the nodes is not finite");
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -60,7 +123,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::vector<rp_hit> before, after;
   trace(scene, rays, before);
 
-  rp_gltf_desc desc = {kBaseId, 0, nullptr, nullptr, nullptr};
+  NodesSeen seen{kBaseId, {}};
+  rp_gltf_desc desc = {kBaseId, RP_GLTF_CHILDREN_FOLLOW, nullptr, on_node, &seen};
   rp_gltf_info info = {};
   const rp_result result = rp_scene_add_gltf_memory(scene, data, size, "/nonexistent", &desc, &info);
   require(result >= RP_OK && result <= RP_ERROR_INTERNAL, "an unknown result code");
@@ -71,17 +135,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (result != RP_OK) {
     require(std::memcmp(before.data(), after.data(), before.size() * sizeof(rp_hit)) == 0,
             "a failed load changed the scene");
+    require(seen.nodes.empty(), "on_node was called for a failed load");
   } else {
+    require(seen.nodes.size() == info.node_count, "on_node was not called once per node added");
     for (const rp_hit& hit : after) {
       if (hit.id == RP_INVALID_ID) continue;
       require(hit.id == 1 || (hit.id >= kBaseId && hit.id - kBaseId < (1u << 30)), "a hit on an id nobody added");
-      const float fields[] = {hit.distance,  hit.position[0], hit.position[1], hit.position[2], hit.normal[0],
-                              hit.normal[1], hit.normal[2],   hit.uv[0],       hit.uv[1]};
-      for (float field : fields) require(std::isfinite(field), "a hit field is not finite");
-      const double length = std::sqrt(double(hit.normal[0]) * hit.normal[0] + double(hit.normal[1]) * hit.normal[1] +
-                                      double(hit.normal[2]) * hit.normal[2]);
-      require(std::fabs(length - 1.0) < 1e-3, "a hit normal is not unit length");
+      require(is_unit_normal_hit(hit), "a hit field is not finite, or its normal not unit length");
     }
+    place_again_and_edit(scene, data, size, info, seen, rays);
   }
   rp_scene_destroy(scene);
   return 0;
