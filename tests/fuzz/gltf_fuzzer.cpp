@@ -65,7 +65,7 @@ void on_node(void* user_data, const rp_gltf_node* node) {
   seen.nodes.back().name = nullptr;  // valid during the callback only
 }
 
-bool is_unit_normal_hit(const rp_hit& hit) {
+bool is_finite_with_unit_normal(const rp_hit& hit) {
   const float fields[] = {hit.distance,  hit.position[0], hit.position[1], hit.position[2], hit.normal[0],
                           hit.normal[1], hit.normal[2],   hit.uv[0],       hit.uv[1]};
   for (float field : fields)
@@ -108,7 +108,7 @@ void place_again_and_edit(rp_scene scene, const uint8_t* data, size_t size, cons
   std::vector<rp_hit> hits;
   trace(scene, rays, hits);
   for (const rp_hit& hit : hits)
-    require(hit.id == RP_INVALID_ID || is_unit_normal_hit(hit), "a hit after editing the nodes is not finite");
+    require(hit.id == RP_INVALID_ID || is_finite_with_unit_normal(hit), "a hit after editing the nodes is not finite");
 }
 
 }  // namespace
@@ -141,7 +141,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     for (const rp_hit& hit : after) {
       if (hit.id == RP_INVALID_ID) continue;
       require(hit.id == 1 || (hit.id >= kBaseId && hit.id - kBaseId < (1u << 30)), "a hit on an id nobody added");
-      require(is_unit_normal_hit(hit), "a hit field is not finite, or its normal not unit length");
+      require(is_finite_with_unit_normal(hit), "a hit field is not finite, or its normal not unit length");
     }
     place_again_and_edit(scene, data, size, info, seen, rays);
   }
