@@ -104,18 +104,20 @@ void decode_primitive(tinygltf::Model& model, const GltfFile& file, size_t mesh,
       draco_mesh->GetAttributeByUniqueId(uint32_t(json_index(ids["POSITION"], UINT32_MAX)));
   if (!attribute)
     file.fail(RP_ERROR_PARSE, where + ": the stream has no attribute " + ids["POSITION"].dump() + " for POSITION");
-  tinygltf::Accessor& xyz = model.accessors[size_t(position->second)];
-  if (xyz.type != TINYGLTF_TYPE_VEC3 || attribute->num_components() < 3)
+  // By index, never by reference: an index accessor may be appended to model.accessors below.
+  const size_t xyz = size_t(position->second);
+  const int component_type = model.accessors[xyz].componentType;
+  if (model.accessors[xyz].type != TINYGLTF_TYPE_VEC3 || attribute->num_components() < 3)
     file.fail(RP_ERROR_PARSE, where + ": POSITION must be VEC3 and its Draco attribute must have 3 components");
-  if (xyz.count != points)
-    file.fail(RP_ERROR_PARSE, where + ": the POSITION accessor has count " + std::to_string(xyz.count) +
+  if (model.accessors[xyz].count != points)
+    file.fail(RP_ERROR_PARSE, where + ": the POSITION accessor has count " + std::to_string(model.accessors[xyz].count) +
                                   " but the stream decodes " + std::to_string(points) + " points");
   std::vector<unsigned char> values;
-  file.charge(charges.emplace_back(), 3 * points * component_bytes(xyz.componentType), "decoded Draco positions");
-  values.resize(3 * points * component_bytes(xyz.componentType));
-  if (!convert(*attribute, xyz.componentType, points, values.data()))
+  file.charge(charges.emplace_back(), 3 * points * component_bytes(component_type), "decoded Draco positions");
+  values.resize(3 * points * component_bytes(component_type));
+  if (!convert(*attribute, component_type, points, values.data()))
     file.fail(RP_ERROR_PARSE, where + ": the stream's POSITION values do not convert to the accessor's componentType " +
-                                  std::to_string(xyz.componentType));
+                                  std::to_string(component_type));
 
   std::vector<unsigned char> corners;
   file.charge(charges.emplace_back(), 3 * faces * sizeof(uint32_t), "decoded Draco indices");
@@ -146,9 +148,10 @@ void decode_primitive(tinygltf::Model& model, const GltfFile& file, size_t mesh,
     primitive.indices = int(model.accessors.size() - 1);
   }
 
-  xyz.bufferView = add_view(model, std::move(values));
-  xyz.byteOffset = 0;
-  xyz.sparse.isSparse = false;
+  tinygltf::Accessor& positions = model.accessors[xyz];
+  positions.bufferView = add_view(model, std::move(values));
+  positions.byteOffset = 0;
+  positions.sparse.isSparse = false;
   tinygltf::Accessor& index_accessor = model.accessors[size_t(primitive.indices)];
   index_accessor.bufferView = add_view(model, std::move(corners));
   index_accessor.byteOffset = 0;

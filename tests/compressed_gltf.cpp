@@ -1,5 +1,7 @@
 #include "compressed_gltf.hpp"
 
+#include <draco/compression/decode.h>
+#include <draco/compression/encode.h>
 #include <meshoptimizer.h>
 
 #include <cmath>
@@ -194,6 +196,79 @@ WrittenPair meshopt_sphere(const MeshoptVariant& variant,
   if (edit) edit(document, streams);
   document["buffers"][0]["byteLength"] = streams.size();
   return {pack(document, streams, variant.glb), pack(reference, plain, variant.glb)};
+}
+
+std::string DracoVariant::name() const {
+  return std::string(indices ? "indices" : "no-indices") + (required ? "/required" : "/used") + (glb ? "/glb" : "/gltf");
+}
+
+WrittenPair draco_sphere(const DracoVariant& variant) {
+  const SphereMesh sphere = uv_sphere(32, 16);
+  draco::Mesh mesh;
+  mesh.set_num_points(uint32_t(sphere.vertex_count()));
+  draco::GeometryAttribute position;
+  position.Init(draco::GeometryAttribute::POSITION, nullptr, 3, draco::DT_FLOAT32, false, 12, 0);
+  const int attribute = mesh.AddAttribute(position, true, uint32_t(sphere.vertex_count()));
+  for (size_t i = 0; i < sphere.vertex_count(); ++i)
+    mesh.attribute(attribute)->SetAttributeValue(draco::AttributeValueIndex(uint32_t(i)), &sphere.xyz[3 * i]);
+  for (size_t t = 0; t < sphere.triangles.size(); t += 3)
+    mesh.AddFace({draco::PointIndex(sphere.triangles[t]), draco::PointIndex(sphere.triangles[t + 1]),
+                  draco::PointIndex(sphere.triangles[t + 2])});
+  draco::Encoder encoder;
+  encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, 14);
+  draco::EncoderBuffer encoded;
+  if (!encoder.EncodeMeshToBuffer(mesh, &encoded).ok()) throw std::runtime_error("Draco cannot encode the sphere");
+  const uint32_t unique_id = mesh.attribute(attribute)->unique_id();
+
+  // What the stream decodes to (edgebreaker renumbers the points), as the reference file holds it.
+  draco::DecoderBuffer stream;
+  stream.Init(encoded.data(), encoded.size());
+  auto decoded = draco::Decoder().DecodeMeshFromBuffer(&stream);
+  if (!decoded.ok()) throw std::runtime_error("Draco cannot decode its own stream");
+  const std::unique_ptr<draco::Mesh> back = std::move(decoded).value();
+  const draco::PointAttribute* xyz = back->GetAttributeByUniqueId(unique_id);
+  const size_t points = back->num_points(), faces = back->num_faces();
+  std::vector<unsigned char> plain(points * 12 + faces * 12);
+  for (size_t i = 0; i < points; ++i) {
+    float value[3];
+    xyz->ConvertValue<float>(xyz->mapped_index(draco::PointIndex(uint32_t(i))), 3, value);
+    std::memcpy(plain.data() + 12 * i, value, 12);
+  }
+  for (size_t f = 0; f < faces; ++f)
+    for (size_t k = 0; k < 3; ++k) {
+      const uint32_t index = back->face(draco::FaceIndex(uint32_t(f)))[k].value();
+      std::memcpy(plain.data() + points * 12 + (3 * f + k) * 4, &index, 4);
+    }
+
+  json position_accessor = {
+      {"componentType", 5126}, {"count", points}, {"type", "VEC3"}, {"min", {-1, -1, -1}}, {"max", {1, 1, 1}}};
+  json primitive = {{"attributes", {{"POSITION", 0}}}};
+  json accessors = {position_accessor};
+  if (variant.indices) {
+    primitive["indices"] = 1;
+    accessors.push_back({{"componentType", 5125}, {"count", 3 * faces}, {"type", "SCALAR"}});
+  }
+  json base = {{"asset", {{"version", "2.0"}}}, {"scene", 0}, {"scenes", {{{"nodes", {0}}}}}, {"nodes", {{{"mesh", 0}}}}};
+  json reference = base;
+  json indexed = {{"attributes", {{"POSITION", 0}}}, {"indices", 1}};
+  reference["meshes"] = json::array({{{"primitives", json::array({indexed})}}});
+  reference["accessors"] = {position_accessor, {{"bufferView", 1}, {"componentType", 5125}, {"count", 3 * faces}, {"type", "SCALAR"}}};
+  reference["accessors"][0]["bufferView"] = 0;
+  reference["buffers"] = {{{"byteLength", plain.size()}}};
+  reference["bufferViews"] = {{{"buffer", 0}, {"byteLength", points * 12}},
+                              {{"buffer", 0}, {"byteOffset", points * 12}, {"byteLength", faces * 12}}};
+
+  json document = base;
+  primitive["extensions"] = {
+      {"KHR_draco_mesh_compression", {{"bufferView", 0}, {"attributes", {{"POSITION", unique_id}}}}}};
+  document["meshes"] = json::array({{{"primitives", json::array({primitive})}}});
+  document["accessors"] = accessors;
+  std::vector<unsigned char> bin(encoded.data(), encoded.data() + encoded.size());
+  document["buffers"] = {{{"byteLength", bin.size()}}};
+  document["bufferViews"] = {{{"buffer", 0}, {"byteLength", bin.size()}}};
+  document["extensionsUsed"] = {"KHR_draco_mesh_compression"};
+  if (variant.required) document["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+  return {pack(document, bin, variant.glb), pack(reference, plain, variant.glb)};
 }
 
 json glb_json(const std::string& glb) {

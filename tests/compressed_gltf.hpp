@@ -1,6 +1,6 @@
 // glTF files with compressed geometry for the tests: a UV sphere written with meshoptimizer's
 // own encoder in every EXT_meshopt_compression mode and filter, beside the uncompressed file
-// holding exactly what its streams decode to; GLB and JSON editing; running the command-line
+// holding exactly what its streams decode to; a Draco sphere likewise; GLB and JSON editing; running the command-line
 // compressors (gltfpack, glTF-Transform). No GoogleTest here: the fuzzer's seed writer uses it too.
 #pragma once
 
@@ -51,6 +51,17 @@ struct WrittenPair {
 // file's JSON and streams (buffer 0) before it is packed.
 WrittenPair meshopt_sphere(const MeshoptVariant& variant,
                            const std::function<void(json&, std::vector<unsigned char>&)>& edit = nullptr);
+
+// A KHR_draco_mesh_compression sphere written with Draco's own encoder (edgebreaker, positions
+// quantised to 14 bits), with or without the optional `indices` accessor, beside the uncompressed
+// file holding what the stream decodes to.
+struct DracoVariant {
+  bool indices;
+  bool required;
+  bool glb;
+  std::string name() const;
+};
+WrittenPair draco_sphere(const DracoVariant& variant);
 
 // .glb containers: the JSON chunk, and a copy with it replaced.
 json glb_json(const std::string& glb);

@@ -7,6 +7,8 @@
 
 #include <gmock/gmock.h>
 
+#include <sstream>
+
 using namespace rptest;
 using ::testing::HasSubstr;
 
@@ -28,6 +30,17 @@ std::vector<MeshoptVariant> every_variant() {
             variants.push_back({p, i, f, required, glb});
           }
   return variants;
+}
+
+std::string hit_difference(const rp_hit& got, const rp_hit& want) {
+  std::ostringstream out;
+  out << "id " << got.id << " vs " << want.id << ", distance " << got.distance << " vs " << want.distance
+      << ", primitive " << got.primitive << " vs " << want.primitive << ", part " << got.part << " vs " << want.part
+      << ", flags " << got.flags << " vs " << want.flags << ", p " << got.position[0] << "," << got.position[1] << ","
+      << got.position[2] << " vs " << want.position[0] << "," << want.position[1] << "," << want.position[2] << ", n "
+      << got.normal[0] << " vs " << want.normal[0] << ", uv " << got.uv[0] << "," << got.uv[1] << " vs "
+      << want.uv[0] << "," << want.uv[1];
+  return out.str();
 }
 
 }  // namespace
@@ -55,14 +68,7 @@ TEST(MeshoptWritten, EveryModeFilterAndFallbackPicksAsItsDecodedData) {
       for (float& o : r.origin) o *= radius;
     const std::vector<rp_hit> got = intersect_batch(compressed, scaled), want = intersect_batch(reference, scaled);
     for (size_t i = 0; i < scaled.size(); ++i) {
-      ASSERT_TRUE(same_hit_bits(got[i], want[i]))
-          << "ray " << i << ": id " << got[i].id << " vs " << want[i].id << ", distance " << got[i].distance << " vs "
-          << want[i].distance << ", primitive " << got[i].primitive << " vs " << want[i].primitive << ", part "
-          << got[i].part << " vs " << want[i].part << ", flags " << got[i].flags << " vs " << want[i].flags << ", p "
-          << got[i].position[0] << "," << got[i].position[1] << "," << got[i].position[2] << " vs "
-          << want[i].position[0] << "," << want[i].position[1] << "," << want[i].position[2] << ", n "
-          << got[i].normal[0] << " vs " << want[i].normal[0] << ", uv " << got[i].uv[0] << "," << got[i].uv[1] << " vs "
-          << want[i].uv[0] << "," << want[i].uv[1];
+      ASSERT_TRUE(same_hit_bits(got[i], want[i])) << "ray " << i << ": " << hit_difference(got[i], want[i]);
       // The decoded sphere is the one encoded: 3 radii from its surface, within its faceting
       // (1 - cos(pi / 16) of the radius) and the filter's rounding.
       ASSERT_EQ(got[i].id, 10u) << "ray " << i;
@@ -77,6 +83,38 @@ TEST(MeshoptWritten, EveryModeFilterAndFallbackPicksAsItsDecodedData) {
   EXPECT_EQ(variants, 4u * 3 * 5 * 2);
   std::printf("[ meshopt    ] %zu written variants, %zu rays, each bit-identical to its decoded data\n", variants,
               compared);
+}
+
+// Draco's encoder, every form: with indices and without them (they are optional, and the decoded
+// faces then need an index accessor of their own), required or used, .glb and .gltf.
+TEST(DracoWritten, EveryFormPicksAsItsDecodedData) {
+  Context context;
+  const std::vector<rp_ray> rays = rays_into_sphere(glm::vec3(0), 1.0f, 400);
+  size_t variants = 0;
+  for (bool indices : {true, false})
+    for (bool required : {true, false})
+      for (bool glb : {true, false}) {
+        const DracoVariant variant = {indices, required, glb};
+        SCOPED_TRACE(variant.name());
+        const WrittenPair files = draco_sphere(variant);
+        Scene compressed(context), reference(context);
+        rp_gltf_info info = {}, reference_info = {};
+        ASSERT_EQ(add_memory(compressed, files.compressed, 10, &info), RP_OK) << rp_last_error();
+        ASSERT_EQ(add_memory(reference, files.reference, 10, &reference_info), RP_OK) << rp_last_error();
+        EXPECT_EQ(info.mesh_count, 1u);
+        EXPECT_EQ(info.triangle_count, 32u * 16 * 2);
+        EXPECT_EQ(reference_info.triangle_count, info.triangle_count);
+        ASSERT_EQ(rp_scene_commit(compressed), RP_OK);
+        ASSERT_EQ(rp_scene_commit(reference), RP_OK);
+        const std::vector<rp_hit> got = intersect_batch(compressed, rays), want = intersect_batch(reference, rays);
+        for (size_t i = 0; i < rays.size(); ++i) {
+          ASSERT_EQ(got[i].id, 10u) << "ray " << i;
+          ASSERT_TRUE(same_hit_bits(got[i], want[i])) << "ray " << i << ": " << hit_difference(got[i], want[i]);
+        }
+        ++variants;
+      }
+  std::printf("[ compressed ] %zu Draco forms, %zu rays each, bit-identical to their decoded data\n", variants,
+              rays.size());
 }
 
 // Each corruption of the float/triangles32 file, and what it must be refused with.

@@ -37,7 +37,7 @@ unit_tests = executable('raypick_tests',
   'gltf_prefab_test.cpp',
   'camera_info_test.cpp',
   'scene_info_test.cpp',
-  dependencies: [raypick_dep, gtest_dep, gmock_dep, glm_dep, json_dep, thread_dep, meshopt_dep],
+  dependencies: [raypick_dep, gtest_dep, gmock_dep, glm_dep, json_dep, thread_dep, meshopt_dep, draco_dep],
   link_with: tests_tinygltf,
   include_directories: include_directories('../src'),
   # The real glTF files written by others stay in ../shared beside the project.

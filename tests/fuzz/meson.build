@@ -12,6 +12,6 @@ endforeach
 # Writes the glTF fuzzer's seed files.
 executable('gltf_seeds', 'seeds.cpp', '../compressed_gltf.cpp', '../test_files.cpp', '../../src/tinygltf.cpp',
   include_directories: [include_directories('../../src'), inc],
-  dependencies: [json_dep, glm_dep, meshopt_dep],
+  dependencies: [json_dep, glm_dep, meshopt_dep, draco_dep],
   cpp_args: ['-fno-sanitize=all'],
   override_options: ['warning_level=0'])

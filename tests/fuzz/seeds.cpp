@@ -1,7 +1,8 @@
 // Writes the seed files of the glTF fuzzer into the directory given: small valid .gltf and .glb
 // files of the shapes the glTF tests use (a triangle; a node hierarchy with translation,
 // rotation, scale and a matrix; a strip and a fan; indexed and not; a sparse accessor; every
-// index type), so that the fuzzer starts from files that load.
+// index type; compressed spheres of every EXT_meshopt_compression and KHR_draco_mesh_compression
+// form), so that the fuzzer starts from files that load.
 #include "../compressed_gltf.hpp"
 #include "tinygltf_config.hpp"
 
@@ -165,5 +166,13 @@ int main(int argc, char** argv) {
   corrupt([](json& d, std::vector<unsigned char>&) {
     d["bufferViews"][0]["extensions"]["EXT_meshopt_compression"]["count"] = 600;
   });
+  // Draco spheres in every form, .gltf among them: in a .glb the JSON chunk's length is fixed in
+  // its header, so only mutations that keep the JSON's length (never dropping "indices") survive.
+  for (bool indices : {true, false})
+    for (bool required : {true, false})
+      for (bool glb : {true, false}) {
+        const DracoVariant v = {indices, required, glb};
+        write_file(dir + "/draco-" + std::to_string(written++) + (glb ? ".glb" : ".gltf"), draco_sphere(v).compressed);
+      }
   return 0;
 }
