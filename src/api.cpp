@@ -62,6 +62,10 @@ rp_result rp_context_create(const rp_context_desc* desc, rp_context* out) {
       if (mode != RP_THREADS_TASKS && desc->run_tasks)
         rp::fail(RP_ERROR_INVALID_ARGUMENT,
                  "desc.run_tasks is set but desc.threading is not RP_THREADS_TASKS; the engine's tasks would not run");
+      if (mode != RP_THREADS_CALLER && threads > RP_MAX_THREAD_COUNT)
+        rp::fail(RP_ERROR_INVALID_ARGUMENT, "desc.thread_count is " + std::to_string(threads) +
+                                                "; it must be at most RP_MAX_THREAD_COUNT (" +
+                                                std::to_string(RP_MAX_THREAD_COUNT) + "), or 0 for every hardware thread");
       threading = rp::Threading{static_cast<rp_threading>(mode), desc->run_tasks, desc->run_tasks_user_data};
     }
     auto handle = std::make_unique<rp_context_s>();

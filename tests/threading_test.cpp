@@ -178,6 +178,29 @@ TEST(Threading, ConcurrentBatchesShareTheEnginesScheduler) {
   rp_context_destroy(context);
 }
 
+TEST(Threading, TheMostThreadsAllowedCommitAndPick) {
+  rp_context_desc desc = {};
+  desc.thread_count = RP_MAX_THREAD_COUNT;
+  rp_context context = nullptr;
+  ASSERT_EQ(rp_context_create(&desc, &context), RP_OK) << rp_last_error();
+  rp_context_info info = {};
+  ASSERT_EQ(rp_context_get_info(context, &info), RP_OK);
+  EXPECT_EQ(info.thread_count, RP_MAX_THREAD_COUNT);
+  {
+    rptest::Scene scene(context);
+    std::vector<rp_sphere> spheres;
+    for (uint32_t i = 0; i < 100000; ++i) spheres.push_back({{float(i % 100), float(i / 100 % 100), -5.0f - float(i / 10000)}, 0.3f, i});
+    ASSERT_EQ(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), RP_OK);
+    ASSERT_EQ(rp_scene_commit(scene), RP_OK) << rp_last_error();  // a parallel build
+    const rp_camera camera = rptest::look_at_camera({0, 0, 0}, {0, 0, -1}, 64, 64);
+    std::vector<float> xy(2 * 100000, 32.0f);
+    std::vector<rp_hit> hits(xy.size() / 2);
+    ASSERT_EQ(rp_pick(scene, &camera, xy.data(), hits.size(), hits.data(), nullptr), RP_OK) << rp_last_error();
+    for (const rp_hit& hit : hits) ASSERT_EQ(hit.id, 0u);
+  }
+  rp_context_destroy(context);
+}
+
 TEST(Threading, ContextInfoReportsTheThreads) {
   rp_context_desc caller = {};
   caller.threading = RP_THREADS_CALLER;
@@ -208,19 +231,27 @@ TEST(Threading, BadDescsAndAForgetfulEngineAreReported) {
     const char* name;
     int mode;  // stored as a C caller may, into the enum's bytes
     rp_run_tasks run;
+    uint32_t threads;
     const char* words;
   };
   const Bad cases[] = {
-      {"unknown mode", 7, nullptr, "desc.threading is 7"},
-      {"tasks without run_tasks", RP_THREADS_TASKS, nullptr, "desc.run_tasks is NULL"},
-      {"run_tasks for the pool", RP_THREADS_POOL, rptest::run_tasks_reversed, "not RP_THREADS_TASKS"},
-      {"run_tasks for the caller", RP_THREADS_CALLER, rptest::run_tasks_reversed, "not RP_THREADS_TASKS"},
+      {"unknown mode", 7, nullptr, 0, "desc.threading is 7"},
+      {"tasks without run_tasks", RP_THREADS_TASKS, nullptr, 0, "desc.run_tasks is NULL"},
+      {"run_tasks for the pool", RP_THREADS_POOL, rptest::run_tasks_reversed, 0, "not RP_THREADS_TASKS"},
+      {"run_tasks for the caller", RP_THREADS_CALLER, rptest::run_tasks_reversed, 0, "not RP_THREADS_TASKS"},
+      // TBB's arena initialisation crashed on the first commit of 0x7FFFFFFF threads.
+      {"2^31 - 1 threads", RP_THREADS_POOL, nullptr, 0x7FFFFFFFu,
+       "desc.thread_count is 2147483647; it must be at most RP_MAX_THREAD_COUNT (1024)"},
+      {"2^32 - 1 threads", RP_THREADS_POOL, nullptr, 0xFFFFFFFFu, "desc.thread_count is 4294967295"},
+      {"an engine of 1025 threads", RP_THREADS_TASKS, rptest::run_tasks_reversed, RP_MAX_THREAD_COUNT + 1,
+       "desc.thread_count is 1025"},
   };
   for (const Bad& bad : cases) {
     rp_context_desc desc = {};
     static_assert(sizeof desc.threading == sizeof bad.mode, "rp_threading is an int");
     std::memcpy(&desc.threading, &bad.mode, sizeof bad.mode);
     desc.run_tasks = bad.run;
+    desc.thread_count = bad.threads;
     rp_context context = reinterpret_cast<rp_context>(&desc);  // must stay untouched
     EXPECT_EQ(rp_context_create(&desc, &context), RP_ERROR_INVALID_ARGUMENT) << bad.name;
     EXPECT_EQ(context, reinterpret_cast<rp_context>(&desc)) << bad.name;

@@ -131,8 +131,12 @@ typedef enum rp_threading { RP_THREADS_POOL = 0, RP_THREADS_CALLER = 1, RP_THREA
 typedef void (*rp_task_function)(void* task_data, uint32_t index);
 typedef void (*rp_run_tasks)(void* user_data, rp_task_function task, void* task_data, uint32_t count);
 
+/* The most threads a context may be given (rp_context_desc.thread_count); more is
+   RP_ERROR_INVALID_ARGUMENT. */
+#define RP_MAX_THREAD_COUNT 1024u
+
 typedef struct rp_context_desc {
-  uint32_t thread_count;     /* 0 = all hardware threads */
+  uint32_t thread_count;     /* 0 = all hardware threads; at most RP_MAX_THREAD_COUNT */
   const char* embree_config; /* appended to Embree's device config, e.g. "isa=avx2"
                                 or "max_isa=sse4.2"; NULL or "" = Embree's defaults */
   size_t memory_limit;       /* bytes the context's scenes and prototypes may hold,
@@ -149,7 +153,8 @@ typedef struct rp_context_desc {
    choose Embree's instruction-set path (isa=sse4.2, avx, avx2, avx512) without rebuilding.
    Errors: an instruction set this CPU lacks: RP_ERROR_UNSUPPORTED; a config Embree rejects:
    RP_ERROR_INVALID_ARGUMENT; the message quotes the config. An unknown threading mode, or
-   run_tasks NULL with RP_THREADS_TASKS or given with another mode: RP_ERROR_INVALID_ARGUMENT. */
+   run_tasks NULL with RP_THREADS_TASKS or given with another mode, or a thread_count over
+   RP_MAX_THREAD_COUNT with RP_THREADS_POOL or RP_THREADS_TASKS: RP_ERROR_INVALID_ARGUMENT. */
 RP_API rp_result rp_context_create(const rp_context_desc* desc /* NULL = defaults */, rp_context* out);
 
 /* What the context's scenes, prototypes and their committed states hold now, in bytes: Embree's
