@@ -149,10 +149,15 @@ std::shared_ptr<Blas> build_blas(const std::shared_ptr<Context>& context, BlasCo
   return blas;
 }
 
+bool can_refit_shapes(const Blas& blas, const BlasContents& given) {
+  const BlasContents& c = blas.contents;
+  return blas.dynamic && same_ids(c.spheres, given.spheres) && same_ids(c.aabbs, given.aabbs) &&
+         same_ids(c.obbs, given.obbs);
+}
+
 bool refit_shapes(Blas& blas, const BlasContents& given) {
+  if (!can_refit_shapes(blas, given)) return false;
   BlasContents& c = blas.contents;
-  if (!same_ids(c.spheres, given.spheres) || !same_ids(c.aabbs, given.aabbs) || !same_ids(c.obbs, given.obbs))
-    return false;
   take_values(c.spheres, given.spheres);
   take_values(c.aabbs, given.aabbs);
   take_values(c.obbs, given.obbs);
@@ -169,14 +174,19 @@ bool refit_shapes(Blas& blas, const BlasContents& given) {
 
 namespace rp {
 
-bool refit_mesh(Blas& blas, const MeshData& next) {
+bool can_refit_mesh(const Blas& blas, const MeshData& next) {
   if (!blas.refittable_meshes || blas.contents.meshes.size() != 1) return false;
+  const MeshData& live = *blas.contents.meshes[0].data;
+  const bool traced = live.triangle_count > 0 && !live.collapsed;
+  const bool traced_next = next.triangle_count > 0 && !next.collapsed;
+  return traced && traced_next && live.vertex_count == next.vertex_count && live.indices == next.indices;
+}
+
+bool refit_mesh(Blas& blas, const MeshData& next) {
+  if (!can_refit_mesh(blas, next)) return false;
   // The BLAS's mesh data is its own (made non-const, shared only with the scene's registry,
   // which takes it back once refitted): written in place while no query reads it.
   MeshData& live = const_cast<MeshData&>(*blas.contents.meshes[0].data);
-  const bool traced = live.triangle_count > 0 && !live.collapsed;
-  const bool traced_next = next.triangle_count > 0 && !next.collapsed;
-  if (!traced || !traced_next || live.vertex_count != next.vertex_count || live.indices != next.indices) return false;
   std::copy(next.vertices.begin(), next.vertices.end(), live.vertices.begin());
   for (int k = 0; k < 3; ++k) {
     live.lo[k] = next.lo[k];

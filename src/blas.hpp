@@ -100,14 +100,18 @@ std::shared_ptr<Blas> build_blas(const std::shared_ptr<Context>& context, BlasCo
 // Embree calls from its build threads take over build_token() first and hand it over last.
 void commit_scene(Context& context, RTCScene scene, const char* what);
 
-// Takes new values for a dynamic BLAS's shapes from `given`, whose shapes must have the ids, in
-// the order, that build_blas was given, and refits it; false, changing nothing, when the ids
-// differ. Only for a BLAS that no query can be using.
+// Whether refit_shapes can take `given`: a dynamic BLAS, and shapes with the ids, in the order,
+// that build_blas was given.
+bool can_refit_shapes(const Blas& blas, const BlasContents& given);
+// Takes new values for the BLAS's shapes from `given` and refits it; false, changing nothing,
+// unless can_refit_shapes. Only for a BLAS that no query can be using.
 bool refit_shapes(Blas& blas, const BlasContents& given);
 
-// Takes the vertices of `next` (the same triangles) into the BLAS's one mesh and refits it; false,
-// changing nothing, unless the BLAS was built with refittable meshes and the mesh gives Embree a
-// geometry before and after (not empty or collapsed). Only for a BLAS no query can be using.
+// Whether refit_mesh can take `next`: the BLAS was built with refittable meshes, and the mesh
+// gives Embree a geometry before and after (not empty or collapsed) of the same triangles.
+bool can_refit_mesh(const Blas& blas, const MeshData& next);
+// Takes the vertices of `next` into the BLAS's one mesh and refits it; false, changing nothing,
+// unless can_refit_mesh. Only for a BLAS no query can be using.
 bool refit_mesh(Blas& blas, const MeshData& next);
 
 }  // namespace rp

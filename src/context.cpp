@@ -34,7 +34,7 @@ bool monitor_embree_memory(void* user, ssize_t bytes, bool post) {
   bool granted = true;
   if (bytes <= 0) {
     budget.give_back(size_t(-bytes));
-  } else if (!budget.try_take(size_t(bytes))) {
+  } else if (!budget.try_take_embree(size_t(bytes))) {
     if (post) budget.take_anyway(size_t(bytes));
     granted = false;
   }

@@ -15,6 +15,12 @@ bool MemoryBudget::try_take(size_t bytes) {
   return true;
 }
 
+bool MemoryBudget::try_take_embree(size_t bytes) {
+  if (unrefusable_.load() == 0) return try_take(bytes);
+  take_anyway(bytes);
+  return true;
+}
+
 void MemoryBudget::give_back(size_t bytes) {
   size_t used = used_.load(std::memory_order_relaxed);
   while (!used_.compare_exchange_weak(used, used > bytes ? used - bytes : 0, std::memory_order_relaxed)) {

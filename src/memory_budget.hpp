@@ -26,9 +26,25 @@ class MemoryBudget {
   size_t used() const { return used_.load(std::memory_order_relaxed); }
   size_t limit() const { return limit_; }
 
+  // While one lives, Embree's allocations (try_take_embree) are counted but never refused: for the
+  // steps of a commit that change the published state in place, which must not stop half-way.
+  class Unrefusable {
+   public:
+    explicit Unrefusable(MemoryBudget& budget) : budget_(budget) { budget_.unrefusable_.fetch_add(1); }
+    ~Unrefusable() { budget_.unrefusable_.fetch_sub(1); }
+    Unrefusable(const Unrefusable&) = delete;
+    Unrefusable& operator=(const Unrefusable&) = delete;
+
+   private:
+    MemoryBudget& budget_;
+  };
+  // For Embree's monitor: try_take, or take_anyway while an Unrefusable lives.
+  bool try_take_embree(size_t bytes);
+
  private:
   const size_t limit_;  // 0: none
   std::atomic<size_t> used_{0};
+  std::atomic<int> unrefusable_{0};
 };
 
 // Bytes taken from a budget until this is destroyed or set to another amount; keeps the budget

@@ -212,13 +212,24 @@ class Scene {
   BlasContents enabled_shapes() const;
   // The world geometry's new BLAS; null when there is none.
   std::shared_ptr<Blas> build_world_blas(bool dynamic);
-  // Refits in place, if no query holds the gate: the world BLAS when refit_world, and, when
-  // refit_meshes, each deformed mesh whose BLAS can be (their `deformed` cleared); then the published top level over
-  // them, blocking new queries meanwhile. Returns whether it ran; the counts say what it refitted.
-  bool refit_in_place(bool refit_world, bool refit_meshes, bool& world_refitted, size_t& meshes_refitted);
+  // What a commit can refit in place: the world BLAS's moved shapes (moved_shapes, the enabled
+  // shapes' new values), and the deformed meshes at these indices of meshes_.
+  struct RefitPlan {
+    bool world = false;
+    BlasContents moved_shapes;
+    std::vector<size_t> meshes;
+    bool any() const { return world || !meshes.empty(); }
+  };
+  RefitPlan plan_refits() const;
+  // If no query holds the gate: refits what the plan says, recommits the top level over them
+  // (next's, or the published one's when next is null) and publishes next, if any, into
+  // `previous`'s place, blocking new queries meanwhile. Returns whether it ran.
+  bool refit_and_publish(const RefitPlan& plan, const std::shared_ptr<const Snapshot>& next,
+                         std::shared_ptr<const Snapshot>& previous);
   // The top level of the snapshot being published: instances, placed meshes, and the world BLAS
-  // at identity when there are any of those.
-  void build_top(Snapshot& next);
+  // at identity when there are any of those. Deformed meshes get new BLASes, except those at
+  // refitted_later, which keep theirs to be refitted in place.
+  void build_top(Snapshot& next, const std::vector<size_t>& refitted_later);
 
   std::shared_ptr<Context> context_;
 

@@ -76,38 +76,63 @@ std::shared_ptr<Blas> Scene::build_world_blas(bool dynamic) {
   return build_blas(context_, std::move(contents), dynamic);
 }
 
-bool Scene::refit_in_place(bool refit_world, bool refit_meshes, bool& world_refitted, size_t& meshes_refitted) {
-  world_refitted = false;
-  meshes_refitted = 0;
+bool Scene::refit_and_publish(const RefitPlan& plan, const std::shared_ptr<const Snapshot>& next,
+                              std::shared_ptr<const Snapshot>& previous) {
   // Every query holding a snapshot with a refittable BLAS took its share of the gate with the
   // snapshot, under snapshot_mutex_, which is held here throughout: so the gate taken whole means
   // no query holds such a BLAS, and none can take one until the refit is done.
   std::lock_guard<std::mutex> snapshot_lock(snapshot_mutex_);
   std::unique_lock<std::shared_mutex> gate(refit_gate_, std::try_to_lock);
   if (!gate.owns_lock()) return false;
-  if (refit_world && world_ && world_->dynamic) world_refitted = refit_shapes(*world_, enabled_shapes());
+  // From here the published state changes: Embree's memory for it is not refused half-way (the
+  // refits replace what the BLASes hold, and the top level was built once already).
+  const MemoryBudget::Unrefusable unrefusable(*context_->budget());
   std::vector<const Blas*> refitted;
-  for (MeshItem& mesh : meshes_) {
-    if (!refit_meshes || !mesh.deformed || !mesh.alone || !refit_mesh(*mesh.alone, *mesh.data)) continue;
+  if (plan.world) {
+    refit_shapes(*world_, plan.moved_shapes);
+    refitted.push_back(world_.get());
+  }
+  for (size_t index : plan.meshes) {
+    MeshItem& mesh = meshes_[index];
+    refit_mesh(*mesh.alone, *mesh.data);
     mesh.data = mesh.alone->contents.meshes[0].data;  // holds the new vertices now: one copy
     mesh.deformed = false;
     refitted.push_back(mesh.alone.get());
   }
-  meshes_refitted = refitted.size();
-  if (snapshot_ && snapshot_->instance_top && (world_refitted || !refitted.empty())) {
-    // The refitted BLASes' bounds changed under their instances in the top level.
-    for (size_t i = 0; i < snapshot_->placements.size(); ++i) {
-      const Placement& placement = snapshot_->placements[i];
-      if ((placement.world_geometry && world_refitted) ||
-          std::find(refitted.begin(), refitted.end(), placement.blas.get()) != refitted.end())
-        rtcCommitGeometry(rtcGetGeometry(snapshot_->instance_top, unsigned(i)));
-    }
-    commit_scene(*context_, snapshot_->instance_top, "refitting the top-level scene");
+  // The refitted BLASes' bounds changed under their instances in the top level that queries will
+  // trace; a top level that places none of them is left alone (queries on it may not hold the gate).
+  const Snapshot* traced = next ? next.get() : snapshot_.get();
+  if (traced && traced->instance_top) {
+    bool touched = false;
+    for (size_t i = 0; i < traced->placements.size(); ++i)
+      if (std::find(refitted.begin(), refitted.end(), traced->placements[i].blas.get()) != refitted.end()) {
+        rtcCommitGeometry(rtcGetGeometry(traced->instance_top, unsigned(i)));
+        touched = true;
+      }
+    if (touched) commit_scene(*context_, traced->instance_top, "refitting the top-level scene");
+  }
+  if (next) {
+    previous = std::move(snapshot_);
+    snapshot_ = next;
   }
   return true;
 }
 
-void Scene::build_top(Snapshot& next) {
+Scene::RefitPlan Scene::plan_refits() const {
+  RefitPlan plan;
+  if (world_changed_ || !snapshot_) return plan;  // the world BLAS is rebuilt, or there is none yet
+  if (world_moved_ && world_ && world_->dynamic) {
+    plan.moved_shapes = enabled_shapes();
+    plan.world = can_refit_shapes(*world_, plan.moved_shapes);
+  }
+  if (meshes_deformed_)
+    for (size_t i = 0; i < meshes_.size(); ++i)
+      if (meshes_[i].deformed && meshes_[i].alone && can_refit_mesh(*meshes_[i].alone, *meshes_[i].data))
+        plan.meshes.push_back(i);
+  return plan;
+}
+
+void Scene::build_top(Snapshot& next, const std::vector<size_t>& refitted_later) {
   std::vector<glm::dmat4> transforms;
   auto place = [&](const std::shared_ptr<const Blas>& blas, const glm::dmat4& transform, rp_id id, uint32_t mask,
                    bool world) {
@@ -120,11 +145,13 @@ void Scene::build_top(Snapshot& next) {
   };
   for (const InstanceItem& instance : instances_)
     if (instance.enabled) place(instance.blas, instance.transform, instance.id, instance.mask, false);
-  for (MeshItem& mesh : meshes_) {
+  for (size_t index = 0; index < meshes_.size(); ++index) {
+    MeshItem& mesh = meshes_[index];
     if (!mesh.own_blas()) continue;
     // A deformed mesh not refitted in place gets a new BLAS, so that queries on the last
     // snapshot keep the vertices they trace.
-    if (!mesh.alone || mesh.deformed) {
+    const bool refitted = std::find(refitted_later.begin(), refitted_later.end(), index) != refitted_later.end();
+    if (!mesh.alone || (mesh.deformed && !refitted)) {
       BlasContents contents;
       contents.meshes.push_back(MeshEntry{mesh.data, 0});
       mesh.alone = build_blas(context_, std::move(contents), mesh.deforming, mesh.deforming);
@@ -152,46 +179,58 @@ void Scene::build_top(Snapshot& next) {
 void Scene::commit() {
   std::lock_guard<std::mutex> lock(edit_mutex_);
   if (!world_changed_ && !world_moved_ && !top_changed_ && !meshes_deformed_ && snapshot_) return;
+  Stats& stats = context_->stats();
+  std::shared_ptr<const Snapshot> previous;  // released outside the locks: that may free a lot
 
-  // The world BLAS: rebuilt when objects came, went or were hidden; refitted in place when shapes
-  // only moved and no query holds it, else rebuilt as a dynamic (refittable) one. Deformed meshes
-  // likewise: refitted in place, or given new BLASes by build_top.
+  // Moved shapes and deformed meshes are refitted in place when their BLASes allow it and no query
+  // holds the gate. Everything that can still fail (a rebuilt world BLAS, new BLASes for the other
+  // deformed meshes, a new top level over the BLASes as they are) is built first, so that a
+  // failure publishes nothing; refit_and_publish then cannot fail on memory.
+  const RefitPlan plan = plan_refits();
+  if (plan.any()) {
+    bool meshes_left = false;  // deformed meshes that cannot be refitted
+    for (size_t i = 0; i < meshes_.size(); ++i)
+      meshes_left = meshes_left || (meshes_[i].deformed &&
+                                    std::find(plan.meshes.begin(), plan.meshes.end(), i) == plan.meshes.end());
+    const bool world_rebuilt = world_moved_ && !plan.world;
+    std::shared_ptr<Snapshot> next;
+    if (top_changed_ || meshes_left || world_rebuilt) {
+      next = std::make_shared<Snapshot>();
+      next->context = context_;
+      next->world = world_rebuilt ? build_world_blas(true) : world_;
+      build_top(*next, plan.meshes);
+    }
+    if (refit_and_publish(plan, next, previous)) {
+      if (next) world_ = std::const_pointer_cast<Blas>(next->world);
+      const bool rebuilt = world_rebuilt || meshes_left;
+      world_moved_ = meshes_deformed_ = top_changed_ = false;
+      ++commits_;
+      last_refitted_ = true;
+      last_rebuilt_ = rebuilt;
+      if (stats.enabled()) stats.count_commit(true, rebuilt);
+      return;
+    }
+    // A query holds the gate: what would have been refitted is rebuilt below instead.
+  }
+
+  // The world BLAS is rebuilt when objects came, went or were hidden, or when shapes moved and it
+  // could not be refitted (then as a dynamic one, refittable from the next move on). Deformed
+  // meshes get new BLASes in build_top.
   std::shared_ptr<Blas> world = world_;
-  bool world_refitted = false, rebuilt = false;
-  size_t meshes_refitted = 0;
-  // Not when the world BLAS is rebuilt anyway: a refit is published at once, and the rebuild
-  // could still fail.
-  const bool refit_world = world_moved_ && !world_changed_ && snapshot_;
-  const bool refit_meshes = meshes_deformed_ && !world_changed_ && snapshot_;
-  const bool in_place =
-      (refit_world || refit_meshes) && refit_in_place(refit_world, refit_meshes, world_refitted, meshes_refitted);
-  bool meshes_left = false;  // deformed meshes that were not refitted
-  for (const MeshItem& mesh : meshes_) meshes_left = meshes_left || mesh.deformed;
+  bool rebuilt = false;
   if (world_changed_ || !snapshot_) {
     world = build_world_blas(world_ && world_->dynamic);
     rebuilt = true;
-  } else if (world_moved_ && !world_refitted) {
+  } else if (world_moved_) {
     world = build_world_blas(true);
     rebuilt = true;
   }
-  const bool refitted = world_refitted || meshes_refitted > 0;
-  Stats& stats = context_->stats();
-  if (in_place && !rebuilt && !meshes_left && !top_changed_) {  // the published snapshot traces the refits
-    world_moved_ = meshes_deformed_ = false;
-    ++commits_;
-    last_refitted_ = true;
-    last_rebuilt_ = false;
-    if (stats.enabled()) stats.count_commit(true, false);
-    return;
-  }
-  if (meshes_left) rebuilt = true;
+  for (const MeshItem& mesh : meshes_) rebuilt = rebuilt || mesh.deformed;
 
   auto next = std::make_shared<Snapshot>();
   next->context = context_;
   next->world = world;
-  build_top(*next);
-
-  std::shared_ptr<const Snapshot> previous;  // released outside the lock: that may free a lot
+  build_top(*next, {});
   {
     std::lock_guard<std::mutex> snapshot_lock(snapshot_mutex_);
     previous = std::move(snapshot_);
@@ -200,9 +239,9 @@ void Scene::commit() {
   world_ = std::move(world);
   world_changed_ = world_moved_ = top_changed_ = meshes_deformed_ = false;
   ++commits_;
-  last_refitted_ = refitted;
+  last_refitted_ = false;
   last_rebuilt_ = rebuilt;
-  if (stats.enabled()) stats.count_commit(refitted, rebuilt);
+  if (stats.enabled()) stats.count_commit(false, rebuilt);
 }
 
 QueryState Scene::begin_query() const {

@@ -276,3 +276,54 @@ TEST(DeformingMeshes, BadUpdatesAreRefusedAndChangeNothing) {
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   EXPECT_FLOAT_EQ(rptest::intersect_one(scene, {0, 0, 0}, {0, 0, -1}).distance, 6.0f);
 }
+
+// A disabled mesh takes new vertices and is refitted by each commit, beside picks on a top level
+// of instances that it is not part of. Those picks hold no share of the refit gate (nothing they
+// trace is refittable), so the refit must leave their top level untouched: every pick hits its
+// instance, and ThreadSanitizer sees no race.
+TEST(DeformingMeshes, ADisabledMeshRefitsWithoutTouchingTheTopLevelQueriesTrace) {
+  rptest::Context context(2);
+  rptest::Scene scene(context);
+  rptest::Prototype prototype(context);
+  const rp_sphere ball = {{0, 0, 0}, 0.4f, 0};
+  ASSERT_EQ(rp_prototype_add_spheres(prototype, &ball, 1), RP_OK);
+  ASSERT_EQ(rp_prototype_commit(prototype), RP_OK);
+  constexpr int kSide = 60;
+  for (int i = 0; i < kSide * kSide; ++i) {
+    const float at[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, float(i % kSide), float(i / kSide), -10, 1};
+    ASSERT_EQ(rp_scene_add_instance(scene, prototype, at, rp_id(100 + i)), RP_OK);
+  }
+  const int n = 20;
+  const std::vector<uint32_t> triangles = grid_triangles(n);
+  std::vector<float> v = wave(n, 0);
+  const rp_mesh mesh = {v.data(), v.size() / 3, 0, triangles.data(), triangles.size() / 3, 7};
+  ASSERT_EQ(rp_scene_add_mesh(scene, &mesh), RP_OK);
+  ASSERT_EQ(rp_scene_update_mesh_vertices(scene, 7, v.data(), v.size() / 3, 0), RP_OK);  // deforming
+  ASSERT_EQ(rp_scene_set_enabled(scene, 7, 0), RP_OK);
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  std::atomic<bool> stop{false};
+  std::atomic<size_t> batches{0}, wrong{0};
+  std::thread picker([&] {
+    std::vector<rp_ray> rays(kSide * kSide);
+    for (size_t i = 0; i < rays.size(); ++i)
+      rays[i] = {{float(i % kSide), float(i / kSide), 0}, {0, 0, -1}, 0, INFINITY};
+    std::vector<rp_hit> hits(rays.size());
+    while (!stop) {
+      if (rp_intersect(scene, rays.data(), rays.size(), hits.data(), nullptr) != RP_OK) break;
+      for (size_t i = 0; i < hits.size(); ++i)
+        if (hits[i].id != rp_id(100 + i) || !(std::fabs(hits[i].distance - 9.6f) < 1e-4f)) ++wrong;
+      ++batches;
+    }
+  });
+  rptest::CountStats stats(context);
+  for (int frame = 1; frame <= 200; ++frame) {
+    v = wave(n, 0.1f * float(frame));
+    ASSERT_EQ(rp_scene_update_mesh_vertices(scene, 7, v.data(), v.size() / 3, 0), RP_OK);
+    ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  }
+  rptest::wait_until([&] { return batches.load() > 20; });
+  stop = true;
+  picker.join();
+  EXPECT_EQ(stats.now().refits, 200u) << "each commit refits the disabled mesh in place";
+  EXPECT_EQ(wrong.load(), 0u) << "a pick missed its instance while the mesh was refitted";
+}

@@ -267,3 +267,88 @@ TEST(Memory, UsageIsReportedAndTheLimitIsKept) {
   }
   rp_context_destroy(limited);
 }
+
+// A commit that refits moved shapes or new mesh vertices in place and also builds a top level of
+// new instances, under a limit that the top level goes over: RP_ERROR_OUT_OF_MEMORY, and queries still
+// see the shapes and the mesh where the last commit put them.
+TEST(Memory, ACommitRefusedForMemoryPublishesNoneOfItsRefits) {
+  constexpr size_t kSpheres = 100;
+  constexpr rp_id kMesh = 5000;
+  const std::vector<uint32_t> square = {0, 1, 2, 0, 2, 3};
+  auto spheres_at = [&](float z) {
+    std::vector<rp_sphere> spheres;
+    for (size_t i = 0; i < kSpheres; ++i) spheres.push_back({{float(i) * 3, 0, z}, 1, rp_id(1 + i)});
+    return spheres;
+  };
+  auto move_spheres = [&](rp_scene scene, float z) {
+    const std::vector<rp_sphere> spheres = spheres_at(z);
+    ASSERT_EQ(rp_scene_update_spheres(scene, spheres.data(), spheres.size()), RP_OK) << rp_last_error();
+  };
+  auto move_mesh = [&](rp_scene scene, float z) {
+    const std::vector<float> v = {-1, 10, z, 1, 10, z, 1, 12, z, -1, 12, z};
+    ASSERT_EQ(rp_scene_update_mesh_vertices(scene, kMesh, v.data(), 4, 0), RP_OK) << rp_last_error();
+  };
+  auto usage = [](rp_context context) {
+    size_t bytes = 0;
+    EXPECT_EQ(rp_context_memory_usage(context, &bytes), RP_OK);
+    return bytes;
+  };
+  // Both moved (refitted in place from their second move on), then moved again with 4,000 new
+  // instances; returns the usage before and after that last commit, and its result.
+  struct Outcome {
+    size_t before_commit, after_commit;
+    rp_result result;
+    float sphere_distance, mesh_distance;
+  };
+  auto run = [&](size_t limit) {
+    rp_context_desc desc = {};
+    desc.thread_count = 1;
+    desc.memory_limit = limit;
+    rp_context context = nullptr;
+    EXPECT_EQ(rp_context_create(&desc, &context), RP_OK);
+    Outcome outcome = {};
+    {
+      Scene scene(context);
+      Prototype prototype(context);
+      const std::vector<rp_sphere> start = spheres_at(-10);
+      EXPECT_EQ(rp_scene_add_spheres(scene, start.data(), start.size()), RP_OK);
+      const std::vector<float> v = {-1, 10, -10, 1, 10, -10, 1, 12, -10, -1, 12, -10};
+      const rp_mesh mesh = {v.data(), 4, 0, square.data(), 2, kMesh};
+      EXPECT_EQ(rp_scene_add_mesh(scene, &mesh), RP_OK);
+      EXPECT_EQ(rp_scene_commit(scene), RP_OK) << rp_last_error();
+      for (float z : {-20.0f, -10.0f}) {
+        move_spheres(scene, z);
+        move_mesh(scene, z);
+        EXPECT_EQ(rp_scene_commit(scene), RP_OK) << rp_last_error();
+      }
+      rp_scene_info info = {};
+      EXPECT_EQ(rp_scene_stats(scene, &info, sizeof info), RP_OK);
+      EXPECT_TRUE(info.last_commit_refitted) << "the second move is refitted in place";
+      const rp_sphere small = {{0, 0, 0}, 0.1f, 0};
+      EXPECT_EQ(rp_prototype_add_spheres(prototype, &small, 1), RP_OK);
+      EXPECT_EQ(rp_prototype_commit(prototype), RP_OK);
+      move_spheres(scene, -30);
+      move_mesh(scene, -30);
+      for (int i = 0; i < 4000; ++i) {
+        const float at[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, float(i % 100), 100.0f + float(i / 100), -50, 1};
+        EXPECT_EQ(rp_scene_add_instance(scene, prototype, at, rp_id(100000 + i)), RP_OK) << rp_last_error();
+      }
+      outcome.before_commit = usage(context);
+      outcome.result = rp_scene_commit(scene);
+      outcome.after_commit = usage(context);
+      outcome.sphere_distance = intersect_one(scene, {0, 0, 0}, {0, 0, -1}).distance;
+      outcome.mesh_distance = intersect_one(scene, {0, 11, 0}, {0, 0, -1}).distance;
+    }
+    rp_context_destroy(context);
+    return outcome;
+  };
+  const Outcome free = run(0);
+  ASSERT_EQ(free.result, RP_OK);
+  EXPECT_FLOAT_EQ(free.sphere_distance, 29.0f);
+  EXPECT_NEAR(free.mesh_distance, 30.0f, 1e-4f);
+  ASSERT_GT(free.after_commit, free.before_commit + 100000) << "the top level of 4,000 instances";
+  const Outcome limited = run(free.before_commit + (free.after_commit - free.before_commit) / 2);
+  EXPECT_EQ(limited.result, RP_ERROR_OUT_OF_MEMORY) << rp_last_error();
+  EXPECT_FLOAT_EQ(limited.sphere_distance, 9.0f) << "the refused commit's sphere refit was published";
+  EXPECT_NEAR(limited.mesh_distance, 10.0f, 1e-5f) << "the refused commit's mesh refit was published";
+}
