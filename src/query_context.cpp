@@ -11,9 +11,32 @@ bool before(const RawHit& a, const RawHit& b) {
   return a.primitive < b.primitive;
 }
 
-// Embree's context filter, run for every candidate triangle hit of a query that filters or
-// collects. The ray and the normal are in the hit object's space, where the winding is the
-// mesh's own: so a mirrored instance's front faces stay the ones its transform shows.
+// Of two triangle hits at exactly the same distance, whether the candidate (instance, geometry,
+// primitive) wins over the hit kept so far, in the collector's order: Embree keeps whichever it
+// meets last, which depends on the traversal. The ray's time, unused (nothing moves in time),
+// holds the distance of the last triangle hit kept; args->ray is a ray and hit (RTCRayHitN).
+bool wins_tie(const QueryContext& q, const RTCFilterFunctionNArguments* args, unsigned i, unsigned instance,
+              unsigned geometry, unsigned primitive) {
+  const unsigned n = args->N;
+  RTCRayN* ray = args->ray;
+  const float t = RTCRayN_tfar(ray, n, i);
+  RTCHitN* kept = RTCRayHitN_HitN(reinterpret_cast<RTCRayHitN*>(ray), n);
+  const unsigned kept_geometry = RTCHitN_geomID(kept, n, i);
+  if (kept_geometry != RTC_INVALID_GEOMETRY_ID && t == RTCRayN_time(ray, n, i)) {
+    const unsigned kept_instance = RTCHitN_instID(kept, n, i, 0), kept_primitive = RTCHitN_primID(kept, n, i);
+    const rp_id id = q.snapshot->object_id(instance, geometry, primitive),
+                kept_id = q.snapshot->object_id(kept_instance, kept_geometry, kept_primitive);
+    if (id != kept_id) return id < kept_id;
+    if (geometry != kept_geometry) return geometry < kept_geometry;
+    if (primitive != kept_primitive) return primitive < kept_primitive;
+  }
+  RTCRayN_time(ray, n, i) = t;
+  return true;
+}
+
+// Embree's context filter, run for every candidate triangle hit. The ray and the normal are in
+// the hit object's space, where the winding is the mesh's own: so a mirrored instance's front
+// faces stay the ones its transform shows.
 void triangle_filter(const RTCFilterFunctionNArguments* args) {
   const QueryContext& q = query_context(args->context);
   const unsigned n = args->N;
@@ -41,7 +64,9 @@ void triangle_filter(const RTCFilterFunctionNArguments* args) {
                                 primitive,
                                 q.snapshot->object_id(instance, geometry, primitive)});
       args->valid[i] = 0;
+      continue;
     }
+    if (!wins_tie(q, args, i, instance, geometry, primitive)) args->valid[i] = 0;
   }
 }
 
@@ -86,7 +111,7 @@ void init_query_context(QueryContext& context, const Snapshot& snapshot, const Q
   context.snapshot = &snapshot;
   context.filter = options.filters() ? &options : nullptr;
   context.collector = collector;
-  if (context.filter || collector) context.embree.filter = triangle_filter;
+  context.embree.filter = triangle_filter;
 }
 
 }  // namespace rp

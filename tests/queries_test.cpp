@@ -589,3 +589,57 @@ TEST(MasksAndIgnoreLists, AgreeWithTheReferenceOverWhatTheyLeave) {
   EXPECT_EQ(tally.failed, 0u);
   EXPECT_GT(tally.hits, 3000u);
 }
+
+// Coincident triangles: at exactly the same distance, every query reports the same hit. Within
+// one object the smaller primitive wins; between objects the smaller id (then part, then
+// primitive), as rp_pick_all orders them. One ray, a sorted batch of packets, masked and
+// click-through, on the world geometry and under an instance.
+TEST(Queries, TiesAtExactlyTheSameDistanceGoToTheSmallerIdThenPrimitive) {
+  Context context;
+  Scene scene(context);
+  Prototype prototype(context);
+  std::vector<float> v;
+  std::vector<uint32_t> t;
+  for (uint32_t i = 0; i < 5; ++i) {  // five copies of one triangle around the z axis, at z = -5
+    v.insert(v.end(), {-1, -1, -5, 1, -1, -5, 0, 1, -5});
+    t.insert(t.end(), {3 * i, 3 * i + 1, 3 * i + 2});
+  }
+  for (rp_id id : {9, 4}) {  // two objects, the larger id added first
+    const rp_mesh mesh = {v.data(), 15, 0, t.data(), 5, id};
+    ASSERT_EQ(rp_scene_add_mesh(scene, &mesh), RP_OK);
+  }
+  const rp_mesh part = {v.data(), 15, 0, t.data(), 5, 70};
+  ASSERT_EQ(rp_prototype_add_mesh(prototype, &part), RP_OK);
+  ASSERT_EQ(rp_prototype_commit(prototype), RP_OK);
+  const float beside[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 10, 0, 0, 1};
+  ASSERT_EQ(rp_scene_add_instance(scene, prototype, beside, 30), RP_OK);
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  rp_query masked = {};
+  masked.mask = 0xFFFFFFFFu;  // a filtering query traces with the context filter
+  for (const rp_query* query : {static_cast<const rp_query*>(nullptr), static_cast<const rp_query*>(&masked)})
+    for (float x : {0.0f, 10.0f}) {
+      SCOPED_TRACE(std::string(x == 0 ? "world" : "instance") + (query ? ", masked" : ""));
+      const rp_id want = x == 0 ? 4 : 30;
+      const rp_ray ray = {{x, 0, 0}, {0, 0, -1}, 0, INFINITY};
+      std::vector<rp_ray> rays(5000, ray);
+      for (size_t i = 0; i < rays.size(); ++i) rays[i].origin[1] = -0.5f + float(i % 100) * 0.01f;
+      std::vector<rp_hit> hits(rays.size());
+      for (size_t n : {size_t(1), rays.size()}) {  // one ray on the calling thread, and sorted packets
+        ASSERT_EQ(rp_intersect(scene, rays.data(), n, hits.data(), query), RP_OK);
+        for (size_t i = 0; i < n; ++i) {
+          ASSERT_EQ(hits[i].id, want) << "ray " << i;
+          ASSERT_EQ(hits[i].primitive, 0u) << "ray " << i;
+        }
+      }
+      std::vector<rp_hit> all(4);
+      ASSERT_EQ(rp_intersect_all(scene, &ray, 1, 4, all.data(), query), RP_OK);
+      EXPECT_EQ(all[0].id, want);
+      EXPECT_EQ(all[0].primitive, 0u);
+      if (x == 0) {
+        EXPECT_EQ(all[1].id, 9u);
+        EXPECT_EQ(all[1].primitive, 0u);
+      }
+      ASSERT_EQ(rp_intersect(scene, &ray, 1, hits.data(), query), RP_OK);
+      EXPECT_TRUE(same_hit_bits(all[0], hits[0])) << "rp_intersect_all's first entry is rp_intersect's hit";
+    }
+}

@@ -405,7 +405,9 @@ RP_API rp_result rp_camera_eye_distance(const rp_camera* camera, const rp_hit* h
    context's threads; many rp_pick/rp_intersect calls may run concurrently on one committed scene.
    count 0 is RP_OK (xy and hits may then be NULL); there is no cap on count. The same batch on the
    same committed scene gives bit-identical hits on every run, whatever the thread count or timing.
-   xy and hits must not overlap. */
+   Ties: of triangles hit at exactly the same distance (coincident faces), the one on the smaller
+   id wins, then the one of the object's meshes added first, then the smaller primitive index:
+   rp_pick_all's order, so its first entry is this hit. xy and hits must not overlap. */
 RP_API rp_result rp_pick(rp_scene scene, const rp_camera* camera, const float* xy, size_t count, rp_hit* hits,
                          const rp_query* query /* NULL = defaults */);
 
@@ -428,7 +430,7 @@ RP_API rp_result rp_pick_ids(rp_scene scene, const rp_camera* camera, const floa
    hits[i * max_hits + j]. One entry per object id, at its nearest hit on that ray (two faces of one
    mesh, or two parts of one instance, are one entry; a sphere or box is met where the ray enters
    it, or where it leaves when the ray starts inside). Objects at the same distance are ordered by
-   id. Unused slots are misses (flagged RP_HIT_INVALID_INPUT for an invalid click). The hits are
+   id; an object's entry is its nearest triangle by rp_pick's tie rule. Unused slots are misses (flagged RP_HIT_INVALID_INPUT for an invalid click). The hits are
    those rp_pick would report for each object alone; determinism as rp_pick. Errors: as rp_pick,
    and max_hits 0, or count * max_hits overflowing: RP_ERROR_INVALID_ARGUMENT. */
 RP_API rp_result rp_pick_all(rp_scene scene, const rp_camera* camera, const float* xy, size_t count,
