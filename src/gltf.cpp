@@ -162,7 +162,7 @@ rp_gltf_info add_gltf(Scene& scene, const GltfSource& source, const GltfPlacemen
       info.triangle_count += built.triangles;
       info.skipped_primitives += built.skipped_primitives;
     }
-    if (!(std::fabs(glm::determinant(glm::dmat3(world))) > 0))
+    if (!invertible(glm::dmat3(world)))
       file.fail(RP_ERROR_PARSE, "node " + std::to_string(node.node) + " has a singular world transform");
     instances.push_back(NewInstance{built.blas, world, id});
   }

@@ -9,6 +9,7 @@
 #include <glm/matrix.hpp>
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace rp {
@@ -28,13 +29,20 @@ glm::dmat4 affine_transform(const float* m, const char* name) {
   }
   const glm::dmat4 transform = glm::dmat4(glm::make_mat4(m));
   const glm::dmat3 linear(transform);
-  // Relative to the size of the matrix, so that a uniformly tiny scale is still invertible.
-  double scale = 0.0;
-  for (int c = 0; c < 3; ++c) scale = std::fmax(scale, glm::length(linear[c]));
-  const double determinant = glm::determinant(linear);
-  if (!(std::fabs(determinant) > 1e-12 * scale * scale * scale))
-    fail(RP_ERROR_INVALID_ARGUMENT, std::string(name) + " is not invertible (determinant " + show(determinant) + ")");
+  if (!invertible(linear))
+    fail(RP_ERROR_INVALID_ARGUMENT, std::string(name) + " is not invertible (determinant " +
+                                        show(glm::determinant(linear)) + ")");
   return transform;
+}
+
+bool invertible(const glm::dmat3& linear) {
+  const double lengths = glm::length(linear[0]) * glm::length(linear[1]) * glm::length(linear[2]);
+  if (!(std::fabs(glm::determinant(linear)) > 1e-12 * lengths)) return false;  // NaN too
+  const glm::dmat3 inverse = glm::inverse(linear);
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r)
+      if (!(std::fabs(inverse[c][r]) <= double(std::numeric_limits<float>::max()))) return false;
+  return true;
 }
 
 void normal_matrix(const glm::dmat4& transform, float out[9]) {

@@ -11,6 +11,12 @@ namespace rp {
 // rp::Error (RP_ERROR_INVALID_ARGUMENT) naming `name` otherwise.
 glm::dmat4 affine_transform(const float* m, const char* name);
 
+// Whether a transform's linear part can be inverted and traced: its columns are far from linearly
+// dependent whatever their lengths (|det| against the product of the column lengths, so that a
+// stretch of 1e-6 by 1e6 is as invertible as a rotation), and its inverse, which takes rays into
+// the local space and normals out, fits in floats.
+bool invertible(const glm::dmat3& linear);
+
 // The matrix that takes local normals to world normals (the inverse transpose of the linear
 // part), column-major 3x3.
 void normal_matrix(const glm::dmat4& transform, float out[9]);

@@ -250,3 +250,17 @@ TEST(GltfPrefabs, ALoadWhoseParentIdIsTakenAddsNothing) {
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   EXPECT_FLOAT_EQ(depth_at(scene, 0, 0), 49.0f) << "only the sphere";
 }
+
+// A glTF root stretched by (1e-6, 1e6, 1), determinant 1, places the file: its body mesh is a
+// strip 1e-6 wide and 1e6 tall, 10 along the view axis.
+TEST(Prefab, AStretchedRootTransformIsInvertible) {
+  rptest::Context context;
+  rptest::Scene scene(context);
+  const float root[16] = {1e-6f, 0, 0, 0, 0, 1e6f, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  ASSERT_EQ(load(scene, prefab(), desc_of(100, 0, root)), RP_OK) << rp_last_error();
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  const rp_hit body = rptest::intersect_one(scene, {-2e-6f, 4e5f, 0}, {0, 0, -1});
+  EXPECT_EQ(body.id, 101u);
+  EXPECT_NEAR(body.distance, 10.0f, 1e-5f);
+  EXPECT_EQ(rptest::intersect_one(scene, {-2e-6f, 6e5f, 0}, {0, 0, -1}).id, RP_INVALID_ID);
+}

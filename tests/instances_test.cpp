@@ -650,3 +650,46 @@ TEST(Changes, PicksDuringMovingCommitsSeeOneWholeState) {
   EXPECT_GE(stats.now().refits, 3u);
   EXPECT_TRUE(answers(live) == states.back());
 }
+
+// Stretched but invertible placements are placements: the test is scale-aware (the determinant
+// against the product of the columns' lengths), so (0.01, 0.01, 1e4), whose determinant is 1, is
+// traced as its ellipsoid; columns that are nearly parallel, or an inverse no float holds, are not.
+TEST(Instances, StretchedInvertibleTransformsAreAcceptedAndTraced) {
+  Context context;
+  Scene scene(context);
+  Prototype prototype(context);
+  const rp_sphere unit = {{0, 0, 0}, 1, 0};
+  ASSERT_EQ(rp_prototype_add_spheres(prototype, &unit, 1), RP_OK);
+  ASSERT_EQ(rp_prototype_commit(prototype), RP_OK);
+  const float needle[16] = {0.01f, 0, 0, 0, 0, 0.01f, 0, 0, 0, 0, 1e4f, 0, 0, 0, -5e4f, 1};
+  const float plank[16] = {1e-4f, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1e4f, 0, 100, 0, -5e4f, 1};
+  const float sliver[16] = {1e-6f, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 200, -10, 1};
+  ASSERT_EQ(rp_scene_add_instance(scene, prototype, needle, 1), RP_OK) << rp_last_error();
+  ASSERT_EQ(rp_scene_add_instance(scene, prototype, plank, 2), RP_OK) << rp_last_error();
+  ASSERT_EQ(rp_scene_add_instance(scene, prototype, sliver, 3), RP_OK) << rp_last_error();
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  const rp_hit tip = intersect_one(scene, {0, 0, 0}, {0, 0, -1});
+  EXPECT_EQ(tip.id, 1u);
+  EXPECT_NEAR(tip.distance, 4e4f, 0.01f);
+  EXPECT_NEAR(tip.normal[2], 1.0f, 1e-6f);
+  const rp_hit side = intersect_one(scene, {1, 0, -5e4f}, {-1, 0, 0});
+  EXPECT_EQ(side.id, 1u);
+  EXPECT_NEAR(side.distance, 0.99f, 1e-5f);
+  EXPECT_NEAR(side.normal[0], 1.0f, 1e-6f);
+  const rp_hit board = intersect_one(scene, {101, 0, -5e4f}, {-1, 0, 0});
+  EXPECT_EQ(board.id, 2u);
+  EXPECT_NEAR(board.distance, 1.0f - 1e-4f, 1e-6f);
+  const rp_hit thin = intersect_one(scene, {0, 200, 0}, {0, 0, -1});
+  EXPECT_EQ(thin.id, 3u);
+  EXPECT_NEAR(thin.distance, 9.0f, 1e-5f);
+
+  const float parallel[16] = {1, 0, 0, 0, 1, 1e-13f, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  const float tiny[16] = {1e-39f, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  for (const float* bad : {parallel, tiny}) {
+    EXPECT_EQ(rp_scene_add_instance(scene, prototype, bad, 9), RP_ERROR_INVALID_ARGUMENT);
+    EXPECT_NE(std::string(rp_last_error()).find("transform is not invertible"), std::string::npos) << rp_last_error();
+    EXPECT_EQ(rp_scene_contains(scene, 9), 0);
+  }
+  EXPECT_EQ(rp_scene_set_transform(scene, 1, parallel), RP_ERROR_INVALID_ARGUMENT);
+  ASSERT_EQ(rp_scene_set_transform(scene, 1, plank), RP_OK) << rp_last_error();
+}
