@@ -15,6 +15,10 @@ namespace rp {
 
 namespace {
 
+// How far a rectangle may reach beyond the viewport, in viewport widths and heights: within it,
+// the frustum's corner rays stay finite and well conditioned in double.
+constexpr double kMaxViewportsBeyond = 1048576.0;
+
 // Pixel centres a VISIBLE rectangle may span, and how many are picked at a time.
 constexpr double kMaxVisiblePixels = 67108864.0;
 constexpr size_t kVisibleChunk = size_t(1) << 20;
@@ -202,12 +206,22 @@ std::vector<rp_id> select_rect(const Scene& scene, const Camera& camera, const f
   const double x0 = std::min(rect[0], rect[2]), x1 = std::max(rect[0], rect[2]);
   const double y0 = std::min(rect[1], rect[3]), y1 = std::max(rect[1], rect[3]);
   if (!(x1 > x0) || !(y1 > y0)) return {};
+  const float* viewport = camera.viewport();
+  const double reach_x = kMaxViewportsBeyond * viewport[2], reach_y = kMaxViewportsBeyond * viewport[3];
+  if (x0 < viewport[0] - reach_x || x1 > double(viewport[0]) + viewport[2] + reach_x || y0 < viewport[1] - reach_y ||
+      y1 > double(viewport[1]) + viewport[3] + reach_y)
+    fail(RP_ERROR_INVALID_ARGUMENT, "rect {" + show(rect[0]) + ", " + show(rect[1]) + ", " + show(rect[2]) + ", " +
+                                        show(rect[3]) + "} reaches more than 1048576 viewport widths or heights "
+                                        "beyond the viewport");
   if (mode == RP_SELECT_VISIBLE) return select_visible(scene, camera, x0, y0, x1, y1, options);
   const QueryState state = scene.begin_query();
   const Snapshot* snapshot = state.snapshot.get();
   if (!snapshot || !snapshot->top) return {};
   glm::dvec3 corners[8];
-  if (!rect_frustum(camera, *snapshot, x0, y0, x1, y1, corners)) return {};
+  if (!rect_frustum(camera, *snapshot, x0, y0, x1, y1, corners))
+    fail(RP_ERROR_INVALID_ARGUMENT, "rect {" + show(rect[0]) + ", " + show(rect[1]) + ", " + show(rect[2]) + ", " +
+                                        show(rect[3]) + "}: a corner's ray leaves the range raypick traces in");
+
   const Polytope frustum(corners);
   std::vector<rp_id> out;
   const Selector selector{*snapshot, options, mode == RP_SELECT_ENCLOSED, out};

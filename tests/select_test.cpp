@@ -447,3 +447,36 @@ TEST(SelectRect, EachModeAgreesWithTheClipSpaceReference) {
   EXPECT_GT(selected[0], 100u);
   EXPECT_GT(selected[1], 20u);
 }
+
+// A rectangle far larger than the viewport: up to 1,048,576 viewports beyond it, it selects what
+// it covers, as a rectangle just round the viewport does; farther, or with a corner ray out of
+// range, it is refused, never answered with nothing.
+TEST(SelectRect, HugeRectanglesSelectWhatTheyCoverOrAreRefused) {
+  Context context;
+  Scene scene(context);
+  const rp_sphere spheres[] = {{{0, 0, -10}, 1, 1}, {{3, 0, -10}, 1, 2}};
+  ASSERT_EQ(rp_scene_add_spheres(scene, spheres, 2), RP_OK);
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  const rp_camera perspective = look_at_camera({0, 0, 0}, {0, 0, -1}, 64, 64);
+  const rp_camera orthographic = make_camera(glm::lookAt(glm::vec3(0), glm::vec3(0, 0, -1), glm::vec3(0, 1, 0)),
+                                             glm::ortho(-8.0f, 8.0f, -8.0f, 8.0f, 0.1f, 100.0f), 64, 64);
+  const std::vector<rp_id> both = {1, 2};
+  for (const rp_camera* camera : {&perspective, &orthographic}) {
+    SCOPED_TRACE(camera == &perspective ? "perspective" : "orthographic");
+    for (float reach : {100.0f, 64.0f * 1e5f, 64.0f * 1048576.0f}) {
+      const float rect[4] = {-reach, -reach, 64 + reach, 64 + reach};
+      for (rp_select_mode mode : {RP_SELECT_TOUCHING, RP_SELECT_ENCLOSED})
+        EXPECT_EQ(select(scene, *camera, rect, mode), both) << "reach " << reach << ", mode " << mode;
+    }
+    for (float reach : {64.0f * 1048577.0f, 1e20f, 3e38f}) {
+      const float rect[4] = {-reach, -reach, 64 + reach, 64 + reach};
+      size_t count = 99;
+      EXPECT_EQ(rp_select_rect(scene, camera, rect, RP_SELECT_TOUCHING, nullptr, nullptr, 0, &count),
+                RP_ERROR_INVALID_ARGUMENT)
+          << "reach " << reach;
+      EXPECT_NE(std::string(rp_last_error()).find("viewport widths or heights beyond the viewport"), std::string::npos)
+          << rp_last_error();
+      EXPECT_EQ(count, 99u);
+    }
+  }
+}

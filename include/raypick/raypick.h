@@ -456,8 +456,10 @@ RP_API rp_result rp_intersect_all(rp_scene scene, const rp_ray* rays, size_t cou
    selects nothing. *count is always the total found; at most capacity ids are written, in
    ascending order; ids may be NULL when capacity is 0 (ask for the count, then for the ids).
    Errors: NULL scene, camera, rect or count, a non-finite rect value, ids NULL with capacity > 0,
-   an unknown mode, an invalid camera or query, or a VISIBLE rectangle spanning more than
-   67,108,864 pixel centres: RP_ERROR_INVALID_ARGUMENT; nothing is written then. */
+   an unknown mode, an invalid camera or query, a rectangle reaching more than 1,048,576 viewport
+   widths or heights beyond the viewport's edges, or one whose corner rays leave the range raypick
+   traces in (see rp_camera_ray), or a VISIBLE rectangle spanning more than 67,108,864 pixel
+   centres: RP_ERROR_INVALID_ARGUMENT; nothing is written then. */
 typedef enum rp_select_mode { RP_SELECT_TOUCHING = 0, RP_SELECT_ENCLOSED = 1, RP_SELECT_VISIBLE = 2 } rp_select_mode;
 RP_API rp_result rp_select_rect(rp_scene scene, const rp_camera* camera, const float rect[4], rp_select_mode mode,
                                 const rp_query* query /* NULL = defaults */, rp_id* ids, size_t capacity,
