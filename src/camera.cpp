@@ -139,6 +139,7 @@ Camera::Camera(const rp_camera& camera) {
     maps_.at_mid[k] = fixed + mid_depth * clip_to_world[2][k];
     maps_.at_far[k] = fixed + far_depth * clip_to_world[2][k];
   }
+  require_precise_rays(clip_to_world, near_depth, mid_depth, scale_x, offset_x, scale_y, offset_y);
 }
 
 namespace {
@@ -186,6 +187,33 @@ double Camera::distance_from_eye(const double point[3]) const {
   const double d[3] = {point[0] - info_.eye[0], point[1] - info_.eye[1], point[2] - info_.eye[2]};
   if (info_.orthographic) return d[0] * info_.forward[0] + d[1] * info_.forward[1] + d[2] * info_.forward[2];
   return std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+}
+
+// The pixel maps fold the viewport into clip_to_world: where a projection scales x or y by almost
+// nothing (1e-18), its inverse's huge terms cancel in them and swamp the view's, and rays come out
+// turned or moved. Each ray of the viewport's centre and corners must match the one found through
+// normalised device coordinates first.
+void Camera::require_precise_rays(const glm::dmat4& clip_to_world, double near_depth, double mid_depth, double scale_x,
+                                  double offset_x, double scale_y, double offset_y) const {
+  const double xs[5] = {0.5, 0, 1, 0, 1}, ys[5] = {0.5, 0, 0, 1, 1};
+  for (int k = 0; k < 5; ++k) {
+    const double x = viewport_[0] + xs[k] * viewport_[2], y = viewport_[1] + ys[k] * viewport_[3];
+    const double ndc_x = scale_x * x + offset_x, ndc_y = scale_y * y + offset_y;
+    const glm::dvec4 near = clip_to_world * glm::dvec4(ndc_x, ndc_y, near_depth, 1.0);
+    const glm::dvec4 mid = clip_to_world * glm::dvec4(ndc_x, ndc_y, mid_depth, 1.0);
+    const glm::dvec3 origin = glm::dvec3(near) / near.w, toward = glm::dvec3(mid) / mid.w - origin;
+    const PixelRay got = unproject(maps_, x, y);
+    // The direction to 1e-6 radians, the origin to 1e-6 of its size and of the ray's length to mid,
+    // beyond what doubles hold of a ray that far out (a camera 1e15 from the origin keeps its rays).
+    const double turned = glm::length(glm::dvec3(got.dx, got.dy, got.dz) - glm::normalize(toward));
+    const double moved = glm::length(glm::dvec3(got.ox, got.oy, got.oz) - origin) /
+                         (glm::length(origin) + glm::length(toward));
+    const double error = std::fmax(turned, moved);
+    if (!(error <= 1e-6 + 1e-15 * glm::length(origin) / glm::length(toward)))
+      fail(RP_ERROR_INVALID_ARGUMENT, "camera.projection cannot be unprojected precisely: the ray through pixel (" +
+                                          show(x) + ", " + show(y) + ") is off by " + show(error) +
+                                          " of its size (a projection scaling x or y by almost nothing?)");
+  }
 }
 
 bool Camera::ray(float x, float y, Ray& out) const {

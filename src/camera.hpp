@@ -6,6 +6,8 @@
 
 #include <raypick/raypick.h>
 
+#include <glm/mat4x4.hpp>
+
 namespace rp {
 
 class Camera {
@@ -49,6 +51,11 @@ class Camera {
   };
 
  private:
+  // Throws unless the maps give the viewport's centre and corners the rays that unprojecting
+  // their normalised device coordinates gives.
+  void require_precise_rays(const glm::dmat4& clip_to_world, double near_depth, double mid_depth, double scale_x,
+                            double offset_x, double scale_y, double offset_y) const;
+
   float viewport_[4];
   Maps maps_;
   Info info_;

@@ -174,3 +174,32 @@ TEST(CameraChecks, EyeDistanceIsTheHitsDistancePlusTheNearPlanes) {
   EXPECT_EQ(rp_camera_eye_distance(&transposed, &hit, &untouched), RP_ERROR_INVALID_ARGUMENT);
   EXPECT_EQ(untouched, 7.0f);
 }
+
+// A projection scaling x and y by 1e-18 or less: the pixel maps' huge terms cancelled and turned
+// the centre ray 45 degrees off the view axis, while rp_camera_get_info reported the axis. Such a
+// projection is refused by every camera call; one scaling by 1e-6 (a 179.9998-degree view) still
+// gives the centre ray along the axis.
+TEST(CameraChecks, AProjectionTooWideToUnprojectPreciselyIsRefused) {
+  const glm::mat4 view = glm::lookAt(kEye, kTarget, glm::vec3(0, 1, 0));
+  for (float scale : {1e-18f, 1e-20f, 1e-30f}) {
+    glm::mat4 projection = glm::perspective(glm::radians(60.0f), 1.0f, 0.1f, 100.0f);
+    projection[0][0] = projection[1][1] = scale;
+    const rp_camera camera = rptest::make_camera(view, projection, 64, 64);
+    rp_ray ray = {{7, 7, 7}, {7, 7, 7}, 7, 7};
+    EXPECT_EQ(rp_camera_ray(&camera, 32, 32, &ray), RP_ERROR_INVALID_ARGUMENT) << scale;
+    EXPECT_THAT(rp_last_error(), HasSubstr("camera.projection cannot be unprojected precisely"));
+    EXPECT_EQ(ray.origin[0], 7.0f) << "untouched";
+    rp_camera_info info;
+    EXPECT_EQ(rp_camera_get_info(&camera, &info), RP_ERROR_INVALID_ARGUMENT);
+  }
+  glm::mat4 wide = glm::perspective(glm::radians(60.0f), 1.0f, 0.1f, 100.0f);
+  wide[0][0] = wide[1][1] = 1e-6f;
+  const rp_camera camera = rptest::make_camera(view, wide, 64, 64);
+  rp_ray ray;
+  ASSERT_EQ(rp_camera_ray(&camera, 32, 32, &ray), RP_OK) << rp_last_error();
+  EXPECT_NEAR(ray.direction[0], 0.0f, 1e-6f);
+  EXPECT_NEAR(ray.direction[1], 0.0f, 1e-6f);
+  EXPECT_NEAR(ray.direction[2], -1.0f, 1e-6f);
+  EXPECT_NEAR(ray.origin[0], 1.0f, 1e-5f);
+  EXPECT_NEAR(ray.origin[1], 2.0f, 1e-5f);
+}
