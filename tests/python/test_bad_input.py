@@ -157,3 +157,43 @@ def test_the_context_runs_on_the_threads_and_isa_asked_for():
     with raypick.Context(threads=1, embree_config="isa=sse4.2") as ctx:
         assert ctx.info == {"thread_count": 1, "isa": "sse4.2", "memory_limit": 0}
         assert ctx.memory_usage >= 0
+
+
+@pytest.mark.parametrize(
+    "call, error, words",
+    [
+        # ctypes truncated these silently: mode 2**40 and 1.5 ran as TOUCHING, 2**32 + 1 threads
+        # as one, a memory limit of 2**64 + 64 as 64 bytes.
+        (lambda s, c: s.select_rect(c, (0, 0, 10, 10), 2**40), ValueError, "mode must be SELECT_TOUCHING"),
+        (lambda s, c: s.select_rect(c, (0, 0, 10, 10), 1.5), TypeError, "mode must be an int, got float"),
+        (lambda s, c: s.select_rect(c, (0, 0, 10, 10), -1), ValueError, "mode must be"),
+        (lambda s, c: s.select_rect(c, (0, 0, 10, 10), True), TypeError, "mode must be an int, got bool"),
+        (lambda s, c: raypick.Context(threads=2**32 + 1), ValueError, r"threads must be in 0..1024"),
+        (lambda s, c: raypick.Context(threads=1025), ValueError, r"threads must be in 0..1024"),
+        (lambda s, c: raypick.Context(threads=-1), ValueError, "threads must be"),
+        (lambda s, c: raypick.Context(threads=2.0), TypeError, "threads must be an int, got float"),
+        (lambda s, c: raypick.Context(memory_limit=2**64 + 64), ValueError, r"memory_limit must be in 0..2\*\*64-1"),
+        (lambda s, c: raypick.Context(memory_limit=-1), ValueError, "memory_limit must be"),
+        (lambda s, c: raypick.Context(memory_limit=1e9), TypeError, "memory_limit must be an int, got float"),
+        (lambda s, c: s.pick_all(c, clicks(50, 50), 2**64), ValueError, "max_hits must be at least 1"),
+        (lambda s, c: s.pick_all(c, clicks(50, 50), 2.0), TypeError, "max_hits must be an int"),
+        (lambda s, c: s.pick(c, clicks(50, 50), mask=2**32), ValueError, "mask must fit in 32 bits"),
+        (lambda s, c: s.pick(c, clicks(50, 50), flags=1.0), TypeError, "flags must be an int"),
+        (lambda s, c: s.set_mask(1, 2**40), ValueError, "mask must fit in 32 bits"),
+        (lambda s, c: s.remove(2**64), ValueError, "id must be in 0..2"),
+        (lambda s, c: s.add_gltf("x.gltf", base_id=-5), ValueError, "base_id must be in 0..2"),
+        (lambda s, c: raypick.Camera(c.view, c.projection, c.viewport, flags=2**33), ValueError, "flags must fit"),
+    ],
+)
+def test_integers_out_of_range_or_of_the_wrong_type_are_refused_naming_the_argument(scene, camera, call, error, words):
+    with pytest.raises(error, match=words):
+        call(scene, camera)
+    assert ids_seen(scene, camera) == [1]
+
+
+def test_integers_at_the_edges_of_their_range_are_taken():
+    with raypick.Context(threads=1024, memory_limit=2**64 - 1) as ctx:
+        assert ctx.info["thread_count"] == 1024
+        assert ctx.info["memory_limit"] == 2**64 - 1
+    with raypick.Context(threads=np.uint32(1)) as ctx:
+        assert ctx.info["thread_count"] == 1

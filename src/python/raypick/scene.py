@@ -15,6 +15,7 @@ HIT_INVALID_INPUT = 1
 HIT_NEAR = 2
 PLANE_MISS = 4
 SELECT_TOUCHING, SELECT_ENCLOSED, SELECT_VISIBLE = 0, 1, 2
+MAX_THREAD_COUNT = 1024  # RP_MAX_THREAD_COUNT
 _select_modes = {"touching": SELECT_TOUCHING, "enclosed": SELECT_ENCLOSED, "visible": SELECT_VISIBLE}
 
 GltfInfo = collections.namedtuple(
@@ -59,7 +60,9 @@ class Context(_Handle):
     _destroy = staticmethod(_native.lib.rp_context_destroy)
 
     def __init__(self, threads=0, embree_config=None, memory_limit=0):
-        desc = _native.ContextDesc(int(threads), embree_config.encode() if embree_config else None, int(memory_limit))
+        threads = _integer("threads", threads, 0, MAX_THREAD_COUNT, f"be in 0..{MAX_THREAD_COUNT} (0: all threads)")
+        config = embree_config.encode() if embree_config else None
+        desc = _native.ContextDesc(threads, config, _size("memory_limit", memory_limit))
         handle = ctypes.c_void_p()
         check(_native.lib.rp_context_create(ctypes.byref(desc), ctypes.byref(handle)))
         super().__init__(handle.value)
@@ -303,9 +306,11 @@ class Scene(_Geometry):
             if mode not in _select_modes:
                 raise ValueError(f"mode must be one of {sorted(_select_modes)}, got {mode!r}")
             mode = _select_modes[mode]
+        modes = "be SELECT_TOUCHING, SELECT_ENCLOSED or SELECT_VISIBLE"
+        mode = _integer("mode", mode, SELECT_TOUCHING, SELECT_VISIBLE, modes)
         q, _ignore = _query(0.0, **query)
         count = ctypes.c_size_t()
-        args = (self.handle, ctypes.byref(camera._struct), rect.ctypes.data, int(mode), ctypes.byref(q))
+        args = (self.handle, ctypes.byref(camera._struct), rect.ctypes.data, mode, ctypes.byref(q))
         check(_native.lib.rp_select_rect(*args, None, 0, ctypes.byref(count)))
         while True:
             ids = np.empty(count.value, dtype=np.uint64)
@@ -339,28 +344,30 @@ def _query(max_distance, flags=0, mask=0, pick_radius=0.0, ignore=None, cull_bac
     return q, keep
 
 
-def _id(name, value):
+def _integer(name, value, low, high, what):
+    """value as a Python int, checked before it crosses the C ABI, where ctypes would silently
+    truncate it (2**32 + 1 threads would run one)."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
         raise TypeError(f"{name} must be an int, got {type(value).__name__}")
-    if not 0 <= int(value) <= _native.INVALID_ID:
-        raise ValueError(f"{name} must be in 0..2**64-1, got {value}")
+    if not low <= int(value) <= high:
+        raise ValueError(f"{name} must {what}, got {value}")
     return int(value)
+
+
+def _id(name, value):
+    return _integer(name, value, 0, _native.INVALID_ID, "be in 0..2**64-1")
 
 
 def _uint32(name, value):
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name} must be an int, got {type(value).__name__}")
-    if not 0 <= int(value) <= 0xFFFFFFFF:
-        raise ValueError(f"{name} must fit in 32 bits, got {value}")
-    return int(value)
+    return _integer(name, value, 0, 0xFFFFFFFF, "fit in 32 bits")
+
+
+def _size(name, value):
+    return _integer(name, value, 0, 2**64 - 1, "be in 0..2**64-1")
 
 
 def _count(name, value):
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name} must be an int, got {type(value).__name__}")
-    if int(value) < 1:
-        raise ValueError(f"{name} must be at least 1, got {value}")
-    return int(value)
+    return _integer(name, value, 1, 2**64 - 1, "be at least 1 (and below 2**64)")
 
 
 __all__ = ["Camera", "Context", "Scene", "Prototype", "GltfInfo"]
