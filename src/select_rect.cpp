@@ -205,7 +205,6 @@ std::vector<rp_id> select_rect(const Scene& scene, const Camera& camera, const f
                                const QueryOptions& options) {
   const double x0 = std::min(rect[0], rect[2]), x1 = std::max(rect[0], rect[2]);
   const double y0 = std::min(rect[1], rect[3]), y1 = std::max(rect[1], rect[3]);
-  if (!(x1 > x0) || !(y1 > y0)) return {};
   const float* viewport = camera.viewport();
   const double reach_x = kMaxViewportsBeyond * viewport[2], reach_y = kMaxViewportsBeyond * viewport[3];
   if (x0 < viewport[0] - reach_x || x1 > double(viewport[0]) + viewport[2] + reach_x || y0 < viewport[1] - reach_y ||
@@ -213,6 +212,7 @@ std::vector<rp_id> select_rect(const Scene& scene, const Camera& camera, const f
     fail(RP_ERROR_INVALID_ARGUMENT, "rect {" + show(rect[0]) + ", " + show(rect[1]) + ", " + show(rect[2]) + ", " +
                                         show(rect[3]) + "} reaches more than 1048576 viewport widths or heights "
                                         "beyond the viewport");
+  if (!(x1 > x0) || !(y1 > y0)) return {};
   if (mode == RP_SELECT_VISIBLE) return select_visible(scene, camera, x0, y0, x1, y1, options);
   const QueryState state = scene.begin_query();
   const Snapshot* snapshot = state.snapshot.get();

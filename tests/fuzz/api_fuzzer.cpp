@@ -4,8 +4,14 @@
 // commits, and small picks and intersects. A simple model says which ids exist and are enabled,
 // and what every call must return; every return code must match it, and every hit must name an
 // object that is enabled at the last commit.
+// Inputs of version 2 start with the byte kVersion2 and decode two more calls: rp_scene_set_mask
+// (every hit and selection of a masked query must share a bit with its object's committed mask)
+// and rp_select_rect with decoded rectangles, modes (unknown ones too), masks and capacities,
+// whose VISIBLE answer must be rp_pick_ids' ids at the rectangle's pixel centres. Inputs that do
+// not start with it decode as before, so the saved regressions replay as they were found.
 #include <raypick/raypick.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -42,6 +48,7 @@ class Bytes {
   size_t size_, at_ = 0;
 };
 
+constexpr uint8_t kVersion2 = 0xB2;
 constexpr float kInf = std::numeric_limits<float>::infinity();
 const float kNaN = std::numeric_limits<float>::quiet_NaN();
 // Coordinates: ordinary, large, a denormal, and invalid ones (non-finite, beyond 1.844e18).
@@ -60,6 +67,9 @@ rp_id pick_id(Bytes& in) {
 
 enum class Kind { sphere, aabb, obb, mesh, instance };
 
+// Layer masks a version-2 input sets and queries with.
+const uint32_t kMasks[] = {0xFFFFFFFFu, 0, 1, 2, 3, 0x80000000u};
+
 struct Object {
   Kind kind;
   bool enabled = true;
@@ -68,11 +78,13 @@ struct Object {
   size_t vertex_count = 0;
   std::vector<uint32_t> indices;
   int transform = -1;
+  uint32_t mask = 0xFFFFFFFFu;
 };
 
 struct Model {
   std::map<rp_id, Object> objects;    // what exists now
   std::set<rp_id> committed_enabled;  // what a pick may hit
+  std::map<rp_id, uint32_t> committed_masks;
   bool committed = false;
 };
 
@@ -116,7 +128,7 @@ bool placement_valid(size_t k, const float lo[3], const float hi[3]) {
 
 class Run {
  public:
-  explicit Run(rp_context context) {
+  Run(rp_context context, int version) : version_(version) {
     if (rp_scene_create(context, &scene_) != RP_OK) mismatch("rp_scene_create failed");
     // Two prototypes: a unit sphere and box, and one never committed.
     rp_prototype_create(context, &prototype_);
@@ -134,7 +146,7 @@ class Run {
   }
 
   void step(Bytes& in) {
-    switch (in.below(16)) {
+    switch (in.below(version_ >= 2 ? 19 : 16)) {
       case 0: add_spheres(in); break;
       case 1: add_aabbs(in); break;
       case 2: add_obbs(in); break;
@@ -150,6 +162,9 @@ class Run {
       case 12: pick(in); break;
       case 14: update_mesh_vertices(in); break;
       case 15: ask(in); break;
+      case 16: set_mask(in); break;
+      case 17:
+      case 18: select(in); break;
       default: intersect(in); break;
     }
   }
@@ -414,14 +429,108 @@ class Run {
            "rp_scene_add_instance");
     if (wanted == RP_OK) added({id}, Kind::instance);
   }
+  void set_mask(Bytes& in) {
+    const rp_id id = pick_id(in);
+    const uint32_t mask = kMasks[in.below(6)];
+    auto it = model_.objects.find(id);
+    expect(rp_scene_set_mask(scene_, id, mask), it != model_.objects.end() ? RP_OK : RP_ERROR_INVALID_OPERATION,
+           "rp_scene_set_mask");
+    if (it != model_.objects.end()) it->second.mask = mask;
+  }
+  // rp_select_rect with decoded arguments on the orthographic camera of pick(), and a masked pick
+  // of the same clicks.
+  void select(Bytes& in) {
+    const rp_camera camera = ortho_camera(float(in.below(200)));
+    float rect[4];
+    for (float& v : rect) v = in.below(4) ? float(in.below(96)) - 16.0f : kCoordinates[in.below(12)];
+    // 3 is unknown, yet within the enum's range: C++ may not load a value outside it (-1, say).
+    const int mode_value = int(in.below(4));
+    const rp_select_mode mode = static_cast<rp_select_mode>(mode_value);
+    rp_query query{};
+    query.mask = kMasks[in.below(6)];
+    const size_t capacity = in.below(4) * 3;
+    const double width = std::fabs(double(rect[2]) - rect[0]), height = std::fabs(double(rect[3]) - rect[1]);
+    // VISIBLE picks every pixel centre: only on rectangles of a few thousand (the refusal of too
+    // many is a bad-input test of its own).
+    if (mode_value == RP_SELECT_VISIBLE && !((width + 1) * (height + 1) <= 65536.0)) return;
+    std::vector<rp_id> ids(capacity + 1, 12345);
+    size_t count = 99;
+    const rp_result result =
+        rp_select_rect(scene_, &camera, rect, mode, &query, capacity ? ids.data() : nullptr, capacity, &count);
+    bool finite = true, reachable = true;
+    for (float v : rect) {
+      finite = finite && std::isfinite(v);
+      reachable = reachable && std::fabs(v - 32.0f) <= 32.0f + 64.0f * 1048576.0f;
+    }
+    const bool known = mode_value >= 0 && mode_value <= 2;
+    if (!known || !finite || !reachable) {
+      expect(result, RP_ERROR_INVALID_ARGUMENT, "rp_select_rect");
+      if (count != 99) mismatch("a refused rp_select_rect wrote its count");
+      return;
+    }
+    expect(result, RP_OK, "rp_select_rect");
+    if (ids[capacity] != 12345) mismatch("rp_select_rect wrote past its capacity");
+    const size_t written = std::min(count, capacity);
+    for (size_t j = 0; j < written; ++j) {
+      if (j && ids[j - 1] >= ids[j]) mismatch("rp_select_rect's ids are not ascending");
+      if (!answerable(ids[j], query.mask))
+        mismatch("rp_select_rect selected id " + std::to_string(ids[j]) + ", disabled or outside the mask");
+    }
+    if (mode_value != RP_SELECT_VISIBLE || width * height > 4096.0) return;
+    // VISIBLE is rp_pick_ids at every pixel centre inside the rectangle, edges included.
+    const double x0 = std::fmin(rect[0], rect[2]), x1 = std::fmax(rect[0], rect[2]);
+    const double y0 = std::fmin(rect[1], rect[3]), y1 = std::fmax(rect[1], rect[3]);
+    std::vector<float> xy;
+    for (double y = std::ceil(y0 - 0.5) + 0.5; y <= y1; ++y)
+      for (double x = std::ceil(x0 - 0.5) + 0.5; x <= x1; ++x) xy.insert(xy.end(), {float(x), float(y)});
+    std::vector<rp_id> seen(xy.size() / 2);
+    if (x1 > x0 && y1 > y0 && !seen.empty())
+      expect(rp_pick_ids(scene_, &camera, xy.data(), seen.size(), seen.data(), &query), RP_OK, "rp_pick_ids");
+    else
+      seen.clear();
+    std::set<rp_id> want(seen.begin(), seen.end());
+    want.erase(RP_INVALID_ID);
+    if (count != want.size()) mismatch("RP_SELECT_VISIBLE found " + std::to_string(count) + " ids, rp_pick_ids " +
+                                       std::to_string(want.size()));
+    if (!std::equal(ids.begin(), ids.begin() + long(written), want.begin()))
+      mismatch("RP_SELECT_VISIBLE's ids are not rp_pick_ids' ids");
+    std::vector<rp_hit> hits(seen.size());
+    if (!hits.empty()) {
+      expect(rp_pick(scene_, &camera, xy.data(), hits.size(), hits.data(), &query), RP_OK, "rp_pick");
+      check_hits(hits, query.mask);
+    }
+  }
+  static bool corner_rays_valid(const rp_camera& camera, const float rect[4]) {
+    rp_ray ray;
+    for (int k = 0; k < 4; ++k)
+      if (rp_camera_ray(&camera, rect[k & 1 ? 2 : 0], rect[k & 2 ? 3 : 1], &ray) != RP_OK) return false;
+    return true;
+  }
+  static rp_camera ortho_camera(float ahead) {
+    rp_camera camera = {};
+    for (int i = 0; i < 16; ++i) camera.view[i] = camera.projection[i] = (i % 5 == 0) ? 1.0f : 0.0f;
+    camera.view[14] = -ahead;        // the world 0 to 200 ahead of the eye
+    camera.projection[10] = -0.01f;  // an orthographic box 2 wide, 200 deep
+    camera.viewport[2] = camera.viewport[3] = 64;
+    return camera;
+  }
   void commit() {
     expect(rp_scene_commit(scene_), RP_OK, "rp_scene_commit");
     model_.committed = true;
     model_.committed_enabled.clear();
+    model_.committed_masks.clear();
     for (const auto& [id, object] : model_.objects)
-      if (object.enabled) model_.committed_enabled.insert(id);
+      if (object.enabled) {
+        model_.committed_enabled.insert(id);
+        model_.committed_masks[id] = object.mask;
+      }
   }
-  void check_hits(const std::vector<rp_hit>& hits) const {
+  // An id a query with this mask may answer: enabled at the last commit, and on a shared layer.
+  bool answerable(rp_id id, uint32_t mask) const {
+    if (!model_.committed_enabled.count(id)) return false;
+    return mask == 0 || (model_.committed_masks.at(id) & mask) != 0;
+  }
+  void check_hits(const std::vector<rp_hit>& hits, uint32_t mask = 0) const {
     for (const rp_hit& hit : hits) {
       if (hit.id == RP_INVALID_ID) {
         if (!(hit.distance == kInf) || (hit.flags & ~RP_HIT_INVALID_INPUT)) mismatch("a miss is not written as one");
@@ -429,6 +538,7 @@ class Run {
       }
       if (!model_.committed_enabled.count(hit.id))
         mismatch("a hit on id " + std::to_string(hit.id) + ", which is not enabled at the last commit");
+      if (!answerable(hit.id, mask)) mismatch("a hit on id " + std::to_string(hit.id) + " outside the query's mask");
       const float fields[] = {hit.distance,  hit.position[0], hit.position[1], hit.position[2], hit.normal[0],
                               hit.normal[1], hit.normal[2],   hit.uv[0],       hit.uv[1]};
       for (float field : fields)
@@ -436,11 +546,7 @@ class Run {
     }
   }
   void pick(Bytes& in) {
-    rp_camera camera = {};
-    for (int i = 0; i < 16; ++i) camera.view[i] = camera.projection[i] = (i % 5 == 0) ? 1.0f : 0.0f;
-    camera.view[14] = -float(in.below(200));  // the world 0 to 200 ahead of the eye
-    camera.projection[10] = -0.01f;           // an orthographic box 2 wide, 200 deep
-    camera.viewport[2] = camera.viewport[3] = 64;
+    rp_camera camera = ortho_camera(float(in.below(200)));
     if (in.below(8) == 0) camera.view[in.below(16)] = kCoordinates[in.below(12)];  // maybe garbage
     const size_t n = in.below(6);
     std::vector<float> xy;
@@ -526,9 +632,16 @@ class Run {
       size_t count = 0;
       const rp_result result = rp_select_rect(scene_, &camera, rect, mode, &query, selected.data(), 8, &count);
       const bool finite = std::isfinite(rect[0]) && std::isfinite(rect[1]) && std::isfinite(rect[2]);
-      if (!finite && result != RP_ERROR_INVALID_ARGUMENT) mismatch("rp_select_rect took a non-finite rectangle");
-      // A VISIBLE rectangle may also span too many pixel centres.
-      if (finite && result != RP_OK && !(result == RP_ERROR_INVALID_ARGUMENT && mode == RP_SELECT_VISIBLE))
+      // Beyond 1048576 viewports (64 px) from the viewport, a rectangle is refused.
+      const bool reachable = std::fabs(rect[0] - 32.0f) <= 32.0f + 64.0f * 1048576.0f &&
+                             std::fabs(rect[1] - 32.0f) <= 32.0f + 64.0f * 1048576.0f &&
+                             std::fabs(rect[2] - 32.0f) <= 32.0f + 64.0f * 1048576.0f;
+      if ((!finite || !reachable) && result != RP_ERROR_INVALID_ARGUMENT)
+        mismatch("rp_select_rect took a non-finite or unreachable rectangle");
+      // A VISIBLE rectangle may also span too many pixel centres, and one whose corner's ray
+      // rp_camera_ray refuses (out of the traced range under a far-out view) is refused too.
+      const bool refusable = mode == RP_SELECT_VISIBLE || !corner_rays_valid(camera, rect);
+      if (finite && reachable && result != RP_OK && !(result == RP_ERROR_INVALID_ARGUMENT && refusable))
         mismatch("rp_select_rect failed where rp_pick did not");
       if (result != RP_OK) continue;
       selected.resize(std::min<size_t>(count, 8));
@@ -578,6 +691,7 @@ class Run {
     check_hits(hits);
   }
 
+  int version_;
   rp_scene scene_ = nullptr;
   rp_prototype prototype_ = nullptr, uncommitted_ = nullptr;
   Model model_;
@@ -597,8 +711,9 @@ rp_context shared_context() {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  Bytes in(data, size);
-  Run run(shared_context());
+  const int version = size && data[0] == kVersion2 ? 2 : 1;
+  Bytes in(version == 2 ? data + 1 : data, version == 2 ? size - 1 : size);
+  Run run(shared_context(), version);
   for (int steps = 0; steps < 64 && !in.done(); ++steps) run.step(in);
   return 0;
 }
