@@ -243,7 +243,7 @@ WrittenPair draco_sphere(const DracoVariant& variant) {
   json position_accessor = {
       {"componentType", 5126}, {"count", points}, {"type", "VEC3"}, {"min", {-1, -1, -1}}, {"max", {1, 1, 1}}};
   json primitive = {{"attributes", {{"POSITION", 0}}}};
-  json accessors = {position_accessor};
+  json accessors = json::array({position_accessor});
   if (variant.indices) {
     primitive["indices"] = 1;
     accessors.push_back({{"componentType", 5125}, {"count", 3 * faces}, {"type", "SCALAR"}});
@@ -266,8 +266,8 @@ WrittenPair draco_sphere(const DracoVariant& variant) {
   std::vector<unsigned char> bin(encoded.data(), encoded.data() + encoded.size());
   document["buffers"] = {{{"byteLength", bin.size()}}};
   document["bufferViews"] = {{{"buffer", 0}, {"byteLength", bin.size()}}};
-  document["extensionsUsed"] = {"KHR_draco_mesh_compression"};
-  if (variant.required) document["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+  document["extensionsUsed"] = json::array({"KHR_draco_mesh_compression"});
+  if (variant.required) document["extensionsRequired"] = json::array({"KHR_draco_mesh_compression"});
   return {pack(document, bin, variant.glb), pack(reference, plain, variant.glb)};
 }
 
