@@ -89,10 +89,14 @@ void Bench::instancing_memory() {
   const double with_one = resident_mib();
   rp_scene many_scene;
   check(rp_scene_create(context_, &many_scene), "creating a scene");
-  add_instances(many_scene, prototype, many);
   Clock::time_point start = Clock::now();
+  add_instances(many_scene, prototype, many);  // one rp_scene_add_instance call each
+  const double add_ms = 1e3 * seconds_since(start);
+  start = Clock::now();
   check(rp_scene_commit(many_scene), "committing");
   const double commit_ms = 1e3 * seconds_since(start);
+  report_.figures.push_back({"adding " + std::to_string(count) + " instances, one call each", add_ms, "ms",
+                             "the commit that builds them", commit_ms});
   const double with_many = resident_mib();
   const std::string label = std::to_string(count) + " instances of a " + std::to_string(triangles) + "-triangle mesh";
   report_.figures.push_back({"memory of " + label, with_many - with_one + (with_one - before), "MiB",

@@ -15,6 +15,19 @@ Scene::Scene(std::shared_ptr<Context> context)
 // An id's entry in the registry (where_): a hash node and its share of the buckets, about.
 constexpr size_t kRegistryBytes = 48;
 
+// Room for `extra` more elements, growing geometrically: reserve(size() + 1) would reallocate and
+// move everything on every add, so adding objects one at a time would take quadratic time.
+template <class Vector>
+void reserve_more(Vector& v, size_t extra) {
+  const size_t needed = v.size() + extra;
+  if (needed > v.capacity()) v.reserve(std::max(needed, 2 * v.capacity()));
+}
+template <class Map>
+void reserve_more_keys(Map& map, size_t extra) {
+  const size_t needed = map.size() + extra;
+  if (double(needed) > double(map.bucket_count()) * map.max_load_factor()) map.reserve(std::max(needed, 2 * map.size()));
+}
+
 size_t Scene::shape_bytes() const {
   const size_t shapes = spheres_.enabled.size() + aabbs_.enabled.size() + obbs_.enabled.size();
   return bytes_of(spheres_.set) + bytes_of(aabbs_.set) + bytes_of(obbs_.set) + shapes * (1 + kRegistryBytes);
@@ -38,7 +51,7 @@ void Scene::check_new_ids(size_t count, const IdOf& id_of, const Where& where) c
 
 template <class IdOf>
 void Scene::insert_locations(size_t count, const IdOf& id_of, Kind kind, size_t first) {
-  where_.reserve(where_.size() + count);
+  reserve_more_keys(where_, count);
   size_t inserted = 0;
   try {
     for (; inserted < count; ++inserted) where_.emplace(id_of(inserted), Location{kind, first + inserted});
@@ -57,10 +70,10 @@ void Scene::append(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, con
   shapes_charge_.set(charged + count * (sizeof(Prim) + sizeof(rp_id) + sizeof(uint32_t) + 1 + kRegistryBytes), name);
   try {
     // Reserve first so that nothing can fail once the ids are taken.
-    shapes.set.prims.reserve(shapes.set.prims.size() + count);
-    shapes.set.ids.reserve(shapes.set.ids.size() + count);
-    shapes.set.masks.reserve(shapes.set.masks.size() + count);
-    shapes.enabled.reserve(shapes.enabled.size() + count);
+    reserve_more(shapes.set.prims, count);
+    reserve_more(shapes.set.ids, count);
+    reserve_more(shapes.set.masks, count);
+    reserve_more(shapes.enabled, count);
     insert_locations(
         count, [&](size_t i) { return items[i].id; }, kind, shapes.set.prims.size());
   } catch (...) {
@@ -99,7 +112,7 @@ void Scene::add_mesh(const rp_mesh& mesh) {
   std::lock_guard<std::mutex> lock(edit_mutex_);
   check_new_ids(
       1, [&](size_t) { return mesh.id; }, [](size_t) { return std::string("mesh.id"); });
-  meshes_.reserve(meshes_.size() + 1);
+  reserve_more(meshes_, 1);
   where_.emplace(mesh.id, Location{Kind::mesh, meshes_.size()});
   MeshItem item{std::move(data), mesh.id, true, kAllLayers, false, glm::dmat4(1.0), nullptr};
   meshes_.push_back(std::move(item));
@@ -120,7 +133,7 @@ void Scene::add_instances(const std::vector<NewInstance>& instances, const char*
   for (const NewInstance& instance : instances)
     require_blas_placed_in_range(*instance.blas, instance.transform,
                                  std::string(what) + " id " + show_id(instance.id) + " under its transform");
-  instances_.reserve(instances_.size() + count);
+  reserve_more(instances_, count);
   insert_locations(
       count, [&](size_t i) { return instances[i].id; }, Kind::instance, instances_.size());
   for (const NewInstance& instance : instances)
@@ -138,14 +151,14 @@ void Scene::add_nodes(const std::vector<NewInstance>& instances, const std::vect
     require_blas_placed_in_range(*instance.blas, instance.transform,
                                  "node id " + show_id(instance.id) + " under its transform");
   // Everything that can fail (allocations) before anything changes.
-  instances_.reserve(instances_.size() + with_mesh);
-  nodes_.reserve(nodes_.size() + nodes.size());
+  reserve_more(instances_, with_mesh);
+  reserve_more(nodes_, nodes.size());
   std::unordered_map<rp_id, Link> new_links;
   new_links.reserve(links.size());
   for (const NewLink& link : links) new_links.emplace(link.id, Link{link.parent, {}, link.local});
   for (const NewLink& link : links)
     if (link.parent != RP_INVALID_ID) new_links.at(link.parent).children.push_back(link.id);
-  links_.reserve(links_.size() + new_links.size());
+  reserve_more_keys(links_, new_links.size());
   insert_locations(
       with_mesh, [&](size_t i) { return instances[i].id; }, Kind::instance, instances_.size());
   try {
