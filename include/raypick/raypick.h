@@ -162,7 +162,10 @@ RP_API rp_result rp_context_create(const rp_context_desc* desc /* NULL = default
    (not the scratch memory of batches: about 100 bytes per click of a sorted chunk of up to 512k
    clicks, some 50 MiB per batch in flight, kept for the next batch). With
    rp_context_desc.memory_limit set, an add, load or commit that would take it over the limit fails
-   with RP_ERROR_OUT_OF_MEMORY and changes nothing. Errors: NULL context or bytes:
+   with RP_ERROR_OUT_OF_MEMORY and changes nothing (a commit that refits moved shapes or new
+   vertices in place first builds all else it needs, so a refused one has refitted nothing; the
+   refit itself, which replaces memory the scene holds, is never refused half-way, and may take
+   Embree's share over the limit for as long as it runs). Errors: NULL context or bytes:
    RP_ERROR_INVALID_ARGUMENT. */
 RP_API rp_result rp_context_memory_usage(rp_context context, size_t* bytes);
 
