@@ -285,9 +285,7 @@ TEST(DeformingMeshes, ADisabledMeshRefitsWithoutTouchingTheTopLevelQueriesTrace)
   rptest::Context context(2);
   rptest::Scene scene(context);
   rptest::Prototype prototype(context);
-  const rp_sphere ball = {{0, 0, 0}, 0.4f, 0};
-  ASSERT_EQ(rp_prototype_add_spheres(prototype, &ball, 1), RP_OK);
-  ASSERT_EQ(rp_prototype_commit(prototype), RP_OK);
+  rptest::commit_sphere_prototype(prototype, 0.4f);
   constexpr int kSide = 60;
   for (int i = 0; i < kSide * kSide; ++i) {
     const float at[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, float(i % kSide), float(i / kSide), -10, 1};

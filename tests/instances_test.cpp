@@ -87,9 +87,7 @@ TEST(Instances, NonUniformScaleNormals) {
   Context context;
   Scene scene(context);
   Prototype proto(context);
-  const rp_sphere ball = {{0, 0, 0}, 1, 0};
-  ASSERT_EQ(rp_prototype_add_spheres(proto, &ball, 1), RP_OK);
-  ASSERT_EQ(rp_prototype_commit(proto), RP_OK);
+  commit_sphere_prototype(proto);
   // An ellipsoid x^2/4 + y^2 = 1: at (sqrt2, sqrt(1/2)) its normal is along (x/4, y) = (sqrt2/4, sqrt(1/2)).
   const glm::mat4 scale = glm::scale(glm::mat4(1), glm::vec3(2, 1, 1));
   ASSERT_EQ(rp_scene_add_instance(scene, proto, floats(scale).data(), 3), RP_OK);
@@ -658,9 +656,7 @@ TEST(Instances, StretchedInvertibleTransformsAreAcceptedAndTraced) {
   Context context;
   Scene scene(context);
   Prototype prototype(context);
-  const rp_sphere unit = {{0, 0, 0}, 1, 0};
-  ASSERT_EQ(rp_prototype_add_spheres(prototype, &unit, 1), RP_OK);
-  ASSERT_EQ(rp_prototype_commit(prototype), RP_OK);
+  commit_sphere_prototype(prototype);
   const float needle[16] = {0.01f, 0, 0, 0, 0, 0.01f, 0, 0, 0, 0, 1e4f, 0, 0, 0, -5e4f, 1};
   const float plank[16] = {1e-4f, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1e4f, 0, 100, 0, -5e4f, 1};
   const float sliver[16] = {1e-6f, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 200, -10, 1};

@@ -324,9 +324,7 @@ TEST(Memory, ACommitRefusedForMemoryPublishesNoneOfItsRefits) {
       rp_scene_info info = {};
       EXPECT_EQ(rp_scene_stats(scene, &info, sizeof info), RP_OK);
       EXPECT_TRUE(info.last_commit_refitted) << "the second move is refitted in place";
-      const rp_sphere small = {{0, 0, 0}, 0.1f, 0};
-      EXPECT_EQ(rp_prototype_add_spheres(prototype, &small, 1), RP_OK);
-      EXPECT_EQ(rp_prototype_commit(prototype), RP_OK);
+      commit_sphere_prototype(prototype, 0.1f);
       move_spheres(scene, -30);
       move_mesh(scene, -30);
       for (int i = 0; i < 4000; ++i) {

@@ -116,9 +116,7 @@ TEST(SelectRect, InstancesThroughTheirTransforms) {
   Context context;
   Scene scene(context);
   Prototype prototype(context);
-  const rp_sphere ball = {{0, 0, 0}, 1, 0};
-  ASSERT_EQ(rp_prototype_add_spheres(prototype, &ball, 1), RP_OK);
-  ASSERT_EQ(rp_prototype_commit(prototype), RP_OK);
+  commit_sphere_prototype(prototype);
   // A unit ball stretched 4x along x into an ellipsoid, centred 7.5 right of the axis at depth
   // 20: it reaches x = 3.5, into the frustum (|x| <= 3.849); unstretched it would not.
   const glm::mat4 stretched = glm::scale(glm::translate(glm::mat4(1), {7.5f, 0, -20}), {4, 1, 1});

@@ -67,6 +67,13 @@ inline rp_camera look_at_camera(glm::vec3 eye, glm::vec3 target, float width = 8
                      glm::perspective(glm::radians(60.0f), width / height, 0.1f, 1000.0f), width, height);
 }
 
+// Gives a prototype one sphere of `radius` at its origin (part 0) and commits it.
+inline void commit_sphere_prototype(rp_prototype prototype, float radius = 1.0f) {
+  const rp_sphere ball = {{0, 0, 0}, radius, 0};
+  ASSERT_EQ(rp_prototype_add_spheres(prototype, &ball, 1), RP_OK);
+  ASSERT_EQ(rp_prototype_commit(prototype), RP_OK);
+}
+
 inline rp_hit pick_one(rp_scene scene, const rp_camera& camera, float x, float y, const rp_query* query = nullptr) {
   rp_hit hit;
   const float xy[2] = {x, y};
