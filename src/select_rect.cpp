@@ -189,6 +189,11 @@ struct Selector {
   }
 };
 
+// "rect {x0, y0, x1, y1}", for messages.
+std::string shown(const float rect[4]) {
+  return "rect {" + show(rect[0]) + ", " + show(rect[1]) + ", " + show(rect[2]) + ", " + show(rect[3]) + "}";
+}
+
 // World from local of the placement traced as top-level geometry `index`, as Embree holds it.
 glm::dmat4 placement_transform(const Snapshot& snapshot, unsigned index) {
   float m[12];
@@ -209,9 +214,8 @@ std::vector<rp_id> select_rect(const Scene& scene, const Camera& camera, const f
   const double reach_x = kMaxViewportsBeyond * viewport[2], reach_y = kMaxViewportsBeyond * viewport[3];
   if (x0 < viewport[0] - reach_x || x1 > double(viewport[0]) + viewport[2] + reach_x || y0 < viewport[1] - reach_y ||
       y1 > double(viewport[1]) + viewport[3] + reach_y)
-    fail(RP_ERROR_INVALID_ARGUMENT, "rect {" + show(rect[0]) + ", " + show(rect[1]) + ", " + show(rect[2]) + ", " +
-                                        show(rect[3]) + "} reaches more than 1048576 viewport widths or heights "
-                                        "beyond the viewport");
+    fail(RP_ERROR_INVALID_ARGUMENT,
+         shown(rect) + " reaches more than 1048576 viewport widths or heights beyond the viewport");
   if (!(x1 > x0) || !(y1 > y0)) return {};
   if (mode == RP_SELECT_VISIBLE) return select_visible(scene, camera, x0, y0, x1, y1, options);
   const QueryState state = scene.begin_query();
@@ -219,9 +223,7 @@ std::vector<rp_id> select_rect(const Scene& scene, const Camera& camera, const f
   if (!snapshot || !snapshot->top) return {};
   glm::dvec3 corners[8];
   if (!rect_frustum(camera, *snapshot, x0, y0, x1, y1, corners))
-    fail(RP_ERROR_INVALID_ARGUMENT, "rect {" + show(rect[0]) + ", " + show(rect[1]) + ", " + show(rect[2]) + ", " +
-                                        show(rect[3]) + "}: a corner's ray leaves the range raypick traces in");
-
+    fail(RP_ERROR_INVALID_ARGUMENT, shown(rect) + ": a corner's ray leaves the range raypick traces in");
   const Polytope frustum(corners);
   std::vector<rp_id> out;
   const Selector selector{*snapshot, options, mode == RP_SELECT_ENCLOSED, out};

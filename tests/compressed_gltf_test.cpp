@@ -32,6 +32,20 @@ std::vector<MeshoptVariant> every_variant() {
   return variants;
 }
 
+// Loads a written pair's two files (node 0 gets id 10), each the 32 x 16 UV sphere in one
+// instance of one mesh, and commits both.
+void load_and_commit(const WrittenPair& files, rp_scene compressed, rp_scene reference) {
+  rp_gltf_info info = {}, reference_info = {};
+  ASSERT_EQ(add_memory(compressed, files.compressed, 10, &info), RP_OK) << rp_last_error();
+  ASSERT_EQ(add_memory(reference, files.reference, 10, &reference_info), RP_OK) << rp_last_error();
+  EXPECT_EQ(info.instance_count, 1u);
+  EXPECT_EQ(info.mesh_count, 1u);
+  EXPECT_EQ(info.triangle_count, 32u * 16 * 2);
+  EXPECT_EQ(reference_info.triangle_count, info.triangle_count);
+  ASSERT_EQ(rp_scene_commit(compressed), RP_OK);
+  ASSERT_EQ(rp_scene_commit(reference), RP_OK);
+}
+
 std::string hit_difference(const rp_hit& got, const rp_hit& want) {
   std::ostringstream out;
   out << "id " << got.id << " vs " << want.id << ", distance " << got.distance << " vs " << want.distance
@@ -53,15 +67,8 @@ TEST(MeshoptWritten, EveryModeFilterAndFallbackPicksAsItsDecodedData) {
     SCOPED_TRACE(variant.name());
     const WrittenPair files = meshopt_sphere(variant);
     Scene compressed(context), reference(context);
-    rp_gltf_info info = {}, reference_info = {};
-    ASSERT_EQ(add_memory(compressed, files.compressed, 10, &info), RP_OK) << rp_last_error();
-    ASSERT_EQ(add_memory(reference, files.reference, 10, &reference_info), RP_OK) << rp_last_error();
-    EXPECT_EQ(info.instance_count, 1u);
-    EXPECT_EQ(info.mesh_count, 1u);
-    EXPECT_EQ(info.triangle_count, 32u * 16 * 2);
-    EXPECT_EQ(reference_info.triangle_count, info.triangle_count);
-    ASSERT_EQ(rp_scene_commit(compressed), RP_OK);
-    ASSERT_EQ(rp_scene_commit(reference), RP_OK);
+    load_and_commit(files, compressed, reference);
+    if (HasFatalFailure()) return;
     const float radius = variant_radius(variant);
     std::vector<rp_ray> scaled(rays);
     for (rp_ray& r : scaled)
@@ -98,14 +105,8 @@ TEST(DracoWritten, EveryFormPicksAsItsDecodedData) {
         SCOPED_TRACE(variant.name());
         const WrittenPair files = draco_sphere(variant);
         Scene compressed(context), reference(context);
-        rp_gltf_info info = {}, reference_info = {};
-        ASSERT_EQ(add_memory(compressed, files.compressed, 10, &info), RP_OK) << rp_last_error();
-        ASSERT_EQ(add_memory(reference, files.reference, 10, &reference_info), RP_OK) << rp_last_error();
-        EXPECT_EQ(info.mesh_count, 1u);
-        EXPECT_EQ(info.triangle_count, 32u * 16 * 2);
-        EXPECT_EQ(reference_info.triangle_count, info.triangle_count);
-        ASSERT_EQ(rp_scene_commit(compressed), RP_OK);
-        ASSERT_EQ(rp_scene_commit(reference), RP_OK);
+        load_and_commit(files, compressed, reference);
+        if (HasFatalFailure()) return;
         const std::vector<rp_hit> got = intersect_batch(compressed, rays), want = intersect_batch(reference, rays);
         for (size_t i = 0; i < rays.size(); ++i) {
           ASSERT_EQ(got[i].id, 10u) << "ray " << i;

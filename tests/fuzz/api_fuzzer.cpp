@@ -457,11 +457,9 @@ class Run {
     size_t count = 99;
     const rp_result result =
         rp_select_rect(scene_, &camera, rect, mode, &query, capacity ? ids.data() : nullptr, capacity, &count);
-    bool finite = true, reachable = true;
-    for (float v : rect) {
-      finite = finite && std::isfinite(v);
-      reachable = reachable && std::fabs(v - 32.0f) <= 32.0f + 64.0f * 1048576.0f;
-    }
+    bool finite = true;
+    for (float v : rect) finite = finite && std::isfinite(v);
+    const bool reachable = within_reach(rect, 4);
     const bool known = mode_value >= 0 && mode_value <= 2;
     if (!known || !finite || !reachable) {
       expect(result, RP_ERROR_INVALID_ARGUMENT, "rp_select_rect");
@@ -499,6 +497,13 @@ class Run {
       expect(rp_pick(scene_, &camera, xy.data(), hits.size(), hits.data(), &query), RP_OK, "rp_pick");
       check_hits(hits, query.mask);
     }
+  }
+  // Whether the first n values of a rectangle lie within 1048576 viewports (64 px) of the 64 px
+  // viewport, beyond which rp_select_rect refuses it.
+  static bool within_reach(const float rect[4], int n) {
+    for (int k = 0; k < n; ++k)
+      if (!(std::fabs(rect[k] - 32.0f) <= 32.0f + 64.0f * 1048576.0f)) return false;
+    return true;
   }
   static bool corner_rays_valid(const rp_camera& camera, const float rect[4]) {
     rp_ray ray;
@@ -632,10 +637,7 @@ class Run {
       size_t count = 0;
       const rp_result result = rp_select_rect(scene_, &camera, rect, mode, &query, selected.data(), 8, &count);
       const bool finite = std::isfinite(rect[0]) && std::isfinite(rect[1]) && std::isfinite(rect[2]);
-      // Beyond 1048576 viewports (64 px) from the viewport, a rectangle is refused.
-      const bool reachable = std::fabs(rect[0] - 32.0f) <= 32.0f + 64.0f * 1048576.0f &&
-                             std::fabs(rect[1] - 32.0f) <= 32.0f + 64.0f * 1048576.0f &&
-                             std::fabs(rect[2] - 32.0f) <= 32.0f + 64.0f * 1048576.0f;
+      const bool reachable = within_reach(rect, 3);
       if ((!finite || !reachable) && result != RP_ERROR_INVALID_ARGUMENT)
         mismatch("rp_select_rect took a non-finite or unreachable rectangle");
       // A VISIBLE rectangle may also span too many pixel centres, and one whose corner's ray
