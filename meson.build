@@ -30,52 +30,55 @@ meshopt_dep = dependency('meshoptimizer', method: 'cmake', modules: ['meshoptimi
 draco_dep = dependency('draco')
 
 inc = include_directories('include')
+# The library's own includes name the part first: "core/error.hpp" (src/README.md).
+src_inc = include_directories('src')
 
 raypick_sources = files(
-  'src/api.cpp',
-  'src/api_queries.cpp',
-  'src/batch.cpp',
-  'src/camera.cpp',
-  'src/context.cpp',
-  'src/error.cpp',
-  'src/frustum.cpp',
-  'src/gltf.cpp',
-  'src/gltf_accessors.cpp',
-  'src/gltf_compression.cpp',
-  'src/gltf_draco.cpp',
-  'src/gltf_file.cpp',
-  'src/gltf_meshopt.cpp',
-  'src/gltf_nodes.cpp',
-  'src/gltf_schema.cpp',
-  'src/blas.cpp',
-  'src/memory_budget.cpp',
-  'src/mesh.cpp',
-  'src/near_pick.cpp',
-  'src/packet_trace.cpp',
-  'src/plane_pick.cpp',
-  'src/prototype.cpp',
-  'src/query_context.cpp',
-  'src/query_options.cpp',
-  'src/ray_sort.cpp',
-  'src/scene.cpp',
-  'src/scene_commit.cpp',
-  'src/scene_nodes.cpp',
-  'src/scene_info.cpp',
-  'src/object_bounds.cpp',
-  'src/gltf_cache.cpp',
-  'src/select_rect.cpp',
-  'src/spatial_order.cpp',
-  'src/stats.cpp',
+  'src/api/objects.cpp',
+  'src/api/queries.cpp',
+  'src/core/context.cpp',
+  'src/core/error.cpp',
+  'src/core/memory_budget.cpp',
+  'src/core/stats.cpp',
+  'src/gltf/accessors.cpp',
+  'src/gltf/cache.cpp',
+  'src/gltf/compression.cpp',
+  'src/gltf/draco.cpp',
+  'src/gltf/file.cpp',
+  'src/gltf/loader.cpp',
+  'src/gltf/meshopt.cpp',
+  'src/gltf/nodes.cpp',
+  'src/gltf/schema.cpp',
+  'src/query/batch.cpp',
+  'src/query/camera.cpp',
+  'src/query/filters.cpp',
+  'src/query/frustum.cpp',
+  'src/query/near_pick.cpp',
+  'src/query/options.cpp',
+  'src/query/packet_trace.cpp',
+  'src/query/plane_pick.cpp',
+  'src/query/ray_sort.cpp',
+  'src/query/select_rect.cpp',
+  'src/scene/blas.cpp',
+  'src/scene/commit.cpp',
+  'src/scene/info.cpp',
+  'src/scene/mesh.cpp',
+  'src/scene/nodes.cpp',
+  'src/scene/object_bounds.cpp',
+  'src/scene/prototype.cpp',
+  'src/scene/registry.cpp',
+  'src/scene/spatial_order.cpp',
+  'src/scene/transform.cpp',
   'src/shapes/box.cpp',
   'src/shapes/sphere.cpp',
   'src/shapes/user_geometry.cpp',
-  'src/transform.cpp',
 )
 
 raypick_deps = [embree_dep, tbb_dep, glm_dep, json_dep, thread_dep, meshopt_dep, draco_dep]
 
-# tinygltf's implementation, uninstrumented even in sanitizer builds (see src/tinygltf.cpp).
-tinygltf_impl = static_library('raypick_tinygltf', 'src/tinygltf.cpp',
+# tinygltf's implementation, uninstrumented even in sanitizer builds (see src/gltf/tinygltf.cpp).
+tinygltf_impl = static_library('raypick_tinygltf', 'src/gltf/tinygltf.cpp',
+  include_directories: src_inc,
   dependencies: json_dep,
   cpp_args: ['-fno-sanitize=all'],
   gnu_symbol_visibility: 'hidden',
@@ -86,7 +89,7 @@ tinygltf_impl = static_library('raypick_tinygltf', 'src/tinygltf.cpp',
 # Everything but the export rules: the shared library links it whole, and the fuzzers link it
 # statically to be instrumented with it.
 raypick_core = static_library('raypick_core', raypick_sources,
-  include_directories: inc,
+  include_directories: [inc, src_inc],
   dependencies: raypick_deps,
   link_whole: tinygltf_impl,
   # No fused multiply-adds: every code path and every ISA clone rounds alike (bit-identical hits).
@@ -99,7 +102,7 @@ raypick_core = static_library('raypick_core', raypick_sources,
   pic: true,
   install: false)
 
-symbol_map = meson.current_source_dir() / 'src' / 'raypick.map'
+symbol_map = meson.current_source_dir() / 'src' / 'api' / 'raypick.map'
 raypick_lib_kwargs = {
   'link_whole': raypick_core,
   'dependencies': raypick_deps,
@@ -131,6 +134,7 @@ elif get_option('static')
     compile_args: ['-DRAYPICK_STATIC'])
   raypick_render = executable('raypick-render', 'src/render/raypick_render.cpp',
     dependencies: [raypick_dep, glm_dep, json_dep],
+    include_directories: src_inc,
     link_with: tinygltf_impl)
 else
   raypick_lib = shared_library('raypick', kwargs: raypick_lib_kwargs, version: meson.project_version(),
@@ -164,6 +168,7 @@ else
   # An ID image of a glTF scene from rp_pick at every pixel centre (src/render).
   raypick_render = executable('raypick-render', 'src/render/raypick_render.cpp',
     dependencies: [raypick_dep, glm_dep, json_dep],
+    include_directories: src_inc,
     link_with: tinygltf_impl,
     install: true)
 endif

@@ -1,6 +1,6 @@
 // The batch engine's counting sort on its own: the one stable order by key, whatever the number
 // of blocks and whether they run one after another or on threads of their own.
-#include "counting_sort.hpp"
+#include "core/counting_sort.hpp"
 
 #include <gtest/gtest.h>
 

@@ -3,7 +3,7 @@
 // fans, sparse accessors) compared with the same geometry flattened to world space, and bad files.
 #include "support.hpp"
 
-#include "tinygltf_config.hpp"
+#include "gltf/tinygltf_config.hpp"
 
 #include <tiny_gltf.h>
 

@@ -3,7 +3,8 @@ gmock_dep = dependency('gmock')
 
 # The tests write glTF files with their own tinygltf (the library's is hidden inside it),
 # uninstrumented like the library's.
-tests_tinygltf = static_library('tests_tinygltf', '../src/tinygltf.cpp',
+tests_tinygltf = static_library('tests_tinygltf', '../src/gltf/tinygltf.cpp',
+  include_directories: src_inc,
   dependencies: json_dep,
   cpp_args: ['-fno-sanitize=all'],
   override_options: ['warning_level=0'])
@@ -39,7 +40,7 @@ unit_tests = executable('raypick_tests',
   'scene_info_test.cpp',
   dependencies: [raypick_dep, gtest_dep, gmock_dep, glm_dep, json_dep, thread_dep, meshopt_dep, draco_dep],
   link_with: tests_tinygltf,
-  include_directories: include_directories('../src'),
+  include_directories: src_inc,
   # The real glTF files written by others stay in ../shared beside the project.
   cpp_args: ['-DRAYPICK_SHARED_DATA="' + (meson.project_source_root() / '..' / 'shared' / 'data') + '"',
              '-DRAYPICK_RENDER="' + raypick_render.full_path() + '"',

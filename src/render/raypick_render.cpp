@@ -7,7 +7,7 @@
 // The camera is the file's glTF camera N (default 0) where the file has one, else a view framing
 // the scene's bounds (or --eye/--target). Only raypick's public API, tinygltf for the file's
 // cameras and bounds, stb_image_write for the PNGs.
-#include "../tinygltf_config.hpp"
+#include "gltf/tinygltf_config.hpp"
 
 #include <raypick/raypick.h>
 

@@ -1,12 +1,12 @@
 // Ray-box intersection (slabs) as Embree user geometry: axis-aligned boxes directly, oriented
 // boxes by moving the ray into the box's frame.
-#include "shapes.hpp"
-#include "user_geometry.hpp"
+#include "shapes/shapes.hpp"
+#include "shapes/user_geometry.hpp"
 
-#include "../handover.hpp"
-#include "../target_clones.hpp"
+#include "core/handover.hpp"
+#include "core/target_clones.hpp"
 
-#include "../validate.hpp"
+#include "core/validate.hpp"
 
 #include <glm/gtc/quaternion.hpp>
 

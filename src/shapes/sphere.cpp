@@ -1,10 +1,10 @@
 // Ray-sphere intersection as Embree user geometry.
-#include "shapes.hpp"
-#include "user_geometry.hpp"
+#include "shapes/shapes.hpp"
+#include "shapes/user_geometry.hpp"
 
-#include "../handover.hpp"
+#include "core/handover.hpp"
 
-#include "../validate.hpp"
+#include "core/validate.hpp"
 
 #include <cmath>
 

@@ -1,6 +1,6 @@
-#include "user_geometry.hpp"
+#include "shapes/user_geometry.hpp"
 
-#include "../context.hpp"
+#include "core/context.hpp"
 
 namespace rp {
 

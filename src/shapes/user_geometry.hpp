@@ -1,7 +1,7 @@
 // What every user-geometry shape shares: making the RTCGeometry and reporting a hit to Embree.
 #pragma once
 
-#include "../query_context.hpp"
+#include "query/filters.hpp"
 
 #include <embree3/rtcore.h>
 

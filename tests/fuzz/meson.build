@@ -10,8 +10,8 @@ foreach target : ['gltf', 'api']
 endforeach
 
 # Writes the glTF fuzzer's seed files.
-executable('gltf_seeds', 'seeds.cpp', '../compressed_gltf.cpp', '../test_files.cpp', '../../src/tinygltf.cpp',
-  include_directories: [include_directories('../../src'), inc],
+executable('gltf_seeds', 'seeds.cpp', '../compressed_gltf.cpp', '../test_files.cpp', '../../src/gltf/tinygltf.cpp',
+  include_directories: [src_inc, inc],
   dependencies: [json_dep, glm_dep, meshopt_dep, draco_dep],
   cpp_args: ['-fno-sanitize=all'],
   override_options: ['warning_level=0'])

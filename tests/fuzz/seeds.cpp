@@ -4,7 +4,7 @@
 // index type; compressed spheres of every EXT_meshopt_compression and KHR_draco_mesh_compression
 // form), so that the fuzzer starts from files that load.
 #include "../compressed_gltf.hpp"
-#include "tinygltf_config.hpp"
+#include "gltf/tinygltf_config.hpp"
 
 #include <tiny_gltf.h>
 

@@ -1,0 +1,188 @@
+// How a glTF file becomes part of a scene: each mesh is built once, as a BLAS whose parts are its
+// primitives, and each node with a mesh becomes an instance of it, placed by the node's world
+// transform, with id base_id + node index.
+#include "gltf/loader.hpp"
+
+#include "gltf/accessors.hpp"
+#include "gltf/compression.hpp"
+#include "gltf/file.hpp"
+#include "gltf/nodes.hpp"
+#include "scene/transform.hpp"
+
+#include <glm/mat3x3.hpp>
+
+#include <cmath>
+#include <limits>
+
+namespace rp {
+
+namespace {
+
+using tinygltf::Model;
+
+// The triangles of one primitive as a mesh; nullptr for points and lines.
+std::shared_ptr<const MeshData> primitive_mesh(const Model& model, const GltfFile& file, size_t mesh_index,
+                                               size_t primitive_index) {
+  const tinygltf::Primitive& primitive = model.meshes[mesh_index].primitives[primitive_index];
+  const std::string where = "mesh " + std::to_string(mesh_index) + " primitive " + std::to_string(primitive_index);
+  const int mode = primitive.mode < 0 ? TINYGLTF_MODE_TRIANGLES : primitive.mode;
+  if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+    if (mode >= TINYGLTF_MODE_POINTS && mode <= TINYGLTF_MODE_LINE_STRIP) return nullptr;
+    file.fail(RP_ERROR_PARSE, where + ": mode " + std::to_string(mode) + " is not a glTF primitive mode");
+  }
+  auto position = primitive.attributes.find("POSITION");
+  if (position == primitive.attributes.end()) file.fail(RP_ERROR_PARSE, where + " has no POSITION attribute");
+  MemoryCharge xyz_charge, index_charge;
+  const std::vector<double> xyz = read_positions(model, file, position->second, where + " POSITION", xyz_charge);
+  const size_t vertices = xyz.size() / 3;
+
+  std::vector<uint32_t> order;  // vertex of each corner, in drawing order
+  if (primitive.indices >= 0) {
+    order = read_indices(model, file, primitive.indices, where + ": indices", index_charge);
+    for (size_t i = 0; i < order.size(); ++i)
+      if (order[i] >= vertices)
+        file.fail(RP_ERROR_PARSE, where + ": index " + std::to_string(i) + " is " + std::to_string(order[i]) +
+                                      " but POSITION has " + std::to_string(vertices) + " vertices");
+  } else {
+    if (vertices > std::numeric_limits<uint32_t>::max())
+      file.fail(RP_ERROR_PARSE, where + ": " + std::to_string(vertices) + " vertices overflow 32-bit indices");
+    file.charge(index_charge, vertices * sizeof(uint32_t), "a glTF primitive's indices");
+    order.resize(vertices);
+    for (size_t i = 0; i < vertices; ++i) order[i] = static_cast<uint32_t>(i);
+  }
+
+  auto data = std::make_shared<MeshData>();
+  const size_t corners =
+      mode == TINYGLTF_MODE_TRIANGLES ? order.size() / 3 * 3 : 3 * (order.size() > 2 ? order.size() - 2 : 0);
+  file.charge(data->charge, mesh_bytes(vertices, corners / 3), "a glTF mesh");
+  data->vertex_count = vertices;
+  data->vertices.resize(3 * vertices + 1, 0.0f);
+  for (size_t i = 0; i < 3 * vertices; ++i) {
+    const float v = static_cast<float>(xyz[i]);
+    if (!std::isfinite(v))
+      file.fail(RP_ERROR_PARSE, where + ": POSITION of vertex " + std::to_string(i / 3) + " is not finite");
+    data->vertices[i] = v;
+  }
+  file.named([&] { find_bounds(*data, where + ": POSITION"); });
+  std::vector<uint32_t>& indices = data->indices;
+  if (mode == TINYGLTF_MODE_TRIANGLES) {
+    indices.assign(order.begin(), order.begin() + (order.size() / 3) * 3);
+  } else if (order.size() >= 3) {
+    indices.reserve(3 * (order.size() - 2));
+    // The glTF specification's vertex order (section 3.7.2.1), which decides the barycentrics.
+    for (size_t i = 0; i + 2 < order.size(); ++i) {
+      if (mode == TINYGLTF_MODE_TRIANGLE_FAN)
+        indices.insert(indices.end(), {order[i + 1], order[i + 2], order[0]});
+      else if (i % 2 == 0)
+        indices.insert(indices.end(), {order[i], order[i + 1], order[i + 2]});
+      else  // every other strip triangle is wound the other way
+        indices.insert(indices.end(), {order[i], order[i + 2], order[i + 1]});
+    }
+  }
+  data->triangle_count = indices.size() / 3;
+  if (data->triangle_count > std::numeric_limits<uint32_t>::max())
+    file.fail(RP_ERROR_PARSE, where + ": " + std::to_string(data->triangle_count) + " triangles overflow 32 bits");
+  file.named([&] { check_triangle_spans(*data, where + ":"); });
+  return data;
+}
+
+}  // namespace
+
+rp_gltf_info add_gltf(Scene& scene, const GltfSource& source, const GltfPlacement& placement) {
+  const GltfFile file(source.path.empty() ? std::string("glTF in memory") : source.path,
+                      scene.shared_context()->budget());
+  Model model;
+  std::vector<unsigned char> bytes_read;
+  MemoryCharge held;
+  load_model(source, file, model, bytes_read, held);
+  rp_gltf_info info = {};
+  if (model.scenes.empty()) return info;  // nothing to place
+  const size_t scene_index = model.defaultScene >= 0 ? size_t(model.defaultScene) : 0;
+  if (scene_index >= model.scenes.size())
+    file.fail(RP_ERROR_PARSE, "the default scene " + std::to_string(scene_index) + " is out of range (the file has " +
+                                  std::to_string(model.scenes.size()) + ")");
+  const std::vector<SceneNode> reached = scene_nodes(model, file, scene_index);
+
+  // What the meshes are built from: the file and every buffer it loaded.
+  GltfKey key;
+  if (source.data)
+    add_to_key(key, static_cast<const unsigned char*>(source.data), source.size);
+  else
+    add_to_key(key, bytes_read.data(), bytes_read.size());
+  for (const tinygltf::Buffer& buffer : model.buffers) add_to_key(key, buffer.data.data(), buffer.data.size());
+  GltfMeshCache& cache = scene.context().gltf_meshes();
+  std::vector<CachedMesh> meshes = cache.find(key, model.meshes.size());
+  std::vector<uint8_t> counted(model.meshes.size(), 0);
+
+  std::vector<NewInstance> instances;
+  std::vector<NewNode> parents;
+  std::vector<NewLink> links;
+  std::vector<MemoryCharge> decoded;  // what decompressed geometry holds until the load ends
+  for (const SceneNode& node : reached) {
+    // Node ids must not wrap or reach RP_INVALID_ID.
+    if (node.node >= RP_INVALID_ID - placement.base_id)
+      file.fail(RP_ERROR_INVALID_OPERATION, "node " + std::to_string(node.node) + " would get id base_id + " +
+                                                std::to_string(node.node) + ", past the last valid id");
+    const rp_id id = placement.base_id + node.node;
+    const glm::dmat4 world = placement.root * node.world;
+    if (placement.children_follow)
+      links.push_back(NewLink{id, node.parent < 0 ? RP_INVALID_ID : placement.base_id + size_t(node.parent),
+                              node.parent < 0 ? world : node.local});
+    const int mesh = model.nodes[node.node].mesh;
+    if (mesh < 0) {
+      parents.push_back(NewNode{id, world});
+      continue;
+    }
+    if (size_t(mesh) >= model.meshes.size())
+      file.fail(RP_ERROR_PARSE, "node " + std::to_string(node.node) + " names mesh " + std::to_string(mesh) +
+                                    ", which is out of range (the file has " + std::to_string(model.meshes.size()) +
+                                    ")");
+    CachedMesh& built = meshes[size_t(mesh)];
+    if (!counted[size_t(mesh)]) {
+      counted[size_t(mesh)] = 1;
+      if (built.blas) {
+        ++info.shared_mesh_count;
+      } else {
+        // Draco first: it points accessors at new, uncompressed views.
+        decode_draco_primitives(model, file, size_t(mesh), decoded);
+        decode_meshopt_views(model, file, size_t(mesh), decoded);
+        BlasContents contents;
+        for (size_t part = 0; part < model.meshes[size_t(mesh)].primitives.size(); ++part) {
+          std::shared_ptr<const MeshData> data = primitive_mesh(model, file, size_t(mesh), part);
+          if (!data) {
+            ++built.skipped_primitives;
+            continue;
+          }
+          built.triangles += data->triangle_count;
+          if (data->triangle_count) contents.meshes.push_back(MeshEntry{std::move(data), part});
+        }
+        built.blas = build_blas(scene.shared_context(), std::move(contents));
+      }
+      ++info.mesh_count;
+      info.triangle_count += built.triangles;
+      info.skipped_primitives += built.skipped_primitives;
+    }
+    if (!invertible(glm::dmat3(world)))
+      file.fail(RP_ERROR_PARSE, "node " + std::to_string(node.node) + " has a singular world transform");
+    instances.push_back(NewInstance{built.blas, world, id});
+  }
+  file.named([&] { scene.add_nodes(instances, parents, links); });
+  cache.store(key, meshes);
+  info.instance_count = instances.size();
+  info.node_count = reached.size();
+  if (placement.on_node)
+    for (const SceneNode& node : reached) {
+      const tinygltf::Node& source_node = model.nodes[node.node];
+      rp_gltf_node out = {};
+      out.index = uint32_t(node.node);
+      out.mesh = source_node.mesh;
+      out.parent = node.parent;
+      out.id = placement.base_id + node.node;
+      out.name = source_node.name.c_str();
+      to_floats(placement.root * node.world, out.world);
+      placement.on_node(placement.user_data, &out);
+    }
+  return info;
+}
+
+}  // namespace rp

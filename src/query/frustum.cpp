@@ -1,0 +1,173 @@
+#include "query/frustum.hpp"
+
+#include <glm/geometric.hpp>
+#include <glm/matrix.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace rp {
+
+namespace {
+
+constexpr int kFace[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+
+// At most a triangle's or a quad's corners plus one per plane cut.
+constexpr int kMaxClipped = 4 + 6;
+
+double distance_to_segment(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b) {
+  const glm::dvec3 ab = b - a;
+  const double length2 = glm::dot(ab, ab);
+  const double s = length2 > 0.0 ? std::clamp(glm::dot(p - a, ab) / length2, 0.0, 1.0) : 0.0;
+  return glm::length(p - (a + s * ab));
+}
+
+}  // namespace
+
+Polytope::Polytope(const glm::dvec3 corners[8]) {
+  glm::dvec3 centroid(0.0);
+  for (int i = 0; i < 8; ++i) {
+    corner_[i] = corners[i];
+    centroid += corners[i] / 8.0;
+  }
+  for (int f = 0; f < 6; ++f) {
+    // Newell's normal: exact for a planar polygon, and the best fit of a nearly planar one.
+    glm::dvec3 normal(0.0), middle(0.0);
+    for (int k = 0; k < 4; ++k) {
+      const glm::dvec3& p = corners[kFace[f][k]];
+      const glm::dvec3& q = corners[kFace[f][(k + 1) % 4]];
+      normal += glm::dvec3((p.y - q.y) * (p.z + q.z), (p.z - q.z) * (p.x + q.x), (p.x - q.x) * (p.y + q.y));
+      middle += p / 4.0;
+    }
+    const double length = glm::length(normal);
+    normal = length > 0.0 ? normal / length : glm::dvec3(0.0);
+    if (glm::dot(normal, centroid - middle) < 0.0) normal = -normal;
+    plane_[f] = glm::dvec4(normal, -glm::dot(normal, middle));
+  }
+}
+
+Polytope Polytope::transformed(const glm::dmat4& transform) const {
+  glm::dvec3 corners[8];
+  for (int i = 0; i < 8; ++i) corners[i] = glm::dvec3(transform * glm::dvec4(corner_[i], 1.0));
+  return Polytope(corners);
+}
+
+bool Polytope::contains(const glm::dvec3& p) const {
+  for (const glm::dvec4& plane : plane_)
+    if (glm::dot(glm::dvec3(plane), p) + plane.w < 0.0) return false;
+  return true;
+}
+
+bool Polytope::sphere_inside(const glm::dvec3& center, double radius) const {
+  for (const glm::dvec4& plane : plane_)
+    if (glm::dot(glm::dvec3(plane), center) + plane.w < radius) return false;
+  return true;
+}
+
+double Polytope::distance_to_face(int face, const glm::dvec3& p) const {
+  const glm::dvec3 normal(plane_[face]);
+  const double height = glm::dot(normal, p) + plane_[face].w;
+  const glm::dvec3 foot = p - height * normal;
+  // The foot is on the face when it is on the same side of all four edges.
+  int positive = 0, negative = 0;
+  for (int k = 0; k < 4; ++k) {
+    const glm::dvec3& a = corner_[kFace[face][k]];
+    const glm::dvec3& b = corner_[kFace[face][(k + 1) % 4]];
+    const double side = glm::dot(glm::cross(b - a, foot - a), normal);
+    positive += side > 0.0;
+    negative += side < 0.0;
+  }
+  if (positive == 0 || negative == 0) return std::fabs(height);
+  double nearest = INFINITY;
+  for (int k = 0; k < 4; ++k)
+    nearest = std::min(nearest, distance_to_segment(p, corner_[kFace[face][k]], corner_[kFace[face][(k + 1) % 4]]));
+  return nearest;
+}
+
+bool Polytope::sphere_touches(const glm::dvec3& center, double radius) const {
+  bool inside = true;
+  for (const glm::dvec4& plane : plane_) {
+    const double height = glm::dot(glm::dvec3(plane), center) + plane.w;
+    if (height < -radius) return false;  // wholly beyond one plane
+    inside &= height >= 0.0;
+  }
+  if (inside) return true;
+  // Outside the polytope, the nearest point of it is on its boundary: on one of the faces.
+  for (int f = 0; f < 6; ++f)
+    if (distance_to_face(f, center) <= radius) return true;
+  return false;
+}
+
+bool Polytope::polygon_touches(const glm::dvec3* points, int n) const {
+  glm::dvec3 buffer[2][kMaxClipped];
+  std::copy(points, points + n, buffer[0]);
+  int count = n, from = 0;
+  for (const glm::dvec4& plane : plane_) {
+    const glm::dvec3 normal(plane);
+    glm::dvec3* in = buffer[from];
+    glm::dvec3* out = buffer[1 - from];
+    int kept = 0;
+    for (int k = 0; k < count; ++k) {
+      const glm::dvec3& a = in[k];
+      const glm::dvec3& b = in[(k + 1) % count];
+      const double ha = glm::dot(normal, a) + plane.w, hb = glm::dot(normal, b) + plane.w;
+      if (ha >= 0.0) out[kept++] = a;
+      if ((ha >= 0.0) != (hb >= 0.0) && kept < kMaxClipped) out[kept++] = a + (ha / (ha - hb)) * (b - a);
+    }
+    if (kept == 0) return false;
+    count = kept;
+    from = 1 - from;
+  }
+  return true;
+}
+
+bool Polytope::triangle_touches(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) const {
+  // The common cases first, from the corners' heights alone: wholly beyond one plane, or a corner inside.
+  bool inside[3] = {true, true, true};
+  for (const glm::dvec4& plane : plane_) {
+    const glm::dvec3 normal(plane);
+    const bool in_a = glm::dot(normal, a) + plane.w >= 0.0, in_b = glm::dot(normal, b) + plane.w >= 0.0,
+               in_c = glm::dot(normal, c) + plane.w >= 0.0;
+    if (!in_a && !in_b && !in_c) return false;
+    inside[0] &= in_a;
+    inside[1] &= in_b;
+    inside[2] &= in_c;
+  }
+  if (inside[0] || inside[1] || inside[2]) return true;
+  const glm::dvec3 points[3] = {a, b, c};
+  return polygon_touches(points, 3);
+}
+
+bool Polytope::box_inside(const glm::dvec3 corners[8]) const {
+  for (int i = 0; i < 8; ++i)
+    if (!contains(corners[i])) return false;
+  return true;
+}
+
+bool Polytope::box_touches(const glm::dvec3 corners[8]) const {
+  for (const glm::dvec4& plane : plane_) {
+    bool all_beyond = true;
+    for (int i = 0; i < 8 && all_beyond; ++i) all_beyond = glm::dot(glm::dvec3(plane), corners[i]) + plane.w < 0.0;
+    if (all_beyond) return false;
+  }
+  for (int i = 0; i < 8; ++i)
+    if (contains(corners[i])) return true;
+  // A face of the box meets the polytope, or the polytope lies inside the box.
+  constexpr int kBoxFace[6][4] = {{0, 1, 3, 2}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 3, 7, 5}};
+  for (const auto& face : kBoxFace) {
+    const glm::dvec3 quad[4] = {corners[face[0]], corners[face[1]], corners[face[2]], corners[face[3]]};
+    if (polygon_touches(quad, 4)) return true;
+  }
+  // Inside the box: then its corner 0 is, seen from the box's own axes.
+  const glm::dvec3 origin = corners[0];
+  const glm::dvec3 axes[3] = {corners[1] - origin, corners[2] - origin, corners[4] - origin};
+  const glm::dvec3 p = corner_[0] - origin;
+  for (const glm::dvec3& axis : axes) {
+    const double length2 = glm::dot(axis, axis);
+    const double s = glm::dot(p, axis);
+    if (s < 0.0 || s > length2) return false;
+  }
+  return true;
+}
+
+}  // namespace rp

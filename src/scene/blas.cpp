@@ -1,0 +1,203 @@
+#include "scene/blas.hpp"
+
+#include "scene/spatial_order.hpp"
+
+namespace rp {
+
+Blas::~Blas() {
+  if (scene) rtcReleaseScene(scene);
+}
+
+void Blas::bounds(float lo[3], float hi[3]) const {
+  RTCBounds b;
+  rtcGetSceneBounds(scene, &b);
+  const float low[3] = {b.lower_x, b.lower_y, b.lower_z}, high[3] = {b.upper_x, b.upper_y, b.upper_z};
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = low[k];
+    hi[k] = high[k];
+  }
+}
+
+rp_id Blas::object_id(unsigned geometry, unsigned primitive) const {
+  switch (geometry) {
+    case kSphereGeometry: return contents.spheres.ids[primitive];
+    case kAabbGeometry: return contents.aabbs.ids[primitive];
+    case kObbGeometry: return contents.obbs.ids[primitive];
+    default: return contents.meshes[geometry - kFirstMeshGeometry].id;
+  }
+}
+
+namespace {
+
+template <class Prim>
+uint32_t mask_in(const ShapeSet<Prim>& set, unsigned primitive) {
+  return set.masks.empty() ? kAllLayers : set.masks[primitive];
+}
+
+}  // namespace
+
+uint32_t Blas::object_mask(unsigned geometry, unsigned primitive) const {
+  switch (geometry) {
+    case kSphereGeometry: return mask_in(contents.spheres, primitive);
+    case kAabbGeometry: return mask_in(contents.aabbs, primitive);
+    case kObbGeometry: return mask_in(contents.obbs, primitive);
+    default: return contents.meshes[geometry - kFirstMeshGeometry].mask;
+  }
+}
+
+namespace {
+
+// Attaches a new geometry under a fixed id and drops our reference: the scene keeps it alive.
+void attach(RTCScene scene, RTCGeometry geometry, unsigned id) {
+  if (!geometry) return;
+  rtcAttachGeometryByID(scene, geometry, id);
+  rtcReleaseGeometry(geometry);
+  check_embree("attaching a geometry");
+}
+
+}  // namespace
+
+namespace {
+
+// In a dynamic BLAS, shape geometries are refitted rather than rebuilt when they move.
+RTCGeometry refittable(RTCGeometry geometry, bool dynamic) {
+  if (dynamic && geometry) {
+    rtcSetGeometryBuildQuality(geometry, RTC_BUILD_QUALITY_REFIT);
+    rtcCommitGeometry(geometry);
+  }
+  return geometry;
+}
+
+// Stores a set's shapes in spatial order, remembering where each came from.
+template <class Prim>
+void store_spatially(Context& context, ShapeSet<Prim>& set) {
+  const size_t n = set.prims.size();
+  std::vector<float> centers(3 * n);
+  for (size_t i = 0; i < n; ++i) center_of(set.prims[i], &centers[3 * i]);
+  set.source = spatial_order(context, centers.data(), n);
+  std::vector<Prim> prims(n);
+  std::vector<rp_id> ids(n);
+  for (size_t i = 0; i < n; ++i) {
+    prims[i] = set.prims[set.source[i]];
+    ids[i] = set.ids[set.source[i]];
+  }
+  set.prims.swap(prims);
+  set.ids.swap(ids);
+  if (!set.masks.empty()) {
+    std::vector<uint32_t> masks(n);
+    for (size_t i = 0; i < n; ++i) masks[i] = set.masks[set.source[i]];
+    set.masks.swap(masks);
+  }
+}
+
+template <class Prim>
+bool same_ids(const ShapeSet<Prim>& stored, const ShapeSet<Prim>& given) {
+  if (stored.ids.size() != given.ids.size()) return false;
+  for (size_t i = 0; i < stored.ids.size(); ++i)
+    if (stored.ids[i] != given.ids[stored.source[i]]) return false;
+  return true;
+}
+
+template <class Prim>
+void take_values(ShapeSet<Prim>& stored, const ShapeSet<Prim>& given) {
+  for (size_t i = 0; i < stored.prims.size(); ++i) stored.prims[i] = given.prims[stored.source[i]];
+}
+
+}  // namespace
+
+void commit_scene(Context& context, RTCScene scene, const char* what) {
+  hand_over(build_token());
+  context.run([scene, what] {
+    rtcCommitScene(scene);
+    check_embree(what);
+  });
+  take_over(build_token());
+}
+
+std::shared_ptr<Blas> build_blas(const std::shared_ptr<Context>& context, BlasContents contents, bool dynamic,
+                                 bool refittable_meshes) {
+  auto blas = std::make_shared<Blas>();
+  blas->context = context;
+  blas->charge = MemoryCharge(context->budget(), contents.stored_shape_bytes(), "the committed shapes");
+  blas->contents = std::move(contents);
+  blas->dynamic = dynamic;
+  store_spatially(*context, blas->contents.spheres);
+  store_spatially(*context, blas->contents.aabbs);
+  store_spatially(*context, blas->contents.obbs);
+  const BlasContents& c = blas->contents;
+  RTCDevice device = context->device();
+  blas->scene = rtcNewScene(device);
+  check_embree("creating a scene");
+  // Robust traversal: rays that graze a bounding box edge, or a shared triangle edge, are not lost.
+  // The context filter is how queries apply masks, ignore lists and culling to triangles.
+  const RTCSceneFlags flags = RTCSceneFlags(RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
+  rtcSetSceneFlags(blas->scene, dynamic ? RTCSceneFlags(flags | RTC_SCENE_FLAG_DYNAMIC) : flags);
+  // Embree honours per-geometry refitting only in its two-level (low quality) scene mode, whose
+  // builder puts several shapes in a leaf: a dynamic BLAS traces slower than a static one.
+  if (dynamic) rtcSetSceneBuildQuality(blas->scene, RTC_BUILD_QUALITY_LOW);
+  if (!c.spheres.prims.empty())
+    attach(blas->scene, refittable(new_sphere_geometry(device, c.spheres.prims), dynamic), kSphereGeometry);
+  if (!c.aabbs.prims.empty())
+    attach(blas->scene, refittable(new_aabb_geometry(device, c.aabbs.prims), dynamic), kAabbGeometry);
+  if (!c.obbs.prims.empty())
+    attach(blas->scene, refittable(new_obb_geometry(device, c.obbs.prims), dynamic), kObbGeometry);
+  blas->refittable_meshes = dynamic && refittable_meshes;
+  for (size_t i = 0; i < c.meshes.size(); ++i)
+    attach(blas->scene, refittable(new_mesh_geometry(device, *c.meshes[i].data), blas->refittable_meshes),
+           kFirstMeshGeometry + static_cast<unsigned>(i));
+  commit_scene(*context, blas->scene, "building the scene");
+  return blas;
+}
+
+bool can_refit_shapes(const Blas& blas, const BlasContents& given) {
+  const BlasContents& c = blas.contents;
+  return blas.dynamic && same_ids(c.spheres, given.spheres) && same_ids(c.aabbs, given.aabbs) &&
+         same_ids(c.obbs, given.obbs);
+}
+
+bool refit_shapes(Blas& blas, const BlasContents& given) {
+  if (!can_refit_shapes(blas, given)) return false;
+  BlasContents& c = blas.contents;
+  take_values(c.spheres, given.spheres);
+  take_values(c.aabbs, given.aabbs);
+  take_values(c.obbs, given.obbs);
+  const bool present[3] = {!c.spheres.prims.empty(), !c.aabbs.prims.empty(), !c.obbs.prims.empty()};
+  const unsigned ids[3] = {kSphereGeometry, kAabbGeometry, kObbGeometry};
+  for (int k = 0; k < 3; ++k)
+    if (present[k]) rtcCommitGeometry(rtcGetGeometry(blas.scene, ids[k]));
+  check_embree("refitting shapes");
+  commit_scene(*blas.context, blas.scene, "refitting the scene");
+  return true;
+}
+
+}  // namespace rp
+
+namespace rp {
+
+bool can_refit_mesh(const Blas& blas, const MeshData& next) {
+  if (!blas.refittable_meshes || blas.contents.meshes.size() != 1) return false;
+  const MeshData& live = *blas.contents.meshes[0].data;
+  const bool traced = live.triangle_count > 0 && !live.collapsed;
+  const bool traced_next = next.triangle_count > 0 && !next.collapsed;
+  return traced && traced_next && live.vertex_count == next.vertex_count && live.indices == next.indices;
+}
+
+bool refit_mesh(Blas& blas, const MeshData& next) {
+  if (!can_refit_mesh(blas, next)) return false;
+  // The BLAS's mesh data is its own (made non-const, shared only with the scene's registry,
+  // which takes it back once refitted): written in place while no query reads it.
+  MeshData& live = const_cast<MeshData&>(*blas.contents.meshes[0].data);
+  std::copy(next.vertices.begin(), next.vertices.end(), live.vertices.begin());
+  for (int k = 0; k < 3; ++k) {
+    live.lo[k] = next.lo[k];
+    live.hi[k] = next.hi[k];
+  }
+  RTCGeometry geometry = rtcGetGeometry(blas.scene, kFirstMeshGeometry);
+  rtcUpdateGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0);
+  rtcCommitGeometry(geometry);
+  check_embree("refitting a mesh");
+  commit_scene(*blas.context, blas.scene, "refitting a mesh");
+  return true;
+}
+
+}  // namespace rp

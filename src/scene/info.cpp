@@ -1,0 +1,51 @@
+// What an engine asks of the registry: whether an id is there, an object's world box, and the
+// scene's counts (rp_scene_contains, rp_scene_bounds, rp_scene_stats).
+#include "scene/scene.hpp"
+
+#include "scene/object_bounds.hpp"
+
+namespace rp {
+
+bool Scene::contains(rp_id id) const {
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  return where_.count(id) != 0;
+}
+
+void Scene::bounds(rp_id id, float lo[3], float hi[3]) const {
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  const Location& at = find(id);
+  Bounds box;
+  const glm::dmat4 identity(1.0);
+  switch (at.kind) {
+    case Kind::sphere: add_bounds(box, spheres_.set.prims[at.index], identity); break;
+    case Kind::aabb: add_bounds(box, aabbs_.set.prims[at.index], identity); break;
+    case Kind::obb: add_bounds(box, obbs_.set.prims[at.index], identity); break;
+    case Kind::mesh: {
+      const MeshItem& mesh = meshes_[at.index];
+      add_bounds(box, *mesh.data, mesh.placed ? mesh.transform : identity);
+      break;
+    }
+    case Kind::instance: add_bounds(box, instances_[at.index].blas->contents, instances_[at.index].transform); break;
+    case Kind::node: break;  // nothing to hit
+  }
+  to_floats(box, lo, hi);
+}
+
+rp_scene_info Scene::info() const {
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  rp_scene_info info = {};
+  info.spheres = spheres_.set.prims.size();
+  info.aabbs = aabbs_.set.prims.size();
+  info.obbs = obbs_.set.prims.size();
+  info.meshes = meshes_.size();
+  for (const MeshItem& mesh : meshes_) info.deforming_meshes += mesh.deforming;
+  for (const InstanceItem& instance : instances_) (instance.gltf_node ? info.gltf_nodes : info.instances) += 1;
+  info.gltf_empty_nodes = nodes_.size();
+  info.commits = commits_;
+  info.last_commit_refitted = last_refitted_;
+  info.last_commit_rebuilt = last_rebuilt_;
+  info.pending = world_changed_ || world_moved_ || top_changed_ || meshes_deformed_ || !snapshot_;
+  return info;
+}
+
+}  // namespace rp

@@ -1,0 +1,58 @@
+// Triangle meshes: the caller's vertices and indices, validated and copied into the layout
+// Embree's triangle geometry reads.
+#pragma once
+
+#include "core/memory_budget.hpp"
+
+#include <raypick/raypick.h>
+
+#include <embree3/rtcore.h>
+
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace rp {
+
+struct MeshData {
+  std::vector<float> vertices;    // xyz per vertex, plus 4 bytes of padding Embree may read past the end
+  std::vector<uint32_t> indices;  // 3 per triangle
+  size_t vertex_count = 0;
+  size_t triangle_count = 0;
+  // Of every vertex, referenced or not (lo > hi without vertices): for checking placements.
+  float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  MemoryCharge charge;  // for the vertices and indices, while anything holds this mesh
+  // Every triangle's corners are one and the same point: nothing to hit, and bounds of a single
+  // point, which Embree's two-level builder asserts on. Such a mesh is not given to Embree.
+  bool collapsed = false;
+};
+
+// The bytes MeshData keeps for these counts.
+inline size_t mesh_bytes(size_t vertex_count, size_t triangle_count) {
+  return (3 * vertex_count + 1) * sizeof(float) + 3 * triangle_count * sizeof(uint32_t);
+}
+
+// Sets data's bounds from its vertices; throws rp::Error (RP_ERROR_INVALID_ARGUMENT) when one
+// lies beyond Embree's range, naming it "<vertices>[12]".
+void find_bounds(MeshData& data, const std::string& vertices);
+
+// Embree's triangle test multiplies an edge by an edge by the distance to the ray origin in
+// float: a triangle wider than this, seen from as far as origins may be, reaches infinity.
+constexpr float kMaxTriangleSpan = 1e9f;
+constexpr const char* kMaxTriangleSpanText = "1e9";
+
+// Throws rp::Error (RP_ERROR_INVALID_ARGUMENT) for the first triangle spanning more than
+// kMaxTriangleSpan along an axis, naming it "<where> triangle 3"; sets data.collapsed.
+void check_triangle_spans(MeshData& data, const std::string& where);
+
+// Validates the caller's mesh (stride, finiteness of every vertex, index range) and copies it,
+// charging budget first; throws rp::Error naming the field ("mesh.indices[7] is 12 but
+// vertex_count is 8").
+MeshData make_mesh_data(const rp_mesh& mesh, const std::shared_ptr<MemoryBudget>& budget);
+
+// A committed two-sided triangle geometry sharing data's buffers; nullptr for a mesh with no
+// triangles or a collapsed one. data must outlive the geometry.
+RTCGeometry new_mesh_geometry(RTCDevice device, const MeshData& data);
+
+}  // namespace rp

@@ -1,0 +1,72 @@
+#include "scene/object_bounds.hpp"
+
+#include <algorithm>
+
+namespace rp {
+
+void Bounds::add(const glm::dvec3& point) {
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = std::min(lo[k], point[k]);
+    hi[k] = std::max(hi[k], point[k]);
+  }
+}
+
+namespace {
+
+glm::dvec3 placed(const glm::dmat4& transform, double x, double y, double z) {
+  return glm::dvec3(transform * glm::dvec4(x, y, z, 1.0));
+}
+
+}  // namespace
+
+void add_bounds(Bounds& bounds, const SpherePrim& sphere, const glm::dmat4& transform) {
+  // The ellipsoid's half extent along world axis k is the radius times the length of row k of
+  // the linear part.
+  const glm::dvec3 center = placed(transform, sphere.center[0], sphere.center[1], sphere.center[2]);
+  for (int k = 0; k < 3; ++k) {
+    const double row = std::sqrt(transform[0][k] * transform[0][k] + transform[1][k] * transform[1][k] +
+                                 transform[2][k] * transform[2][k]);
+    bounds.lo[k] = std::min(bounds.lo[k], center[k] - sphere.radius * row);
+    bounds.hi[k] = std::max(bounds.hi[k], center[k] + sphere.radius * row);
+  }
+}
+
+void add_bounds(Bounds& bounds, const AabbPrim& box, const glm::dmat4& transform) {
+  for (int corner = 0; corner < 8; ++corner)
+    bounds.add(placed(transform, (corner & 1) ? box.max[0] : box.min[0], (corner & 2) ? box.max[1] : box.min[1],
+                      (corner & 4) ? box.max[2] : box.min[2]));
+}
+
+void add_bounds(Bounds& bounds, const ObbPrim& box, const glm::dmat4& transform) {
+  for (int corner = 0; corner < 8; ++corner) {
+    double p[3] = {box.center[0], box.center[1], box.center[2]};
+    for (int axis = 0; axis < 3; ++axis) {
+      const double side = ((corner >> axis) & 1) ? box.half_extents[axis] : -double(box.half_extents[axis]);
+      for (int k = 0; k < 3; ++k) p[k] += side * box.axes[axis][k];
+    }
+    bounds.add(placed(transform, p[0], p[1], p[2]));
+  }
+}
+
+void add_bounds(Bounds& bounds, const MeshData& mesh, const glm::dmat4& transform) {
+  for (uint32_t v : mesh.indices)
+    bounds.add(placed(transform, mesh.vertices[3 * v], mesh.vertices[3 * v + 1], mesh.vertices[3 * v + 2]));
+}
+
+void add_bounds(Bounds& bounds, const BlasContents& contents, const glm::dmat4& transform) {
+  for (const SpherePrim& sphere : contents.spheres.prims) add_bounds(bounds, sphere, transform);
+  for (const AabbPrim& box : contents.aabbs.prims) add_bounds(bounds, box, transform);
+  for (const ObbPrim& box : contents.obbs.prims) add_bounds(bounds, box, transform);
+  for (const MeshEntry& mesh : contents.meshes) add_bounds(bounds, *mesh.data, transform);
+}
+
+void to_floats(const Bounds& bounds, float lo[3], float hi[3]) {
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = static_cast<float>(bounds.lo[k]);
+    if (double(lo[k]) > bounds.lo[k]) lo[k] = std::nextafter(lo[k], -INFINITY);
+    hi[k] = static_cast<float>(bounds.hi[k]);
+    if (double(hi[k]) < bounds.hi[k]) hi[k] = std::nextafter(hi[k], INFINITY);
+  }
+}
+
+}  // namespace rp

@@ -1,0 +1,69 @@
+#include "scene/prototype.hpp"
+
+#include "core/error.hpp"
+
+#include <limits>
+
+namespace rp {
+
+template <class Prim>
+void Prototype::append(ShapeSet<Prim>& set, const std::vector<Prim>& prims) {
+  if (next_part_ + prims.size() > std::numeric_limits<uint32_t>::max())
+    fail(RP_ERROR_INVALID_ARGUMENT, "a prototype holds at most 4294967295 members (rp_hit.part is 32 bits)");
+  const size_t charged = bytes_of(pending_.spheres) + bytes_of(pending_.aabbs) + bytes_of(pending_.obbs);
+  shapes_charge_.set(charged + prims.size() * (sizeof(Prim) + sizeof(rp_id)), "the prototype's shapes");
+  try {
+    set.prims.reserve(set.prims.size() + prims.size());
+    set.ids.reserve(set.ids.size() + prims.size());
+  } catch (...) {
+    shapes_charge_.set(charged, "the prototype's shapes");  // less: never fails
+    throw;
+  }
+  set.prims.insert(set.prims.end(), prims.begin(), prims.end());
+  for (size_t i = 0; i < prims.size(); ++i) set.ids.push_back(next_part_ + i);
+  next_part_ += prims.size();
+  changed_ = true;
+}
+
+void Prototype::add_spheres(const rp_sphere* spheres, size_t count) {
+  const std::vector<SpherePrim> prims = make_sphere_prims(spheres, count, "spheres");
+  std::lock_guard<std::mutex> lock(mutex_);
+  append(pending_.spheres, prims);
+}
+
+void Prototype::add_aabbs(const rp_aabb* boxes, size_t count) {
+  const std::vector<AabbPrim> prims = make_aabb_prims(boxes, count, "aabbs");
+  std::lock_guard<std::mutex> lock(mutex_);
+  append(pending_.aabbs, prims);
+}
+
+void Prototype::add_obbs(const rp_obb* boxes, size_t count) {
+  const std::vector<ObbPrim> prims = make_obb_prims(boxes, count, "obbs");
+  std::lock_guard<std::mutex> lock(mutex_);
+  append(pending_.obbs, prims);
+}
+
+void Prototype::add_mesh(const rp_mesh& mesh) {
+  auto data = std::make_shared<const MeshData>(make_mesh_data(mesh, context_->budget()));
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (next_part_ >= std::numeric_limits<uint32_t>::max())
+    fail(RP_ERROR_INVALID_ARGUMENT, "a prototype holds at most 4294967295 members (rp_hit.part is 32 bits)");
+  pending_.meshes.push_back(MeshEntry{std::move(data), next_part_});
+  ++next_part_;
+  changed_ = true;
+}
+
+void Prototype::commit() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!changed_ && committed_) return;
+  std::shared_ptr<const Blas> blas = build_blas(context_, pending_);
+  committed_ = std::move(blas);
+  changed_ = false;
+}
+
+std::shared_ptr<const Blas> Prototype::committed() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return committed_;
+}
+
+}  // namespace rp

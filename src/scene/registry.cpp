@@ -1,0 +1,371 @@
+// The object registry: what adds, updates, removals and enabling change before a commit.
+#include "scene/scene.hpp"
+
+#include "core/error.hpp"
+#include "core/validate.hpp"
+#include "scene/transform.hpp"
+
+#include <unordered_map>
+
+namespace rp {
+
+Scene::Scene(std::shared_ptr<Context> context)
+    : context_(std::move(context)), shapes_charge_(context_->budget(), 0, "shapes") {}
+
+// An id's entry in the registry (where_): a hash node and its share of the buckets, about.
+constexpr size_t kRegistryBytes = 48;
+
+// Room for `extra` more elements, growing geometrically: reserve(size() + 1) would reallocate and
+// move everything on every add, so adding objects one at a time would take quadratic time.
+template <class Vector>
+void reserve_more(Vector& v, size_t extra) {
+  const size_t needed = v.size() + extra;
+  if (needed > v.capacity()) v.reserve(std::max(needed, 2 * v.capacity()));
+}
+template <class Map>
+void reserve_more_keys(Map& map, size_t extra) {
+  const size_t needed = map.size() + extra;
+  if (double(needed) > double(map.bucket_count()) * map.max_load_factor()) map.reserve(std::max(needed, 2 * map.size()));
+}
+
+size_t Scene::shape_bytes() const {
+  const size_t shapes = spheres_.enabled.size() + aabbs_.enabled.size() + obbs_.enabled.size();
+  return bytes_of(spheres_.set) + bytes_of(aabbs_.set) + bytes_of(obbs_.set) + shapes * (1 + kRegistryBytes);
+}
+
+template <class IdOf, class Where>
+void Scene::check_new_ids(size_t count, const IdOf& id_of, const Where& where) const {
+  std::unordered_map<rp_id, size_t> first_index;
+  first_index.reserve(count);
+  for (size_t i = 0; i < count; ++i) {
+    const rp_id id = id_of(i);
+    if (id == RP_INVALID_ID)
+      fail(RP_ERROR_INVALID_OPERATION, where(i) + " is RP_INVALID_ID, which is reserved for misses");
+    if (where_.count(id))
+      fail(RP_ERROR_INVALID_OPERATION, where(i) + " " + show_id(id) + " is already used in this scene");
+    auto inserted = first_index.emplace(id, i);
+    if (!inserted.second)
+      fail(RP_ERROR_INVALID_OPERATION, where(i) + " " + show_id(id) + " repeats " + where(inserted.first->second));
+  }
+}
+
+template <class IdOf>
+void Scene::insert_locations(size_t count, const IdOf& id_of, Kind kind, size_t first) {
+  reserve_more_keys(where_, count);
+  size_t inserted = 0;
+  try {
+    for (; inserted < count; ++inserted) where_.emplace(id_of(inserted), Location{kind, first + inserted});
+  } catch (...) {
+    for (size_t i = 0; i < inserted; ++i) where_.erase(id_of(i));
+    throw;
+  }
+}
+
+template <class Prim, class Item>
+void Scene::append(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, const Item* items, size_t count,
+                   const char* name) {
+  check_new_ids(
+      count, [&](size_t i) { return items[i].id; }, [&](size_t i) { return element_field(name, i, "id"); });
+  const size_t charged = shape_bytes();
+  shapes_charge_.set(charged + count * (sizeof(Prim) + sizeof(rp_id) + sizeof(uint32_t) + 1 + kRegistryBytes), name);
+  try {
+    // Reserve first so that nothing can fail once the ids are taken.
+    reserve_more(shapes.set.prims, count);
+    reserve_more(shapes.set.ids, count);
+    reserve_more(shapes.set.masks, count);
+    reserve_more(shapes.enabled, count);
+    insert_locations(
+        count, [&](size_t i) { return items[i].id; }, kind, shapes.set.prims.size());
+  } catch (...) {
+    shapes_charge_.set(charged, name);  // less: never fails
+    throw;
+  }
+  shapes.set.prims.insert(shapes.set.prims.end(), prims.begin(), prims.end());
+  for (size_t i = 0; i < count; ++i) {
+    shapes.set.ids.push_back(items[i].id);
+    shapes.set.masks.push_back(kAllLayers);
+    shapes.enabled.push_back(1);
+  }
+  if (count) world_changed_ = true;
+}
+
+void Scene::add_spheres(const rp_sphere* spheres, size_t count) {
+  std::vector<SpherePrim> prims = make_sphere_prims(spheres, count, "spheres");
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  append(spheres_, Kind::sphere, std::move(prims), spheres, count, "spheres");
+}
+
+void Scene::add_aabbs(const rp_aabb* boxes, size_t count) {
+  std::vector<AabbPrim> prims = make_aabb_prims(boxes, count, "aabbs");
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  append(aabbs_, Kind::aabb, std::move(prims), boxes, count, "aabbs");
+}
+
+void Scene::add_obbs(const rp_obb* boxes, size_t count) {
+  std::vector<ObbPrim> prims = make_obb_prims(boxes, count, "obbs");
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  append(obbs_, Kind::obb, std::move(prims), boxes, count, "obbs");
+}
+
+void Scene::add_mesh(const rp_mesh& mesh) {
+  std::shared_ptr<const MeshData> data = std::make_shared<MeshData>(make_mesh_data(mesh, context_->budget()));
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  check_new_ids(
+      1, [&](size_t) { return mesh.id; }, [](size_t) { return std::string("mesh.id"); });
+  reserve_more(meshes_, 1);
+  where_.emplace(mesh.id, Location{Kind::mesh, meshes_.size()});
+  MeshItem item{std::move(data), mesh.id, true, kAllLayers, false, glm::dmat4(1.0), nullptr};
+  meshes_.push_back(std::move(item));
+  world_changed_ = true;
+}
+
+void require_blas_placed_in_range(const Blas& blas, const glm::dmat4& transform, const std::string& what) {
+  float lo[3], hi[3];
+  blas.bounds(lo, hi);
+  require_placed_in_range(lo, hi, transform, what);
+}
+
+void Scene::add_instances(const std::vector<NewInstance>& instances, const char* what) {
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  const size_t count = instances.size();
+  check_new_ids(
+      count, [&](size_t i) { return instances[i].id; }, [&](size_t) { return std::string(what) + " id"; });
+  for (const NewInstance& instance : instances)
+    require_blas_placed_in_range(*instance.blas, instance.transform,
+                                 std::string(what) + " id " + show_id(instance.id) + " under its transform");
+  reserve_more(instances_, count);
+  insert_locations(
+      count, [&](size_t i) { return instances[i].id; }, Kind::instance, instances_.size());
+  for (const NewInstance& instance : instances)
+    instances_.push_back(InstanceItem{instance.blas, instance.transform, instance.id, true, kAllLayers, false});
+  if (count) top_changed_ = true;
+}
+
+void Scene::add_nodes(const std::vector<NewInstance>& instances, const std::vector<NewNode>& nodes,
+                      const std::vector<NewLink>& links) {
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  const size_t with_mesh = instances.size(), count = with_mesh + nodes.size();
+  auto id_of = [&](size_t i) { return i < with_mesh ? instances[i].id : nodes[i - with_mesh].id; };
+  check_new_ids(count, id_of, [](size_t) { return std::string("node id"); });
+  for (const NewInstance& instance : instances)
+    require_blas_placed_in_range(*instance.blas, instance.transform,
+                                 "node id " + show_id(instance.id) + " under its transform");
+  // Everything that can fail (allocations) before anything changes.
+  reserve_more(instances_, with_mesh);
+  reserve_more(nodes_, nodes.size());
+  std::unordered_map<rp_id, Link> new_links;
+  new_links.reserve(links.size());
+  for (const NewLink& link : links) new_links.emplace(link.id, Link{link.parent, {}, link.local});
+  for (const NewLink& link : links)
+    if (link.parent != RP_INVALID_ID) new_links.at(link.parent).children.push_back(link.id);
+  reserve_more_keys(links_, new_links.size());
+  insert_locations(
+      with_mesh, [&](size_t i) { return instances[i].id; }, Kind::instance, instances_.size());
+  try {
+    insert_locations(
+        nodes.size(), [&](size_t i) { return nodes[i].id; }, Kind::node, nodes_.size());
+  } catch (...) {
+    for (size_t i = 0; i < with_mesh; ++i) where_.erase(instances[i].id);
+    throw;
+  }
+  for (const NewInstance& instance : instances)
+    instances_.push_back(InstanceItem{instance.blas, instance.transform, instance.id, true, kAllLayers, true});
+  for (const NewNode& node : nodes) nodes_.push_back(NodeItem{node.id, node.transform, true, kAllLayers});
+  for (auto& entry : new_links) links_.emplace(entry.first, std::move(entry.second));
+  if (with_mesh) top_changed_ = true;
+}
+
+const Scene::Location& Scene::find(rp_id id) const {
+  auto it = where_.find(id);
+  if (it == where_.end()) fail(RP_ERROR_INVALID_OPERATION, "id " + show_id(id) + " is not in this scene");
+  return it->second;
+}
+
+void Scene::set_transform(rp_id id, const glm::dmat4& transform) {
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  const Location& at = find(id);
+  const std::string placed = "id " + show_id(id) + " under this transform";
+  if (links_.count(id)) {
+    move_linked(id, transform);
+  } else if (at.kind == Kind::node) {
+    nodes_[at.index].transform = transform;
+  } else if (at.kind == Kind::instance) {
+    require_blas_placed_in_range(*instances_[at.index].blas, transform, placed);
+    instances_[at.index].transform = transform;
+    top_changed_ = true;
+  } else if (at.kind == Kind::mesh) {
+    MeshItem& mesh = meshes_[at.index];
+    require_placed_in_range(mesh.data->lo, mesh.data->hi, transform, placed);
+    if (!mesh.own_blas()) world_changed_ = true;  // it leaves the world BLAS
+    mesh.placed = true;
+    mesh.transform = transform;
+    top_changed_ = true;
+  } else {
+    fail(RP_ERROR_INVALID_OPERATION,
+         "id " + show_id(id) + " is a sphere or box; move it with rp_scene_update_spheres, _aabbs or _obbs");
+  }
+}
+
+void Scene::update_mesh_vertices(rp_id id, const float* vertices, size_t vertex_count, size_t vertex_stride) {
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  const Location& at = find(id);
+  if (at.kind != Kind::mesh)
+    fail(RP_ERROR_INVALID_OPERATION,
+         "id " + show_id(id) + " is not a mesh; only meshes added with rp_scene_add_mesh take new vertices");
+  MeshItem& item = meshes_[at.index];
+  const MeshData& now = *item.data;
+  if (vertex_count != now.vertex_count)
+    fail(RP_ERROR_INVALID_ARGUMENT, "vertex_count is " + show(static_cast<unsigned long long>(vertex_count)) +
+                                        " but mesh id " + show_id(id) + " has " +
+                                        show(static_cast<unsigned long long>(now.vertex_count)) +
+                                        " vertices; its triangles stay, so the count must too");
+  // Checked as an add checks them, against the mesh's own triangles.
+  const rp_mesh next_mesh = {vertices, vertex_count, vertex_stride, now.indices.data(), now.triangle_count, id};
+  auto next = std::make_shared<MeshData>(make_mesh_data(next_mesh, context_->budget()));
+  if (item.placed)
+    require_placed_in_range(next->lo, next->hi, item.transform,
+                            "id " + show_id(id) + " with these vertices under its transform");
+  if (!item.own_blas()) world_changed_ = true;  // it leaves the world BLAS for a refittable one
+  item.data = std::move(next);
+  item.deforming = item.deformed = true;
+  meshes_deformed_ = true;
+}
+
+template <class Prim, class Item>
+void Scene::update(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, const Item* items, size_t count,
+                   const char* name) {
+  std::vector<size_t> index(count);
+  std::unordered_map<rp_id, size_t> first_index;
+  first_index.reserve(count);
+  for (size_t i = 0; i < count; ++i) {
+    const rp_id id = items[i].id;
+    auto it = where_.find(id);
+    if (it == where_.end())
+      fail(RP_ERROR_INVALID_OPERATION, element_field(name, i, "id") + " " + show_id(id) + " is not in this scene");
+    if (it->second.kind != kind)
+      fail(RP_ERROR_INVALID_OPERATION, element_field(name, i, "id") + " " + show_id(id) + " is not a " +
+                                           (kind == Kind::sphere ? "sphere"
+                                            : kind == Kind::aabb ? "AABB"
+                                                                 : "OBB"));
+    auto inserted = first_index.emplace(id, i);
+    if (!inserted.second)
+      fail(RP_ERROR_INVALID_OPERATION, element_field(name, i, "id") + " " + show_id(id) + " repeats " +
+                                           element_field(name, inserted.first->second, "id"));
+    index[i] = it->second.index;
+  }
+  for (size_t i = 0; i < count; ++i) shapes.set.prims[index[i]] = prims[i];
+  if (count) world_moved_ = true;
+}
+
+void Scene::update_spheres(const rp_sphere* spheres, size_t count) {
+  std::vector<SpherePrim> prims = make_sphere_prims(spheres, count, "spheres");
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  update(spheres_, Kind::sphere, std::move(prims), spheres, count, "spheres");
+}
+
+void Scene::update_aabbs(const rp_aabb* boxes, size_t count) {
+  std::vector<AabbPrim> prims = make_aabb_prims(boxes, count, "aabbs");
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  update(aabbs_, Kind::aabb, std::move(prims), boxes, count, "aabbs");
+}
+
+void Scene::update_obbs(const rp_obb* boxes, size_t count) {
+  std::vector<ObbPrim> prims = make_obb_prims(boxes, count, "obbs");
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  update(obbs_, Kind::obb, std::move(prims), boxes, count, "obbs");
+}
+
+void Scene::set_enabled(rp_id id, bool enabled) {
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  const Location& at = find(id);
+  const uint8_t flag = enabled ? 1 : 0;
+  auto toggle = [&](auto& value, bool in_world_blas) {
+    if (value == flag) return;
+    value = flag;
+    (in_world_blas ? world_changed_ : top_changed_) = true;
+  };
+  switch (at.kind) {
+    case Kind::sphere: toggle(spheres_.enabled[at.index], true); break;
+    case Kind::aabb: toggle(aabbs_.enabled[at.index], true); break;
+    case Kind::obb: toggle(obbs_.enabled[at.index], true); break;
+    case Kind::mesh: toggle(meshes_[at.index].enabled, !meshes_[at.index].own_blas()); break;
+    case Kind::instance: toggle(instances_[at.index].enabled, false); break;
+    case Kind::node: nodes_[at.index].enabled = enabled; break;
+  }
+}
+
+void Scene::set_mask(rp_id id, uint32_t mask) {
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  const Location& at = find(id);
+  auto change = [&](uint32_t& value, bool in_world_blas) {
+    if (value == mask) return;
+    value = mask;
+    (in_world_blas ? world_changed_ : top_changed_) = true;
+  };
+  switch (at.kind) {
+    case Kind::sphere: change(spheres_.set.masks[at.index], true); break;
+    case Kind::aabb: change(aabbs_.set.masks[at.index], true); break;
+    case Kind::obb: change(obbs_.set.masks[at.index], true); break;
+    case Kind::mesh: change(meshes_[at.index].mask, !meshes_[at.index].own_blas()); break;
+    case Kind::instance: change(instances_[at.index].mask, false); break;
+    case Kind::node: nodes_[at.index].mask = mask; break;
+  }
+}
+
+template <class Prim>
+void Scene::remove_shape(Shapes<Prim>& shapes, size_t index) {
+  const size_t last = shapes.set.prims.size() - 1;
+  if (index != last) {
+    shapes.set.prims[index] = shapes.set.prims[last];
+    shapes.set.ids[index] = shapes.set.ids[last];
+    shapes.set.masks[index] = shapes.set.masks[last];
+    shapes.enabled[index] = shapes.enabled[last];
+    where_[shapes.set.ids[index]].index = index;
+  }
+  shapes.set.prims.pop_back();
+  shapes.set.ids.pop_back();
+  shapes.set.masks.pop_back();
+  shapes.enabled.pop_back();
+  shapes_charge_.set(shape_bytes(), "shapes");  // less: never fails
+  world_changed_ = true;
+}
+
+void Scene::remove(rp_id id) {
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  const Location at = find(id);
+  unlink(id);
+  where_.erase(id);
+  switch (at.kind) {
+    case Kind::sphere: remove_shape(spheres_, at.index); break;
+    case Kind::aabb: remove_shape(aabbs_, at.index); break;
+    case Kind::obb: remove_shape(obbs_, at.index); break;
+    case Kind::mesh: {
+      (meshes_[at.index].own_blas() ? top_changed_ : world_changed_) = true;
+      if (at.index + 1 != meshes_.size()) {
+        meshes_[at.index] = std::move(meshes_.back());
+        where_[meshes_[at.index].id].index = at.index;
+      }
+      meshes_.pop_back();
+      break;
+    }
+    case Kind::instance: {
+      top_changed_ = true;
+      if (at.index + 1 != instances_.size()) {
+        instances_[at.index] = std::move(instances_.back());
+        where_[instances_[at.index].id].index = at.index;
+      }
+      instances_.pop_back();
+      break;
+    }
+    case Kind::node: {
+      if (at.index + 1 != nodes_.size()) {
+        nodes_[at.index] = std::move(nodes_.back());
+        where_[nodes_[at.index].id].index = at.index;
+      }
+      nodes_.pop_back();
+      break;
+    }
+  }
+}
+
+}  // namespace rp
