@@ -6,7 +6,6 @@
 #include "core/handover.hpp"
 #include "core/memory_budget.hpp"
 #include "core/stats.hpp"
-#include "gltf/cache.hpp"
 
 #include <raypick/raypick.h>
 
@@ -22,6 +21,8 @@
 #include <mutex>
 #include <string>
 #include <type_traits>
+#include <typeindex>
+#include <unordered_map>
 #include <vector>
 
 namespace rp {
@@ -124,8 +125,15 @@ class Context {
   // rp_context_set_error_callback's: failures of calls on this context's objects.
   ErrorCallbackSlot& error_callbacks() { return error_callbacks_; }
 
-  // The meshes built from glTF files, shared by later placements of the same file.
-  GltfMeshCache& gltf_meshes() { return gltf_meshes_; }
+  // The one T this context keeps for a part above it (the glTF part's mesh cache), made on first
+  // use and freed with the context: so the context holds it without knowing it.
+  template <class T>
+  T& attachment() {
+    std::lock_guard<std::mutex> lock(attachments_mutex_);
+    std::shared_ptr<void>& slot = attachments_[std::type_index(typeid(T))];
+    if (!slot) slot = std::make_shared<T>();
+    return *static_cast<T*>(slot.get());
+  }
 
   // A scratch block for one batch; give it back with release_scratch.
   std::unique_ptr<Scratch> acquire_scratch();
@@ -194,7 +202,8 @@ class Context {
   Stats stats_;
   std::mutex scratch_mutex_;
   std::vector<std::unique_ptr<Scratch>> free_scratch_;
-  GltfMeshCache gltf_meshes_;
+  std::mutex attachments_mutex_;
+  std::unordered_map<std::type_index, std::shared_ptr<void>> attachments_;
   ErrorCallbackSlot error_callbacks_;
 };
 

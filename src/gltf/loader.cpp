@@ -4,6 +4,7 @@
 #include "gltf/loader.hpp"
 
 #include "gltf/accessors.hpp"
+#include "gltf/cache.hpp"
 #include "gltf/compression.hpp"
 #include "gltf/file.hpp"
 #include "gltf/nodes.hpp"
@@ -110,7 +111,7 @@ rp_gltf_info add_gltf(Scene& scene, const GltfSource& source, const GltfPlacemen
   else
     add_to_key(key, bytes_read.data(), bytes_read.size());
   for (const tinygltf::Buffer& buffer : model.buffers) add_to_key(key, buffer.data.data(), buffer.data.size());
-  GltfMeshCache& cache = scene.context().gltf_meshes();
+  GltfMeshCache& cache = scene.context().attachment<GltfMeshCache>();
   std::vector<CachedMesh> meshes = cache.find(key, model.meshes.size());
   std::vector<uint8_t> counted(model.meshes.size(), 0);
 
