@@ -70,10 +70,12 @@ void triangle_filter(const RTCFilterFunctionNArguments* args) {
   }
 }
 
-}  // namespace
-
-__attribute__((noinline)) bool keep_shape_hit(const QueryContext& q, unsigned instance, unsigned geometry,
-                                              unsigned primitive, bool from_inside, float t, const float normal[3]) {
+// The traversal's keep_shape_hit: a hit the query filters out is dropped; with a collector, it is
+// collected and dropped, so that traversal goes on. Called only for a query that filters or
+// collects, so that the shapes' lane loops stay as lean as without a filter.
+bool keep_shape_hit(const Traversal& traversal, unsigned instance, unsigned geometry, unsigned primitive,
+                    bool from_inside, float t, const float normal[3]) {
+  const QueryContext& q = *reinterpret_cast<const QueryContext*>(&traversal);
   if (q.filter) {
     if (from_inside && q.filter->cull_back_faces) return false;
     if (!passes_filter(q, instance, geometry, primitive)) return false;
@@ -89,6 +91,8 @@ __attribute__((noinline)) bool keep_shape_hit(const QueryContext& q, unsigned in
                             q.snapshot->object_id(instance, geometry, primitive)});
   return false;
 }
+
+}  // namespace
 
 void HitCollector::offer(const RawHit& hit) {
   for (size_t j = 0; j < hits_.size(); ++j) {
@@ -106,12 +110,13 @@ void HitCollector::offer(const RawHit& hit) {
 
 void init_query_context(QueryContext& context, const Snapshot& snapshot, const QueryOptions& options,
                         HitCollector* collector, bool coherent) {
-  rtcInitIntersectContext(&context.embree);
-  if (coherent) context.embree.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  rtcInitIntersectContext(&context.traversal.embree);
+  if (coherent) context.traversal.embree.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  context.traversal.embree.filter = triangle_filter;
   context.snapshot = &snapshot;
   context.filter = options.filters() ? &options : nullptr;
   context.collector = collector;
-  context.embree.filter = triangle_filter;
+  context.traversal.keep_shape_hit = context.filter || collector ? keep_shape_hit : nullptr;
 }
 
 }  // namespace rp

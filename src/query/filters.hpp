@@ -5,6 +5,7 @@
 
 #include "query/options.hpp"
 #include "scene/scene.hpp"
+#include "shapes/traversal.hpp"
 
 #include <embree3/rtcore.h>
 
@@ -38,7 +39,7 @@ class HitCollector {
 };
 
 struct QueryContext {
-  RTCIntersectContext embree;  // first: Embree hands &embree back to the callbacks
+  Traversal traversal;  // first: Embree hands &traversal.embree back to the callbacks
   const Snapshot* snapshot;
   const QueryOptions* filter;  // null when the query filters nothing
   HitCollector* collector;     // null: the nearest hit only; else every hit is collected (single rays only)
@@ -60,10 +61,5 @@ inline bool passes_filter(const QueryContext& q, unsigned instance, unsigned geo
   return o.ignore.empty() || !o.ignore.contains(q.snapshot->object_id(instance, geometry, primitive));
 }
 
-// For a shape's intersect callback: whether Embree should store this hit. A hit the query
-// filters out is dropped; with a collector, it is collected and dropped, so that traversal goes on.
-// Out of line, so that the shapes' lane loops stay as lean as without a filter.
-bool keep_shape_hit(const QueryContext& q, unsigned instance, unsigned geometry, unsigned primitive, bool from_inside,
-                    float t, const float normal[3]);
 
 }  // namespace rp

@@ -77,7 +77,7 @@ bool near_pick(const Snapshot& snapshot, const Camera& camera, float x, float y,
       else
         set_inactive_lane(rh, lane);
     }
-    rtcIntersect16(valid, snapshot.top, &context.embree, &rh);
+    rtcIntersect16(valid, snapshot.top, &context.traversal.embree, &rh);
     for (size_t lane = 0; lane < lanes; ++lane) {
       if (!valid[lane] || rh.hit.geomID[lane] == RTC_INVALID_GEOMETRY_ID) continue;
       const uint32_t ring = samples.ring(begin + lane);

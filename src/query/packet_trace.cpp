@@ -24,7 +24,7 @@ void trace_each(const Snapshot* snapshot, const Rays& rays, const QueryOptions& 
     }
     RTCRayHit rh;
     to_embree(ray, rh);
-    rtcIntersect1(snapshot->top, &context.embree, &rh);
+    rtcIntersect1(snapshot->top, &context.traversal.embree, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID)
       write_miss(out[j], 0);
     else
@@ -80,7 +80,7 @@ void trace_click_packet(const Snapshot& snapshot, const Camera& camera, const fl
   QueryContext context;
   init_query_context(context, snapshot, options, nullptr, true);
   prefetch_for_writing(out, n);
-  rtcIntersect16(valid, snapshot.top, &context.embree, &rh);
+  rtcIntersect16(valid, snapshot.top, &context.traversal.embree, &rh);
   for (size_t lane = 0; lane < n; ++lane) {
     if (!valid[lane]) {
       outcome[lane] = kInvalid;
@@ -119,13 +119,13 @@ void trace_ray_packet(const Snapshot& snapshot, const rp_ray* in, size_t n, cons
   init_query_context(context, snapshot, options, nullptr, coherent);
   prefetch_for_writing(hits, n);
   if (coherent) {
-    rtcIntersect16(valid, snapshot.top, &context.embree, &rh);
+    rtcIntersect16(valid, snapshot.top, &context.traversal.embree, &rh);
   } else {
     for (size_t lane = 0; lane < n; ++lane) {
       if (!valid[lane]) continue;
       RTCRayHit single;
       to_embree(rays[lane], single);
-      rtcIntersect1(snapshot.top, &context.embree, &single);
+      rtcIntersect1(snapshot.top, &context.traversal.embree, &single);
       store_in_lane(single, rh, lane);
     }
   }
@@ -156,7 +156,7 @@ void trace_all_hits(const Snapshot* snapshot, const Rays& rays, const QueryOptio
       collector.clear();
       RTCRayHit rh;
       to_embree(ray, rh);
-      rtcIntersect1(snapshot->top, &context.embree, &rh);  // every hit is collected and refused
+      rtcIntersect1(snapshot->top, &context.traversal.embree, &rh);  // every hit is collected and refused
       for (const RawHit& raw : collector.hits())
         write_hit(*snapshot, ray.origin, ray.direction, raw.t, raw.ng[0], raw.ng[1], raw.ng[2], raw.u, raw.v,
                   raw.instance, raw.geometry, raw.primitive, slots[written++]);

@@ -1,7 +1,7 @@
 // What every user-geometry shape shares: making the RTCGeometry and reporting a hit to Embree.
 #pragma once
 
-#include "query/filters.hpp"
+#include "shapes/traversal.hpp"
 
 #include <embree3/rtcore.h>
 
@@ -38,7 +38,7 @@ struct LaneHit {
 };
 
 // Runs test(ray, hit, early_out) -> bool on the valid lanes and stores their hits (with kChecked,
-// those the query keeps: keep_shape_hit); lanes without a hit keep what Embree gave them. A test
+// those the traversal's keep_shape_hit keeps); lanes without a hit keep what Embree gave them. A test
 // is written once, as straight-line code (selects), with optional exits where a miss is already
 // certain: if (early_out && ...) return false. Single rays, and every lane when kVectorPackets is
 // false, are tested one by one with early_out true. With kVectorPackets, a packet is tested with
@@ -61,8 +61,8 @@ __attribute__((always_inline)) inline void lanes(const RTCIntersectFunctionNArgu
   auto store = [&](unsigned i, float t, float nx, float ny, float nz, bool from_inside) {
     if (kChecked) {
       const float normal[3] = {nx, ny, nz};
-      if (!keep_shape_hit(query_context(args->context), instance, args->geomID, args->primID, from_inside, t, normal))
-        return;
+      const Traversal& traversal = traversal_of(args->context);
+      if (!traversal.keep_shape_hit(traversal, instance, args->geomID, args->primID, from_inside, t, normal)) return;
     }
     RTCRayN_tfar(ray, n, i) = t;
     RTCHitN_Ng_x(hit, n, i) = nx;
@@ -112,8 +112,7 @@ __attribute__((noinline)) void checked_lanes(const RTCIntersectFunctionNArgument
 template <bool kVectorPackets, class Test>
 __attribute__((always_inline)) inline void intersect_lanes(const RTCIntersectFunctionNArguments* args,
                                                            const Test& test) {
-  const QueryContext& query = query_context(args->context);
-  if (query.filter || query.collector) return checked_lanes<kVectorPackets>(args, test);
+  if (traversal_of(args->context).keep_shape_hit) return checked_lanes<kVectorPackets>(args, test);
   lanes<kVectorPackets, false>(args, test);
 }
 
