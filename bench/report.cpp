@@ -1,5 +1,6 @@
 #include "report.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -9,6 +10,23 @@ namespace bench {
 namespace {
 
 double ratio(double a, double b) { return b > 0 ? a / b : 0; }
+
+// A figure as printed with `decimals` digits after the point: no "-0.00" for a zero.
+double shown(double value, int decimals) {
+  const double scale = std::pow(10.0, decimals);
+  const double rounded = std::round(value * scale) / scale;
+  return rounded == 0 ? 0.0 : rounded;
+}
+
+// "x1.234" where both figures, as printed, are finite and not zero; "n/a" otherwise (two times
+// that both print as 0.00 ms have no ratio worth reading).
+std::string ratio_text(double value, double baseline, int decimals, const char* format = "x%.3f") {
+  const double a = shown(value, decimals), b = shown(baseline, decimals);
+  if (!std::isfinite(a) || !std::isfinite(b) || a == 0 || b == 0) return "n/a";
+  char text[64];
+  std::snprintf(text, sizeof text, format, value / baseline);
+  return text;
+}
 
 std::string json_string(const std::string& s) {
   std::string out = "\"";
@@ -62,18 +80,18 @@ void print_table(const Report& r) {
   for (const Latency& l : r.latencies)
     std::printf(
         "  %-16s rp_pick x1 %6.2f / %6.2f   rp_pick x64 %7.2f / %7.2f   naive x1 %6.2f / %6.2f   "
-        "(x1 ratio %.2f)\n",
+        "(x1 ratio %s)\n",
         l.scene.c_str(), l.single_median_us, l.single_p99_us, l.batch64_median_us, l.batch64_p99_us, l.naive_median_us,
-        l.naive_p99_us, ratio(l.single_median_us, l.naive_median_us));
+        l.naive_p99_us, ratio_text(l.single_median_us, l.naive_median_us, 2, "%.2f").c_str());
   if (!r.figures.empty())
     std::printf(
         "\nWorld rays, ids only, click-through, marquees, pick radius, filters, scenes in motion, instancing and "
         "glTF:\n");
   for (const Figure& f : r.figures) {
-    std::printf("  %-58s %12.2f %-6s", f.name.c_str(), f.value, f.unit.c_str());
+    std::printf("  %-58s %12.2f %-6s", f.name.c_str(), shown(f.value, 2), f.unit.c_str());
     if (!f.baseline_name.empty())
-      std::printf("  vs %-34s %12.2f %-6s (x%.3f)", f.baseline_name.c_str(), f.baseline, f.unit.c_str(),
-                  ratio(f.value, f.baseline));
+      std::printf("  vs %-34s %12.2f %-6s (%s)", f.baseline_name.c_str(), shown(f.baseline, 2), f.unit.c_str(),
+                  ratio_text(f.value, f.baseline, 2).c_str());
     std::printf("\n");
   }
   std::printf("\nHeap allocations per warm batch: %.1f   Peak RSS: %.0f MiB\n", r.allocations_per_warm_batch,
@@ -160,7 +178,9 @@ bool draw_charts(const Report& r, const std::string& dir) {
          << r.clicks_per_batch << " clicks per batch, " << r.threads
          << " threads)'\n"
             "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.85 border -1\n"
-            "set boxwidth 0.9\nset xtics rotate by -35 scale 0 font ',8'\nset grid ytics\nset key top right\n"
+            "set boxwidth 0.9\nset xtics rotate by -35 scale 0 font ',8'\nset grid ytics\n"
+            // Beside the plot area, where no bar reaches.
+            "set key outside right top vertical Left reverse\n"
             "set ylabel 'million clicks / s'\n"
             "plot '"
          << dir
@@ -171,7 +191,7 @@ bool draw_charts(const Report& r, const std::string& dir) {
          << "/scaling.png'\n"
             "set title 'Cost per click against scene size (spheres, uniform clicks)'\n"
             "set style data linespoints\nunset xtics\nset xtics auto\nset logscale xy\nset xlabel 'spheres'\n"
-            "set ylabel 'ns per click'\nset key top left\n"
+            "set ylabel 'ns per click'\nset key inside top left vertical\n"
             "plot '"
          << dir
          << "/scaling.dat' using 1:2 title 'raypick' lw 2, '' using 1:3 title 'naive loop' lw 2, "
