@@ -1,5 +1,5 @@
 project('raypick', 'cpp', 'c',
-  version: '0.3.0',
+  version: '0.4.0',
   license: 'MIT',
   meson_version: '>=1.0',
   default_options: [
@@ -11,8 +11,8 @@ project('raypick', 'cpp', 'c',
   ])
 
 # Bumped as raypick.h's ABI rules say (1: rp_query grew in 0.2; 2: rp_context_desc, rp_gltf_desc and
-# rp_gltf_info grew in 0.3).
-soversion = '2'
+# rp_gltf_info grew in 0.3; 3: rp_query, rp_gltf_desc and rp_gltf_node grew in 0.4).
+soversion = '3'
 
 embree_dep = dependency('embree', version: '>=3.13', method: 'cmake', modules: ['embree'])
 tbb_dep = dependency('tbb')
@@ -148,7 +148,7 @@ else
     description: 'Batches of screen-space mouse picks answered with Intel Embree',
     subdirs: [])
 
-  # The CMake package (src/cmake): find_package(raypick 0.3 CONFIG) against the installed tree.
+  # The CMake package (src/cmake): find_package(raypick 0.4 CONFIG) against the installed tree.
   cmake = import('cmake')
   cmake_conf = configuration_data()
   cmake_conf.set('RAYPICK_LIBDIR', get_option('libdir'))
@@ -158,7 +158,7 @@ else
     input: 'src/cmake/raypickConfig.cmake.in',
     configuration: cmake_conf)
   # raypick.h only ever adds calls (its ABI rules), so any later 0.x serves a program that asked
-  # for an earlier one: find_package(raypick 0.2) finds 0.3.
+  # for an earlier one: find_package(raypick 0.2) finds 0.4.
   cmake.write_basic_package_version_file(name: 'raypick',
     version: meson.project_version(),
     compatibility: 'SameMajorVersion')

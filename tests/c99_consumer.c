@@ -114,6 +114,26 @@ int main(void) {
     check(rp_scene_bounds(own, 21, lo, hi) == RP_OK && lo[2] == -8.0f && hi[0] == 1.0f, "rp_scene_bounds");
     check(rp_scene_stats(own, &stats, sizeof stats) == RP_OK && stats.meshes == 1 && stats.deforming_meshes == 1,
           "rp_scene_stats");
+    /* Issue 23's (0.4): a mesh placed in double 1e7 out, picked under an origin near it. */
+    {
+      const double far[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 1e7 + 0.25, 0, 0, 1};
+      const double origin[3] = {1e7, 0, 0};
+      double traced[3] = {0, 0, 0}, dlo[3], dhi[3];
+      rp_query query = {0};
+      query.traced_origin = traced;
+      check(rp_scene_set_transform_d(own, 21, far) == RP_OK && rp_scene_set_origin(own, origin) == RP_OK &&
+                rp_scene_commit(own) == RP_OK,
+            "rp_scene_set_transform_d and rp_scene_set_origin");
+      check(rp_scene_bounds_d(own, 21, dlo, dhi) == RP_OK && dlo[0] == 1e7 - 0.75 && dhi[0] == 1e7 + 1.25,
+            "rp_scene_bounds_d");
+      check(rp_scene_bounds(own, 21, lo, hi) == RP_OK && lo[0] == -0.75f && hi[0] == 1.25f,
+            "rp_scene_bounds relative to the origin");
+      /* The camera looks along -z from 0, 0, 0 relative to the origin: 0.25 m across from before. */
+      check(rp_pick(own, &camera, xy, 1, hits, &query) == RP_OK && hits[0].id == 21 && traced[0] == 1e7 &&
+                fabsf(hits[0].distance - 7.9f) < 1e-5f,
+            "a pick under the origin, and the origin it traced");
+      check(rp_scene_stats(own, &stats, sizeof stats) == RP_OK && stats.origin[0] == 1e7, "the committed origin");
+    }
     rp_scene_destroy(own);
     rp_context_destroy(caller);
   }

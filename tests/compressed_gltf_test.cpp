@@ -15,7 +15,7 @@ using ::testing::HasSubstr;
 namespace {
 
 rp_result add_memory(rp_scene scene, const std::string& bytes, rp_id base, rp_gltf_info* info = nullptr) {
-  rp_gltf_desc desc = {base, 0, nullptr, nullptr, nullptr};
+  rp_gltf_desc desc = {base, 0, nullptr, nullptr, nullptr, nullptr};
   return rp_scene_add_gltf_memory(scene, bytes.data(), bytes.size(), nullptr, &desc, info);
 }
 

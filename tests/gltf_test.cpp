@@ -43,7 +43,7 @@ bool shared_data_present() {
                   "lives beside the project, in ../shared)"
 
 rp_gltf_info load(rp_scene scene, const std::string& path, rp_id base, rp_result expected = RP_OK) {
-  rp_gltf_desc desc = {base, 0, nullptr, nullptr, nullptr};
+  rp_gltf_desc desc = {base, 0, nullptr, nullptr, nullptr, nullptr};
   rp_gltf_info info = {};
   EXPECT_EQ(rp_scene_add_gltf(scene, path.c_str(), &desc, &info), expected) << path << ": " << rp_last_error();
   return info;
@@ -430,7 +430,7 @@ TEST(GltfWritten, MatchesTheFlattenedGeometry) {
   for (bool binary : {false, true}) {
     const std::string file = b.write(binary);
     Scene gltf(context), flat(context);
-    rp_gltf_desc desc = {1000, 0, nullptr, nullptr, nullptr};
+    rp_gltf_desc desc = {1000, 0, nullptr, nullptr, nullptr, nullptr};
     rp_gltf_info info;
     ASSERT_EQ(rp_scene_add_gltf_memory(gltf, file.data(), file.size(), nullptr, &desc, &info), RP_OK)
         << rp_last_error();
@@ -529,7 +529,7 @@ TEST(GltfWritten, BadFilesGetClearErrorsAndChangeNothing) {
   Context context;
   Scene scene(context);
   const std::string good = triangle_file([](tinygltf::Model&) {});
-  rp_gltf_desc desc = {50, 0, nullptr, nullptr, nullptr};
+  rp_gltf_desc desc = {50, 0, nullptr, nullptr, nullptr, nullptr};
   ASSERT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_OK)
       << rp_last_error();
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
@@ -625,7 +625,7 @@ TEST(GltfWritten, BadFilesGetClearErrorsAndChangeNothing) {
   desc.root_transform = nullptr;
   EXPECT_EQ(rp_scene_add_gltf(scene, nullptr, nullptr, nullptr), RP_ERROR_INVALID_ARGUMENT);
   EXPECT_EQ(rp_scene_add_gltf_memory(scene, nullptr, 10, nullptr, nullptr, nullptr), RP_ERROR_INVALID_ARGUMENT);
-  desc = rp_gltf_desc{RP_INVALID_ID, 0, nullptr, nullptr, nullptr};  // node 0 would get RP_INVALID_ID
+  desc = rp_gltf_desc{RP_INVALID_ID, 0, nullptr, nullptr, nullptr, nullptr};  // node 0 would get RP_INVALID_ID
   EXPECT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr),
             RP_ERROR_INVALID_OPERATION);
 
@@ -665,7 +665,7 @@ TEST(GltfWritten, SchemaViolationsAndHostileFilesAreRefused) {
   Context context;
   Scene scene(context);
   const std::string good = triangle_file([](tinygltf::Model&) {});
-  rp_gltf_desc desc = {50, 0, nullptr, nullptr, nullptr};
+  rp_gltf_desc desc = {50, 0, nullptr, nullptr, nullptr, nullptr};
   ASSERT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_OK)
       << rp_last_error();
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
@@ -871,7 +871,7 @@ TEST(GltfWritten, CoversWhatTheSharedFilesTest) {
   };
   for (const Loads& l : loads) {
     Scene scene(context);
-    rp_gltf_desc desc = {0, 0, nullptr, nullptr, nullptr};
+    rp_gltf_desc desc = {0, 0, nullptr, nullptr, nullptr, nullptr};
     rp_gltf_info info = {};
     ASSERT_EQ(rp_scene_add_gltf_memory(scene, l.file.data(), l.file.size(), "/nonexistent-dir", &desc, &info), RP_OK)
         << l.name << ": " << rp_last_error();
@@ -883,7 +883,7 @@ TEST(GltfWritten, CoversWhatTheSharedFilesTest) {
 
   Scene scene(context);
   const std::string good = triangle_file([](tinygltf::Model&) {});
-  rp_gltf_desc desc = {50, 0, nullptr, nullptr, nullptr};
+  rp_gltf_desc desc = {50, 0, nullptr, nullptr, nullptr, nullptr};
   ASSERT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_OK);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   const rp_hit before = intersect_one(scene, {0, 0, 0}, {0, 0, -1});

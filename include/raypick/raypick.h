@@ -64,7 +64,7 @@ extern "C" {
 /* ---- Version ------------------------------------------------------------------------------ */
 
 #define RAYPICK_VERSION_MAJOR 0
-#define RAYPICK_VERSION_MINOR 3
+#define RAYPICK_VERSION_MINOR 4
 #define RAYPICK_VERSION_PATCH 0
 
 /* The version of the library actually linked: MAJOR*10000 + MINOR*100 + PATCH. Compare it with
@@ -370,6 +370,9 @@ typedef struct rp_query {
                           ray; see "Pick radius" below */
   const rp_id* ignore; /* objects never hit, e.g. the one being dragged; may hold ids not in the scene */
   size_t ignore_count;
+  /* Appended in 0.4 (soversion 3). */
+  double* traced_origin; /* NULL, or 3 doubles: the query writes the origin of the snapshot it traced
+                            (rp_scene_set_origin; 0, 0, 0 before the first commit) */
 } rp_query;
 /* A zero-initialised rp_query, and NULL, mean: no distance limit, every object, the exact ray.
    Errors (RP_ERROR_INVALID_ARGUMENT): a negative or NaN max_distance; flags other than
@@ -519,6 +522,43 @@ RP_API void rp_prototype_destroy(rp_prototype prototype);
    context, or a taken id: RP_ERROR_INVALID_OPERATION. */
 RP_API rp_result rp_scene_add_instance(rp_scene scene, rp_prototype prototype, const float transform[16], rp_id id);
 
+/* ---- Large worlds ------------------------------------------------------------------------- */
+
+/* Embree traces in float, which holds a coordinate 1e7 from 0 to about 1 m. For worlds larger
+   than that (open worlds, georeferenced models), the engine keeps its placements in double and
+   sets the scene's origin near its camera, as engines with large world coordinates do:
+   - rp_scene_set_origin: from the next commit, every camera, world ray and plane a query is given,
+     and every position and box it returns, is relative to this point (the engine's camera-relative
+     frame). Default 0, 0, 0: the frame is the world's. Setting it costs a commit no more than
+     moving every instance does (the top level is rebuilt over the same objects; nothing else is).
+   - rp_scene_add_instance_d and rp_scene_set_transform_d (instances, glTF nodes and meshes, as
+     rp_scene_set_transform): the transform in double, kept in double, and rounded to float only
+     relative to the committed origin, when traced. rp_gltf_desc.root_transform_d places a glTF file
+     in double; its node matrices are composed in double as the file writes them.
+   - Spheres, boxes and meshes added to the scene directly keep their float world coordinates: they
+     trace where they are under any origin, but only as exactly as floats hold them. Geometry far
+     from 0 goes in a prototype placed with a double transform.
+   - Every placement, and every shape and mesh of the scene's own, must lie within +-1.844e18 of the
+     origin in use, and each placement must let rays from within 1e9 of it into its local space
+     (see rp_scene_add_instance): rp_scene_set_origin, and adds and moves under a moved origin,
+     refuse what would not (RP_ERROR_INVALID_ARGUMENT, naming the object), changing nothing.
+   Threads: a query traces the last committed snapshot, and with it that snapshot's origin. An
+   engine that picks on other threads while it moves the origin sets rp_query.traced_origin: the
+   query writes there the origin it used, and the engine compares it with the origin its camera or
+   rays were made for, and makes them again for the new one where they differ (or takes the hit's
+   position relative to the origin written there). rp_scene_stats gives the committed origin too.
+   Errors: NULL scene or origin, a non-finite coordinate, an origin from which an object would lie
+   out of range as above: RP_ERROR_INVALID_ARGUMENT, and the scene is unchanged. */
+RP_API rp_result rp_scene_set_origin(rp_scene scene, const double origin[3]);
+/* rp_scene_add_instance with a double transform (16 doubles, column-major, world from local).
+   Errors: as rp_scene_add_instance, for the transform in double, and relative to the origin. */
+RP_API rp_result rp_scene_add_instance_d(rp_scene scene, rp_prototype prototype, const double transform[16],
+                                         rp_id id);
+/* rp_scene_set_transform with a double transform. Errors: as rp_scene_set_transform. */
+RP_API rp_result rp_scene_set_transform_d(rp_scene scene, rp_id id, const double transform[16]);
+/* rp_scene_bounds in world coordinates, in double, whatever the origin. */
+RP_API rp_result rp_scene_bounds_d(rp_scene scene, rp_id id, double min[3], double max[3]);
+
 /* ---- Objects that move, hide and go away -------------------------------------------------- */
 
 /* All of these take effect at the next rp_scene_commit. An unknown id is
@@ -562,7 +602,7 @@ RP_API rp_result rp_scene_remove(rp_scene scene, rp_id id);
 RP_API int rp_scene_contains(rp_scene scene, rp_id id);
 
 /* The world-space box around the object's geometry as the scene holds it now (changes not yet
-   committed included, enabled or not): tight, through its transform (a sphere under a scale is
+   committed included, enabled or not), relative to the origin last set (rp_scene_set_origin): tight, through its transform (a sphere under a scale is
    bounded as the ellipsoid it shows; a mesh by the vertices its triangles use), each bound rounded
    outward to float. An object with nothing to hit (an empty mesh, a glTF node without a mesh)
    gets min = +INFINITY and max = -INFINITY. Errors: NULL scene, min or max:
@@ -585,6 +625,8 @@ typedef struct rp_scene_info {
                                     1 is the fast path of moving and deforming objects */
   uint32_t pending;              /* 1: changes wait for the next commit */
   uint32_t reserved;
+  /* Appended in 0.4. */
+  double origin[3];              /* the origin the last commit published (rp_scene_set_origin) */
 } rp_scene_info;
 /* Errors: NULL scene or info, info_size 0: RP_ERROR_INVALID_ARGUMENT. */
 RP_API rp_result rp_scene_stats(rp_scene scene, rp_scene_info* info, size_t info_size);
@@ -600,6 +642,8 @@ typedef struct rp_gltf_node {
   rp_id id;         /* base_id + index */
   const char* name; /* the node's name, "" when it has none; valid during the callback only */
   float world[16];  /* world from node, column-major: root_transform times the file's own placement */
+  /* Appended in 0.4. */
+  double world_d[16]; /* the same in double: world coordinates far from 0 (see Large worlds) */
 } rp_gltf_node;
 typedef void (*rp_gltf_node_callback)(void* user_data, const rp_gltf_node* node);
 
@@ -615,6 +659,9 @@ typedef struct rp_gltf_desc {
   rp_gltf_node_callback on_node; /* called once per node added, parents first, after the whole
                                     file is in the scene (never for a failed load); NULL = none */
   void* user_data;               /* passed to on_node */
+  /* Appended in 0.4 (soversion 3). */
+  const double* root_transform_d; /* 16 doubles, column-major, used instead of root_transform when
+                                     not NULL (both given: RP_ERROR_INVALID_ARGUMENT) */
 } rp_gltf_desc;
 typedef struct rp_gltf_info {
   size_t instance_count;     /* nodes with a mesh that were added */

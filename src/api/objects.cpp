@@ -216,18 +216,49 @@ rp_result rp_prototype_commit(rp_prototype prototype) {
   });
 }
 
+namespace {
+
+void add_instance(rp_scene scene, rp_prototype prototype, const glm::dmat4& placed, rp_id id) {
+  std::shared_ptr<const rp::Blas> blas = prototype->prototype.committed();
+  if (!blas) rp::fail(RP_ERROR_INVALID_OPERATION, "the prototype was never committed; call rp_prototype_commit first");
+  if (prototype->prototype.context() != scene->scene.shared_context())
+    rp::fail(RP_ERROR_INVALID_OPERATION, "the prototype belongs to another context than the scene");
+  scene->scene.add_instances({rp::NewInstance{std::move(blas), placed, id}}, "instance");
+}
+
+}  // namespace
+
 rp_result rp_scene_add_instance(rp_scene scene, rp_prototype prototype, const float transform[16], rp_id id) {
   return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
     require(prototype, "prototype");
     require(transform, "transform");
-    const glm::dmat4 placed = rp::affine_transform(transform, "transform");
-    std::shared_ptr<const rp::Blas> blas = prototype->prototype.committed();
-    if (!blas)
-      rp::fail(RP_ERROR_INVALID_OPERATION, "the prototype was never committed; call rp_prototype_commit first");
-    if (prototype->prototype.context() != scene->scene.shared_context())
-      rp::fail(RP_ERROR_INVALID_OPERATION, "the prototype belongs to another context than the scene");
-    scene->scene.add_instances({rp::NewInstance{std::move(blas), placed, id}}, "instance");
+    add_instance(scene, prototype, rp::affine_transform(transform, "transform"), id);
+  });
+}
+
+rp_result rp_scene_add_instance_d(rp_scene scene, rp_prototype prototype, const double transform[16], rp_id id) {
+  return guarded(__func__, slot_of(scene), [&] {
+    require(scene, "scene");
+    require(prototype, "prototype");
+    require(transform, "transform");
+    add_instance(scene, prototype, rp::affine_transform(transform, "transform"), id);
+  });
+}
+
+rp_result rp_scene_set_transform_d(rp_scene scene, rp_id id, const double transform[16]) {
+  return guarded(__func__, slot_of(scene), [&] {
+    require(scene, "scene");
+    require(transform, "transform");
+    scene->scene.set_transform(id, rp::affine_transform(transform, "transform"));
+  });
+}
+
+rp_result rp_scene_set_origin(rp_scene scene, const double origin[3]) {
+  return guarded(__func__, slot_of(scene), [&] {
+    require(scene, "scene");
+    require(origin, "origin");
+    scene->scene.set_origin(glm::dvec3(origin[0], origin[1], origin[2]));
   });
 }
 
@@ -312,6 +343,18 @@ rp_result rp_scene_bounds(rp_scene scene, rp_id id, float min[3], float max[3]) 
   });
 }
 
+rp_result rp_scene_bounds_d(rp_scene scene, rp_id id, double min[3], double max[3]) {
+  return guarded(__func__, slot_of(scene), [&] {
+    require(scene, "scene");
+    require(min, "min");
+    require(max, "max");
+    double lo[3], hi[3];
+    scene->scene.bounds_world(id, lo, hi);
+    std::memcpy(min, lo, sizeof lo);
+    std::memcpy(max, hi, sizeof hi);
+  });
+}
+
 rp_result rp_scene_stats(rp_scene scene, rp_scene_info* info, size_t info_size) {
   return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
@@ -332,7 +375,12 @@ void read_gltf_desc(const rp_gltf_desc* desc, rp::GltfPlacement& placement) {
              "desc->flags is " + std::to_string(desc->flags) + "; only RP_GLTF_CHILDREN_FOLLOW (1) is defined");
   placement.base_id = desc->base_id;
   placement.children_follow = (desc->flags & RP_GLTF_CHILDREN_FOLLOW) != 0;
+  if (desc->root_transform && desc->root_transform_d)
+    rp::fail(RP_ERROR_INVALID_ARGUMENT,
+             "desc->root_transform and desc->root_transform_d are both given; pass one (or neither: identity)");
   if (desc->root_transform) placement.root = rp::affine_transform(desc->root_transform, "desc->root_transform");
+  if (desc->root_transform_d)
+    placement.root = rp::affine_transform(desc->root_transform_d, "desc->root_transform_d");
   placement.on_node = desc->on_node;
   placement.user_data = desc->user_data;
 }

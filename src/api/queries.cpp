@@ -46,6 +46,7 @@ rp::QueryOptions options_of(const rp_query* query) {
   options.cull_back_faces = (query->flags & RP_QUERY_CULL_BACK_FACES) != 0;
   options.pick_radius = query->pick_radius;
   options.ignore = rp::IdSet(query->ignore, query->ignore_count);
+  options.traced_origin = query->traced_origin;
   return options;
 }
 

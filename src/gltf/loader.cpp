@@ -180,7 +180,10 @@ rp_gltf_info add_gltf(Scene& scene, const GltfSource& source, const GltfPlacemen
       out.parent = node.parent;
       out.id = placement.base_id + node.node;
       out.name = source_node.name.c_str();
-      to_floats(placement.root * node.world, out.world);
+      const glm::dmat4 world = placement.root * node.world;
+      to_floats(world, out.world);
+      for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 4; ++r) out.world_d[c * 4 + r] = world[c][r];
       placement.on_node(placement.user_data, &out);
     }
   return info;

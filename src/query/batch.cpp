@@ -209,6 +209,7 @@ void pick(const Scene& scene, const Camera& camera, const float* xy, size_t coun
   if (context.stats().enabled()) context.stats().count_batch(count);
   const QueryState state = scene.begin_query();
   const Snapshot* snapshot = state.snapshot.get();
+  report_origin(options, snapshot);
   if (count <= kSmallBatch || !snapshot || !snapshot->top) {
     const ClickRays clicks{camera, xy, options.limit, snapshot ? snapshot->origin_limit : kMaxCoordinate};
     trace_one_by_one(snapshot, clicks, options, 0, count, out);
@@ -233,6 +234,7 @@ void intersect(const Scene& scene, const rp_ray* rays, size_t count, rp_hit* hit
   if (context.stats().enabled()) context.stats().count_batch(count);
   const QueryState state = scene.begin_query();
   const Snapshot* snapshot = state.snapshot.get();
+  report_origin(options, snapshot);
   const WorldRays world_rays{rays, options.limit, snapshot ? snapshot->origin_limit : kMaxCoordinate};
   if (count <= kSmallBatch || !snapshot || !snapshot->top) {
     trace_one_by_one(snapshot, world_rays, options, 0, count, hits);
@@ -282,6 +284,7 @@ void pick_all(const Scene& scene, const Camera& camera, const float* xy, size_t 
               const QueryOptions& options) {
   const QueryState state = scene.begin_query();
   const Snapshot* snapshot = state.snapshot.get();
+  report_origin(options, snapshot);
   const ClickRays clicks{camera, xy, options.limit, snapshot ? snapshot->origin_limit : kMaxCoordinate};
   all_hits(scene.context(), snapshot, clicks, count, max_hits, hits, options);
 }
@@ -290,6 +293,7 @@ void intersect_all(const Scene& scene, const rp_ray* rays, size_t count, size_t 
                    const QueryOptions& options) {
   const QueryState state = scene.begin_query();
   const Snapshot* snapshot = state.snapshot.get();
+  report_origin(options, snapshot);
   const WorldRays world_rays{rays, options.limit, snapshot ? snapshot->origin_limit : kMaxCoordinate};
   all_hits(scene.context(), snapshot, world_rays, count, max_hits, hits, options);
 }

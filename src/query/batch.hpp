@@ -9,6 +9,13 @@
 
 namespace rp {
 
+// Writes the origin the query traces in (its snapshot's; 0 before the first commit) where the
+// query asked for it (rp_query.traced_origin).
+inline void report_origin(const QueryOptions& options, const Snapshot* snapshot) {
+  if (!options.traced_origin) return;
+  for (int k = 0; k < 3; ++k) options.traced_origin[k] = snapshot ? snapshot->origin[k] : 0.0;
+}
+
 // The nearest hit of each click (Out = rp_hit), or its id alone (Out = rp_id). Inputs are
 // already validated by the caller.
 template <class Out>

@@ -38,6 +38,7 @@ struct QueryOptions {
   bool cull_back_faces = false;
   float pick_radius = 0.0f;  // pixels
   IdSet ignore;
+  double* traced_origin = nullptr;  // where the query writes its snapshot's origin; may be null
   // Whether candidate hits must be checked one by one as Embree finds them.
   bool filters() const { return mask != 0 || cull_back_faces || !ignore.empty(); }
 };

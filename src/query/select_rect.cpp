@@ -3,6 +3,7 @@
 #include "core/error.hpp"
 #include "query/batch.hpp"
 #include "query/frustum.hpp"
+#include "scene/transform.hpp"
 
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
@@ -220,14 +221,18 @@ std::vector<rp_id> select_rect(const Scene& scene, const Camera& camera, const f
   if (mode == RP_SELECT_VISIBLE) return select_visible(scene, camera, x0, y0, x1, y1, options);
   const QueryState state = scene.begin_query();
   const Snapshot* snapshot = state.snapshot.get();
-  if (!snapshot || !snapshot->top) return {};
+  if (!snapshot || !snapshot->top) {
+    report_origin(options, snapshot);
+    return {};
+  }
   glm::dvec3 corners[8];
   if (!rect_frustum(camera, *snapshot, x0, y0, x1, y1, corners))
     fail(RP_ERROR_INVALID_ARGUMENT, shown(rect) + ": a corner's ray leaves the range raypick traces in");
   const Polytope frustum(corners);
   std::vector<rp_id> out;
   const Selector selector{*snapshot, options, mode == RP_SELECT_ENCLOSED, out};
-  if (snapshot->world) selector.world(frustum, *snapshot->world);
+  // The world BLAS holds world coordinates; the frustum is relative to the origin.
+  if (snapshot->world) selector.world(frustum.transformed(relative_to(-snapshot->origin, glm::dmat4(1.0))), *snapshot->world);
   for (size_t i = 0; i < snapshot->placements.size(); ++i) {
     const Placement& placement = snapshot->placements[i];
     if (placement.world_geometry || !selector.wanted(placement.id, placement.mask)) continue;
@@ -235,6 +240,7 @@ std::vector<rp_id> select_rect(const Scene& scene, const Camera& camera, const f
     if (selector.whole(frustum.transformed(local_from_world), *placement.blas)) out.push_back(placement.id);
   }
   std::sort(out.begin(), out.end());
+  report_origin(options, snapshot);
   return out;
 }
 

@@ -133,15 +133,17 @@ Scene::RefitPlan Scene::plan_refits() const {
 }
 
 void Scene::build_top(Snapshot& next, const std::vector<size_t>& refitted_later) {
-  std::vector<glm::dmat4> transforms;
-  auto place = [&](const std::shared_ptr<const Blas>& blas, const glm::dmat4& transform, rp_id id, uint32_t mask,
-                   bool world) {
+  next.origin = origin_;
+  std::vector<glm::dmat4> transforms;  // as traced: relative to the origin
+  auto place = [&](const std::shared_ptr<const Blas>& blas, const glm::dmat4& world_from_local, rp_id id,
+                   uint32_t mask, bool world) {
     if (blas->contents.empty()) return;
     Placement placement{blas, id, mask, world, {}};
-    normal_matrix(transform, placement.normal);
-    if (!world) next.origin_limit = std::min(next.origin_limit, static_cast<float>(origin_limit(transform)));
+    normal_matrix(world_from_local, placement.normal);
+    const glm::dmat4 traced = relative_to(next.origin, world_from_local);
+    next.origin_limit = std::min(next.origin_limit, static_cast<float>(origin_limit(traced)));
     next.placements.push_back(std::move(placement));
-    transforms.push_back(transform);
+    transforms.push_back(traced);
   };
   for (const InstanceItem& instance : instances_)
     if (instance.enabled) place(instance.blas, instance.transform, instance.id, instance.mask, false);
@@ -161,11 +163,13 @@ void Scene::build_top(Snapshot& next, const std::vector<size_t>& refitted_later)
     place(mesh.alone, mesh.placed ? mesh.transform : glm::dmat4(1.0), mesh.id, mesh.mask, false);
     if (mesh.deforming) next.has_deforming_meshes = true;
   }
-  if (next.placements.empty()) {
+  // The world BLAS is traced as it is only from the world's own origin.
+  if (next.placements.empty() && next.origin == glm::dvec3(0.0)) {
     next.top = next.world ? next.world->scene : nullptr;
     return;
   }
   if (next.world) place(next.world, glm::dmat4(1.0), 0, kAllLayers, true);
+  if (next.placements.empty()) return;  // an empty scene under a moved origin
   RTCDevice device = context_->device();
   next.instance_top = rtcNewScene(device);
   check_embree("creating the top-level scene");
@@ -201,7 +205,10 @@ void Scene::commit() {
       build_top(*next, plan.meshes);
     }
     if (refit_and_publish(plan, next, previous)) {
-      if (next) world_ = std::const_pointer_cast<Blas>(next->world);
+      if (next) {
+        world_ = std::const_pointer_cast<Blas>(next->world);
+        committed_origin_ = next->origin;
+      }
       const bool rebuilt = world_rebuilt || meshes_left;
       world_moved_ = meshes_deformed_ = top_changed_ = false;
       ++commits_;
@@ -237,6 +244,7 @@ void Scene::commit() {
     snapshot_ = next;
   }
   world_ = std::move(world);
+  committed_origin_ = next->origin;
   world_changed_ = world_moved_ = top_changed_ = meshes_deformed_ = false;
   ++commits_;
   last_refitted_ = false;

@@ -3,6 +3,7 @@
 #include "scene/scene.hpp"
 
 #include "scene/object_bounds.hpp"
+#include "scene/transform.hpp"
 
 namespace rp {
 
@@ -11,24 +12,39 @@ bool Scene::contains(rp_id id) const {
   return where_.count(id) != 0;
 }
 
-void Scene::bounds(rp_id id, float lo[3], float hi[3]) const {
-  std::lock_guard<std::mutex> lock(edit_mutex_);
+Bounds Scene::world_box(rp_id id, const glm::dvec3& origin) const {
   const Location& at = find(id);
   Bounds box;
-  const glm::dmat4 identity(1.0);
+  const glm::dmat4 here = relative_to(origin, glm::dmat4(1.0));
   switch (at.kind) {
-    case Kind::sphere: add_bounds(box, spheres_.set.prims[at.index], identity); break;
-    case Kind::aabb: add_bounds(box, aabbs_.set.prims[at.index], identity); break;
-    case Kind::obb: add_bounds(box, obbs_.set.prims[at.index], identity); break;
+    case Kind::sphere: add_bounds(box, spheres_.set.prims[at.index], here); break;
+    case Kind::aabb: add_bounds(box, aabbs_.set.prims[at.index], here); break;
+    case Kind::obb: add_bounds(box, obbs_.set.prims[at.index], here); break;
     case Kind::mesh: {
       const MeshItem& mesh = meshes_[at.index];
-      add_bounds(box, *mesh.data, mesh.placed ? mesh.transform : identity);
+      add_bounds(box, *mesh.data, mesh.placed ? relative_to(origin, mesh.transform) : here);
       break;
     }
-    case Kind::instance: add_bounds(box, instances_[at.index].blas->contents, instances_[at.index].transform); break;
+    case Kind::instance:
+      add_bounds(box, instances_[at.index].blas->contents, relative_to(origin, instances_[at.index].transform));
+      break;
     case Kind::node: break;  // nothing to hit
   }
-  to_floats(box, lo, hi);
+  return box;
+}
+
+void Scene::bounds(rp_id id, float lo[3], float hi[3]) const {
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  to_floats(world_box(id, origin_), lo, hi);
+}
+
+void Scene::bounds_world(rp_id id, double lo[3], double hi[3]) const {
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  const Bounds box = world_box(id, glm::dvec3(0.0));
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = box.lo[k];
+    hi[k] = box.hi[k];
+  }
 }
 
 rp_scene_info Scene::info() const {
@@ -45,6 +61,7 @@ rp_scene_info Scene::info() const {
   info.last_commit_refitted = last_refitted_;
   info.last_commit_rebuilt = last_rebuilt_;
   info.pending = world_changed_ || world_moved_ || top_changed_ || meshes_deformed_ || !snapshot_;
+  for (int k = 0; k < 3; ++k) info.origin[k] = committed_origin_[k];
   return info;
 }
 

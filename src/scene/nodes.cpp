@@ -23,7 +23,7 @@ void Scene::move_linked(rp_id id, const glm::dmat4& transform) {
   for (const auto& [moved_id, world] : moved) {
     const Location& at = where_.at(moved_id);
     if (at.kind == Kind::instance)
-      require_blas_placed_in_range(*instances_[at.index].blas, world,
+      require_blas_placed_in_range(*instances_[at.index].blas, relative_to(origin_, world),
                                    moved_id == id ? "id " + show_id(id) + " under this transform"
                                                   : "id " + show_id(moved_id) + ", a descendant of id " + show_id(id) +
                                                         ", under the moved transform");

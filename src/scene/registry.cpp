@@ -3,6 +3,7 @@
 
 #include "core/error.hpp"
 #include "core/validate.hpp"
+#include "scene/object_bounds.hpp"
 #include "scene/transform.hpp"
 
 #include <unordered_map>
@@ -26,6 +27,20 @@ template <class Map>
 void reserve_more_keys(Map& map, size_t extra) {
   const size_t needed = map.size() + extra;
   if (double(needed) > double(map.bucket_count()) * map.max_load_factor()) map.reserve(std::max(needed, 2 * map.size()));
+}
+
+// Under a moved origin the scene's own shapes are traced relative to it too: each must stay within
+// Embree's range there.
+template <class Prim>
+void require_near_origin(const std::vector<Prim>& prims, const glm::dvec3& origin, const char* name) {
+  if (origin == glm::dvec3(0.0)) return;  // checked against Embree's range when made
+  const glm::dmat4 traced = relative_to(origin, glm::dmat4(1.0));
+  for (size_t i = 0; i < prims.size(); ++i) {
+    Bounds box;
+    add_bounds(box, prims[i], traced);
+    for (int k = 0; k < 3; ++k)
+      if (!in_range(box.lo[k], box.hi[k])) fail_out_of_range(box.lo[k], box.hi[k], k, element(name, i) + " relative to the origin");
+  }
 }
 
 size_t Scene::shape_bytes() const {
@@ -66,6 +81,7 @@ void Scene::append(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, con
                    const char* name) {
   check_new_ids(
       count, [&](size_t i) { return items[i].id; }, [&](size_t i) { return element_field(name, i, "id"); });
+  require_near_origin(prims, origin_, name);
   const size_t charged = shape_bytes();
   shapes_charge_.set(charged + count * (sizeof(Prim) + sizeof(rp_id) + sizeof(uint32_t) + 1 + kRegistryBytes), name);
   try {
@@ -112,11 +128,35 @@ void Scene::add_mesh(const rp_mesh& mesh) {
   std::lock_guard<std::mutex> lock(edit_mutex_);
   check_new_ids(
       1, [&](size_t) { return mesh.id; }, [](size_t) { return std::string("mesh.id"); });
+  require_placed_in_range(data->lo, data->hi, relative_to(origin_, glm::dmat4(1.0)),
+                          "mesh id " + show_id(mesh.id) + " relative to the origin");
   reserve_more(meshes_, 1);
   where_.emplace(mesh.id, Location{Kind::mesh, meshes_.size()});
   MeshItem item{std::move(data), mesh.id, true, kAllLayers, false, glm::dmat4(1.0), nullptr};
   meshes_.push_back(std::move(item));
   world_changed_ = true;
+}
+
+void Scene::set_origin(const glm::dvec3& origin) {
+  for (int k = 0; k < 3; ++k)
+    if (!std::isfinite(origin[k]))
+      fail(RP_ERROR_INVALID_ARGUMENT, "origin[" + std::to_string(k) + "] is " + show(origin[k]) + "; it must be finite");
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  if (origin == origin_) return;
+  // Everything is traced relative to the new origin: all of it must stay in range there.
+  const std::string relative = " relative to the origin";
+  require_near_origin(spheres_.set.prims, origin, "the scene's spheres");
+  require_near_origin(aabbs_.set.prims, origin, "the scene's aabbs");
+  require_near_origin(obbs_.set.prims, origin, "the scene's obbs");
+  for (const MeshItem& mesh : meshes_)
+    require_placed_in_range(mesh.data->lo, mesh.data->hi,
+                            relative_to(origin, mesh.placed ? mesh.transform : glm::dmat4(1.0)),
+                            "mesh id " + show_id(mesh.id) + relative);
+  for (const InstanceItem& instance : instances_)
+    require_blas_placed_in_range(*instance.blas, relative_to(origin, instance.transform),
+                                 (instance.gltf_node ? "node id " : "instance id ") + show_id(instance.id) + relative);
+  origin_ = origin;
+  top_changed_ = true;
 }
 
 void require_blas_placed_in_range(const Blas& blas, const glm::dmat4& transform, const std::string& what) {
@@ -131,7 +171,7 @@ void Scene::add_instances(const std::vector<NewInstance>& instances, const char*
   check_new_ids(
       count, [&](size_t i) { return instances[i].id; }, [&](size_t) { return std::string(what) + " id"; });
   for (const NewInstance& instance : instances)
-    require_blas_placed_in_range(*instance.blas, instance.transform,
+    require_blas_placed_in_range(*instance.blas, relative_to(origin_, instance.transform),
                                  std::string(what) + " id " + show_id(instance.id) + " under its transform");
   reserve_more(instances_, count);
   insert_locations(
@@ -148,7 +188,7 @@ void Scene::add_nodes(const std::vector<NewInstance>& instances, const std::vect
   auto id_of = [&](size_t i) { return i < with_mesh ? instances[i].id : nodes[i - with_mesh].id; };
   check_new_ids(count, id_of, [](size_t) { return std::string("node id"); });
   for (const NewInstance& instance : instances)
-    require_blas_placed_in_range(*instance.blas, instance.transform,
+    require_blas_placed_in_range(*instance.blas, relative_to(origin_, instance.transform),
                                  "node id " + show_id(instance.id) + " under its transform");
   // Everything that can fail (allocations) before anything changes.
   reserve_more(instances_, with_mesh);
@@ -190,12 +230,12 @@ void Scene::set_transform(rp_id id, const glm::dmat4& transform) {
   } else if (at.kind == Kind::node) {
     nodes_[at.index].transform = transform;
   } else if (at.kind == Kind::instance) {
-    require_blas_placed_in_range(*instances_[at.index].blas, transform, placed);
+    require_blas_placed_in_range(*instances_[at.index].blas, relative_to(origin_, transform), placed);
     instances_[at.index].transform = transform;
     top_changed_ = true;
   } else if (at.kind == Kind::mesh) {
     MeshItem& mesh = meshes_[at.index];
-    require_placed_in_range(mesh.data->lo, mesh.data->hi, transform, placed);
+    require_placed_in_range(mesh.data->lo, mesh.data->hi, relative_to(origin_, transform), placed);
     if (!mesh.own_blas()) world_changed_ = true;  // it leaves the world BLAS
     mesh.placed = true;
     mesh.transform = transform;
@@ -222,9 +262,9 @@ void Scene::update_mesh_vertices(rp_id id, const float* vertices, size_t vertex_
   // Checked as an add checks them, against the mesh's own triangles.
   const rp_mesh next_mesh = {vertices, vertex_count, vertex_stride, now.indices.data(), now.triangle_count, id};
   auto next = std::make_shared<MeshData>(make_mesh_data(next_mesh, context_->budget()));
-  if (item.placed)
-    require_placed_in_range(next->lo, next->hi, item.transform,
-                            "id " + show_id(id) + " with these vertices under its transform");
+  require_placed_in_range(next->lo, next->hi, relative_to(origin_, item.placed ? item.transform : glm::dmat4(1.0)),
+                          "id " + show_id(id) + " with these vertices " +
+                              (item.placed ? "under its transform" : "relative to the origin"));
   if (!item.own_blas()) world_changed_ = true;  // it leaves the world BLAS for a refittable one
   item.data = std::move(next);
   item.deforming = item.deformed = true;
@@ -253,6 +293,7 @@ void Scene::update(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, con
                                            element_field(name, inserted.first->second, "id"));
     index[i] = it->second.index;
   }
+  require_near_origin(prims, origin_, name);
   for (size_t i = 0; i < count; ++i) shapes.set.prims[index[i]] = prims[i];
   if (count) world_moved_ = true;
 }

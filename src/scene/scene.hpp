@@ -3,6 +3,7 @@
 
 #include "core/ray.hpp"
 #include "scene/blas.hpp"
+#include "scene/object_bounds.hpp"
 
 #include <raypick/raypick.h>
 
@@ -22,7 +23,7 @@ struct Placement {
   std::shared_ptr<const Blas> blas;
   rp_id id;             // what a hit reports; unused for the world geometry
   uint32_t mask;        // the object's layer mask; unused for the world geometry
-  bool world_geometry;  // the scene's world BLAS, at identity: ids and masks come from the BLAS itself
+  bool world_geometry;  // the scene's world BLAS, moved by -origin only: ids and masks come from the BLAS itself
   float normal[9];      // local -> world for normals, column-major 3x3
 };
 
@@ -45,6 +46,9 @@ struct Snapshot {
   // Rays must start within this of the origin in every coordinate: within Embree's range, and
   // within it still once taken into every placement's local space (see origin_limit).
   float origin_limit = kMaxCoordinate;
+  // The point rays and hits are relative to (rp_scene_set_origin): every placement is traced as
+  // relative_to(origin, its transform).
+  glm::dvec3 origin{0.0};
 
   Snapshot() = default;
   Snapshot(const Snapshot&) = delete;
@@ -117,6 +121,8 @@ class Scene {
   void add_nodes(const std::vector<NewInstance>& instances, const std::vector<NewNode>& nodes,
                  const std::vector<NewLink>& links);
   void set_transform(rp_id id, const glm::dmat4& transform);
+  // From the next commit, queries are relative to this point; everything must be in range from it.
+  void set_origin(const glm::dvec3& origin);
   // New vertices for a mesh (rp_scene_update_mesh_vertices): the same count, the same triangles.
   void update_mesh_vertices(rp_id id, const float* vertices, size_t vertex_count, size_t vertex_stride);
   void update_spheres(const rp_sphere* spheres, size_t count);
@@ -129,8 +135,10 @@ class Scene {
 
   // What the registry holds now, changes not yet committed included (info.cpp).
   bool contains(rp_id id) const;
-  // The world box around the object's geometry; lo > hi when it has none. Throws for an unknown id.
+  // The box around the object's geometry; lo > hi when it has none. Throws for an unknown id.
+  // bounds: relative to the origin last set, rounded outward to float; bounds_world: in double.
   void bounds(rp_id id, float lo[3], float hi[3]) const;
+  void bounds_world(rp_id id, double lo[3], double hi[3]) const;
   rp_scene_info info() const;
 
   // The last committed state (snapshot nullptr before the first commit), for a query, which
@@ -200,6 +208,8 @@ class Scene {
   void update(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, const Item* items, size_t count,
               const char* name);
   const Location& find(rp_id id) const;  // throws RP_ERROR_INVALID_OPERATION for an unknown id
+  // The box of an object's geometry relative to `origin`, in double.
+  Bounds world_box(rp_id id, const glm::dvec3& origin) const;
   // The world transform of an instance or node.
   glm::dmat4 world_of(const Location& at) const;
   // set_transform for an object with a link: its descendants follow (nodes.cpp).
@@ -242,6 +252,8 @@ class Scene {
   std::vector<NodeItem> nodes_;
   std::unordered_map<rp_id, Link> links_;
   std::unordered_map<rp_id, Location> where_;
+  glm::dvec3 origin_{0.0};            // as last set; the snapshot's is the one queries use
+  glm::dvec3 committed_origin_{0.0};  // the last published snapshot's, for rp_scene_stats
   // Since the last commit: shapes or unplaced meshes added, removed, enabled or disabled; shape
   // values updated; instances or placed meshes changed.
   bool world_changed_ = true;

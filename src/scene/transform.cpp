@@ -14,25 +14,41 @@
 
 namespace rp {
 
-glm::dmat4 affine_transform(const float* m, const char* name) {
+namespace {
+
+template <class Real>
+glm::dmat4 checked_affine(const Real* m, const char* name) {
   for (int i = 0; i < 16; ++i)
     if (!std::isfinite(m[i]))
       fail(RP_ERROR_INVALID_ARGUMENT,
            std::string(name) + "[" + std::to_string(i) + "] is " + show(m[i]) + "; every element must be finite");
   const int last_row[4] = {3, 7, 11, 15};
   for (int k = 0; k < 4; ++k) {
-    const float expected = k == 3 ? 1.0f : 0.0f;
+    const Real expected = k == 3 ? Real(1) : Real(0);
     if (m[last_row[k]] != expected)
       fail(RP_ERROR_INVALID_ARGUMENT, std::string(name) + "[" + std::to_string(last_row[k]) + "] is " +
                                           show(m[last_row[k]]) +
                                           "; the last row must be 0 0 0 1 (an affine transform)");
   }
-  const glm::dmat4 transform = glm::dmat4(glm::make_mat4(m));
+  glm::dmat4 transform;
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) transform[c][r] = double(m[c * 4 + r]);
   const glm::dmat3 linear(transform);
   if (!invertible(linear))
     fail(RP_ERROR_INVALID_ARGUMENT, std::string(name) + " is not invertible (determinant " +
                                         show(glm::determinant(linear)) + ")");
   return transform;
+}
+
+}  // namespace
+
+glm::dmat4 affine_transform(const float* m, const char* name) { return checked_affine(m, name); }
+glm::dmat4 affine_transform(const double* m, const char* name) { return checked_affine(m, name); }
+
+glm::dmat4 relative_to(const glm::dvec3& origin, const glm::dmat4& world_from_local) {
+  glm::dmat4 relative = world_from_local;
+  relative[3] = glm::dvec4(glm::dvec3(world_from_local[3]) - origin, 1.0);
+  return relative;
 }
 
 bool invertible(const glm::dmat3& linear) {

@@ -7,9 +7,14 @@
 
 namespace rp {
 
-// 16 floats, column-major; must be finite, affine (last row 0 0 0 1) and invertible. Throws
+// 16 floats or doubles, column-major; must be finite, affine (last row 0 0 0 1) and invertible. Throws
 // rp::Error (RP_ERROR_INVALID_ARGUMENT) naming `name` otherwise.
 glm::dmat4 affine_transform(const float* m, const char* name);
+glm::dmat4 affine_transform(const double* m, const char* name);
+
+// The transform as traced in the frame of `origin` (rp_scene_set_origin): the same, translated by
+// -origin, in double.
+glm::dmat4 relative_to(const glm::dvec3& origin, const glm::dmat4& world_from_local);
 
 // Whether a transform's linear part can be inverted and traced: its columns are far from linearly
 // dependent whatever their lengths (|det| against the product of the column lengths, so that a

@@ -37,8 +37,8 @@ from .scene import (
     Scene,
 )
 
-__version__ = "0.3.0"
+__version__ = "0.4.0"
 
 _linked = _lib.rp_version()
-if _linked // 100 != 3:  # 0.3.x: the structs above are 0.3's
+if _linked // 100 != 4:  # 0.4.x: the structs above are 0.4's
     raise ImportError(f"raypick {__version__} found libraypick {_linked // 10000}.{_linked // 100 % 100}.{_linked % 100}")
