@@ -297,13 +297,21 @@ struct CameraCase {
   const char* name;
 };
 
-inline CameraCase random_camera(std::mt19937_64& rng, int kind) {
+// Where random cameras look from: a target within +-target of 0 in each coordinate, the eye
+// distance from it. The defaults are the differential test's (and its vectors').
+struct CameraSpan {
+  float target = 10, nearest = 30, farthest = 120;
+};
+
+inline CameraCase random_camera(std::mt19937_64& rng, int kind, const CameraSpan& span = {}) {
   std::uniform_real_distribution<float> unit(0.0f, 1.0f);
   auto uniform = [&](float a, float b) { return a + (b - a) * unit(rng); };
   const float width = uniform(200, 1920), height = uniform(200, 1080);
   const float aspect = width / height;
-  const float distance = uniform(30, 120), azimuth = uniform(0, 6.2831853f), elevation = uniform(-1.0f, 1.0f);
-  const glm::vec3 target{uniform(-10, 10), uniform(-10, 10), uniform(-10, 10)};  // braces: in order
+  const float distance = uniform(span.nearest, span.farthest), azimuth = uniform(0, 6.2831853f),
+              elevation = uniform(-1.0f, 1.0f);
+  const glm::vec3 target{uniform(-span.target, span.target), uniform(-span.target, span.target),
+                         uniform(-span.target, span.target)};  // braces: in order
   const glm::vec3 eye = target + distance * glm::vec3(std::cos(elevation) * std::cos(azimuth), std::sin(elevation),
                                                       std::cos(elevation) * std::sin(azimuth));
   const float fov = glm::radians(uniform(30, 100));
