@@ -274,3 +274,35 @@ def test_python_threads_pick_at_once_with_the_serial_answers(context, camera):
     for result in results:
         assert result.tobytes() == serial.tobytes()  # bit-identical
     assert (serial["id"] != raypick.INVALID_ID).sum() > 1000
+
+
+def test_large_worlds_double_placements_under_an_origin(context, camera):
+    # Two 30 cm boxes side by side 1e7 m out: float32 cannot tell them apart there, double can.
+    prototype = context.prototype()
+    prototype.add_aabbs(np.array([[-0.15, -0.15, -0.15]]), np.array([[0.15, 0.15, 0.15]]), np.array([0]))
+    prototype.commit()
+    scene = context.scene()
+    far = 1.0e7
+    for id, x in ((1, far - 0.15), (2, far + 0.15)):
+        placement = np.identity(4)  # float64: the double path
+        placement[:3, 3] = (x, 0.0, -10.0)
+        scene.add_instance(prototype, placement, id)
+    scene.set_origin((far + 0.1, 0.0, 0.0))  # the camera is at the origin, 0.1 m right of the seam
+    scene.commit()
+    assert one(scene, camera)["id"] == 2
+    low, high = scene.bounds(2)
+    assert np.allclose(low, (-0.1, -0.15, -10.15), atol=1e-6) and np.allclose(high, (0.2, 0.15, -9.85), atol=1e-6)
+    low_d, high_d = scene.bounds_d(2)
+    assert low_d.dtype == np.float64 and abs(low_d[0] - far) < 1e-6 and abs(high_d[0] - (far + 0.3)) < 1e-6
+    scene.set_origin((far - 0.1, 0.0, 0.0))
+    scene.commit()
+    assert one(scene, camera)["id"] == 1
+    # A float32 matrix takes the float path: 1e7 + 0.15 rounds to 1e7, and the seam is lost.
+    placement = np.identity(4, dtype=np.float32)
+    placement[:3, 3] = (far + 0.15, 0.0, -10.0)
+    scene.set_transform(2, placement)
+    assert abs(scene.bounds_d(2)[0][0] - (far - 0.15)) < 1e-6  # centred on 1e7, not 1e7 + 0.15
+    with pytest.raises(ValueError):
+        scene.set_origin((0.0, math.nan, 0.0))
+    with pytest.raises(ValueError):
+        scene.set_origin((1.0, 2.0))

@@ -88,6 +88,7 @@ class Query(ctypes.Structure):
         ("pick_radius", ctypes.c_float),
         ("ignore", ctypes.c_void_p),
         ("ignore_count", ctypes.c_size_t),
+        ("traced_origin", ctypes.c_void_p),
     ]
 
 
@@ -98,6 +99,7 @@ class GltfDesc(ctypes.Structure):
         ("root_transform", ctypes.c_void_p),
         ("on_node", ctypes.c_void_p),
         ("user_data", ctypes.c_void_p),
+        ("root_transform_d", ctypes.c_void_p),
     ]
 
 
@@ -132,6 +134,10 @@ _signatures = {
     "rp_scene_commit": (_res, [_p]),
     "rp_scene_add_instance": (_res, [_p, _p, _p, rp_id]),
     "rp_scene_set_transform": (_res, [_p, rp_id, _p]),
+    "rp_scene_add_instance_d": (_res, [_p, _p, _p, rp_id]),
+    "rp_scene_set_transform_d": (_res, [_p, rp_id, _p]),
+    "rp_scene_set_origin": (_res, [_p, _p]),
+    "rp_scene_bounds_d": (_res, [_p, rp_id, _p, _p]),
     "rp_scene_update_spheres": (_res, [_p, _p, _size]),
     "rp_scene_update_aabbs": (_res, [_p, _p, _size]),
     "rp_scene_update_obbs": (_res, [_p, _p, _size]),

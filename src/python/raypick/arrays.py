@@ -53,16 +53,21 @@ def values(name, array, dtype, trailing, count=None):
     return array.astype(dtype, copy=False)
 
 
-def matrix4(name, matrix):
+def matrix4(name, matrix, dtype=np.float32):
     """A 4x4 matrix in numpy's row, column indexing (matrix @ [x, y, z, 1] transforms a point),
-    as the 16 column-major floats of the C ABI."""
+    as the 16 column-major floats (or doubles, dtype=np.float64) of the C ABI."""
     try:
         m = np.asarray(matrix, dtype=np.float64)
     except (TypeError, ValueError) as error:
         raise TypeError(f"{name} must be a 4x4 array of numbers: {error}") from None
     if m.shape != (4, 4):
         raise ValueError(f"{name} must have shape (4, 4), got {m.shape}")
-    return np.ascontiguousarray(m.T, dtype=np.float32).ravel()
+    return np.ascontiguousarray(m.T, dtype=dtype).ravel()
+
+
+def is_double(matrix):
+    """Whether a matrix is a float64 numpy array: such placements take the C ABI's double path."""
+    return isinstance(matrix, np.ndarray) and matrix.dtype == np.float64
 
 
 def vector(name, value, length):

@@ -176,12 +176,24 @@ class Scene(_Geometry):
 
     def add_gltf(self, path, base_id=0, root_transform=None, children_follow=False):
         """Adds a .gltf or .glb file's default scene; node i gets id base_id + i, placed by
-        root_transform (4x4, world from the file) when given. Another load of the same file on
-        this context shares its meshes (a prefab). children_follow: set_transform on a node moves
-        its descendants."""
-        root = None if root_transform is None else arrays.matrix4("root_transform", root_transform)
+        root_transform (4x4, world from the file) when given: in double when it is a float64 numpy
+        array (large worlds). Another load of the same file on this context shares its meshes (a
+        prefab). children_follow: set_transform on a node moves its descendants."""
+        root = root_d = None
+        if root_transform is not None:
+            if arrays.is_double(root_transform):
+                root_d = arrays.matrix4("root_transform", root_transform, np.float64)
+            else:
+                root = arrays.matrix4("root_transform", root_transform)
         flags = 1 if children_follow else 0
-        desc = _native.GltfDesc(_id("base_id", base_id), flags, None if root is None else root.ctypes.data, None, None)
+        desc = _native.GltfDesc(
+            _id("base_id", base_id),
+            flags,
+            None if root is None else root.ctypes.data,
+            None,
+            None,
+            None if root_d is None else root_d.ctypes.data,
+        )
         info = _native.GltfInfoStruct()
         check(_native.lib.rp_scene_add_gltf(self.handle, os.fsencode(path), ctypes.byref(desc), ctypes.byref(info)))
         return GltfInfo(
@@ -213,18 +225,44 @@ class Scene(_Geometry):
         check(_native.lib.rp_scene_bounds(self.handle, _id("id", id), low.ctypes.data, high.ctypes.data))
         return low, high
 
+    def bounds_d(self, id):
+        """The object's box in world coordinates, whatever the origin, as two float64 arrays."""
+        low = np.empty(3, np.float64)
+        high = np.empty(3, np.float64)
+        check(_native.lib.rp_scene_bounds_d(self.handle, _id("id", id), low.ctypes.data, high.ctypes.data))
+        return low, high
+
+    def set_origin(self, xyz):
+        """From the next commit, cameras, rays and returned positions are relative to this world
+        point (3 numbers, kept in double): the engine's camera-relative frame."""
+        origin = np.ascontiguousarray(arrays.vector("origin", xyz, 3), dtype=np.float64)
+        check(_native.lib.rp_scene_set_origin(self.handle, origin.ctypes.data))
+
     def add_instance(self, prototype, transform, id):
+        """Places the prototype by transform (4x4, world from local); a float64 numpy array is kept
+        in double (large worlds), anything else is taken as float32."""
         if not isinstance(prototype, Prototype):
             raise TypeError(f"prototype must be a raypick.Prototype, got {type(prototype).__name__}")
-        matrix = arrays.matrix4("transform", transform)
-        check(_native.lib.rp_scene_add_instance(self.handle, prototype.handle, matrix.ctypes.data, _id("id", id)))
+        if arrays.is_double(transform):
+            matrix = arrays.matrix4("transform", transform, np.float64)
+            call = _native.lib.rp_scene_add_instance_d
+        else:
+            matrix = arrays.matrix4("transform", transform)
+            call = _native.lib.rp_scene_add_instance
+        check(call(self.handle, prototype.handle, matrix.ctypes.data, _id("id", id)))
 
     def commit(self):
         check(_native.lib.rp_scene_commit(self.handle))
 
     def set_transform(self, id, transform):
-        matrix = arrays.matrix4("transform", transform)
-        check(_native.lib.rp_scene_set_transform(self.handle, _id("id", id), matrix.ctypes.data))
+        """A new world-from-local transform; float64 numpy arrays take the double path."""
+        if arrays.is_double(transform):
+            matrix = arrays.matrix4("transform", transform, np.float64)
+            call = _native.lib.rp_scene_set_transform_d
+        else:
+            matrix = arrays.matrix4("transform", transform)
+            call = _native.lib.rp_scene_set_transform
+        check(call(self.handle, _id("id", id), matrix.ctypes.data))
 
     def update_spheres(self, centers, radii, ids):
         packed = _spheres(centers, radii, ids)
