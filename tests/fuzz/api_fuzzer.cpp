@@ -7,8 +7,12 @@
 // Inputs of version 2 start with the byte kVersion2 and decode two more calls: rp_scene_set_mask
 // (every hit and selection of a masked query must share a bit with its object's committed mask)
 // and rp_select_rect with decoded rectangles, modes (unknown ones too), masks and capacities,
-// whose VISIBLE answer must be rp_pick_ids' ids at the rectangle's pixel centres. Inputs that do
-// not start with it decode as before, so the saved regressions replay as they were found.
+// whose VISIBLE answer must be rp_pick_ids' ids at the rectangle's pixel centres. Version 3
+// (kVersion3) adds the large-world calls: rp_scene_set_origin (valid origins near the objects'
+// coordinates, non-finite ones, and one out of range while objects exist), rp_scene_add_instance_d
+// and rp_scene_set_transform_d (the same transforms in double, and one only a double holds), and
+// picks that ask for the origin they traced, which must be the one last committed. Inputs that do
+// not start with a version byte decode as before, so the saved regressions replay as they were found.
 #include <raypick/raypick.h>
 
 #include <algorithm>
@@ -49,6 +53,7 @@ class Bytes {
 };
 
 constexpr uint8_t kVersion2 = 0xB2;
+constexpr uint8_t kVersion3 = 0xB3;
 constexpr float kInf = std::numeric_limits<float>::infinity();
 const float kNaN = std::numeric_limits<float>::quiet_NaN();
 // Coordinates: ordinary, large, a denormal, and invalid ones (non-finite, beyond 1.844e18).
@@ -86,6 +91,7 @@ struct Model {
   std::set<rp_id> committed_enabled;  // what a pick may hit
   std::map<rp_id, uint32_t> committed_masks;
   bool committed = false;
+  double origin[3] = {0, 0, 0}, committed_origin[3] = {0, 0, 0};
 };
 
 // The transforms set_transform and instances are given: valid ones first, then invalid ones.
@@ -112,7 +118,7 @@ void transform_of(size_t k, float m[16]) {
     default: m[6] = kNaN; break;                  // not finite
   }
 }
-bool transform_well_formed(size_t k) { return k <= 5; }  // finite, affine and invertible
+bool transform_well_formed(size_t k) { return k <= 5 || k == 9; }  // finite, affine and invertible (9: in double)
 bool placement_valid(size_t k, const float lo[3], const float hi[3]) {
   if (k == 4 || k == 5) return false;
   if (k == 2)
@@ -146,7 +152,7 @@ class Run {
   }
 
   void step(Bytes& in) {
-    switch (in.below(version_ >= 2 ? 19 : 16)) {
+    switch (in.below(version_ >= 3 ? 22 : version_ >= 2 ? 19 : 16)) {
       case 0: add_spheres(in); break;
       case 1: add_aabbs(in); break;
       case 2: add_obbs(in); break;
@@ -165,6 +171,9 @@ class Run {
       case 16: set_mask(in); break;
       case 17:
       case 18: select(in); break;
+      case 19: set_origin(in); break;
+      case 20: add_instance(in, true); break;
+      case 21: set_transform(in, true); break;
       default: intersect(in); break;
     }
   }
@@ -388,11 +397,31 @@ class Run {
            "rp_scene_set_enabled");
     if (it != model_.objects.end()) it->second.enabled = enabled;
   }
-  void set_transform(Bytes& in) {
+  // Origins near the objects' coordinates (which then all stay in range), non-finite ones, and one
+  // from which every object would lie out of Embree's range (used only while there are objects).
+  void set_origin(Bytes& in) {
+    const double origins[6][3] = {{0, 0, 0},    {20, -100, 1e6}, {1e6, 1e6, -1e6},
+                                  {kNaN, 0, 0}, {0, kInf, 0},    {5e18, 0, 0}};
+    size_t k = in.below(6);
+    if (k == 5 && model_.objects.empty()) k = 0;
+    const rp_result wanted = k >= 3 ? RP_ERROR_INVALID_ARGUMENT : RP_OK;
+    expect(rp_scene_set_origin(scene_, origins[k]), wanted, "rp_scene_set_origin");
+    if (wanted == RP_OK) std::memcpy(model_.origin, origins[k], sizeof model_.origin);
+  }
+  // transform_of in double (k < 9), or a translation only a double holds (k = 9).
+  static void transform_of_d(size_t k, double m[16]) {
+    float f[16];
+    transform_of(k < 9 ? k : 0, f);
+    for (int i = 0; i < 16; ++i) m[i] = f[i];
+    if (k == 9) m[12] = 1e7 + 0.125;
+  }
+  void set_transform(Bytes& in, bool in_double = false) {
     const rp_id id = pick_id(in);
-    const size_t k = in.below(9);
+    const size_t k = in_double ? in.below(10) : in.below(9);
     float m[16];
-    transform_of(k, m);
+    double md[16];
+    transform_of(k < 9 ? k : 0, m);
+    transform_of_d(k, md);
     rp_result wanted = RP_OK;
     auto it = model_.objects.find(id);
     if (!transform_well_formed(k)) {
@@ -406,15 +435,20 @@ class Run {
                    ? RP_OK
                    : RP_ERROR_INVALID_ARGUMENT;
     }
-    expect(rp_scene_set_transform(scene_, id, m), wanted, "rp_scene_set_transform");
+    if (in_double)
+      expect(rp_scene_set_transform_d(scene_, id, md), wanted, "rp_scene_set_transform_d");
+    else
+      expect(rp_scene_set_transform(scene_, id, m), wanted, "rp_scene_set_transform");
     if (wanted == RP_OK && it->second.kind == Kind::mesh) it->second.transform = int(k);
   }
-  void add_instance(Bytes& in) {
+  void add_instance(Bytes& in, bool in_double = false) {
     const rp_id id = pick_id(in);
-    const size_t k = in.below(9);
+    const size_t k = in_double ? in.below(10) : in.below(9);
     const bool committed = in.below(4) != 0;
     float m[16];
-    transform_of(k, m);
+    double md[16];
+    transform_of(k < 9 ? k : 0, m);
+    transform_of_d(k, md);
     const float unit_lo[3] = {-1, -1, -1}, unit_hi[3] = {1, 1, 1};
     rp_result wanted = RP_OK;
     if (!transform_well_formed(k))
@@ -425,8 +459,12 @@ class Run {
       wanted = RP_ERROR_INVALID_OPERATION;
     else if (!placement_valid(k, unit_lo, unit_hi))
       wanted = RP_ERROR_INVALID_ARGUMENT;
-    expect(rp_scene_add_instance(scene_, committed ? prototype_ : uncommitted_, m, id), wanted,
-           "rp_scene_add_instance");
+    if (in_double)
+      expect(rp_scene_add_instance_d(scene_, committed ? prototype_ : uncommitted_, md, id), wanted,
+             "rp_scene_add_instance_d");
+    else
+      expect(rp_scene_add_instance(scene_, committed ? prototype_ : uncommitted_, m, id), wanted,
+             "rp_scene_add_instance");
     if (wanted == RP_OK) added({id}, Kind::instance);
   }
   void set_mask(Bytes& in) {
@@ -488,8 +526,8 @@ class Run {
       seen.clear();
     std::set<rp_id> want(seen.begin(), seen.end());
     want.erase(RP_INVALID_ID);
-    if (count != want.size()) mismatch("RP_SELECT_VISIBLE found " + std::to_string(count) + " ids, rp_pick_ids " +
-                                       std::to_string(want.size()));
+    if (count != want.size())
+      mismatch("RP_SELECT_VISIBLE found " + std::to_string(count) + " ids, rp_pick_ids " + std::to_string(want.size()));
     if (!std::equal(ids.begin(), ids.begin() + long(written), want.begin()))
       mismatch("RP_SELECT_VISIBLE's ids are not rp_pick_ids' ids");
     std::vector<rp_hit> hits(seen.size());
@@ -522,6 +560,7 @@ class Run {
   void commit() {
     expect(rp_scene_commit(scene_), RP_OK, "rp_scene_commit");
     model_.committed = true;
+    std::memcpy(model_.committed_origin, model_.origin, sizeof model_.origin);
     model_.committed_enabled.clear();
     model_.committed_masks.clear();
     for (const auto& [id, object] : model_.objects)
@@ -560,7 +599,15 @@ class Run {
       xy.push_back(float(in.below(64)));
     }
     std::vector<rp_hit> hits(n);
-    const rp_result result = rp_pick(scene_, &camera, xy.empty() ? nullptr : xy.data(), n, hits.data(), nullptr);
+    double traced[3] = {kNaN, kNaN, kNaN};
+    rp_query query = {};
+    query.traced_origin = traced;
+    const rp_result result =
+        rp_pick(scene_, &camera, xy.empty() ? nullptr : xy.data(), n, hits.data(), version_ >= 3 ? &query : nullptr);
+    if (result == RP_OK && version_ >= 3)
+      for (int k = 0; k < 3; ++k)
+        if (!(traced[k] == model_.committed_origin[k]))
+          mismatch("rp_pick traced another origin than the last committed");
     if (result == RP_OK)
       check_hits(hits);
     else if (result != RP_ERROR_INVALID_ARGUMENT)
@@ -713,8 +760,8 @@ rp_context shared_context() {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const int version = size && data[0] == kVersion2 ? 2 : 1;
-  Bytes in(version == 2 ? data + 1 : data, version == 2 ? size - 1 : size);
+  const int version = size && data[0] == kVersion3 ? 3 : size && data[0] == kVersion2 ? 2 : 1;
+  Bytes in(version >= 2 ? data + 1 : data, version >= 2 ? size - 1 : size);
   Run run(shared_context(), version);
   for (int steps = 0; steps < 64 && !in.done(); ++steps) run.step(in);
   return 0;

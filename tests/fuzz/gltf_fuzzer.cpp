@@ -1,8 +1,9 @@
 // libFuzzer target: rp_scene_add_gltf_memory over arbitrary .gltf and .glb bytes. A load that
 // succeeds must give a scene whose hits are finite and name its nodes, report each node once to
 // on_node, and take the same file again as a prefab (its meshes shared), a node moved with its
-// children and a node removed; a load that fails must leave the scene exactly as it was (a
-// sphere at the origin, hit and missed bit for bit as before).
+// children and a node removed, and a third placement in double 1e7 out, traced under an origin
+// beside it; a load that fails must leave the scene exactly as it was (a sphere at the origin,
+// hit and missed bit for bit as before).
 #include <raypick/raypick.h>
 
 #include <cmath>
@@ -16,6 +17,7 @@ namespace {
 
 constexpr rp_id kBaseId = 1000;
 constexpr rp_id kPrefabBaseId = rp_id(1) << 40;  // the second placement's
+constexpr rp_id kFarBaseId = rp_id(2) << 40;     // the third's, in double
 constexpr int kProbes = 64;
 
 void require(bool ok, const char* what) {
@@ -81,7 +83,7 @@ void place_again_and_edit(rp_scene scene, const uint8_t* data, size_t size, cons
                           const NodesSeen& seen, const std::vector<rp_ray>& rays) {
   const float root[16] = {0, 0, -2, 0, 0, 2, 0, 0, 2, 0, 0, 0, 0.5f, -3, 1, 1};  // a turn, a scale of 2, a shift
   NodesSeen again{kPrefabBaseId, {}};
-  rp_gltf_desc desc = {kPrefabBaseId, RP_GLTF_CHILDREN_FOLLOW, root, on_node, &again};
+  rp_gltf_desc desc = {kPrefabBaseId, RP_GLTF_CHILDREN_FOLLOW, root, on_node, &again, nullptr};
   rp_gltf_info info = {};
   const rp_result placed = rp_scene_add_gltf_memory(scene, data, size, "/nonexistent", &desc, &info);
   // Scaled by 2, a mesh near Embree's range may leave it: bad input, nothing else.
@@ -109,6 +111,25 @@ void place_again_and_edit(rp_scene scene, const uint8_t* data, size_t size, cons
   trace(scene, rays, hits);
   for (const rp_hit& hit : hits)
     require(hit.id == RP_INVALID_ID || is_finite_with_unit_normal(hit), "a hit after editing the nodes is not finite");
+  // Placed once more 1e7 out in double, and traced under an origin beside it (large worlds): each
+  // node's float world matrix is its double one rounded.
+  const double far[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 1e7 + 0.5, -2.5e6, 1e7, 1};
+  NodesSeen far_seen{kFarBaseId, {}};
+  rp_gltf_desc far_desc = {kFarBaseId, 0, nullptr, on_node, &far_seen, far};
+  const rp_result far_placed = rp_scene_add_gltf_memory(scene, data, size, "/nonexistent", &far_desc, nullptr);
+  require(far_placed == RP_OK || far_placed == RP_ERROR_INVALID_ARGUMENT, "placing the file in double failed");
+  for (const rp_gltf_node& node : far_seen.nodes)
+    for (int i = 0; i < 16; ++i)
+      require(node.world[i] == float(node.world_d[i]), "on_node: world is not world_d rounded to float");
+  const double origin[3] = {1e7, -2.5e6, 1e7}, zero[3] = {0, 0, 0};
+  const rp_result moved_origin = rp_scene_set_origin(scene, origin);
+  // The sphere at 0 and the first placements stay in range from there unless they reach 1.8e18.
+  require(moved_origin == RP_OK || moved_origin == RP_ERROR_INVALID_ARGUMENT, "setting the origin failed");
+  require(rp_scene_commit(scene) == RP_OK, "the commit under a moved origin failed");
+  trace(scene, rays, hits);
+  for (const rp_hit& hit : hits)
+    require(hit.id == RP_INVALID_ID || is_finite_with_unit_normal(hit), "a hit under a moved origin is not finite");
+  require(rp_scene_set_origin(scene, zero) == RP_OK, "setting the origin back failed");
 }
 
 }  // namespace
@@ -124,7 +145,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   trace(scene, rays, before);
 
   NodesSeen seen{kBaseId, {}};
-  rp_gltf_desc desc = {kBaseId, RP_GLTF_CHILDREN_FOLLOW, nullptr, on_node, &seen};
+  rp_gltf_desc desc = {kBaseId, RP_GLTF_CHILDREN_FOLLOW, nullptr, on_node, &seen, nullptr};
   rp_gltf_info info = {};
   const rp_result result = rp_scene_add_gltf_memory(scene, data, size, "/nonexistent", &desc, &info);
   require(result >= RP_OK && result <= RP_ERROR_INTERNAL, "an unknown result code");
