@@ -52,8 +52,8 @@ std::string hit_difference(const rp_hit& got, const rp_hit& want) {
       << ", primitive " << got.primitive << " vs " << want.primitive << ", part " << got.part << " vs " << want.part
       << ", flags " << got.flags << " vs " << want.flags << ", p " << got.position[0] << "," << got.position[1] << ","
       << got.position[2] << " vs " << want.position[0] << "," << want.position[1] << "," << want.position[2] << ", n "
-      << got.normal[0] << " vs " << want.normal[0] << ", uv " << got.uv[0] << "," << got.uv[1] << " vs "
-      << want.uv[0] << "," << want.uv[1];
+      << got.normal[0] << " vs " << want.normal[0] << ", uv " << got.uv[0] << "," << got.uv[1] << " vs " << want.uv[0]
+      << "," << want.uv[1];
   return out.str();
 }
 

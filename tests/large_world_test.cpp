@@ -81,7 +81,9 @@ struct Prototypes {
     EXPECT_EQ(rp_prototype_add_mesh(octahedron, &m), RP_OK);
     for (rp_prototype p : {sphere.handle, box.handle, octahedron.handle}) EXPECT_EQ(rp_prototype_commit(p), RP_OK);
   }
-  rp_prototype of(Shape shape) const { return shape == kSphere ? sphere.handle : shape == kBox ? box.handle : octahedron.handle; }
+  rp_prototype of(Shape shape) const {
+    return shape == kSphere ? sphere.handle : shape == kBox ? box.handle : octahedron.handle;
+  }
 };
 
 // One placed object: its shape, id and rigid placement relative to the cluster's centre.
@@ -277,8 +279,9 @@ TEST(LargeWorlds, PicksTenThousandKilometresOutMatchTheReferenceUnderAnOrigin) {
     const std::vector<double> placed = doubles(translation(kFar) * t.local);
     ASSERT_EQ(rp_scene_add_instance_d(far, prototypes.of(t.shape), placed.data(), t.id), RP_OK) << rp_last_error();
     ASSERT_EQ(rp_scene_add_instance_d(near, prototypes.of(t.shape), doubles(t.local).data(), t.id), RP_OK);
-    ASSERT_EQ(rp_scene_add_instance(floats, prototypes.of(t.shape), floats_of(translation(kFar) * t.local).data(), t.id),
-              RP_OK);
+    ASSERT_EQ(
+        rp_scene_add_instance(floats, prototypes.of(t.shape), floats_of(translation(kFar) * t.local).data(), t.id),
+        RP_OK);
   }
   ASSERT_EQ(rp_scene_commit(near), RP_OK);
   ASSERT_EQ(rp_scene_commit(floats), RP_OK);
@@ -372,20 +375,22 @@ TEST(LargeWorlds, PicksTenThousandKilometresOutMatchTheReferenceUnderAnOrigin) {
       }
     }
   auto line = [](const char* what, const Agreement& a) {
-    std::printf("[ large world ] %-44s ids agree on %zu of %zu definite clicks (%.4f%%) of %zu; worst distance "
-                "%.2e m (%.2e m with the eye within 50 m of the origin, %.2e m at grazing angles), %zu beyond "
-                "the allowance\n",
-                what, a.agree, a.definite, 100 * a.share(), a.clicks, a.worst_distance, a.worst_within_50,
-                a.worst_grazing, a.beyond);
+    std::printf(
+        "[ large world ] %-44s ids agree on %zu of %zu definite clicks (%.4f%%) of %zu; worst distance "
+        "%.2e m (%.2e m with the eye within 50 m of the origin, %.2e m at grazing angles), %zu beyond "
+        "the allowance\n",
+        what, a.agree, a.definite, 100 * a.share(), a.clicks, a.worst_distance, a.worst_within_50, a.worst_grazing,
+        a.beyond);
   };
   line("rp_pick at 1e7 m, origin within 1 km", pick_far);
   line("rp_intersect at 1e7 m, origin within 1 km", intersect_far);
   line("rp_pick_all's nearest at 1e7 m", all_far);
   line("rp_pick, the same scene at the world origin", pick_near);
   line("rp_pick at 1e7 m in float, no origin", pick_floats);
-  std::printf("[ large world ] rp_pick_ids differs from rp_pick on %zu clicks, rp_pick_all's first on %zu; "
-              "%zu marquees select %zu objects differently from the scene at 0\n",
-              ids_differ, all_first_differs, rects, rect_differs);
+  std::printf(
+      "[ large world ] rp_pick_ids differs from rp_pick on %zu clicks, rp_pick_all's first on %zu; "
+      "%zu marquees select %zu objects differently from the scene at 0\n",
+      ids_differ, all_first_differs, rects, rect_differs);
   for (const Agreement* a : {&pick_far, &intersect_far, &all_far, &pick_near}) {
     EXPECT_GE(a->share(), 0.9999);
     EXPECT_EQ(a->beyond, 0u);
@@ -471,7 +476,8 @@ DoorClicks door_clicks(const glm::dmat4& view, const glm::mat4& projection, floa
     const float y = height / 2 + 0.5f;
     // Where this pixel's ray meets the doors' front plane (z = 0.025 in the building's frame).
     const double nx = 2 * x / width - 1;
-    const glm::dvec4 a = clip_to_view * glm::dvec4(nx, 0.0, -1.0, 1.0), b = clip_to_view * glm::dvec4(nx, 0.0, 1.0, 1.0);
+    const glm::dvec4 a = clip_to_view * glm::dvec4(nx, 0.0, -1.0, 1.0),
+                     b = clip_to_view * glm::dvec4(nx, 0.0, 1.0, 1.0);
     const glm::dmat4 world_from_view = glm::inverse(view);
     const dvec3 pa = dvec3(world_from_view * (a / a.w)), pb = dvec3(world_from_view * (b / b.w));
     (void)pb;
@@ -513,7 +519,8 @@ TEST(LargeWorlds, FarGltfBuildingsArePickedDoorByDoor) {
   Context context;
   const std::string far_file = doors_file(building), near_file = doors_file(dvec3(0));
   const dvec3 origin = building + dvec3(12.25, -3.5, 40.75);  // near the camera, not at it
-  const rp_camera relative = make_camera(glm::mat4(view_building * translation(origin - building)), projection, width, height);
+  const rp_camera relative =
+      make_camera(glm::mat4(view_building * translation(origin - building)), projection, width, height);
 
   // The file's own root translation, loaded under the origin.
   Scene from_file(context);
@@ -521,7 +528,9 @@ TEST(LargeWorlds, FarGltfBuildingsArePickedDoorByDoor) {
   std::vector<rp_gltf_node> nodes;
   rp_gltf_desc desc = {};
   desc.base_id = 100;
-  desc.on_node = [](void* user, const rp_gltf_node* node) { static_cast<std::vector<rp_gltf_node>*>(user)->push_back(*node); };
+  desc.on_node = [](void* user, const rp_gltf_node* node) {
+    static_cast<std::vector<rp_gltf_node>*>(user)->push_back(*node);
+  };
   desc.user_data = &nodes;
   ASSERT_EQ(rp_scene_add_gltf_memory(from_file, far_file.data(), far_file.size(), ".", &desc, nullptr), RP_OK)
       << rp_last_error();
@@ -552,10 +561,11 @@ TEST(LargeWorlds, FarGltfBuildingsArePickedDoorByDoor) {
 
   const auto file_score = score(from_file, relative, clicks), placed_score = score(placed, relative, clicks),
              float_score = score(absolute, in_floats, clicks);
-  std::printf("[ large world ] two 30 cm doors at (500000, 0, 5000000): %zu / %zu columns right from the file's root, "
-              "%zu / %zu placed in double, %zu / %zu in float without an origin\n",
-              file_score.first, file_score.second, placed_score.first, placed_score.second, float_score.first,
-              float_score.second);
+  std::printf(
+      "[ large world ] two 30 cm doors at (500000, 0, 5000000): %zu / %zu columns right from the file's root, "
+      "%zu / %zu placed in double, %zu / %zu in float without an origin\n",
+      file_score.first, file_score.second, placed_score.first, placed_score.second, float_score.first,
+      float_score.second);
   EXPECT_GT(file_score.second, 300u);
   EXPECT_EQ(file_score.first, file_score.second);
   EXPECT_EQ(placed_score.first, placed_score.second);
@@ -660,13 +670,14 @@ TEST(LargeWorlds, AnOriginThatFliesAThousandKilometresStaysExactAndRebuildsNothi
       if (!answers[i].definite) continue;
       ++judged;
       right += hits[i].id == answers[i].id &&
-               (hits[i].id == RP_INVALID_ID ||
-                std::fabs(hits[i].distance - answers[i].t) <= allowed_error(glm::length(eye - origin), answers[i].facing));
+               (hits[i].id == RP_INVALID_ID || std::fabs(hits[i].distance - answers[i].t) <=
+                                                   allowed_error(glm::length(eye - origin), answers[i].facing));
     }
   }
-  std::printf("[ large world ] origin flown 1,000 km in 100 commits over %zu instances: %zu / %zu rays right, "
-              "%zu commits rebuilt any structure\n",
-              lattices.size() * Lattice::kSide * Lattice::kSide * Lattice::kSide, right, judged, rebuilt);
+  std::printf(
+      "[ large world ] origin flown 1,000 km in 100 commits over %zu instances: %zu / %zu rays right, "
+      "%zu commits rebuilt any structure\n",
+      lattices.size() * Lattice::kSide * Lattice::kSide * Lattice::kSide, right, judged, rebuilt);
   EXPECT_EQ(commits, 101u);
   EXPECT_EQ(rebuilt, 0u);  // only the top level is built anew: no object's structure
   EXPECT_GT(judged, 12000u);
@@ -741,9 +752,10 @@ TEST(LargeWorlds, PicksOnFourThreadsSeeExactlyOneCommittedOrigin) {
   }
   stop = true;
   for (std::thread& t : threads) t.join();
-  std::printf("[ large world ] %zu origins committed beside %zu batches of 64 rays on 4 threads; %zu batches traced "
-              "an origin newer than their rays', each consistent with it\n",
-              moves, picks.load(), stale.load());
+  std::printf(
+      "[ large world ] %zu origins committed beside %zu batches of 64 rays on 4 threads; %zu batches traced "
+      "an origin newer than their rays', each consistent with it\n",
+      moves, picks.load(), stale.load());
   EXPECT_TRUE(failures.empty()) << failures.size() << " failures, first: " << (failures.empty() ? "" : failures[0]);
   EXPECT_GT(picks.load(), 60u);
 }

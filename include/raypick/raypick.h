@@ -371,8 +371,8 @@ typedef struct rp_query {
   const rp_id* ignore; /* objects never hit, e.g. the one being dragged; may hold ids not in the scene */
   size_t ignore_count;
   /* Appended in 0.4 (soversion 3). */
-  double* traced_origin; /* NULL, or 3 doubles: the query writes the origin of the snapshot it traced
-                            (rp_scene_set_origin; 0, 0, 0 before the first commit) */
+  double* traced_origin; /* NULL, or 3 doubles: the query writes the origin of the snapshot it
+                            traced (rp_scene_set_origin; 0, 0, 0 before the first commit) */
 } rp_query;
 /* A zero-initialised rp_query, and NULL, mean: no distance limit, every object, the exact ray.
    Errors (RP_ERROR_INVALID_ARGUMENT): a negative or NaN max_distance; flags other than
@@ -602,9 +602,9 @@ RP_API rp_result rp_scene_remove(rp_scene scene, rp_id id);
 RP_API int rp_scene_contains(rp_scene scene, rp_id id);
 
 /* The world-space box around the object's geometry as the scene holds it now (changes not yet
-   committed included, enabled or not), relative to the origin last set (rp_scene_set_origin): tight, through its transform (a sphere under a scale is
-   bounded as the ellipsoid it shows; a mesh by the vertices its triangles use), each bound rounded
-   outward to float. An object with nothing to hit (an empty mesh, a glTF node without a mesh)
+   committed included, enabled or not), relative to the origin last set (rp_scene_set_origin):
+   tight, through its transform (a sphere under a scale is bounded as the ellipsoid it shows; a
+   mesh by the vertices its triangles use), each bound rounded outward to float. An object with nothing to hit (an empty mesh, a glTF node without a mesh)
    gets min = +INFINITY and max = -INFINITY. Errors: NULL scene, min or max:
    RP_ERROR_INVALID_ARGUMENT; an unknown id: RP_ERROR_INVALID_OPERATION; min and max are then
    untouched. */

@@ -63,9 +63,9 @@ rp_result rp_context_create(const rp_context_desc* desc, rp_context* out) {
         rp::fail(RP_ERROR_INVALID_ARGUMENT,
                  "desc.run_tasks is set but desc.threading is not RP_THREADS_TASKS; the engine's tasks would not run");
       if (mode != RP_THREADS_CALLER && threads > RP_MAX_THREAD_COUNT)
-        rp::fail(RP_ERROR_INVALID_ARGUMENT, "desc.thread_count is " + std::to_string(threads) +
-                                                "; it must be at most RP_MAX_THREAD_COUNT (" +
-                                                std::to_string(RP_MAX_THREAD_COUNT) + "), or 0 for every hardware thread");
+        rp::fail(RP_ERROR_INVALID_ARGUMENT,
+                 "desc.thread_count is " + std::to_string(threads) + "; it must be at most RP_MAX_THREAD_COUNT (" +
+                     std::to_string(RP_MAX_THREAD_COUNT) + "), or 0 for every hardware thread");
       threading = rp::Threading{static_cast<rp_threading>(mode), desc->run_tasks, desc->run_tasks_user_data};
     }
     auto handle = std::make_unique<rp_context_s>();
@@ -379,8 +379,7 @@ void read_gltf_desc(const rp_gltf_desc* desc, rp::GltfPlacement& placement) {
     rp::fail(RP_ERROR_INVALID_ARGUMENT,
              "desc->root_transform and desc->root_transform_d are both given; pass one (or neither: identity)");
   if (desc->root_transform) placement.root = rp::affine_transform(desc->root_transform, "desc->root_transform");
-  if (desc->root_transform_d)
-    placement.root = rp::affine_transform(desc->root_transform_d, "desc->root_transform_d");
+  if (desc->root_transform_d) placement.root = rp::affine_transform(desc->root_transform_d, "desc->root_transform_d");
   placement.on_node = desc->on_node;
   placement.user_data = desc->user_data;
 }

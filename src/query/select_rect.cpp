@@ -232,7 +232,8 @@ std::vector<rp_id> select_rect(const Scene& scene, const Camera& camera, const f
   std::vector<rp_id> out;
   const Selector selector{*snapshot, options, mode == RP_SELECT_ENCLOSED, out};
   // The world BLAS holds world coordinates; the frustum is relative to the origin.
-  if (snapshot->world) selector.world(frustum.transformed(relative_to(-snapshot->origin, glm::dmat4(1.0))), *snapshot->world);
+  if (snapshot->world)
+    selector.world(frustum.transformed(relative_to(-snapshot->origin, glm::dmat4(1.0))), *snapshot->world);
   for (size_t i = 0; i < snapshot->placements.size(); ++i) {
     const Placement& placement = snapshot->placements[i];
     if (placement.world_geometry || !selector.wanted(placement.id, placement.mask)) continue;

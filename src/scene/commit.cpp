@@ -135,8 +135,8 @@ Scene::RefitPlan Scene::plan_refits() const {
 void Scene::build_top(Snapshot& next, const std::vector<size_t>& refitted_later) {
   next.origin = origin_;
   std::vector<glm::dmat4> transforms;  // as traced: relative to the origin
-  auto place = [&](const std::shared_ptr<const Blas>& blas, const glm::dmat4& world_from_local, rp_id id,
-                   uint32_t mask, bool world) {
+  auto place = [&](const std::shared_ptr<const Blas>& blas, const glm::dmat4& world_from_local, rp_id id, uint32_t mask,
+                   bool world) {
     if (blas->contents.empty()) return;
     Placement placement{blas, id, mask, world, {}};
     normal_matrix(world_from_local, placement.normal);
@@ -194,8 +194,8 @@ void Scene::commit() {
   if (plan.any()) {
     bool meshes_left = false;  // deformed meshes that cannot be refitted
     for (size_t i = 0; i < meshes_.size(); ++i)
-      meshes_left = meshes_left || (meshes_[i].deformed &&
-                                    std::find(plan.meshes.begin(), plan.meshes.end(), i) == plan.meshes.end());
+      meshes_left = meshes_left ||
+                    (meshes_[i].deformed && std::find(plan.meshes.begin(), plan.meshes.end(), i) == plan.meshes.end());
     const bool world_rebuilt = world_moved_ && !plan.world;
     std::shared_ptr<Snapshot> next;
     if (top_changed_ || meshes_left || world_rebuilt) {

@@ -26,7 +26,8 @@ void reserve_more(Vector& v, size_t extra) {
 template <class Map>
 void reserve_more_keys(Map& map, size_t extra) {
   const size_t needed = map.size() + extra;
-  if (double(needed) > double(map.bucket_count()) * map.max_load_factor()) map.reserve(std::max(needed, 2 * map.size()));
+  if (double(needed) > double(map.bucket_count()) * map.max_load_factor())
+    map.reserve(std::max(needed, 2 * map.size()));
 }
 
 // Under a moved origin the scene's own shapes are traced relative to it too: each must stay within
@@ -39,7 +40,8 @@ void require_near_origin(const std::vector<Prim>& prims, const glm::dvec3& origi
     Bounds box;
     add_bounds(box, prims[i], traced);
     for (int k = 0; k < 3; ++k)
-      if (!in_range(box.lo[k], box.hi[k])) fail_out_of_range(box.lo[k], box.hi[k], k, element(name, i) + " relative to the origin");
+      if (!in_range(box.lo[k], box.hi[k]))
+        fail_out_of_range(box.lo[k], box.hi[k], k, element(name, i) + " relative to the origin");
   }
 }
 
@@ -140,7 +142,8 @@ void Scene::add_mesh(const rp_mesh& mesh) {
 void Scene::set_origin(const glm::dvec3& origin) {
   for (int k = 0; k < 3; ++k)
     if (!std::isfinite(origin[k]))
-      fail(RP_ERROR_INVALID_ARGUMENT, "origin[" + std::to_string(k) + "] is " + show(origin[k]) + "; it must be finite");
+      fail(RP_ERROR_INVALID_ARGUMENT,
+           "origin[" + std::to_string(k) + "] is " + show(origin[k]) + "; it must be finite");
   std::lock_guard<std::mutex> lock(edit_mutex_);
   if (origin == origin_) return;
   // Everything is traced relative to the new origin: all of it must stay in range there.
@@ -262,9 +265,9 @@ void Scene::update_mesh_vertices(rp_id id, const float* vertices, size_t vertex_
   // Checked as an add checks them, against the mesh's own triangles.
   const rp_mesh next_mesh = {vertices, vertex_count, vertex_stride, now.indices.data(), now.triangle_count, id};
   auto next = std::make_shared<MeshData>(make_mesh_data(next_mesh, context_->budget()));
-  require_placed_in_range(next->lo, next->hi, relative_to(origin_, item.placed ? item.transform : glm::dmat4(1.0)),
-                          "id " + show_id(id) + " with these vertices " +
-                              (item.placed ? "under its transform" : "relative to the origin"));
+  require_placed_in_range(
+      next->lo, next->hi, relative_to(origin_, item.placed ? item.transform : glm::dmat4(1.0)),
+      "id " + show_id(id) + " with these vertices " + (item.placed ? "under its transform" : "relative to the origin"));
   if (!item.own_blas()) world_changed_ = true;  // it leaves the world BLAS for a refittable one
   item.data = std::move(next);
   item.deforming = item.deformed = true;

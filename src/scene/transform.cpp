@@ -35,8 +35,8 @@ glm::dmat4 checked_affine(const Real* m, const char* name) {
     for (int r = 0; r < 4; ++r) transform[c][r] = double(m[c * 4 + r]);
   const glm::dmat3 linear(transform);
   if (!invertible(linear))
-    fail(RP_ERROR_INVALID_ARGUMENT, std::string(name) + " is not invertible (determinant " +
-                                        show(glm::determinant(linear)) + ")");
+    fail(RP_ERROR_INVALID_ARGUMENT,
+         std::string(name) + " is not invertible (determinant " + show(glm::determinant(linear)) + ")");
   return transform;
 }
 
