@@ -115,6 +115,30 @@ void Bench::instancing_memory() {
   check(rp_scene_commit(many_scene), "committing the moves");
   report_.figures.push_back({"commit after moving all " + std::to_string(count) + " instances",
                              1e3 * seconds_since(start), "ms", "first commit of those instances", commit_ms});
+  // A floating origin (large worlds): rp_scene_set_origin and a commit, against what an engine
+  // without it does: every instance placed anew, shifted by the step (one call each), and a commit;
+  // alternated, medians of 5.
+  std::vector<double> origin_ms, moving_ms;
+  for (int round = 0; round < 5; ++round) {
+    const double step = 100.0 * (round + 1);
+    const double origin[3] = {step, 0.0, -step};
+    start = Clock::now();
+    check(rp_scene_set_origin(many_scene, origin), "setting the origin");
+    check(rp_scene_commit(many_scene), "committing the origin");
+    origin_ms.push_back(1e3 * seconds_since(start));
+    const double zero[3] = {0.0, 0.0, 0.0};
+    check(rp_scene_set_origin(many_scene, zero), "setting the origin back");
+    check(rp_scene_commit(many_scene), "committing the origin");
+    start = Clock::now();
+    for (size_t i = 0; i < count; ++i) {
+      glm::dmat4 m = glm::translate(glm::dmat4(1), glm::dvec3(-step, 0.0, step)) * glm::dmat4(many.transforms[i]);
+      check(rp_scene_set_transform_d(many_scene, 1 + i, glm::value_ptr(m)), "moving an instance by the step");
+    }
+    check(rp_scene_commit(many_scene), "committing the moves");
+    moving_ms.push_back(1e3 * seconds_since(start));
+  }
+  report_.figures.push_back({"rp_scene_set_origin + commit, " + std::to_string(count) + " instances", median(origin_ms),
+                             "ms", "moving every instance by the step + commit", median(moving_ms)});
   rp_scene_destroy(many_scene);
   rp_scene_destroy(one_scene);
   rp_prototype_destroy(prototype);
