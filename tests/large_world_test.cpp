@@ -15,9 +15,9 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <iterator>
 #include <mutex>
 #include <random>
-#include <set>
 #include <sstream>
 #include <thread>
 
@@ -480,7 +480,6 @@ DoorClicks door_clicks(const glm::dmat4& view, const glm::mat4& projection, floa
                      b = clip_to_view * glm::dvec4(nx, 0.0, 1.0, 1.0);
     const glm::dmat4 world_from_view = glm::inverse(view);
     const dvec3 pa = dvec3(world_from_view * (a / a.w)), pb = dvec3(world_from_view * (b / b.w));
-    (void)pb;
     const dvec3 dir = glm::normalize(pb - pa);
     const double t = (0.025 - pa.z) / dir.z;
     const double hx = pa.x + t * dir.x;  // in the building's frame, x across the doors

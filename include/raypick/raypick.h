@@ -604,10 +604,10 @@ RP_API int rp_scene_contains(rp_scene scene, rp_id id);
 /* The world-space box around the object's geometry as the scene holds it now (changes not yet
    committed included, enabled or not), relative to the origin last set (rp_scene_set_origin):
    tight, through its transform (a sphere under a scale is bounded as the ellipsoid it shows; a
-   mesh by the vertices its triangles use), each bound rounded outward to float. An object with nothing to hit (an empty mesh, a glTF node without a mesh)
-   gets min = +INFINITY and max = -INFINITY. Errors: NULL scene, min or max:
-   RP_ERROR_INVALID_ARGUMENT; an unknown id: RP_ERROR_INVALID_OPERATION; min and max are then
-   untouched. */
+   mesh by the vertices its triangles use), each bound rounded outward to float. An object with
+   nothing to hit (an empty mesh, a glTF node without a mesh) gets min = +INFINITY and max =
+   -INFINITY. Errors: NULL scene, min or max: RP_ERROR_INVALID_ARGUMENT; an unknown id:
+   RP_ERROR_INVALID_OPERATION; min and max are then untouched. */
 RP_API rp_result rp_scene_bounds(rp_scene scene, rp_id id, float min[3], float max[3]);
 
 /* What a scene holds now, committed or not, and what its commits did. Written with the size the
