@@ -205,10 +205,7 @@ void Scene::commit() {
       build_top(*next, plan.meshes);
     }
     if (refit_and_publish(plan, next, previous)) {
-      if (next) {
-        world_ = std::const_pointer_cast<Blas>(next->world);
-        committed_origin_ = next->origin;
-      }
+      if (next) world_ = std::const_pointer_cast<Blas>(next->world);
       const bool rebuilt = world_rebuilt || meshes_left;
       world_moved_ = meshes_deformed_ = top_changed_ = false;
       ++commits_;
@@ -244,7 +241,6 @@ void Scene::commit() {
     snapshot_ = next;
   }
   world_ = std::move(world);
-  committed_origin_ = next->origin;
   world_changed_ = world_moved_ = top_changed_ = meshes_deformed_ = false;
   ++commits_;
   last_refitted_ = false;

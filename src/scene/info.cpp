@@ -61,7 +61,8 @@ rp_scene_info Scene::info() const {
   info.last_commit_refitted = last_refitted_;
   info.last_commit_rebuilt = last_rebuilt_;
   info.pending = world_changed_ || world_moved_ || top_changed_ || meshes_deformed_ || !snapshot_;
-  for (int k = 0; k < 3; ++k) info.origin[k] = committed_origin_[k];
+  // Commits publish snapshot_ under edit_mutex_ too, so it can be read here.
+  for (int k = 0; k < 3; ++k) info.origin[k] = snapshot_ ? snapshot_->origin[k] : 0.0;
   return info;
 }
 

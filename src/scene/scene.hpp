@@ -252,8 +252,7 @@ class Scene {
   std::vector<NodeItem> nodes_;
   std::unordered_map<rp_id, Link> links_;
   std::unordered_map<rp_id, Location> where_;
-  glm::dvec3 origin_{0.0};            // as last set; the snapshot's is the one queries use
-  glm::dvec3 committed_origin_{0.0};  // the last published snapshot's, for rp_scene_stats
+  glm::dvec3 origin_{0.0};  // as last set; the snapshot's is the one queries use
   // Since the last commit: shapes or unplaced meshes added, removed, enabled or disabled; shape
   // values updated; instances or placed meshes changed.
   bool world_changed_ = true;
