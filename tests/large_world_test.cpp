@@ -37,12 +37,6 @@ std::vector<double> doubles(const dmat4& m) {
     for (int r = 0; r < 4; ++r) out[c * 4 + r] = m[c][r];
   return out;
 }
-std::vector<float> floats_of(const dmat4& m) {
-  std::vector<float> out(16);
-  for (int c = 0; c < 4; ++c)
-    for (int r = 0; r < 4; ++r) out[c * 4 + r] = float(m[c][r]);
-  return out;
-}
 dmat4 translation(const dvec3& t) { return glm::translate(dmat4(1.0), t); }
 
 rp_scene_info stats(rp_scene scene) {
@@ -200,25 +194,6 @@ Answer reference_answer(const std::vector<Thing>& things, const dvec3& o, const 
   return a;
 }
 
-// The camera ray of pixel (x, y) in double, through the view given in double.
-void ideal_ray(const CameraCase& c, const dmat4& view, double x, double y, dvec3& origin, dvec3& direction,
-               double& tmax) {
-  const dmat4 clip_to_world = glm::inverse(dmat4(glm::make_mat4(c.camera.projection)) * view);
-  const float* vp = c.camera.viewport;
-  const double nx = 2 * (x - vp[0]) / vp[2] - 1;
-  double ny = 2 * (y - vp[1]) / vp[3] - 1;
-  if (!(c.camera.flags & RP_CAMERA_Y_UP)) ny = -ny;
-  auto point = [&](double depth) {
-    const glm::dvec4 h = clip_to_world * glm::dvec4(nx, ny, depth, 1);
-    return dvec3(h) / h.w;
-  };
-  origin = point(c.near_depth);
-  const double toward_far = c.far_depth > c.near_depth ? 1 : -1;
-  const dvec3 far_point = c.infinite ? point(c.far_depth - toward_far * 1e-9) : point(c.far_depth);
-  direction = glm::normalize(far_point - origin);
-  tmax = c.infinite ? INFINITY : glm::length(far_point - origin);
-}
-
 // Where a point lands on screen, or false when it is behind the eye.
 bool project(const CameraCase& c, const dmat4& view, const dvec3& p, double& x, double& y) {
   const glm::dvec4 h = dmat4(glm::make_mat4(c.camera.projection)) * view * glm::dvec4(p, 1.0);
@@ -232,7 +207,7 @@ bool project(const CameraCase& c, const dmat4& view, const dvec3& p, double& x, 
 
 rp_camera with_view(const CameraCase& c, const dmat4& view) {
   rp_camera camera = c.camera;
-  const std::vector<float> v = floats_of(view);
+  const std::vector<float> v = floats(glm::mat4(view));
   std::copy(v.begin(), v.end(), camera.view);
   return camera;
 }
@@ -274,18 +249,18 @@ TEST(LargeWorlds, PicksTenThousandKilometresOutMatchTheReferenceUnderAnOrigin) {
   Context context;
   Prototypes prototypes(context);
   // far: placed in double at kFar, with an origin near the camera. near: the same at the world
-  // origin. floats: at kFar in float, no origin: the workaround a float API leaves an engine.
-  Scene far(context), near(context), floats(context);
+  // origin. in_float: at kFar in float, no origin: the workaround a float API leaves an engine.
+  Scene far(context), near(context), in_float(context);
   for (const Thing& t : things) {
     const std::vector<double> placed = doubles(translation(kFar) * t.local);
     ASSERT_EQ(rp_scene_add_instance_d(far, prototypes.of(t.shape), placed.data(), t.id), RP_OK) << rp_last_error();
     ASSERT_EQ(rp_scene_add_instance_d(near, prototypes.of(t.shape), doubles(t.local).data(), t.id), RP_OK);
-    ASSERT_EQ(
-        rp_scene_add_instance(floats, prototypes.of(t.shape), floats_of(translation(kFar) * t.local).data(), t.id),
-        RP_OK);
+    ASSERT_EQ(rp_scene_add_instance(in_float, prototypes.of(t.shape),
+                                    floats(glm::mat4(translation(kFar) * t.local)).data(), t.id),
+              RP_OK);
   }
   ASSERT_EQ(rp_scene_commit(near), RP_OK);
-  ASSERT_EQ(rp_scene_commit(floats), RP_OK);
+  ASSERT_EQ(rp_scene_commit(in_float), RP_OK);
 
   Agreement pick_far, pick_near, pick_floats, intersect_far, all_far;
   size_t ids_differ = 0, all_first_differs = 0, rect_differs = 0, rects = 0;
@@ -327,7 +302,7 @@ TEST(LargeWorlds, PicksTenThousandKilometresOutMatchTheReferenceUnderAnOrigin) {
       ASSERT_EQ(rp_pick(far, &camera_far, xy.data(), n, hits_far.data(), &query), RP_OK) << rp_last_error();
       for (int k = 0; k < 3; ++k) EXPECT_EQ(traced[k], origin[k]);
       ASSERT_EQ(rp_pick(near, &camera_near, xy.data(), n, hits_near.data(), nullptr), RP_OK);
-      ASSERT_EQ(rp_pick(floats, &camera_floats, xy.data(), n, hits_floats.data(), nullptr), RP_OK);
+      ASSERT_EQ(rp_pick(in_float, &camera_floats, xy.data(), n, hits_floats.data(), nullptr), RP_OK);
       ASSERT_EQ(rp_pick_ids(far, &camera_far, xy.data(), n, ids_far.data(), nullptr), RP_OK);
       ASSERT_EQ(rp_pick_all(far, &camera_far, xy.data(), n, 4, all.data(), nullptr), RP_OK);
       // The same rays as world rays relative to the origin.
@@ -336,7 +311,7 @@ TEST(LargeWorlds, PicksTenThousandKilometresOutMatchTheReferenceUnderAnOrigin) {
       for (size_t i = 0; i < n; ++i) {
         dvec3 o, d;
         double tmax = 0;
-        ideal_ray(c, view_cluster, xy[2 * i], xy[2 * i + 1], o, d, tmax);
+        reference_camera_ray(c, view_cluster, xy[2 * i], xy[2 * i + 1], o, d, tmax);
         answers[i] = reference_answer(things, o, d, tmax);
         const dvec3 o_relative = o + kFar - origin;
         rays[i] = rp_ray{{float(o_relative.x), float(o_relative.y), float(o_relative.z)},
@@ -582,11 +557,13 @@ struct Lattice {
   explicit Lattice(const dvec3& at) : corner(at) {}
   dvec3 centre(int i, int j, int k) const { return corner + dvec3(i, j, k); }
   rp_id id(int i, int j, int k) const { return 1 + rp_id(i) + kSide * (rp_id(j) + kSide * rp_id(k)); }
-  void add(rp_scene scene, rp_prototype sphere) const {
+  // Each sphere under id(i, j, k) + id_offset.
+  void add(rp_scene scene, rp_prototype sphere, rp_id id_offset = 0) const {
     for (int i = 0; i < kSide; ++i)
       for (int j = 0; j < kSide; ++j)
         for (int k = 0; k < kSide; ++k)
-          ASSERT_EQ(rp_scene_add_instance_d(scene, sphere, doubles(translation(centre(i, j, k))).data(), id(i, j, k)),
+          ASSERT_EQ(rp_scene_add_instance_d(scene, sphere, doubles(translation(centre(i, j, k))).data(),
+                                            id(i, j, k) + id_offset),
                     RP_OK);
   }
   // The nearest sphere along the ray, and whether it is definite (no graze within 1e-4, no tie).
@@ -625,15 +602,7 @@ TEST(LargeWorlds, AnOriginThatFliesAThousandKilometresStaysExactAndRebuildsNothi
   // A lattice every 100 km along the flight, 2,000 instances in all.
   std::vector<Lattice> lattices;
   for (int stop = 0; stop <= 10; ++stop) lattices.emplace_back(dvec3(3.0e6 + stop * 1.0e5, 2.0e5, -4.0e6));
-  for (size_t l = 0; l < lattices.size(); ++l) {
-    Lattice offset = lattices[l];
-    for (int i = 0; i < Lattice::kSide; ++i)
-      for (int j = 0; j < Lattice::kSide; ++j)
-        for (int k = 0; k < Lattice::kSide; ++k)
-          ASSERT_EQ(rp_scene_add_instance_d(scene, sphere, doubles(translation(offset.centre(i, j, k))).data(),
-                                            offset.id(i, j, k) + 10000 * rp_id(l)),
-                    RP_OK);
-  }
+  for (size_t l = 0; l < lattices.size(); ++l) lattices[l].add(scene, sphere, 10000 * rp_id(l));
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -768,7 +737,7 @@ TEST(LargeWorlds, OriginZeroIsTheWorldFrameBitForBit) {
   Scene plain(context), zero(context), moved_back(context);
   for (rp_scene scene : {plain.handle, zero.handle, moved_back.handle})
     for (const Thing& t : things)
-      ASSERT_EQ(rp_scene_add_instance(scene, prototypes.of(t.shape), floats_of(t.local).data(), t.id), RP_OK);
+      ASSERT_EQ(rp_scene_add_instance(scene, prototypes.of(t.shape), floats(glm::mat4(t.local)).data(), t.id), RP_OK);
   const rp_sphere world = {{0.5f, 0.25f, -0.75f}, 0.5f, 7};
   for (rp_scene scene : {plain.handle, zero.handle, moved_back.handle})
     ASSERT_EQ(rp_scene_add_spheres(scene, &world, 1), RP_OK);

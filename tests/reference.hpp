@@ -400,11 +400,11 @@ inline CameraCase random_camera(std::mt19937_64& rng, int kind, const CameraSpan
 }
 constexpr int kCameraKinds = 9;
 
-// The camera ray computed the obvious way, in double, from conventions the test knows.
-inline void reference_camera_ray(const CameraCase& c, double x, double y, dvec3& origin, dvec3& direction,
-                                 double& tmax) {
-  const glm::dmat4 clip_to_world =
-      glm::inverse(glm::dmat4(glm::make_mat4(c.camera.projection)) * glm::dmat4(glm::make_mat4(c.camera.view)));
+// The camera ray computed the obvious way, in double, from conventions the test knows, through
+// `view` (the camera's own, or an engine's view in double).
+inline void reference_camera_ray(const CameraCase& c, const glm::dmat4& view, double x, double y, dvec3& origin,
+                                 dvec3& direction, double& tmax) {
+  const glm::dmat4 clip_to_world = glm::inverse(glm::dmat4(glm::make_mat4(c.camera.projection)) * view);
   const float* vp = c.camera.viewport;
   const double nx = 2 * (x - vp[0]) / vp[2] - 1;
   double ny = 2 * (y - vp[1]) / vp[3] - 1;
@@ -418,6 +418,10 @@ inline void reference_camera_ray(const CameraCase& c, double x, double y, dvec3&
   const dvec3 far_point = c.infinite ? point(c.far_depth - toward_far * 1e-9) : point(c.far_depth);
   direction = glm::normalize(far_point - origin);
   tmax = c.infinite ? INFINITY : glm::length(far_point - origin);
+}
+inline void reference_camera_ray(const CameraCase& c, double x, double y, dvec3& origin, dvec3& direction,
+                                 double& tmax) {
+  reference_camera_ray(c, glm::dmat4(glm::make_mat4(c.camera.view)), x, y, origin, direction, tmax);
 }
 
 inline Scenery random_scenery(std::mt19937_64& rng) {

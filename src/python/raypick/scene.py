@@ -181,10 +181,8 @@ class Scene(_Geometry):
         prefab). children_follow: set_transform on a node moves its descendants."""
         root = root_d = None
         if root_transform is not None:
-            if arrays.is_double(root_transform):
-                root_d = arrays.matrix4("root_transform", root_transform, np.float64)
-            else:
-                root = arrays.matrix4("root_transform", root_transform)
+            matrix, in_double = _placement(root_transform, "root_transform")
+            root_d, root = (matrix, None) if in_double else (None, matrix)
         flags = 1 if children_follow else 0
         desc = _native.GltfDesc(
             _id("base_id", base_id),
@@ -243,12 +241,8 @@ class Scene(_Geometry):
         in double (large worlds), anything else is taken as float32."""
         if not isinstance(prototype, Prototype):
             raise TypeError(f"prototype must be a raypick.Prototype, got {type(prototype).__name__}")
-        if arrays.is_double(transform):
-            matrix = arrays.matrix4("transform", transform, np.float64)
-            call = _native.lib.rp_scene_add_instance_d
-        else:
-            matrix = arrays.matrix4("transform", transform)
-            call = _native.lib.rp_scene_add_instance
+        matrix, in_double = _placement(transform)
+        call = _native.lib.rp_scene_add_instance_d if in_double else _native.lib.rp_scene_add_instance
         check(call(self.handle, prototype.handle, matrix.ctypes.data, _id("id", id)))
 
     def commit(self):
@@ -256,12 +250,8 @@ class Scene(_Geometry):
 
     def set_transform(self, id, transform):
         """A new world-from-local transform; float64 numpy arrays take the double path."""
-        if arrays.is_double(transform):
-            matrix = arrays.matrix4("transform", transform, np.float64)
-            call = _native.lib.rp_scene_set_transform_d
-        else:
-            matrix = arrays.matrix4("transform", transform)
-            call = _native.lib.rp_scene_set_transform
+        matrix, in_double = _placement(transform)
+        call = _native.lib.rp_scene_set_transform_d if in_double else _native.lib.rp_scene_set_transform
         check(call(self.handle, _id("id", id), matrix.ctypes.data))
 
     def update_spheres(self, centers, radii, ids):
@@ -369,6 +359,14 @@ def _rays(origins, directions, tmin, tmax):
         value = np.asarray(value)
         rays[name] = value if value.ndim == 0 else arrays.values(name, value, np.float32, (), n)
     return rays
+
+
+def _placement(transform, name="transform"):
+    """The C ABI's 16 column-major values of a 4x4 placement, and whether they are doubles: a float64
+    numpy array takes the double path (large worlds), anything else float32."""
+    if arrays.is_double(transform):
+        return arrays.matrix4(name, transform, np.float64), True
+    return arrays.matrix4(name, transform), False
 
 
 def _query(max_distance, flags=0, mask=0, pick_radius=0.0, ignore=None, cull_back_faces=False):
