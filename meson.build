@@ -1,5 +1,5 @@
 project('raypick', 'cpp', 'c',
-  version: '0.4.0',
+  version: '0.5.0',
   license: 'MIT',
   meson_version: '>=1.0',
   default_options: [
@@ -70,6 +70,9 @@ raypick_sources = files(
   'src/scene/spatial_order.cpp',
   'src/scene/transform.cpp',
   'src/shapes/box.cpp',
+  'src/shapes/capsule.cpp',
+  'src/shapes/custom.cpp',
+  'src/shapes/cylinder.cpp',
   'src/shapes/sphere.cpp',
   'src/shapes/user_geometry.cpp',
 )

@@ -167,3 +167,70 @@ TEST(Differential, CoherentWorldRaysMatchTheDoublePrecisionReference) {
   EXPECT_GE(double(tally.agree) / tally.rays, 0.999);
   EXPECT_GE(tally.hits, tally.rays / 4);
 }
+
+// Capsules and cylinders alone, so that their figures are their own: camera clicks of every
+// convention, then world rays with directions of any length, from outside and from inside.
+TEST(Differential, CapsulesAndCylindersMatchTheDoublePrecisionReference) {
+  std::mt19937_64 rng(20261222);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  auto uniform = [&](float a, float b) { return a + (b - a) * unit(rng); };
+  Context context;
+  Tally clicks, rays;
+  for (int s = 0; s < 6; ++s) {
+    Scenery scenery;
+    add_swept_shapes(rng, scenery);
+    add_swept_shapes(rng, scenery);  // 80 of each, denser
+    Scene scene(context);
+    add_scenery(scenery, scene.handle);
+    const Reference reference(scenery);
+    for (int kind = 0; kind < kCameraKinds; ++kind) {
+      const CameraCase camera = random_camera(rng, kind);
+      const float* vp = camera.camera.viewport;
+      const int n = 3000;
+      std::vector<float> xy;
+      for (int i = 0; i < n; ++i) {
+        xy.push_back(vp[0] + unit(rng) * vp[2]);
+        xy.push_back(vp[1] + unit(rng) * vp[3]);
+      }
+      std::vector<rp_hit> hits(n);
+      ASSERT_EQ(rp_pick(scene, &camera.camera, xy.data(), n, hits.data(), nullptr), RP_OK);
+      for (int i = 0; i < n; ++i) {
+        rp_ray ray;
+        ASSERT_EQ(rp_camera_ray(&camera.camera, xy[2 * i], xy[2 * i + 1], &ray), RP_OK);
+        const dvec3 o(vec(ray.origin)), d(vec(ray.direction));
+        judge(reference.trace(o, d, 0.0, ray.tmax), hits[i], o, d, clicks, camera.name);
+      }
+    }
+    std::vector<rp_ray> world(20000);
+    for (size_t i = 0; i < world.size(); ++i) {
+      // Half from inside a shape's box (many from inside the shape), half from anywhere.
+      glm::vec3 o(uniform(-60, 60), uniform(-60, 60), uniform(-60, 60));
+      if (i % 2) {
+        const rp_capsule& c = scenery.capsules[i / 2 % scenery.capsules.size()];
+        const rp_cylinder& y = scenery.cylinders[i / 2 % scenery.cylinders.size()];
+        const float* a = i % 4 == 1 ? c.a : y.a;
+        const float* b = i % 4 == 1 ? c.b : y.b;
+        const float x = unit(rng);
+        o = glm::vec3(a[0] + x * (b[0] - a[0]), a[1] + x * (b[1] - a[1]), a[2] + x * (b[2] - a[2])) +
+            glm::vec3(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
+      }
+      glm::vec3 d = glm::vec3(uniform(-30, 30), uniform(-30, 30), uniform(-30, 30)) - o;
+      if (i % 7 == 0) d = glm::vec3(0, 0, 1);  // along the axis-aligned cylinders' axes
+      d *= std::pow(10.0f, uniform(-2, 2)) / glm::length(d);
+      world[i] = rp_ray{{o.x, o.y, o.z}, {d.x, d.y, d.z}, unit(rng) < 0.8f ? 0.0f : uniform(0, 10), INFINITY};
+    }
+    std::vector<rp_hit> hits(world.size());
+    ASSERT_EQ(rp_intersect(scene, world.data(), world.size(), hits.data(), nullptr), RP_OK);
+    for (size_t i = 0; i < world.size(); ++i) {
+      const dvec3 o(vec(world[i].origin)), d(vec(world[i].direction));
+      judge(reference.trace(o, d, world[i].tmin, world[i].tmax), hits[i], o, d, rays, "capsule/cylinder ray");
+    }
+  }
+  report("rp_pick, capsules and cylinders", clicks);
+  report("rp_intersect, capsules and cylinders", rays);
+  for (const Tally* t : {&clicks, &rays}) {
+    EXPECT_EQ(t->failed, 0u);
+    EXPECT_GE(double(t->agree) / t->rays, 0.999);
+    EXPECT_GE(t->hits, t->rays / 4);
+  }
+}

@@ -76,7 +76,8 @@ TEST(CrossIsa, EveryInstructionSetPathGivesTheSameAnswers) {
   size_t clicks = 0;
   std::vector<size_t> same_id(paths.size(), 0), same_bits(paths.size(), 0);
   for (int s = 0; s < scenes; ++s) {
-    const Scenery scenery = random_scenery(rng);
+    Scenery scenery = random_scenery(rng);
+    add_swept_shapes(rng, scenery);
     const Reference reference(scenery);
     std::vector<Placed> copies;
     for (int k = 0; k < 4; ++k) {

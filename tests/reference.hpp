@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <random>
+#include <type_traits>
 
 namespace rptest {
 
@@ -28,6 +29,8 @@ struct Scenery {
   std::vector<rp_aabb> aabbs;
   std::vector<rp_obb> obbs;
   std::vector<glm::dmat3> obb_axes;  // reference rotation of each OBB, from its normalised quaternion
+  std::vector<rp_capsule> capsules;
+  std::vector<rp_cylinder> cylinders;
   struct Mesh {
     std::vector<float> vertices;
     std::vector<uint32_t> indices;
@@ -105,6 +108,81 @@ inline bool box_hit(const dvec3& o, const dvec3& d, const dvec3& lo, const dvec3
   return t >= tmin && t <= tmax;
 }
 
+// Where the ray (d unit) lies inside the capsule or capped cylinder of axis a-b and radius r, with
+// the ends pushed out by `extend` along the axis (a cylinder's): [enter, leave]; false if nowhere.
+inline bool swept_interval(const dvec3& o, const dvec3& d, const dvec3& a, const dvec3& b, double r, bool capsule,
+                           double extend, double& enter, double& leave) {
+  const dvec3 axis = b - a;
+  const double length = glm::length(axis);
+  enter = INFINITY;
+  leave = -INFINITY;
+  if (length == 0) {  // a capsule that is a sphere
+    const dvec3 f = o - a;
+    const double along = -glm::dot(f, d), h2 = r * r - glm::dot(f + along * d, f + along * d);
+    if (h2 < 0) return false;
+    enter = along - std::sqrt(h2);
+    leave = along + std::sqrt(h2);
+    return true;
+  }
+  const dvec3 u = axis / length;
+  const dvec3 f = o - a;
+  const double fu = glm::dot(f, u), du = glm::dot(d, u);
+  const dvec3 fp = f - fu * u, dp = d - du * u;
+  const double A = glm::dot(dp, dp);
+  // The infinite cylinder.
+  double c0 = -INFINITY, c1 = INFINITY;
+  if (A > 1e-300) {
+    const double mid = -glm::dot(fp, dp) / A;
+    const dvec3 q = fp + mid * dp;
+    const double g2 = r * r - glm::dot(q, q);
+    if (g2 < 0) {
+      c0 = INFINITY;
+      c1 = -INFINITY;
+    } else {
+      c0 = mid - std::sqrt(g2 / A);
+      c1 = mid + std::sqrt(g2 / A);
+    }
+  } else if (glm::dot(fp, fp) > r * r) {
+    c0 = INFINITY;
+    c1 = -INFINITY;
+  }
+  // Between the end planes.
+  double s0 = -INFINITY, s1 = INFINITY;
+  const double lo = -extend, hi = length + extend;
+  if (du != 0) {
+    s0 = std::min((lo - fu) / du, (hi - fu) / du);
+    s1 = std::max((lo - fu) / du, (hi - fu) / du);
+  } else if (fu < lo || fu > hi) {
+    s0 = INFINITY;
+    s1 = -INFINITY;
+  }
+  const double b0 = std::max(c0, s0), b1 = std::min(c1, s1);
+  if (b0 <= b1) {
+    enter = b0;
+    leave = b1;
+  }
+  if (capsule)
+    for (const dvec3& c : {a, b}) {
+      const dvec3 g = o - c;
+      const double along = -glm::dot(g, d), h2 = r * r - glm::dot(g + along * d, g + along * d);
+      if (h2 < 0) continue;
+      enter = std::min(enter, along - std::sqrt(h2));
+      leave = std::max(leave, along + std::sqrt(h2));
+    }
+  return enter <= leave;
+}
+
+// The entry when in [tmin, tmax], else the exit (a ray from inside).
+inline bool convex_root(double enter, double leave, double tmin, double tmax, double& t) {
+  if (enter >= tmin && enter <= tmax)
+    t = enter;
+  else if (leave >= tmin && leave <= tmax)
+    t = leave;
+  else
+    return false;
+  return true;
+}
+
 // Classifies one object from its exact, inflated and deflated tests.
 inline void classify(bool exact, bool inflated, bool deflated, Candidate& c) {
   c.ambiguous = inflated != deflated || exact != deflated;
@@ -144,8 +222,53 @@ class Reference {
       const dvec3 h(b.half_extents[0], b.half_extents[1], b.half_extents[2]);
       add_box(out, b.id, o, d, tmin, tmax, -h, h, scenery_.obb_axes[i], dvec3(b.center[0], b.center[1], b.center[2]));
     }
+    for (const rp_capsule& c : scenery_.capsules) add_swept(out, c.id, o, d, tmin, tmax, c.a, c.b, c.radius, true);
+    for (const rp_cylinder& c : scenery_.cylinders)
+      add_swept(out, c.id, o, d, tmin, tmax, c.a, c.b, c.radius, false);
     for (const Scenery::Mesh& m : scenery_.meshes) add_mesh(out, m, o, d, tmin, tmax);
     return out;
+  }
+
+  // A capsule or a capped cylinder, as exact, inflated and deflated (radius and ends) by the
+  // rounding at its distance.
+  static void add_swept(std::vector<Candidate>& out, rp_id id, const dvec3& o, const dvec3& d, double tmin,
+                        double tmax, const float* fa, const float* fb, double r, bool capsule) {
+    const dvec3 a(fa[0], fa[1], fa[2]), b(fb[0], fb[1], fb[2]);
+    const double eps = kRelative * length_scale(o, 0.5 * (a + b)) + 1e-6 * glm::length(b - a);
+    const double shrink = std::min(eps, 0.5 * r);
+    const double end_shrink = capsule ? 0.0 : -std::min(eps, 0.25 * glm::length(b - a));
+    double e = 0, l = 0, t = 0, t_in = 0, t_out = 0;
+    const bool exact = swept_interval(o, d, a, b, r, capsule, 0.0, e, l) && convex_root(e, l, tmin, tmax, t);
+    const bool inflated = swept_interval(o, d, a, b, r + eps, capsule, capsule ? 0.0 : eps, e, l) &&
+                          convex_root(e, l, tmin - eps, tmax + eps, t_in);
+    const bool deflated = swept_interval(o, d, a, b, r - shrink, capsule, end_shrink, e, l) &&
+                          convex_root(e, l, tmin + eps, tmax - eps, t_out);
+    if (!exact && !inflated) return;
+    Candidate cand;
+    cand.id = id;
+    cand.t = exact ? t : t_in;
+    classify(exact, inflated, deflated, cand);
+    // An origin on the surface: entry and exit are both near 0.
+    const bool near_inflated =
+        swept_interval(o, d, a, b, r + eps, capsule, capsule ? 0.0 : eps, e, l) && e <= eps && l >= -eps;
+    const bool well_inside = swept_interval(o, d, a, b, r - shrink, capsule, end_shrink, e, l) && e < -eps && l > eps;
+    if (near_inflated && !well_inside) cand.ambiguous = true;
+    const dvec3 x = o + cand.t * d, axis = b - a;
+    const double length2 = glm::dot(axis, axis);
+    const double y = length2 > 0 ? glm::dot(x - a, axis) / length2 : 0.0;
+    dvec3 n;
+    if (capsule) {
+      n = x - (a + std::clamp(y, 0.0, 1.0) * axis);
+    } else {
+      const dvec3 radial = x - (a + y * axis);
+      const double to_side = std::fabs(glm::length(radial) - r);
+      const double to_cap = std::min(std::fabs(y), std::fabs(1 - y)) * std::sqrt(length2);
+      n = to_cap < to_side ? (y < 0.5 ? -axis : axis) : radial;
+      cand.normal_ambiguous = std::fabs(to_cap - to_side) <= 10 * eps;
+    }
+    n = glm::normalize(n);
+    cand.normal = glm::dot(n, d) > 0 ? -n : n;
+    out.push_back(cand);
   }
 
  private:
@@ -483,6 +606,28 @@ inline Scenery random_scenery(std::mt19937_64& rng) {
   return s;
 }
 
+// Appends 40 capsules (a few of them spheres: a = b) and 40 cylinders to s, with ids after its own.
+inline void add_swept_shapes(std::mt19937_64& rng, Scenery& s) {
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  auto uniform = [&](float a, float b) { return a + (b - a) * unit(rng); };
+  auto point = [&](float r) { return glm::vec3{uniform(-r, r), uniform(-r, r), uniform(-r, r)}; };
+  rp_id next = 1 + static_cast<rp_id>(s.spheres.size() + s.aabbs.size() + s.obbs.size() + s.meshes.size() +
+                                      s.capsules.size() + s.cylinders.size());
+  for (int i = 0; i < 40; ++i) {
+    const glm::vec3 c = point(40), h = i % 10 == 0 ? glm::vec3(0) : point(8);
+    const float radius = uniform(0.05f, 3.0f);
+    s.capsules.push_back(rp_capsule{{c.x - h.x, c.y - h.y, c.z - h.z}, {c.x + h.x, c.y + h.y, c.z + h.z}, radius, next++});
+  }
+  for (int i = 0; i < 40; ++i) {
+    const glm::vec3 c = point(40);
+    glm::vec3 h = point(8);
+    if (i % 8 == 0) h = glm::vec3(0, 0, uniform(0.05f, 8.0f));  // some along an axis
+    const float radius = uniform(0.05f, 4.0f);
+    s.cylinders.push_back(
+        rp_cylinder{{c.x - h.x, c.y - h.y, c.z - h.z}, {c.x + h.x, c.y + h.y, c.z + h.z}, radius, next++});
+  }
+}
+
 // Adds every object of s to a scene (rp_scene_add_*) or a prototype (rp_prototype_add_*), then commits.
 template <class Target, class AddSpheres, class AddAabbs, class AddObbs, class AddMesh, class Commit>
 void add_scenery(const Scenery& s, Target target, AddSpheres add_spheres, AddAabbs add_aabbs, AddObbs add_obbs,
@@ -490,6 +635,13 @@ void add_scenery(const Scenery& s, Target target, AddSpheres add_spheres, AddAab
   EXPECT_EQ(add_spheres(target, s.spheres.data(), s.spheres.size()), RP_OK);
   EXPECT_EQ(add_aabbs(target, s.aabbs.data(), s.aabbs.size()), RP_OK);
   EXPECT_EQ(add_obbs(target, s.obbs.data(), s.obbs.size()), RP_OK);
+  if constexpr (std::is_same_v<Target, rp_scene>) {
+    EXPECT_EQ(rp_scene_add_capsules(target, s.capsules.data(), s.capsules.size()), RP_OK) << rp_last_error();
+    EXPECT_EQ(rp_scene_add_cylinders(target, s.cylinders.data(), s.cylinders.size()), RP_OK) << rp_last_error();
+  } else {
+    EXPECT_EQ(rp_prototype_add_capsules(target, s.capsules.data(), s.capsules.size()), RP_OK) << rp_last_error();
+    EXPECT_EQ(rp_prototype_add_cylinders(target, s.cylinders.data(), s.cylinders.size()), RP_OK) << rp_last_error();
+  }
   for (const Scenery::Mesh& m : s.meshes) {
     const rp_mesh mesh = {m.vertices.data(), m.vertices.size() / 3, 0, m.indices.data(), m.indices.size() / 3, m.id};
     EXPECT_EQ(add_mesh(target, &mesh), RP_OK) << rp_last_error();

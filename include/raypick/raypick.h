@@ -35,7 +35,8 @@
  * against an earlier header of the same soversion could misbehave with this library:
  * - functions are only added; an existing function's parameters and meaning never change;
  * - enum values and #define values never change; new ones are added;
- * - the element structs of arrays (rp_sphere, rp_aabb, rp_obb, rp_ray, rp_hit) never change;
+ * - the element structs of arrays (rp_sphere, rp_aabb, rp_obb, rp_capsule, rp_cylinder, rp_ray,
+ *   rp_hit) never change;
  * - a struct written with a size the caller passes (rp_stats, rp_scene_info) may grow at its end;
  * - any other struct (rp_context_desc, rp_query, rp_gltf_desc, rp_gltf_info, rp_gltf_node,
  *   rp_context_info, rp_camera, rp_camera_info, rp_mesh) only grows by fields appended at its
@@ -64,7 +65,7 @@ extern "C" {
 /* ---- Version ------------------------------------------------------------------------------ */
 
 #define RAYPICK_VERSION_MAJOR 0
-#define RAYPICK_VERSION_MINOR 4
+#define RAYPICK_VERSION_MINOR 5
 #define RAYPICK_VERSION_PATCH 0
 
 /* The version of the library actually linked: MAJOR*10000 + MINOR*100 + PATCH. Compare it with
@@ -198,6 +199,8 @@ typedef struct rp_stats {
   double sort_seconds;     /* wall-clock time of the sorted batches' three phases, summed over */
   double trace_seconds;    /*   batches (concurrent batches each count their own) */
   double unsort_seconds;
+  /* Appended in 0.5. */
+  uint64_t custom_failures; /* custom shape callbacks that threw or answered out of bounds */
 } rp_stats;
 
 /* enabled != 0 starts counting, 0 stops; either way the counters restart from zero.
@@ -248,6 +251,21 @@ typedef struct rp_obb {
                             on add; a zero quaternion is invalid */
   rp_id id;
 } rp_obb;
+/* Appended in 0.5. A capsule: the segment a-b swept by a sphere of the radius (a = b is that
+   sphere, hit as rp_sphere is). */
+typedef struct rp_capsule {
+  float a[3];
+  float b[3];
+  float radius; /* > 0 */
+  rp_id id;
+} rp_capsule;
+/* A capped cylinder with axis a-b (a != b) and flat discs at a and at b. */
+typedef struct rp_cylinder {
+  float a[3];
+  float b[3];
+  float radius; /* > 0 */
+  rp_id id;
+} rp_cylinder;
 typedef struct rp_mesh {
   const float* vertices; /* xyz per vertex, in the mesh's local space, which is world space until
                             rp_scene_set_transform places the mesh (a prototype's: its own space) */
@@ -275,9 +293,55 @@ typedef struct rp_mesh {
 RP_API rp_result rp_scene_add_spheres(rp_scene scene, const rp_sphere* spheres, size_t count);
 RP_API rp_result rp_scene_add_aabbs(rp_scene scene, const rp_aabb* aabbs, size_t count);
 RP_API rp_result rp_scene_add_obbs(rp_scene scene, const rp_obb* obbs, size_t count);
+/* Capsules and cylinders: as spheres; a cylinder with a = b is RP_ERROR_INVALID_ARGUMENT. */
+RP_API rp_result rp_scene_add_capsules(rp_scene scene, const rp_capsule* capsules, size_t count);
+RP_API rp_result rp_scene_add_cylinders(rp_scene scene, const rp_cylinder* cylinders, size_t count);
 /* Triangles are two-sided. vertices must hold vertex_count vertices at vertex_stride bytes apart
    (the last one needs only 12 bytes); indices holds 3 * triangle_count values. */
 RP_API rp_result rp_scene_add_mesh(rp_scene scene, const rp_mesh* mesh);
+
+/* ---- The engine's own shapes ---------------------------------------------------------------- */
+
+/* Appended in 0.5. Primitives of a kind raypick does not know (convex hulls, heightfields, SDFs),
+   answered by the engine's callbacks; raypick does the lanes, the instancing, masks, ignore lists,
+   culling, rp_pick_all and the batch around them. Every callback gets desc.user and the
+   primitive's index in [0, count). Each primitive is an object of its own with ids[index] (in a
+   prototype, a member of its own, counted in the order added as any member is).
+   - bounds: the box of the primitive in the space it was added in (world, or the prototype's);
+     asked once per primitive when added, on the caller's thread, and again by
+     rp_scene_update_custom. Return 1 having written lo <= hi, finite, within +-1.844e18.
+   - intersect: one ray against one primitive, in the primitive's space: point = origin + t *
+     direction, where direction need not be unit length (an instance's scale is in it). Return 1
+     for a hit at *t in [tmin, tmax] with normal set to the surface's outward normal there (any
+     length > 0), the nearest such t; 0 for a miss. A ray that leaves the primitive there (normal
+     and direction pointing the same way) hits it from inside: RP_QUERY_CULL_BACK_FACES skips it.
+   - select (may be NULL): for rp_select_rect, whether the primitive touches (enclosed 0) or lies
+     wholly inside (enclosed 1) the convex region of the 6 planes, each (a, b, c, d) with a point p
+     inside where a px + b py + c pz + d >= 0, in the primitive's space. Without it the primitive is
+     never selected, nor counted in an instance's enclosed test.
+   Rules: intersect and select run on raypick's threads, concurrently, and during any query; they
+   must be thread-safe, must not call raypick, and the data they read must outlive the scene or
+   prototype (change it only between commits, telling rp_scene_update_custom about new boxes).
+   A callback that throws a C++ exception, returns a non-finite t or normal, a t outside
+   [tmin, tmax] or a zero normal is taken as a miss of that ray on that primitive and counted in
+   rp_stats.custom_failures (while stats are enabled); the query goes on. A bounds callback that
+   fails (returns 0, throws, or gives a bad box) fails the add or update with
+   RP_ERROR_INVALID_ARGUMENT naming the primitive, and nothing changes.
+   Errors: NULL scene, desc, ids (count > 0), bounds or intersect: RP_ERROR_INVALID_ARGUMENT; ids
+   as for any add: RP_ERROR_INVALID_OPERATION. */
+typedef int (*rp_custom_bounds_fn)(void* user, size_t index, float lo[3], float hi[3]);
+typedef int (*rp_custom_intersect_fn)(void* user, size_t index, const float origin[3], const float direction[3],
+                                      float tmin, float tmax, float* t, float normal[3]);
+typedef int (*rp_custom_select_fn)(void* user, size_t index, const double planes[6][4], int enclosed);
+typedef struct rp_custom_desc {
+  size_t count;       /* primitives */
+  const rp_id* ids;   /* count ids */
+  void* user;
+  rp_custom_bounds_fn bounds;
+  rp_custom_intersect_fn intersect;
+  rp_custom_select_fn select; /* NULL: never selected by rp_select_rect */
+} rp_custom_desc;
+RP_API rp_result rp_scene_add_custom(rp_scene scene, const rp_custom_desc* desc);
 
 /* Builds the acceleration structures of everything added so far and publishes them to queries:
    queries see the state of the last commit; a scene never committed answers every query with a
@@ -501,6 +565,11 @@ RP_API rp_result rp_prototype_create(rp_context context, rp_prototype* out);
 RP_API rp_result rp_prototype_add_spheres(rp_prototype prototype, const rp_sphere* spheres, size_t count);
 RP_API rp_result rp_prototype_add_aabbs(rp_prototype prototype, const rp_aabb* aabbs, size_t count);
 RP_API rp_result rp_prototype_add_obbs(rp_prototype prototype, const rp_obb* obbs, size_t count);
+RP_API rp_result rp_prototype_add_capsules(rp_prototype prototype, const rp_capsule* capsules, size_t count);
+RP_API rp_result rp_prototype_add_cylinders(rp_prototype prototype, const rp_cylinder* cylinders, size_t count);
+/* Each primitive a member of its own, in index order; desc->ids are checked as for a scene but
+   otherwise unused, like any member's id. */
+RP_API rp_result rp_prototype_add_custom(rp_prototype prototype, const rp_custom_desc* desc);
 RP_API rp_result rp_prototype_add_mesh(rp_prototype prototype, const rp_mesh* mesh);
 /* Builds the prototype's acceleration structure. Instances place the prototype as it was at its
    last commit: members added later show only in instances added after the next commit.
@@ -573,6 +642,12 @@ RP_API rp_result rp_scene_set_transform(rp_scene scene, rp_id id, const float tr
 RP_API rp_result rp_scene_update_spheres(rp_scene scene, const rp_sphere* spheres, size_t count);
 RP_API rp_result rp_scene_update_aabbs(rp_scene scene, const rp_aabb* aabbs, size_t count);
 RP_API rp_result rp_scene_update_obbs(rp_scene scene, const rp_obb* obbs, size_t count);
+RP_API rp_result rp_scene_update_capsules(rp_scene scene, const rp_capsule* capsules, size_t count);
+RP_API rp_result rp_scene_update_cylinders(rp_scene scene, const rp_cylinder* cylinders, size_t count);
+/* The engine's data for these custom primitives changed: their bounds callbacks are asked again
+   (on this thread), and the next commit traces them where they are now. Queries already running
+   may still call intersect on the old state until that commit: keep the data they read valid. */
+RP_API rp_result rp_scene_update_custom(rp_scene scene, const rp_id* ids, size_t count);
 /* Deforming meshes (skinned, sculpted, edited): new positions for the vertices of a mesh added
    with rp_scene_add_mesh, its triangles kept. vertex_count must be the mesh's own, vertices laid
    out as rp_mesh's (vertex_stride 0 = 12), in the mesh's local space as given to rp_scene_add_mesh.
@@ -627,6 +702,8 @@ typedef struct rp_scene_info {
   uint32_t reserved;
   /* Appended in 0.4. */
   double origin[3];              /* the origin the last commit published (rp_scene_set_origin) */
+  /* Appended in 0.5. */
+  size_t capsules, cylinders, custom; /* custom: primitives of the engine's own shapes */
 } rp_scene_info;
 /* Errors: NULL scene or info, info_size 0: RP_ERROR_INVALID_ARGUMENT. */
 RP_API rp_result rp_scene_stats(rp_scene scene, rp_scene_info* info, size_t info_size);

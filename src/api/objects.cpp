@@ -152,6 +152,30 @@ rp_result rp_scene_add_obbs(rp_scene scene, const rp_obb* obbs, size_t count) {
   });
 }
 
+rp_result rp_scene_add_capsules(rp_scene scene, const rp_capsule* capsules, size_t count) {
+  return guarded(__func__, slot_of(scene), [&] {
+    require(scene, "scene");
+    require_array(capsules, count, sizeof(rp_capsule), "capsules");
+    scene->scene.add_capsules(capsules, count);
+  });
+}
+
+rp_result rp_scene_add_cylinders(rp_scene scene, const rp_cylinder* cylinders, size_t count) {
+  return guarded(__func__, slot_of(scene), [&] {
+    require(scene, "scene");
+    require_array(cylinders, count, sizeof(rp_cylinder), "cylinders");
+    scene->scene.add_cylinders(cylinders, count);
+  });
+}
+
+rp_result rp_scene_add_custom(rp_scene scene, const rp_custom_desc* desc) {
+  return guarded(__func__, slot_of(scene), [&] {
+    require(scene, "scene");
+    require(desc, "desc");
+    scene->scene.add_custom(*desc);
+  });
+}
+
 rp_result rp_scene_add_mesh(rp_scene scene, const rp_mesh* mesh) {
   return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
@@ -198,6 +222,30 @@ rp_result rp_prototype_add_obbs(rp_prototype prototype, const rp_obb* obbs, size
     require(prototype, "prototype");
     require_array(obbs, count, sizeof(rp_obb), "obbs");
     prototype->prototype.add_obbs(obbs, count);
+  });
+}
+
+rp_result rp_prototype_add_capsules(rp_prototype prototype, const rp_capsule* capsules, size_t count) {
+  return guarded(__func__, slot_of(prototype), [&] {
+    require(prototype, "prototype");
+    require_array(capsules, count, sizeof(rp_capsule), "capsules");
+    prototype->prototype.add_capsules(capsules, count);
+  });
+}
+
+rp_result rp_prototype_add_cylinders(rp_prototype prototype, const rp_cylinder* cylinders, size_t count) {
+  return guarded(__func__, slot_of(prototype), [&] {
+    require(prototype, "prototype");
+    require_array(cylinders, count, sizeof(rp_cylinder), "cylinders");
+    prototype->prototype.add_cylinders(cylinders, count);
+  });
+}
+
+rp_result rp_prototype_add_custom(rp_prototype prototype, const rp_custom_desc* desc) {
+  return guarded(__func__, slot_of(prototype), [&] {
+    require(prototype, "prototype");
+    require(desc, "desc");
+    prototype->prototype.add_custom(*desc);
   });
 }
 
@@ -299,6 +347,30 @@ rp_result rp_scene_update_obbs(rp_scene scene, const rp_obb* obbs, size_t count)
     require(scene, "scene");
     require_array(obbs, count, sizeof(rp_obb), "obbs");
     scene->scene.update_obbs(obbs, count);
+  });
+}
+
+rp_result rp_scene_update_capsules(rp_scene scene, const rp_capsule* capsules, size_t count) {
+  return guarded(__func__, slot_of(scene), [&] {
+    require(scene, "scene");
+    require_array(capsules, count, sizeof(rp_capsule), "capsules");
+    scene->scene.update_capsules(capsules, count);
+  });
+}
+
+rp_result rp_scene_update_cylinders(rp_scene scene, const rp_cylinder* cylinders, size_t count) {
+  return guarded(__func__, slot_of(scene), [&] {
+    require(scene, "scene");
+    require_array(cylinders, count, sizeof(rp_cylinder), "cylinders");
+    scene->scene.update_cylinders(cylinders, count);
+  });
+}
+
+rp_result rp_scene_update_custom(rp_scene scene, const rp_id* ids, size_t count) {
+  return guarded(__func__, slot_of(scene), [&] {
+    require(scene, "scene");
+    require_array(ids, count, sizeof(rp_id), "ids");
+    scene->scene.update_custom(ids, count);
   });
 }
 

@@ -7,7 +7,7 @@ namespace rp {
 void Stats::enable(bool on) {
   enabled_.store(false, std::memory_order_relaxed);
   for (std::atomic<uint64_t>* counter :
-       {&batches_, &queries_, &sorted_, &packets_, &chunks_, &commits_, &refits_, &rebuilds_})
+       {&batches_, &queries_, &sorted_, &packets_, &chunks_, &commits_, &refits_, &rebuilds_, &custom_failures_})
     counter->store(0, std::memory_order_relaxed);
   for (std::atomic<uint64_t>& ns : phase_ns_) ns.store(0, std::memory_order_relaxed);
   enabled_.store(on, std::memory_order_relaxed);
@@ -27,6 +27,7 @@ rp_stats Stats::read() const {
   out.sort_seconds = 1e-9 * double(phase_ns_[sort].load(std::memory_order_relaxed));
   out.trace_seconds = 1e-9 * double(phase_ns_[trace].load(std::memory_order_relaxed));
   out.unsort_seconds = 1e-9 * double(phase_ns_[unsort].load(std::memory_order_relaxed));
+  out.custom_failures = custom_failures_.load(std::memory_order_relaxed);
   return out;
 }
 

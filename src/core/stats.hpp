@@ -22,6 +22,7 @@ class Stats {
     add(sorted_, queries), add(packets_, packets), add(chunks_, chunks);
   }
   void count_commit(bool refitted, bool rebuilt) { add(commits_, 1), add(refits_, refitted), add(rebuilds_, rebuilt); }
+  void count_custom_failure() { add(custom_failures_, 1); }
   enum Phase { sort, trace, unsort, kPhases };
   void add_time(Phase phase, std::chrono::steady_clock::duration time) {
     add(phase_ns_[phase], uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(time).count()));
@@ -33,7 +34,7 @@ class Stats {
   }
   std::atomic<bool> enabled_{false};
   std::atomic<uint64_t> batches_{0}, queries_{0}, sorted_{0}, packets_{0}, chunks_{0}, commits_{0}, refits_{0},
-      rebuilds_{0};
+      rebuilds_{0}, custom_failures_{0};
   std::atomic<uint64_t> phase_ns_[kPhases] = {};
 };
 

@@ -2,6 +2,7 @@
 
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
+#include <glm/vec2.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -20,6 +21,69 @@ double distance_to_segment(const glm::dvec3& p, const glm::dvec3& a, const glm::
   const double length2 = glm::dot(ab, ab);
   const double s = length2 > 0.0 ? std::clamp(glm::dot(p - a, ab) / length2, 0.0, 1.0) : 0.0;
   return glm::length(p - (a + s * ab));
+}
+
+// The distance between segments p0-p1 and q0-q1 (either may be a point): the closest points'
+// parameters clamped in turn, as in Ericson's Real-Time Collision Detection, 5.1.9.
+double segment_distance(const glm::dvec3& p0, const glm::dvec3& p1, const glm::dvec3& q0, const glm::dvec3& q1) {
+  const glm::dvec3 d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const double a = glm::dot(d1, d1), e = glm::dot(d2, d2), f = glm::dot(d2, r);
+  double s = 0.0, t = 0.0;
+  if (a == 0.0 && e == 0.0) return glm::length(r);
+  if (a == 0.0) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = glm::dot(d1, r);
+    if (e == 0.0) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = glm::dot(d1, d2), denominator = a * e - b * b;
+      s = denominator > 0.0 ? std::clamp((b * f - c * e) / denominator, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0.0) {
+        t = 0.0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1.0) {
+        t = 1.0;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return glm::length((p0 + s * d1) - (q0 + t * d2));
+}
+
+constexpr int kEdge[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6},
+                              {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+
+// The distance from 0 to the convex hull of the 2D points (monotone chain; n <= kMaxPoints).
+double distance_to_hull(glm::dvec2* points, int n) {
+  std::sort(points, points + n, [](const glm::dvec2& p, const glm::dvec2& q) { return p.x < q.x || (p.x == q.x && p.y < q.y); });
+  auto cross = [](const glm::dvec2& o, const glm::dvec2& a, const glm::dvec2& b) {
+    return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+  };
+  glm::dvec2 hull[2 * 64];
+  int k = 0;
+  for (int i = 0; i < n; ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], points[i]) <= 0.0) --k;
+    hull[k++] = points[i];
+  }
+  for (int i = n - 2, lower = k + 1; i >= 0; --i) {
+    while (k >= lower && cross(hull[k - 2], hull[k - 1], points[i]) <= 0.0) --k;
+    hull[k++] = points[i];
+  }
+  const int m = k > 1 ? k - 1 : k;  // the last point repeats the first
+  const glm::dvec2 zero(0.0);
+  bool inside = m >= 3;
+  for (int i = 0; i < m && inside; ++i) inside = cross(hull[i], hull[(i + 1) % m], zero) >= 0.0;
+  if (inside) return 0.0;
+  double nearest = INFINITY;
+  for (int i = 0; i < m; ++i) {
+    const glm::dvec2 a = hull[i], b = hull[(i + 1) % m], ab = b - a;
+    const double length2 = glm::dot(ab, ab);
+    const double s = length2 > 0.0 ? std::clamp(glm::dot(-a, ab) / length2, 0.0, 1.0) : 0.0;
+    nearest = std::min(nearest, glm::length(a + s * ab));
+  }
+  return nearest;
 }
 
 }  // namespace
@@ -168,6 +232,77 @@ bool Polytope::box_touches(const glm::dvec3 corners[8]) const {
     if (s < 0.0 || s > length2) return false;
   }
   return true;
+}
+
+bool Polytope::capsule_inside(const glm::dvec3& a, const glm::dvec3& b, double radius) const {
+  return sphere_inside(a, radius) && sphere_inside(b, radius);  // heights along a segment are linear
+}
+
+bool Polytope::capsule_touches(const glm::dvec3& a, const glm::dvec3& b, double radius) const {
+  for (const glm::dvec4& plane : plane_)
+    if (glm::dot(glm::dvec3(plane), a) + plane.w < -radius && glm::dot(glm::dvec3(plane), b) + plane.w < -radius)
+      return false;
+  const glm::dvec3 segment[2] = {a, b};
+  if (polygon_touches(segment, 2)) return true;  // the segment itself meets the polytope
+  // Apart, the nearest points are an end of the segment and a face, or the segment and an edge.
+  for (int f = 0; f < 6; ++f)
+    if (distance_to_face(f, a) <= radius || distance_to_face(f, b) <= radius) return true;
+  for (const auto& edge : kEdge)
+    if (segment_distance(a, b, corner_[edge[0]], corner_[edge[1]]) <= radius) return true;
+  return false;
+}
+
+namespace {
+
+// How far a disc of the radius across unit axis u reaches along a plane's normal n.
+double disc_reach(const glm::dvec3& n, const glm::dvec3& u, double radius) {
+  const double along = glm::dot(n, u);
+  return radius * std::sqrt(std::max(0.0, 1.0 - along * along));
+}
+
+}  // namespace
+
+bool Polytope::cylinder_inside(const glm::dvec3& a, const glm::dvec3& b, double radius) const {
+  const glm::dvec3 u = glm::normalize(b - a);
+  for (const glm::dvec4& plane : plane_) {
+    const glm::dvec3 n(plane);
+    if (std::min(glm::dot(n, a), glm::dot(n, b)) + plane.w < disc_reach(n, u, radius)) return false;
+  }
+  return true;
+}
+
+bool Polytope::cylinder_touches(const glm::dvec3& a, const glm::dvec3& b, double radius) const {
+  const glm::dvec3 axis = b - a;
+  const double length = glm::length(axis);
+  const glm::dvec3 u = axis / length;
+  for (const glm::dvec4& plane : plane_) {
+    const glm::dvec3 n(plane);
+    if (std::max(glm::dot(n, a), glm::dot(n, b)) + plane.w + disc_reach(n, u, radius) < 0.0) return false;
+  }
+  // Between the discs' planes the cylinder is every point within the radius of the axis line: it
+  // meets the polytope there when the polytope's part between those planes, seen along the axis,
+  // comes within the radius of it. That part's corners are the polytope's corners between the
+  // planes and its edges' crossings of them.
+  const glm::dvec3 e1 = glm::normalize(std::fabs(u.x) < 0.6 ? glm::cross(u, glm::dvec3(1, 0, 0))
+                                                             : glm::cross(u, glm::dvec3(0, 1, 0)));
+  const glm::dvec3 e2 = glm::cross(u, e1);
+  glm::dvec2 seen[8 + 12 * 2];
+  int n = 0;
+  auto see = [&](const glm::dvec3& p) { seen[n++] = glm::dvec2(glm::dot(p - a, e1), glm::dot(p - a, e2)); };
+  double s[8];
+  for (int i = 0; i < 8; ++i) {
+    s[i] = glm::dot(corner_[i] - a, u);
+    if (s[i] >= 0.0 && s[i] <= length) see(corner_[i]);
+  }
+  for (const auto& edge : kEdge) {
+    const double s0 = s[edge[0]], s1 = s[edge[1]];
+    for (const double cut : {0.0, length})
+      if ((s0 - cut) * (s1 - cut) < 0.0) {
+        const double x = (cut - s0) / (s1 - s0);
+        see(corner_[edge[0]] + x * (corner_[edge[1]] - corner_[edge[0]]));
+      }
+  }
+  return n > 0 && distance_to_hull(seen, n) <= radius;
 }
 
 }  // namespace rp

@@ -1,5 +1,5 @@
 // The frustum of a screen rectangle as a convex polytope of 8 corners and 6 inward planes, and
-// the exact tests of rp_select_rect against it, in double: sphere, box, triangle.
+// the exact tests of rp_select_rect against it, in double: sphere, box, triangle, capsule, cylinder.
 #pragma once
 
 #include <glm/mat4x4.hpp>
@@ -24,6 +24,14 @@ class Polytope {
   bool box_touches(const glm::dvec3 corners[8]) const;
   bool box_inside(const glm::dvec3 corners[8]) const;
   bool triangle_touches(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) const;
+  // The segment a-b swept by a sphere of radius r.
+  bool capsule_touches(const glm::dvec3& a, const glm::dvec3& b, double radius) const;
+  bool capsule_inside(const glm::dvec3& a, const glm::dvec3& b, double radius) const;
+  // The capped cylinder of axis a-b (a != b).
+  bool cylinder_touches(const glm::dvec3& a, const glm::dvec3& b, double radius) const;
+  bool cylinder_inside(const glm::dvec3& a, const glm::dvec3& b, double radius) const;
+  // The six inward planes: p is inside where dot(xyz, p) + w >= 0.
+  const glm::dvec4* planes() const { return plane_; }
 
  private:
   // Whether the convex polygon points[0, n) keeps any point once cut by every plane.

@@ -1,6 +1,7 @@
 #include "query/select_rect.hpp"
 
 #include "core/error.hpp"
+#include "core/stats.hpp"
 #include "query/batch.hpp"
 #include "query/frustum.hpp"
 #include "scene/transform.hpp"
@@ -124,6 +125,29 @@ struct Selector {
     const glm::dvec3 c(s.center[0], s.center[1], s.center[2]);
     return enclosed ? frustum.sphere_inside(c, s.radius) : frustum.sphere_touches(c, s.radius);
   }
+  static glm::dvec3 point(const float p[3]) { return glm::dvec3(p[0], p[1], p[2]); }
+  bool capsule(const Polytope& frustum, const CapsulePrim& c) const {
+    return enclosed ? frustum.capsule_inside(point(c.a), point(c.b), c.radius)
+                    : frustum.capsule_touches(point(c.a), point(c.b), c.radius);
+  }
+  bool cylinder(const Polytope& frustum, const CylinderPrim& c) const {
+    return enclosed ? frustum.cylinder_inside(point(c.a), point(c.b), c.radius)
+                    : frustum.cylinder_touches(point(c.a), point(c.b), c.radius);
+  }
+  // The engine's answer; a primitive without a select callback is never in a marquee.
+  bool custom(const Polytope& frustum, const CustomPrim& c) const {
+    const CustomKind& kind = *c.kind;
+    double planes[6][4];
+    for (int f = 0; f < 6; ++f)
+      for (int k = 0; k < 4; ++k) planes[f][k] = frustum.planes()[f][k];
+    try {
+      return kind.select(kind.user, c.index, planes, enclosed ? 1 : 0) != 0;
+    } catch (...) {
+      if (kind.stats && kind.stats->enabled()) kind.stats->count_custom_failure();
+      return false;
+    }
+  }
+  static bool selectable(const CustomPrim& c) { return c.kind->select != nullptr; }
   template <class Box>
   bool box(const Polytope& frustum, const Box& b) const {
     glm::dvec3 c[8];
@@ -164,13 +188,24 @@ struct Selector {
       if (decide(box(frustum, b))) return !enclosed;
     for (const ObbPrim& b : c.obbs.prims)
       if (decide(box(frustum, b))) return !enclosed;
+    for (const CapsulePrim& s : c.capsules.prims)
+      if (decide(capsule(frustum, s))) return !enclosed;
+    for (const CylinderPrim& s : c.cylinders.prims)
+      if (decide(cylinder(frustum, s))) return !enclosed;
+    bool any_custom = false;
+    for (const CustomPrim& s : c.custom.prims) {
+      if (!selectable(s)) continue;
+      any_custom = true;
+      if (decide(custom(frustum, s))) return !enclosed;
+    }
     bool any_triangles = false;
     for (const MeshEntry& m : c.meshes) {
       if (m.data->triangle_count == 0) continue;
       any_triangles = true;
       if (decide(mesh(frustum, *m.data))) return !enclosed;
     }
-    const bool any = !c.spheres.prims.empty() || !c.aabbs.prims.empty() || !c.obbs.prims.empty() || any_triangles;
+    const bool any = !c.spheres.prims.empty() || !c.aabbs.prims.empty() || !c.obbs.prims.empty() ||
+                     !c.capsules.prims.empty() || !c.cylinders.prims.empty() || any_custom || any_triangles;
     return enclosed && any;
   }
 
@@ -185,6 +220,9 @@ struct Selector {
     each(c.spheres, [&](const SpherePrim& s) { return sphere(frustum, s); });
     each(c.aabbs, [&](const AabbPrim& b) { return box(frustum, b); });
     each(c.obbs, [&](const ObbPrim& b) { return box(frustum, b); });
+    each(c.capsules, [&](const CapsulePrim& s) { return capsule(frustum, s); });
+    each(c.cylinders, [&](const CylinderPrim& s) { return cylinder(frustum, s); });
+    each(c.custom, [&](const CustomPrim& s) { return selectable(s) && custom(frustum, s); });
     for (const MeshEntry& m : c.meshes)
       if (wanted(m.id, m.mask) && mesh(frustum, *m.data)) out.push_back(m.id);
   }

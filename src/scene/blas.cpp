@@ -23,6 +23,9 @@ rp_id Blas::object_id(unsigned geometry, unsigned primitive) const {
     case kSphereGeometry: return contents.spheres.ids[primitive];
     case kAabbGeometry: return contents.aabbs.ids[primitive];
     case kObbGeometry: return contents.obbs.ids[primitive];
+    case kCapsuleGeometry: return contents.capsules.ids[primitive];
+    case kCylinderGeometry: return contents.cylinders.ids[primitive];
+    case kCustomGeometry: return contents.custom.ids[primitive];
     default: return contents.meshes[geometry - kFirstMeshGeometry].id;
   }
 }
@@ -41,6 +44,9 @@ uint32_t Blas::object_mask(unsigned geometry, unsigned primitive) const {
     case kSphereGeometry: return mask_in(contents.spheres, primitive);
     case kAabbGeometry: return mask_in(contents.aabbs, primitive);
     case kObbGeometry: return mask_in(contents.obbs, primitive);
+    case kCapsuleGeometry: return mask_in(contents.capsules, primitive);
+    case kCylinderGeometry: return mask_in(contents.cylinders, primitive);
+    case kCustomGeometry: return mask_in(contents.custom, primitive);
     default: return contents.meshes[geometry - kFirstMeshGeometry].mask;
   }
 }
@@ -90,6 +96,19 @@ void store_spatially(Context& context, ShapeSet<Prim>& set) {
   }
 }
 
+RTCGeometry new_shape_geometry(RTCDevice device, const std::vector<SpherePrim>& p) { return new_sphere_geometry(device, p); }
+RTCGeometry new_shape_geometry(RTCDevice device, const std::vector<AabbPrim>& p) { return new_aabb_geometry(device, p); }
+RTCGeometry new_shape_geometry(RTCDevice device, const std::vector<ObbPrim>& p) { return new_obb_geometry(device, p); }
+RTCGeometry new_shape_geometry(RTCDevice device, const std::vector<CapsulePrim>& p) {
+  return new_capsule_geometry(device, p);
+}
+RTCGeometry new_shape_geometry(RTCDevice device, const std::vector<CylinderPrim>& p) {
+  return new_cylinder_geometry(device, p);
+}
+RTCGeometry new_shape_geometry(RTCDevice device, const std::vector<CustomPrim>& p) {
+  return new_custom_geometry(device, p);
+}
+
 template <class Prim>
 bool same_ids(const ShapeSet<Prim>& stored, const ShapeSet<Prim>& given) {
   if (stored.ids.size() != given.ids.size()) return false;
@@ -121,9 +140,7 @@ std::shared_ptr<Blas> build_blas(const std::shared_ptr<Context>& context, BlasCo
   blas->charge = MemoryCharge(context->budget(), contents.stored_shape_bytes(), "the committed shapes");
   blas->contents = std::move(contents);
   blas->dynamic = dynamic;
-  store_spatially(*context, blas->contents.spheres);
-  store_spatially(*context, blas->contents.aabbs);
-  store_spatially(*context, blas->contents.obbs);
+  blas->contents.each_shape_set([&](auto& set, unsigned) { store_spatially(*context, set); });
   const BlasContents& c = blas->contents;
   RTCDevice device = context->device();
   blas->scene = rtcNewScene(device);
@@ -135,12 +152,9 @@ std::shared_ptr<Blas> build_blas(const std::shared_ptr<Context>& context, BlasCo
   // Embree honours per-geometry refitting only in its two-level (low quality) scene mode, whose
   // builder puts several shapes in a leaf: a dynamic BLAS traces slower than a static one.
   if (dynamic) rtcSetSceneBuildQuality(blas->scene, RTC_BUILD_QUALITY_LOW);
-  if (!c.spheres.prims.empty())
-    attach(blas->scene, refittable(new_sphere_geometry(device, c.spheres.prims), dynamic), kSphereGeometry);
-  if (!c.aabbs.prims.empty())
-    attach(blas->scene, refittable(new_aabb_geometry(device, c.aabbs.prims), dynamic), kAabbGeometry);
-  if (!c.obbs.prims.empty())
-    attach(blas->scene, refittable(new_obb_geometry(device, c.obbs.prims), dynamic), kObbGeometry);
+  c.each_shape_set([&](const auto& set, unsigned geometry) {
+    if (!set.prims.empty()) attach(blas->scene, refittable(new_shape_geometry(device, set.prims), dynamic), geometry);
+  });
   blas->refittable_meshes = dynamic && refittable_meshes;
   for (size_t i = 0; i < c.meshes.size(); ++i)
     attach(blas->scene, refittable(new_mesh_geometry(device, *c.meshes[i].data), blas->refittable_meshes),
@@ -152,7 +166,8 @@ std::shared_ptr<Blas> build_blas(const std::shared_ptr<Context>& context, BlasCo
 bool can_refit_shapes(const Blas& blas, const BlasContents& given) {
   const BlasContents& c = blas.contents;
   return blas.dynamic && same_ids(c.spheres, given.spheres) && same_ids(c.aabbs, given.aabbs) &&
-         same_ids(c.obbs, given.obbs);
+         same_ids(c.obbs, given.obbs) && same_ids(c.capsules, given.capsules) &&
+         same_ids(c.cylinders, given.cylinders) && same_ids(c.custom, given.custom);
 }
 
 bool refit_shapes(Blas& blas, const BlasContents& given) {
@@ -161,10 +176,12 @@ bool refit_shapes(Blas& blas, const BlasContents& given) {
   take_values(c.spheres, given.spheres);
   take_values(c.aabbs, given.aabbs);
   take_values(c.obbs, given.obbs);
-  const bool present[3] = {!c.spheres.prims.empty(), !c.aabbs.prims.empty(), !c.obbs.prims.empty()};
-  const unsigned ids[3] = {kSphereGeometry, kAabbGeometry, kObbGeometry};
-  for (int k = 0; k < 3; ++k)
-    if (present[k]) rtcCommitGeometry(rtcGetGeometry(blas.scene, ids[k]));
+  take_values(c.capsules, given.capsules);
+  take_values(c.cylinders, given.cylinders);
+  take_values(c.custom, given.custom);
+  c.each_shape_set([&](const auto& set, unsigned geometry) {
+    if (!set.prims.empty()) rtcCommitGeometry(rtcGetGeometry(blas.scene, geometry));
+  });
   check_embree("refitting shapes");
   commit_scene(*blas.context, blas.scene, "refitting the scene");
   return true;

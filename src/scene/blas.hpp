@@ -26,7 +26,10 @@ enum : unsigned {
   kSphereGeometry = 0,
   kAabbGeometry = 1,
   kObbGeometry = 2,
-  kFirstMeshGeometry = 3,  // mesh i has geometry id kFirstMeshGeometry + i
+  kCapsuleGeometry = 3,
+  kCylinderGeometry = 4,
+  kCustomGeometry = 5,
+  kFirstMeshGeometry = 6,  // mesh i has geometry id kFirstMeshGeometry + i
 };
 
 template <class Prim>
@@ -58,12 +61,32 @@ struct BlasContents {
   ShapeSet<SpherePrim> spheres;
   ShapeSet<AabbPrim> aabbs;
   ShapeSet<ObbPrim> obbs;
+  ShapeSet<CapsulePrim> capsules;
+  ShapeSet<CylinderPrim> cylinders;
+  ShapeSet<CustomPrim> custom;
   std::vector<MeshEntry> meshes;
-  bool empty() const { return spheres.prims.empty() && aabbs.prims.empty() && obbs.prims.empty() && meshes.empty(); }
+
+  // f(set, geometry id) for each shape kind's set.
+  template <class F>
+  void each_shape_set(F&& f) {
+    f(spheres, kSphereGeometry), f(aabbs, kAabbGeometry), f(obbs, kObbGeometry);
+    f(capsules, kCapsuleGeometry), f(cylinders, kCylinderGeometry), f(custom, kCustomGeometry);
+  }
+  template <class F>
+  void each_shape_set(F&& f) const {
+    const_cast<BlasContents*>(this)->each_shape_set([&f](const auto& set, unsigned geometry) { f(set, geometry); });
+  }
+  bool any_shapes() const {
+    bool any = false;
+    each_shape_set([&any](const auto& set, unsigned) { any |= !set.prims.empty(); });
+    return any;
+  }
+  bool empty() const { return !any_shapes() && meshes.empty(); }
   // What the shapes keep (meshes carry charges of their own), once stored in spatial order.
   size_t stored_shape_bytes() const {
-    return bytes_of(spheres) + bytes_of(aabbs) + bytes_of(obbs) +
-           (spheres.prims.size() + aabbs.prims.size() + obbs.prims.size()) * sizeof(uint32_t);
+    size_t bytes = 0;
+    each_shape_set([&bytes](const auto& set, unsigned) { bytes += bytes_of(set) + set.prims.size() * sizeof(uint32_t); });
+    return bytes;
   }
 };
 

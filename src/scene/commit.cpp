@@ -65,6 +65,9 @@ BlasContents Scene::enabled_shapes() const {
   copy_enabled(spheres_, contents.spheres);
   copy_enabled(aabbs_, contents.aabbs);
   copy_enabled(obbs_, contents.obbs);
+  copy_enabled(capsules_, contents.capsules);
+  copy_enabled(cylinders_, contents.cylinders);
+  copy_enabled(custom_, contents.custom);
   return contents;
 }
 

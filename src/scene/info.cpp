@@ -20,6 +20,9 @@ Bounds Scene::world_box(rp_id id, const glm::dvec3& origin) const {
     case Kind::sphere: add_bounds(box, spheres_.set.prims[at.index], here); break;
     case Kind::aabb: add_bounds(box, aabbs_.set.prims[at.index], here); break;
     case Kind::obb: add_bounds(box, obbs_.set.prims[at.index], here); break;
+    case Kind::capsule: add_bounds(box, capsules_.set.prims[at.index], here); break;
+    case Kind::cylinder: add_bounds(box, cylinders_.set.prims[at.index], here); break;
+    case Kind::custom: add_bounds(box, custom_.set.prims[at.index], here); break;
     case Kind::mesh: {
       const MeshItem& mesh = meshes_[at.index];
       add_bounds(box, *mesh.data, mesh.placed ? relative_to(origin, mesh.transform) : here);
@@ -53,6 +56,9 @@ rp_scene_info Scene::info() const {
   info.spheres = spheres_.set.prims.size();
   info.aabbs = aabbs_.set.prims.size();
   info.obbs = obbs_.set.prims.size();
+  info.capsules = capsules_.set.prims.size();
+  info.cylinders = cylinders_.set.prims.size();
+  info.custom = custom_.set.prims.size();
   info.meshes = meshes_.size();
   for (const MeshItem& mesh : meshes_) info.deforming_meshes += mesh.deforming;
   for (const InstanceItem& instance : instances_) (instance.gltf_node ? info.gltf_nodes : info.instances) += 1;

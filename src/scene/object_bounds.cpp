@@ -48,15 +48,42 @@ void add_bounds(Bounds& bounds, const ObbPrim& box, const glm::dmat4& transform)
   }
 }
 
+void add_bounds(Bounds& bounds, const CapsulePrim& capsule, const glm::dmat4& transform) {
+  add_bounds(bounds, SpherePrim{{capsule.a[0], capsule.a[1], capsule.a[2]}, capsule.radius}, transform);
+  add_bounds(bounds, SpherePrim{{capsule.b[0], capsule.b[1], capsule.b[2]}, capsule.radius}, transform);
+}
+
+void add_bounds(Bounds& bounds, const CylinderPrim& cylinder, const glm::dmat4& transform) {
+  // The disc of radius r across unit axis u, mapped by the linear part M, reaches
+  // r sqrt(|M_k|^2 - (M_k . u)^2) along world axis k (M_k: row k of M).
+  glm::dvec3 u(double(cylinder.b[0]) - cylinder.a[0], double(cylinder.b[1]) - cylinder.a[1],
+               double(cylinder.b[2]) - cylinder.a[2]);
+  u /= std::sqrt(u.x * u.x + u.y * u.y + u.z * u.z);
+  const glm::dvec3 a = placed(transform, cylinder.a[0], cylinder.a[1], cylinder.a[2]);
+  const glm::dvec3 b = placed(transform, cylinder.b[0], cylinder.b[1], cylinder.b[2]);
+  for (int k = 0; k < 3; ++k) {
+    const glm::dvec3 row(transform[0][k], transform[1][k], transform[2][k]);
+    const double along = row.x * u.x + row.y * u.y + row.z * u.z;
+    const double extent = cylinder.radius * std::sqrt(std::max(0.0, row.x * row.x + row.y * row.y + row.z * row.z - along * along));
+    bounds.lo[k] = std::min(bounds.lo[k], std::min(a[k], b[k]) - extent);
+    bounds.hi[k] = std::max(bounds.hi[k], std::max(a[k], b[k]) + extent);
+  }
+}
+
+void add_bounds(Bounds& bounds, const CustomPrim& custom, const glm::dmat4& transform) {
+  add_bounds(bounds, AabbPrim{{custom.lo[0], custom.lo[1], custom.lo[2]}, {custom.hi[0], custom.hi[1], custom.hi[2]}},
+             transform);
+}
+
 void add_bounds(Bounds& bounds, const MeshData& mesh, const glm::dmat4& transform) {
   for (uint32_t v : mesh.indices)
     bounds.add(placed(transform, mesh.vertices[3 * v], mesh.vertices[3 * v + 1], mesh.vertices[3 * v + 2]));
 }
 
 void add_bounds(Bounds& bounds, const BlasContents& contents, const glm::dmat4& transform) {
-  for (const SpherePrim& sphere : contents.spheres.prims) add_bounds(bounds, sphere, transform);
-  for (const AabbPrim& box : contents.aabbs.prims) add_bounds(bounds, box, transform);
-  for (const ObbPrim& box : contents.obbs.prims) add_bounds(bounds, box, transform);
+  contents.each_shape_set([&](const auto& set, unsigned) {
+    for (const auto& prim : set.prims) add_bounds(bounds, prim, transform);
+  });
   for (const MeshEntry& mesh : contents.meshes) add_bounds(bounds, *mesh.data, transform);
 }
 

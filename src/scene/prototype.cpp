@@ -10,7 +10,8 @@ template <class Prim>
 void Prototype::append(ShapeSet<Prim>& set, const std::vector<Prim>& prims) {
   if (next_part_ + prims.size() > std::numeric_limits<uint32_t>::max())
     fail(RP_ERROR_INVALID_ARGUMENT, "a prototype holds at most 4294967295 members (rp_hit.part is 32 bits)");
-  const size_t charged = bytes_of(pending_.spheres) + bytes_of(pending_.aabbs) + bytes_of(pending_.obbs);
+  size_t charged = 0;
+  pending_.each_shape_set([&charged](const auto& shapes, unsigned) { charged += bytes_of(shapes); });
   shapes_charge_.set(charged + prims.size() * (sizeof(Prim) + sizeof(rp_id)), "the prototype's shapes");
   try {
     set.prims.reserve(set.prims.size() + prims.size());
@@ -41,6 +42,28 @@ void Prototype::add_obbs(const rp_obb* boxes, size_t count) {
   const std::vector<ObbPrim> prims = make_obb_prims(boxes, count, "obbs");
   std::lock_guard<std::mutex> lock(mutex_);
   append(pending_.obbs, prims);
+}
+
+void Prototype::add_capsules(const rp_capsule* capsules, size_t count) {
+  const std::vector<CapsulePrim> prims = make_capsule_prims(capsules, count, "capsules");
+  std::lock_guard<std::mutex> lock(mutex_);
+  append(pending_.capsules, prims);
+}
+
+void Prototype::add_cylinders(const rp_cylinder* cylinders, size_t count) {
+  const std::vector<CylinderPrim> prims = make_cylinder_prims(cylinders, count, "cylinders");
+  std::lock_guard<std::mutex> lock(mutex_);
+  append(pending_.cylinders, prims);
+}
+
+void Prototype::add_custom(const rp_custom_desc& desc) {
+  rp_custom_desc unchecked_ids = desc;  // a member's id is not used
+  unchecked_ids.ids = nullptr;
+  unchecked_ids.count = 0;
+  const auto kind = make_custom_kind(unchecked_ids, &context_->stats());
+  const std::vector<CustomPrim> prims = make_custom_prims(kind, desc.count);
+  std::lock_guard<std::mutex> lock(mutex_);
+  append(pending_.custom, prims);
 }
 
 void Prototype::add_mesh(const rp_mesh& mesh) {

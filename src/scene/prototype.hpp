@@ -20,6 +20,9 @@ class Prototype {
   void add_spheres(const rp_sphere* spheres, size_t count);
   void add_aabbs(const rp_aabb* boxes, size_t count);
   void add_obbs(const rp_obb* boxes, size_t count);
+  void add_capsules(const rp_capsule* capsules, size_t count);
+  void add_cylinders(const rp_cylinder* cylinders, size_t count);
+  void add_custom(const rp_custom_desc& desc);
   void add_mesh(const rp_mesh& mesh);
   void commit();
 

@@ -46,8 +46,10 @@ void require_near_origin(const std::vector<Prim>& prims, const glm::dvec3& origi
 }
 
 size_t Scene::shape_bytes() const {
-  const size_t shapes = spheres_.enabled.size() + aabbs_.enabled.size() + obbs_.enabled.size();
-  return bytes_of(spheres_.set) + bytes_of(aabbs_.set) + bytes_of(obbs_.set) + shapes * (1 + kRegistryBytes);
+  size_t bytes = 0;
+  auto count = [&bytes](const auto& shapes) { bytes += bytes_of(shapes.set) + shapes.enabled.size() * (1 + kRegistryBytes); };
+  count(spheres_), count(aabbs_), count(obbs_), count(capsules_), count(cylinders_), count(custom_);
+  return bytes;
 }
 
 template <class IdOf, class Where>
@@ -125,6 +127,43 @@ void Scene::add_obbs(const rp_obb* boxes, size_t count) {
   append(obbs_, Kind::obb, std::move(prims), boxes, count, "obbs");
 }
 
+void Scene::add_capsules(const rp_capsule* capsules, size_t count) {
+  std::vector<CapsulePrim> prims = make_capsule_prims(capsules, count, "capsules");
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  append(capsules_, Kind::capsule, std::move(prims), capsules, count, "capsules");
+}
+
+void Scene::add_cylinders(const rp_cylinder* cylinders, size_t count) {
+  std::vector<CylinderPrim> prims = make_cylinder_prims(cylinders, count, "cylinders");
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  append(cylinders_, Kind::cylinder, std::move(prims), cylinders, count, "cylinders");
+}
+
+namespace {
+
+// A custom primitive's id as the shape adds and updates read items.
+struct IdItem {
+  rp_id id;
+};
+
+std::vector<IdItem> id_items(const rp_id* ids, size_t count) {
+  std::vector<IdItem> items(count);
+  for (size_t i = 0; i < count; ++i) items[i].id = ids[i];
+  return items;
+}
+
+}  // namespace
+
+void Scene::add_custom(const rp_custom_desc& desc) {
+  const auto kind = make_custom_kind(desc, &context_->stats());
+  const std::vector<IdItem> items = id_items(desc.ids, desc.count);
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  // The ids first, so that a taken one fails before any callback runs.
+  check_new_ids(
+      desc.count, [&](size_t i) { return items[i].id; }, [&](size_t i) { return element("desc->ids", i); });
+  append(custom_, Kind::custom, make_custom_prims(kind, desc.count), items.data(), desc.count, "desc->ids");
+}
+
 void Scene::add_mesh(const rp_mesh& mesh) {
   std::shared_ptr<const MeshData> data = std::make_shared<MeshData>(make_mesh_data(mesh, context_->budget()));
   std::lock_guard<std::mutex> lock(edit_mutex_);
@@ -151,6 +190,9 @@ void Scene::set_origin(const glm::dvec3& origin) {
   require_near_origin(spheres_.set.prims, origin, "the scene's spheres");
   require_near_origin(aabbs_.set.prims, origin, "the scene's aabbs");
   require_near_origin(obbs_.set.prims, origin, "the scene's obbs");
+  require_near_origin(capsules_.set.prims, origin, "the scene's capsules");
+  require_near_origin(cylinders_.set.prims, origin, "the scene's cylinders");
+  require_near_origin(custom_.set.prims, origin, "the scene's custom primitives");
   for (const MeshItem& mesh : meshes_)
     require_placed_in_range(mesh.data->lo, mesh.data->hi,
                             relative_to(origin, mesh.placed ? mesh.transform : glm::dmat4(1.0)),
@@ -245,7 +287,8 @@ void Scene::set_transform(rp_id id, const glm::dmat4& transform) {
     top_changed_ = true;
   } else {
     fail(RP_ERROR_INVALID_OPERATION,
-         "id " + show_id(id) + " is a sphere or box; move it with rp_scene_update_spheres, _aabbs or _obbs");
+         "id " + show_id(id) + " is a shape; move it with its update call (rp_scene_update_spheres, _aabbs, _obbs, " +
+             "_capsules, _cylinders or _custom)");
   }
 }
 
@@ -274,6 +317,18 @@ void Scene::update_mesh_vertices(rp_id id, const float* vertices, size_t vertex_
   meshes_deformed_ = true;
 }
 
+const char* Scene::kind_name(Kind kind) {
+  switch (kind) {
+    case Kind::sphere: return "a sphere";
+    case Kind::aabb: return "an AABB";
+    case Kind::obb: return "an OBB";
+    case Kind::capsule: return "a capsule";
+    case Kind::cylinder: return "a cylinder";
+    case Kind::custom: return "a custom primitive";
+    default: return "a shape";
+  }
+}
+
 template <class Prim, class Item>
 void Scene::update(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, const Item* items, size_t count,
                    const char* name) {
@@ -286,10 +341,8 @@ void Scene::update(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, con
     if (it == where_.end())
       fail(RP_ERROR_INVALID_OPERATION, element_field(name, i, "id") + " " + show_id(id) + " is not in this scene");
     if (it->second.kind != kind)
-      fail(RP_ERROR_INVALID_OPERATION, element_field(name, i, "id") + " " + show_id(id) + " is not a " +
-                                           (kind == Kind::sphere ? "sphere"
-                                            : kind == Kind::aabb ? "AABB"
-                                                                 : "OBB"));
+      fail(RP_ERROR_INVALID_OPERATION,
+           element_field(name, i, "id") + " " + show_id(id) + " is not " + kind_name(kind));
     auto inserted = first_index.emplace(id, i);
     if (!inserted.second)
       fail(RP_ERROR_INVALID_OPERATION, element_field(name, i, "id") + " " + show_id(id) + " repeats " +
@@ -319,6 +372,34 @@ void Scene::update_obbs(const rp_obb* boxes, size_t count) {
   update(obbs_, Kind::obb, std::move(prims), boxes, count, "obbs");
 }
 
+void Scene::update_capsules(const rp_capsule* capsules, size_t count) {
+  std::vector<CapsulePrim> prims = make_capsule_prims(capsules, count, "capsules");
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  update(capsules_, Kind::capsule, std::move(prims), capsules, count, "capsules");
+}
+
+void Scene::update_cylinders(const rp_cylinder* cylinders, size_t count) {
+  std::vector<CylinderPrim> prims = make_cylinder_prims(cylinders, count, "cylinders");
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  update(cylinders_, Kind::cylinder, std::move(prims), cylinders, count, "cylinders");
+}
+
+void Scene::update_custom(const rp_id* ids, size_t count) {
+  const std::vector<IdItem> items = id_items(ids, count);
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  // Which primitives these are, checked (as update checks them) before any callback runs.
+  std::vector<CustomPrim> now;
+  now.reserve(count);
+  for (size_t i = 0; i < count; ++i) {
+    auto it = where_.find(ids[i]);
+    if (it == where_.end() || it->second.kind != Kind::custom)
+      fail(RP_ERROR_INVALID_OPERATION, element("ids", i) + " " + show_id(ids[i]) +
+                                           (it == where_.end() ? " is not in this scene" : " is not a custom primitive"));
+    now.push_back(custom_.set.prims[it->second.index]);
+  }
+  update(custom_, Kind::custom, remake_custom_prims(now), items.data(), count, "ids");
+}
+
 void Scene::set_enabled(rp_id id, bool enabled) {
   std::lock_guard<std::mutex> lock(edit_mutex_);
   const Location& at = find(id);
@@ -332,6 +413,9 @@ void Scene::set_enabled(rp_id id, bool enabled) {
     case Kind::sphere: toggle(spheres_.enabled[at.index], true); break;
     case Kind::aabb: toggle(aabbs_.enabled[at.index], true); break;
     case Kind::obb: toggle(obbs_.enabled[at.index], true); break;
+    case Kind::capsule: toggle(capsules_.enabled[at.index], true); break;
+    case Kind::cylinder: toggle(cylinders_.enabled[at.index], true); break;
+    case Kind::custom: toggle(custom_.enabled[at.index], true); break;
     case Kind::mesh: toggle(meshes_[at.index].enabled, !meshes_[at.index].own_blas()); break;
     case Kind::instance: toggle(instances_[at.index].enabled, false); break;
     case Kind::node: nodes_[at.index].enabled = enabled; break;
@@ -350,6 +434,9 @@ void Scene::set_mask(rp_id id, uint32_t mask) {
     case Kind::sphere: change(spheres_.set.masks[at.index], true); break;
     case Kind::aabb: change(aabbs_.set.masks[at.index], true); break;
     case Kind::obb: change(obbs_.set.masks[at.index], true); break;
+    case Kind::capsule: change(capsules_.set.masks[at.index], true); break;
+    case Kind::cylinder: change(cylinders_.set.masks[at.index], true); break;
+    case Kind::custom: change(custom_.set.masks[at.index], true); break;
     case Kind::mesh: change(meshes_[at.index].mask, !meshes_[at.index].own_blas()); break;
     case Kind::instance: change(instances_[at.index].mask, false); break;
     case Kind::node: nodes_[at.index].mask = mask; break;
@@ -383,6 +470,9 @@ void Scene::remove(rp_id id) {
     case Kind::sphere: remove_shape(spheres_, at.index); break;
     case Kind::aabb: remove_shape(aabbs_, at.index); break;
     case Kind::obb: remove_shape(obbs_, at.index); break;
+    case Kind::capsule: remove_shape(capsules_, at.index); break;
+    case Kind::cylinder: remove_shape(cylinders_, at.index); break;
+    case Kind::custom: remove_shape(custom_, at.index); break;
     case Kind::mesh: {
       (meshes_[at.index].own_blas() ? top_changed_ : world_changed_) = true;
       if (at.index + 1 != meshes_.size()) {

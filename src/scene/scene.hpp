@@ -113,6 +113,9 @@ class Scene {
   void add_spheres(const rp_sphere* spheres, size_t count);
   void add_aabbs(const rp_aabb* boxes, size_t count);
   void add_obbs(const rp_obb* boxes, size_t count);
+  void add_capsules(const rp_capsule* capsules, size_t count);
+  void add_cylinders(const rp_cylinder* cylinders, size_t count);
+  void add_custom(const rp_custom_desc& desc);
   void add_mesh(const rp_mesh& mesh);
   // `what` names the batch in messages ("instance", "node").
   void add_instances(const std::vector<NewInstance>& instances, const char* what);
@@ -128,6 +131,10 @@ class Scene {
   void update_spheres(const rp_sphere* spheres, size_t count);
   void update_aabbs(const rp_aabb* boxes, size_t count);
   void update_obbs(const rp_obb* boxes, size_t count);
+  void update_capsules(const rp_capsule* capsules, size_t count);
+  void update_cylinders(const rp_cylinder* cylinders, size_t count);
+  // Asks the bounds callbacks of these custom primitives again.
+  void update_custom(const rp_id* ids, size_t count);
   void set_enabled(rp_id id, bool enabled);
   void set_mask(rp_id id, uint32_t mask);
   void remove(rp_id id);
@@ -148,7 +155,8 @@ class Scene {
   const std::shared_ptr<Context>& shared_context() const { return context_; }
 
  private:
-  enum class Kind { sphere, aabb, obb, mesh, instance, node };
+  enum class Kind { sphere, aabb, obb, capsule, cylinder, custom, mesh, instance, node };
+  static const char* kind_name(Kind kind);  // "a capsule", for messages
   struct Location {
     Kind kind;
     size_t index;
@@ -247,6 +255,9 @@ class Scene {
   Shapes<SpherePrim> spheres_;
   Shapes<AabbPrim> aabbs_;
   Shapes<ObbPrim> obbs_;
+  Shapes<CapsulePrim> capsules_;
+  Shapes<CylinderPrim> cylinders_;
+  Shapes<CustomPrim> custom_;
   std::vector<MeshItem> meshes_;
   std::vector<InstanceItem> instances_;
   std::vector<NodeItem> nodes_;
@@ -264,7 +275,7 @@ class Scene {
   bool last_refitted_ = false, last_rebuilt_ = false;
   // The world BLAS of the last commit. Not const: the scene alone refits a dynamic one in place.
   std::shared_ptr<Blas> world_;
-  MemoryCharge shapes_charge_;  // for spheres_, aabbs_ and obbs_
+  MemoryCharge shapes_charge_;  // for the shapes' sets
   size_t shape_bytes() const;
 
   // The refit gate: queries on a refittable world BLAS share it while they trace, taking their

@@ -79,6 +79,14 @@ __attribute__((always_inline)) inline bool sphere_hit(const SpherePrim& s, const
   return real_roots & (first | second);
 }
 
+}  // namespace
+
+bool sphere_lane_hit(const SpherePrim& s, const LaneRay& r, bool early_out, LaneHit& hit) {
+  return sphere_hit(s, r, early_out, hit);
+}
+
+namespace {
+
 // Lane by lane, not vectorised: most lanes miss a small sphere and leave early (the variants
 // that lost are in bench/PERFORMANCE.md).
 void sphere_intersect(const RTCIntersectFunctionNArguments* args) {

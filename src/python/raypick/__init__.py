@@ -37,7 +37,7 @@ from .scene import (
     Scene,
 )
 
-__version__ = "0.4.0"
+__version__ = "0.5.0"
 
 _linked = _lib.rp_version()
 if _linked // 100 != 4:  # 0.4.x: the structs above are 0.4's

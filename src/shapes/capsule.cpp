@@ -1,0 +1,80 @@
+// Ray-capsule intersection as Embree user geometry. A capsule is convex, and the union of its
+// body (the finite cylinder) and its two end spheres: a ray is inside it from the first entry into
+// any of the three to the last exit from any.
+#include "shapes/segment.hpp"
+#include "shapes/shapes.hpp"
+
+#include "core/handover.hpp"
+
+namespace rp {
+
+std::vector<CapsulePrim> make_capsule_prims(const rp_capsule* capsules, size_t count, const char* name) {
+  std::vector<CapsulePrim> prims(count);
+  for (size_t i = 0; i < count; ++i) {
+    const rp_capsule& c = capsules[i];
+    check_swept(c, i, name);
+    prims[i] = CapsulePrim{{c.a[0], c.a[1], c.a[2]}, {c.b[0], c.b[1], c.b[2]}, c.radius};
+  }
+  return prims;
+}
+
+namespace {
+
+void capsule_bounds(const RTCBoundsFunctionArguments* args) {
+  take_over(build_token());
+  const CapsulePrim& c = static_cast<const CapsulePrim*>(args->geometryUserPtr)[args->primID];
+  float lo[3], hi[3];
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = std::min(c.a[k], c.b[k]) - c.radius;
+    hi[k] = std::max(c.a[k], c.b[k]) + c.radius;
+  }
+  write_bounds(args->bounds_o, lo, hi);
+  hand_over(build_token());
+}
+
+__attribute__((always_inline)) inline bool capsule_hit(const CapsulePrim& c, const LaneRay& r, bool early_out,
+                                                       LaneHit& hit) {
+  const AxisRay ray(c.a, c.b, r);
+  if (ray.hh == 0.0f) return sphere_lane_hit(SpherePrim{{c.a[0], c.a[1], c.a[2]}, c.radius}, r, early_out, hit);
+  // The ray passes the middle farther than any point of the capsule lies from it.
+  const float reach = std::sqrt(ray.hh) + c.radius;
+  if (early_out && AxisRay::dot(ray.p, ray.p) > reach * reach * 1.0001f) return false;
+  float enter = __builtin_inff(), leave = -__builtin_inff(), n_enter[3] = {0, 0, 0}, n_leave[3] = {0, 0, 0};
+  auto take = [&](float s0, float s1, const float q[3], float mid, const float* along) {
+    if (s0 < enter) {
+      enter = s0;
+      for (int k = 0; k < 3; ++k) n_enter[k] = q[k] + (s0 - mid) * along[k];
+    }
+    if (s1 > leave) {
+      leave = s1;
+      for (int k = 0; k < 3; ++k) n_leave[k] = q[k] + (s1 - mid) * along[k];
+    }
+  };
+  float mid, half, q[3], e[3], slab0, slab1;
+  bool parallel_inside;
+  // The body counts only between the end planes (beyond them the spheres cover it); parallel to
+  // the axis it adds nothing the spheres do not span.
+  if (ray.body(c.radius, mid, half, q, e, parallel_inside) && ray.slab(slab0, slab1)) {
+    const float s0 = std::max(mid - half, slab0), s1 = std::min(mid + half, slab1);
+    if (s0 <= s1) take(s0, s1, q, mid, e);
+  }
+  for (float side : {-1.0f, 1.0f})
+    if (ray.sphere(side, c.radius, mid, half, q)) take(mid - half, mid + half, q, mid, ray.d);
+  if (!(enter <= leave)) return false;
+  return convex_hit(ray, r, enter, leave, n_enter, n_leave, hit);
+}
+
+// Lane by lane, as spheres: most lanes leave at the reach test.
+void capsule_intersect(const RTCIntersectFunctionNArguments* args) {
+  const CapsulePrim& c = static_cast<const CapsulePrim*>(args->geometryUserPtr)[args->primID];
+  intersect_lanes<false>(
+      args, [&c](const LaneRay& r, LaneHit& hit, bool early_out) { return capsule_hit(c, r, early_out, hit); });
+}
+
+}  // namespace
+
+RTCGeometry new_capsule_geometry(RTCDevice device, const std::vector<CapsulePrim>& prims) {
+  return new_user_geometry(device, prims.data(), prims.size(), capsule_bounds, capsule_intersect);
+}
+
+}  // namespace rp
