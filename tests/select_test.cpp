@@ -240,6 +240,29 @@ Solid box(const glm::dmat4& m, const dvec3& lo, const dvec3& hi) {
   return s;
 }
 
+// The prism of a cylinder of axis a-b: its n-gons inscribed in the discs, or circumscribed.
+Solid prism(const dvec3& a, const dvec3& b, double r, bool outer) {
+  const int n = 48;
+  const dvec3 u = glm::normalize(b - a);
+  const dvec3 e1 = glm::normalize(glm::cross(u, std::fabs(u.x) < 0.6 ? dvec3(1, 0, 0) : dvec3(0, 1, 0)));
+  const dvec3 e2 = glm::cross(u, e1);
+  const double reach = outer ? r / std::cos(M_PI / n) * (1 + 1e-9) : r;
+  Solid s;
+  s.solid = true;
+  for (const dvec3& end : {a, b})
+    for (int i = 0; i < n; ++i) {
+      const double ph = 2 * M_PI * i / n;
+      s.vertices.push_back(end + reach * (std::cos(ph) * e1 + std::sin(ph) * e2));
+    }
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    s.triangles.push_back({i, j, n + j}), s.triangles.push_back({i, n + j, n + i});
+    if (i >= 2) s.triangles.push_back({0, i - 1, i}), s.triangles.push_back({n, n + i, n + i - 1});
+  }
+  s.inner_point = 0.5 * (a + b);
+  return s;
+}
+
 struct Verdict {
   bool touching, enclosed;
 };
@@ -278,7 +301,9 @@ TEST(SelectRect, EachModeAgreesWithTheClipSpaceReference) {
   for (int s = 0; s < 2; ++s) {
     Context context;
     Scene scene(context);
-    const Scenery scenery = random_scenery(rng, scene);
+    Scenery scenery = random_scenery(rng);
+    add_swept_shapes(rng, scenery);
+    add_scenery(scenery, scene.handle);
     // Instances of a prototype made of one sphere, one box and a triangle soup.
     Prototype prototype(context);
     const rp_sphere ball_part = {{1, 0, 0}, 1.5f, 0};
@@ -363,6 +388,30 @@ TEST(SelectRect, EachModeAgreesWithTheClipSpaceReference) {
         consider(b.id, {solid}, {solid}, [&](const dvec3& p) {
           const dvec3 l(inverse * glm::dvec4(p, 1));
           return glm::all(glm::lessThanEqual(glm::abs(l), h));
+        });
+      }
+      // Capsules: two balls and a prism; cylinders: a prism, each inscribed and circumscribed.
+      for (const rp_capsule& c : scenery.capsules) {
+        const dvec3 a(c.a[0], c.a[1], c.a[2]), b(c.b[0], c.b[1], c.b[2]);
+        auto parts = [&](bool outer) {
+          std::vector<Solid> solids = {ball(glm::translate(identity, a), c.radius, outer),
+                                       ball(glm::translate(identity, b), c.radius, outer)};
+          if (a != b) solids.push_back(prism(a, b, c.radius, outer));
+          return solids;
+        };
+        consider(c.id, parts(false), parts(true), [&](const dvec3& p) {
+          const dvec3 ab = b - a;
+          const double length2 = glm::dot(ab, ab);
+          const double y = length2 > 0 ? std::clamp(glm::dot(p - a, ab) / length2, 0.0, 1.0) : 0.0;
+          return glm::length(p - (a + y * ab)) <= c.radius;
+        });
+      }
+      for (const rp_cylinder& c : scenery.cylinders) {
+        const dvec3 a(c.a[0], c.a[1], c.a[2]), b(c.b[0], c.b[1], c.b[2]);
+        consider(c.id, {prism(a, b, c.radius, false)}, {prism(a, b, c.radius, true)}, [&](const dvec3& p) {
+          const dvec3 ab = b - a;
+          const double y = glm::dot(p - a, ab) / glm::dot(ab, ab);
+          return y >= 0 && y <= 1 && glm::length(p - (a + y * ab)) <= c.radius;
         });
       }
       for (const Scenery::Mesh& mesh : scenery.meshes) {
