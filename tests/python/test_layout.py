@@ -19,6 +19,8 @@ LAYOUTS = {
     "rp_sphere": (_native.SPHERE_DTYPE.names, _native.SPHERE_DTYPE),
     "rp_aabb": (_native.AABB_DTYPE.names, _native.AABB_DTYPE),
     "rp_obb": (_native.OBB_DTYPE.names, _native.OBB_DTYPE),
+    "rp_capsule": (_native.SWEPT_DTYPE.names, _native.SWEPT_DTYPE),
+    "rp_cylinder": (_native.SWEPT_DTYPE.names, _native.SWEPT_DTYPE),
     "rp_camera": None,
     "rp_query": None,
     "rp_mesh": None,

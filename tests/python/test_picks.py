@@ -46,6 +46,29 @@ def test_sphere_box_mesh_and_obb_straight_ahead(context, camera):
     assert hit["id"] == 4 and hit["distance"] == pytest.approx(13.0, abs=1e-5)
 
 
+def test_capsules_and_cylinders(context, camera):
+    # Both along y through (0, 0, z), radius 1: hit across the axis at z + 1 (the ray runs down -z).
+    scene = context.scene()
+    scene.add_capsules(np.array([[0, -1, -10]]), np.array([[0, 1, -10]]), np.array([1.0]), np.array([1]))
+    scene.add_cylinders(np.array([[0, -1, -6]]), np.array([[0, 1, -6]]), np.array([1.0]), np.array([2]))
+    scene.commit()
+    hit = one(scene, camera)
+    assert (hit["id"], hit["distance"]) == (2, 4.0) and hit["normal"].tolist() == [0, 0, 1]
+    scene.update_cylinders(np.array([[5, -1, -6]]), np.array([[5, 1, -6]]), np.array([1.0]), np.array([2]))
+    scene.commit()
+    assert (one(scene, camera)["id"], one(scene, camera)["distance"]) == (1, 8.0)
+    scene.update_capsules(np.array([[0, 0, -30]]), np.array([[0, 0, -20]]), np.array([0.5]), np.array([1]))
+    scene.commit()
+    assert one(scene, camera)["distance"] == pytest.approx(18.5, rel=1e-6)  # its round end, along the axis
+    with pytest.raises(raypick.Error, match=r"cylinders\[0\]\.a equals \.b") as error:
+        scene.add_cylinders(np.zeros((1, 3)), np.zeros((1, 3)), np.array([1.0]), np.array([3]))
+    assert error.value.result == 1  # RP_ERROR_INVALID_ARGUMENT
+    prototype = context.prototype()
+    prototype.add_capsules(np.array([[0, -1, 0]]), np.array([[0, 1, 0]]), np.array([1.0]), np.array([0]))
+    prototype.add_cylinders(np.array([[3, -1, 0]]), np.array([[3, 1, 0]]), np.array([1.0]), np.array([0]))
+    prototype.commit()
+
+
 def test_intersect_world_rays_and_their_limits(context):
     scene = context.scene()
     scene.add_spheres(np.array([[0, 0, 0]]), np.array([1.0]), np.array([5]))

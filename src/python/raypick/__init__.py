@@ -40,5 +40,5 @@ from .scene import (
 __version__ = "0.5.0"
 
 _linked = _lib.rp_version()
-if _linked // 100 != 4:  # 0.4.x: the structs above are 0.4's
+if _linked // 100 != 5:  # 0.5.x: the structs above are 0.5's
     raise ImportError(f"raypick {__version__} found libraypick {_linked // 10000}.{_linked // 100 % 100}.{_linked % 100}")

@@ -34,6 +34,8 @@ OBB_DTYPE = np.dtype(
     [("center", "<f4", (3,)), ("half_extents", "<f4", (3,)), ("rotation", "<f4", (4,)), ("id", "<u8")],
     align=True,
 )
+# rp_capsule and rp_cylinder share one layout.
+SWEPT_DTYPE = np.dtype([("a", "<f4", (3,)), ("b", "<f4", (3,)), ("radius", "<f4"), ("id", "<u8")], align=True)
 
 
 class ContextDesc(ctypes.Structure):
@@ -130,6 +132,8 @@ _signatures = {
     "rp_scene_add_spheres": (_res, [_p, _p, _size]),
     "rp_scene_add_aabbs": (_res, [_p, _p, _size]),
     "rp_scene_add_obbs": (_res, [_p, _p, _size]),
+    "rp_scene_add_capsules": (_res, [_p, _p, _size]),
+    "rp_scene_add_cylinders": (_res, [_p, _p, _size]),
     "rp_scene_add_mesh": (_res, [_p, ctypes.POINTER(Mesh)]),
     "rp_scene_commit": (_res, [_p]),
     "rp_scene_add_instance": (_res, [_p, _p, _p, rp_id]),
@@ -141,6 +145,8 @@ _signatures = {
     "rp_scene_update_spheres": (_res, [_p, _p, _size]),
     "rp_scene_update_aabbs": (_res, [_p, _p, _size]),
     "rp_scene_update_obbs": (_res, [_p, _p, _size]),
+    "rp_scene_update_capsules": (_res, [_p, _p, _size]),
+    "rp_scene_update_cylinders": (_res, [_p, _p, _size]),
     "rp_scene_set_enabled": (_res, [_p, rp_id, ctypes.c_int]),
     "rp_scene_set_mask": (_res, [_p, rp_id, ctypes.c_uint32]),
     "rp_scene_remove": (_res, [_p, rp_id]),
@@ -156,6 +162,8 @@ _signatures = {
     "rp_prototype_add_spheres": (_res, [_p, _p, _size]),
     "rp_prototype_add_aabbs": (_res, [_p, _p, _size]),
     "rp_prototype_add_obbs": (_res, [_p, _p, _size]),
+    "rp_prototype_add_capsules": (_res, [_p, _p, _size]),
+    "rp_prototype_add_cylinders": (_res, [_p, _p, _size]),
     "rp_prototype_add_mesh": (_res, [_p, ctypes.POINTER(Mesh)]),
     "rp_prototype_commit": (_res, [_p]),
     "rp_prototype_destroy": (None, [_p]),

@@ -115,11 +115,21 @@ def _obbs(centers, half_extents, rotations, ids):
     return packed
 
 
+def _swept(a, b, radii, ids):
+    a = arrays.values("a", a, np.float32, (3,))
+    packed = np.empty(a.shape[0], dtype=_native.SWEPT_DTYPE)
+    packed["a"] = a
+    packed["b"] = arrays.values("b", b, np.float32, (3,), len(packed))
+    packed["radius"] = arrays.values("radii", radii, np.float32, (), len(packed))
+    packed["id"] = arrays.ids("ids", ids, len(packed))
+    return packed
+
+
 class _Geometry(_Handle):
     """Adds shared by scenes and prototypes; each add is atomic, as in C. Shapes are packed into
     the C structs (one copy); mesh arrays are read in place."""
 
-    _create = _add_spheres = _add_aabbs = _add_obbs = _add_mesh = None
+    _create = _add_spheres = _add_aabbs = _add_obbs = _add_capsules = _add_cylinders = _add_mesh = None
 
     def __init__(self, context):
         handle = ctypes.c_void_p()
@@ -140,6 +150,16 @@ class _Geometry(_Handle):
         packed = _obbs(centers, half_extents, rotations, ids)
         check(type(self)._add_obbs(self.handle, packed.ctypes.data, len(packed)))
 
+    def add_capsules(self, a, b, radii, ids):
+        """Segments a-b (N, 3) swept by spheres of radii (N,); a = b is a sphere."""
+        packed = _swept(a, b, radii, ids)
+        check(type(self)._add_capsules(self.handle, packed.ctypes.data, len(packed)))
+
+    def add_cylinders(self, a, b, radii, ids):
+        """Capped cylinders with axes a-b (N, 3), a != b, of radii (N,)."""
+        packed = _swept(a, b, radii, ids)
+        check(type(self)._add_cylinders(self.handle, packed.ctypes.data, len(packed)))
+
     def add_mesh(self, vertices, triangles, id):
         """vertices (V, 3) float32 and triangles (T, 3) uint32, both C-contiguous; read in place."""
         vertices = arrays.exact("vertices", vertices, np.float32, (3,))
@@ -157,6 +177,8 @@ class Prototype(_Geometry):
     _add_spheres = staticmethod(_native.lib.rp_prototype_add_spheres)
     _add_aabbs = staticmethod(_native.lib.rp_prototype_add_aabbs)
     _add_obbs = staticmethod(_native.lib.rp_prototype_add_obbs)
+    _add_capsules = staticmethod(_native.lib.rp_prototype_add_capsules)
+    _add_cylinders = staticmethod(_native.lib.rp_prototype_add_cylinders)
     _add_mesh = staticmethod(_native.lib.rp_prototype_add_mesh)
 
     def commit(self):
@@ -172,6 +194,8 @@ class Scene(_Geometry):
     _add_spheres = staticmethod(_native.lib.rp_scene_add_spheres)
     _add_aabbs = staticmethod(_native.lib.rp_scene_add_aabbs)
     _add_obbs = staticmethod(_native.lib.rp_scene_add_obbs)
+    _add_capsules = staticmethod(_native.lib.rp_scene_add_capsules)
+    _add_cylinders = staticmethod(_native.lib.rp_scene_add_cylinders)
     _add_mesh = staticmethod(_native.lib.rp_scene_add_mesh)
 
     def add_gltf(self, path, base_id=0, root_transform=None, children_follow=False):
@@ -265,6 +289,14 @@ class Scene(_Geometry):
     def update_obbs(self, centers, half_extents, rotations, ids):
         packed = _obbs(centers, half_extents, rotations, ids)
         check(_native.lib.rp_scene_update_obbs(self.handle, packed.ctypes.data, len(packed)))
+
+    def update_capsules(self, a, b, radii, ids):
+        packed = _swept(a, b, radii, ids)
+        check(_native.lib.rp_scene_update_capsules(self.handle, packed.ctypes.data, len(packed)))
+
+    def update_cylinders(self, a, b, radii, ids):
+        packed = _swept(a, b, radii, ids)
+        check(_native.lib.rp_scene_update_cylinders(self.handle, packed.ctypes.data, len(packed)))
 
     def set_enabled(self, id, enabled):
         check(_native.lib.rp_scene_set_enabled(self.handle, _id("id", id), 1 if enabled else 0))
