@@ -11,7 +11,9 @@
 // (kVersion3) adds the large-world calls: rp_scene_set_origin (valid origins near the objects'
 // coordinates, non-finite ones, and one out of range while objects exist), rp_scene_add_instance_d
 // and rp_scene_set_transform_d (the same transforms in double, and one only a double holds), and
-// picks that ask for the origin they traced, which must be the one last committed. Inputs that do
+// picks that ask for the origin they traced, which must be the one last committed. Version 4
+// (kVersion4) adds capsules and cylinders (adds and updates, degenerate ones included) and custom
+// shapes whose callbacks give bad boxes, throw, or answer NaN and out-of-range hits. Inputs that do
 // not start with a version byte decode as before, so the saved regressions replay as they were found.
 #include <raypick/raypick.h>
 
@@ -24,6 +26,7 @@
 #include <limits>
 #include <map>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -54,6 +57,7 @@ class Bytes {
 
 constexpr uint8_t kVersion2 = 0xB2;
 constexpr uint8_t kVersion3 = 0xB3;
+constexpr uint8_t kVersion4 = 0xB4;
 constexpr float kInf = std::numeric_limits<float>::infinity();
 const float kNaN = std::numeric_limits<float>::quiet_NaN();
 // Coordinates: ordinary, large, a denormal, and invalid ones (non-finite, beyond 1.844e18).
@@ -70,7 +74,37 @@ rp_id pick_id(Bytes& in) {
   return k == 17 ? RP_INVALID_ID : rp_id(k);
 }
 
-enum class Kind { sphere, aabb, obb, mesh, instance };
+enum class Kind { sphere, aabb, obb, mesh, instance, capsule, cylinder, custom };
+
+// What a fuzzed engine's custom shape does: a box about a centre, and hits that misbehave by mode
+// (0 a sphere of radius 1, 1 throws, 2 NaN, 3 before tmin, 4 a zero normal).
+struct CustomEngine {
+  float center[3] = {0, 0, 0};
+  float size = 1;
+  int mode = 0;
+  static int bounds(void* user, size_t, float lo[3], float hi[3]) {
+    const CustomEngine& e = *static_cast<const CustomEngine*>(user);
+    for (int k = 0; k < 3; ++k) lo[k] = e.center[k] - e.size, hi[k] = e.center[k] + e.size;
+    return 1;
+  }
+  static int intersect(void* user, size_t, const float o[3], const float d[3], float tmin, float tmax, float* t,
+                       float normal[3]) {
+    const CustomEngine& e = *static_cast<const CustomEngine*>(user);
+    if (e.mode == 1) throw std::runtime_error("engine bug");
+    double f[3], dd = 0, fd = 0, ff = 0;
+    for (int k = 0; k < 3; ++k) {
+      f[k] = double(o[k]) - e.center[k];
+      dd += double(d[k]) * d[k], fd += f[k] * d[k], ff += f[k] * f[k];
+    }
+    const double disc = fd * fd - dd * (ff - 1);
+    if (!(disc >= 0) || !(dd > 0)) return 0;
+    const double root = (-fd - std::sqrt(disc)) / dd;
+    *t = e.mode == 2 ? kNaN : e.mode == 3 ? tmin - 1 : float(root);
+    if (e.mode == 0 && !(root >= tmin && root <= tmax)) return 0;
+    for (int k = 0; k < 3; ++k) normal[k] = e.mode == 4 ? 0.0f : float(f[k] + root * d[k]);
+    return 1;
+  }
+};
 
 // Layer masks a version-2 input sets and queries with.
 const uint32_t kMasks[] = {0xFFFFFFFFu, 0, 1, 2, 3, 0x80000000u};
@@ -152,7 +186,7 @@ class Run {
   }
 
   void step(Bytes& in) {
-    switch (in.below(version_ >= 3 ? 22 : version_ >= 2 ? 19 : 16)) {
+    switch (in.below(version_ >= 4 ? 27 : version_ >= 3 ? 22 : version_ >= 2 ? 19 : 16)) {
       case 0: add_spheres(in); break;
       case 1: add_aabbs(in); break;
       case 2: add_obbs(in); break;
@@ -174,6 +208,11 @@ class Run {
       case 19: set_origin(in); break;
       case 20: add_instance(in, true); break;
       case 21: set_transform(in, true); break;
+      case 22: add_swept(in, false); break;
+      case 23: add_swept(in, true); break;
+      case 24: update_swept(in); break;
+      case 25: add_custom(in); break;
+      case 26: update_custom(in); break;
       default: intersect(in); break;
     }
   }
@@ -267,6 +306,80 @@ class Run {
     const rp_result wanted = valid ? ids_result({b.id}) : RP_ERROR_INVALID_ARGUMENT;
     expect(rp_scene_add_obbs(scene_, &b, 1), wanted, "rp_scene_add_obbs");
     if (wanted == RP_OK) added({b.id}, Kind::obb);
+  }
+  // A capsule or cylinder: ends from the coordinates (often equal), a radius from the sizes.
+  template <class Swept>
+  Swept swept(Bytes& in, bool cylinder, bool& valid) {
+    Swept s;
+    for (float& c : s.a) c = kCoordinates[in.below(12)];
+    for (int k = 0; k < 3; ++k) s.b[k] = in.below(2) ? s.a[k] : kCoordinates[in.below(12)];
+    s.radius = kSizes[in.below(9)];
+    s.id = pick_id(in);
+    for (int k = 0; k < 3; ++k) valid = valid && finite(s.a[k]) && finite(s.b[k]);
+    valid = valid && finite(s.radius) && s.radius > 0;
+    for (int k = 0; k < 3 && valid; ++k)
+      valid = within(std::min(s.a[k], s.b[k]) - double(s.radius), std::max(s.a[k], s.b[k]) + double(s.radius));
+    if (cylinder && valid) {  // an axis whose squared half length is a normal float
+      float hh = 0;
+      for (int k = 0; k < 3; ++k) hh += (0.5f * s.b[k] - 0.5f * s.a[k]) * (0.5f * s.b[k] - 0.5f * s.a[k]);
+      valid = hh >= std::numeric_limits<float>::min();
+    }
+    return s;
+  }
+  void add_swept(Bytes& in, bool cylinder) {
+    if (cylinder)
+      add_shapes<rp_cylinder>(
+          in, [this](Bytes& b, bool& valid) { return swept<rp_cylinder>(b, true, valid); }, rp_scene_add_cylinders,
+          Kind::cylinder, "rp_scene_add_cylinders");
+    else
+      add_shapes<rp_capsule>(
+          in, [this](Bytes& b, bool& valid) { return swept<rp_capsule>(b, false, valid); }, rp_scene_add_capsules,
+          Kind::capsule, "rp_scene_add_capsules");
+  }
+  void update_swept(Bytes& in) {
+    const bool cylinder = in.below(2);
+    bool valid = true;
+    if (cylinder) {
+      const rp_cylinder c = swept<rp_cylinder>(in, true, valid);
+      const rp_result wanted = valid ? update_result({c.id}, Kind::cylinder) : RP_ERROR_INVALID_ARGUMENT;
+      expect(rp_scene_update_cylinders(scene_, &c, 1), wanted, "rp_scene_update_cylinders");
+    } else {
+      const rp_capsule c = swept<rp_capsule>(in, false, valid);
+      const rp_result wanted = valid ? update_result({c.id}, Kind::capsule) : RP_ERROR_INVALID_ARGUMENT;
+      expect(rp_scene_update_capsules(scene_, &c, 1), wanted, "rp_scene_update_capsules");
+    }
+  }
+  // One or two primitives of the fuzzed engine, whose box is valid or not and whose hits behave
+  // by the mode decoded here.
+  void add_custom(Bytes& in) {
+    CustomEngine& engine = engines_[in.below(2)];
+    for (float& c : engine.center) c = kCoordinates[in.below(12)];
+    engine.size = kSizes[in.below(9)];
+    engine.mode = int(in.below(5));
+    const size_t n = 1 + in.below(2);
+    std::vector<rp_id> ids;
+    for (size_t i = 0; i < n; ++i) ids.push_back(pick_id(in));
+    bool valid = finite(engine.size) && engine.size >= 0;
+    for (int k = 0; k < 3 && valid; ++k)
+      valid = finite(engine.center[k]) && finite(engine.center[k] - engine.size) &&
+              finite(engine.center[k] + engine.size) &&
+              within(double(engine.center[k] - engine.size), double(engine.center[k] + engine.size));
+    const rp_custom_desc desc = {n, ids.data(), &engine, CustomEngine::bounds, CustomEngine::intersect, nullptr};
+    // The ids are checked before any bounds are asked for.
+    const rp_result by_ids = ids_result(ids);
+    const rp_result wanted = by_ids != RP_OK ? by_ids : valid ? RP_OK : RP_ERROR_INVALID_ARGUMENT;
+    expect(rp_scene_add_custom(scene_, &desc), wanted, "rp_scene_add_custom");
+    if (wanted == RP_OK) added(ids, Kind::custom);
+  }
+  // Asks for the boxes again, after the engines may have changed (to invalid boxes too).
+  void update_custom(Bytes& in) {
+    const rp_id id = pick_id(in);
+    const rp_result by_id = update_result({id}, Kind::custom);
+    std::vector<rp_id> ids = {id};
+    const rp_result result = rp_scene_update_custom(scene_, ids.data(), 1);
+    if (by_id != RP_OK) return expect(result, by_id, "rp_scene_update_custom");
+    if (result != RP_OK && result != RP_ERROR_INVALID_ARGUMENT)
+      mismatch(std::string("rp_scene_update_custom returned ") + rp_result_string(result));
   }
   void add_mesh(Bytes& in) {
     const size_t vertex_count = in.below(5);
@@ -362,7 +475,8 @@ class Run {
     }
     rp_scene_info info;
     if (rp_scene_stats(scene_, &info, sizeof info) != RP_OK) mismatch("rp_scene_stats failed");
-    const size_t counted = info.spheres + info.aabbs + info.obbs + info.meshes + info.instances;
+    const size_t counted = info.spheres + info.aabbs + info.obbs + info.meshes + info.instances + info.capsules +
+                           info.cylinders + info.custom;
     if (counted != model_.objects.size()) mismatch("rp_scene_stats counts other objects than the model");
   }
   void update_spheres(Bytes& in) {
@@ -741,6 +855,7 @@ class Run {
   }
 
   int version_;
+  CustomEngine engines_[2];  // outlive the scene, which calls them
   rp_scene scene_ = nullptr;
   rp_prototype prototype_ = nullptr, uncommitted_ = nullptr;
   Model model_;
@@ -760,7 +875,10 @@ rp_context shared_context() {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const int version = size && data[0] == kVersion3 ? 3 : size && data[0] == kVersion2 ? 2 : 1;
+  const int version = size && data[0] == kVersion4   ? 4
+                      : size && data[0] == kVersion3 ? 3
+                      : size && data[0] == kVersion2 ? 2
+                                                     : 1;
   Bytes in(version >= 2 ? data + 1 : data, version >= 2 ? size - 1 : size);
   Run run(shared_context(), version);
   for (int steps = 0; steps < 64 && !in.done(); ++steps) run.step(in);
