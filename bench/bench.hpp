@@ -11,6 +11,7 @@
 #include <raypick/raypick.h>
 
 #include <chrono>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,8 @@ inline double seconds_since(Clock::time_point start) {
 }
 double median(std::vector<double> values);
 double percentile(std::vector<double> values, double p);
+// Median seconds of each run over `batches` alternated rounds, the order rotated each round.
+std::vector<double> alternate(int batches, const std::vector<std::function<void()>>& runs);
 Spread spread_of(const std::vector<double>& clicks_per_second);
 // Resident memory after handing freed heap back to the system, so that a scene's growth is not
 // hidden by memory an earlier scene freed.
@@ -68,6 +71,8 @@ class Bench {
   void world_rays();
   // queries.cpp: issue 13's calls against their naive equivalents
   void query_rows();
+  // shapes.cpp: capsules, cylinders and custom shapes against spheres of the same layout
+  void shape_kinds();
   // commits.cpp
   void moving_spheres();
   void instancing_memory();

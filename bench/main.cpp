@@ -20,6 +20,20 @@ double median(std::vector<double> values) {
   return values[values.size() / 2];
 }
 
+std::vector<double> alternate(int batches, const std::vector<std::function<void()>>& runs) {
+  std::vector<std::vector<double>> times(runs.size());
+  for (int b = 0; b < batches; ++b)
+    for (size_t k = 0; k < runs.size(); ++k) {
+      const size_t r = (size_t(b) + k) % runs.size();
+      const Clock::time_point start = Clock::now();
+      runs[r]();
+      times[r].push_back(seconds_since(start));
+    }
+  std::vector<double> medians;
+  for (const auto& t : times) medians.push_back(median(t));
+  return medians;
+}
+
 double percentile(std::vector<double> values, double p) {
   std::sort(values.begin(), values.end());
   return values[std::min(values.size() - 1, size_t(p * double(values.size())))];
@@ -104,10 +118,10 @@ void Bench::run() {
   // The steps of the progress line: scenes built (terrain, the sphere series, boxes, mixed,
   // instances), their rows (three distributions on five scenes, uniform only on the rest of the
   // series), two latency runs, two rp_intersect scenes, the ten of queries.cpp, and the four
-  // parts of commits.cpp, and engine.cpp's.
+  // parts of commits.cpp, engine.cpp's, and shapes.cpp's three.
   const Settings& s = settings_;
   const size_t builds = 4 + s.scaling.size(), rows = 5 * 3 + s.scaling.size() - 1;
-  progress_.total = int(builds + rows + 2 + 2 + 4 + 10 + 3);
+  progress_.total = int(builds + rows + 2 + 2 + 4 + 10 + 3 + 3);
   auto label = [&](const char* kind, size_t n) {
     return std::string(kind) + " " + (options_.quick ? std::to_string(n) : std::to_string(n / 1000) + "k");
   };
@@ -147,6 +161,7 @@ void Bench::run() {
   }
   world_rays();
   query_rows();
+  shape_kinds();
   moving_spheres();
   instancing_memory();
   gltf_loading();

@@ -10,6 +10,7 @@ raypick_bench = executable('raypick_bench',
   'queries.cpp',
   'report.cpp',
   'scenes.cpp',
+  'shapes.cpp',
   'world_rays.cpp',
   dependencies: [raypick_dep, embree_dep, glm_dep],
   # The compressors of the compressed-glTF load rows (bench/run installs both).

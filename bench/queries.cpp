@@ -16,21 +16,6 @@ namespace bench {
 
 namespace {
 
-// Median seconds of each run over `batches` alternated rounds, the order rotated each round.
-std::vector<double> alternate(int batches, const std::vector<std::function<void()>>& runs) {
-  std::vector<std::vector<double>> times(runs.size());
-  for (int b = 0; b < batches; ++b)
-    for (size_t k = 0; k < runs.size(); ++k) {
-      const size_t r = (size_t(b) + k) % runs.size();
-      const Clock::time_point start = Clock::now();
-      runs[r]();
-      times[r].push_back(seconds_since(start));
-    }
-  std::vector<double> medians;
-  for (const auto& t : times) medians.push_back(median(t));
-  return medians;
-}
-
 // The naive marquee: an object is in when the screen positions of its bounding box's corners
 // (or a triangle's vertices) fall in the rectangle, one (touching) or all (enclosed), as the
 // engines' box selections test them.
