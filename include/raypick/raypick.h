@@ -306,7 +306,7 @@ RP_API rp_result rp_scene_add_mesh(rp_scene scene, const rp_mesh* mesh);
    answered by the engine's callbacks; raypick does the lanes, the instancing, masks, ignore lists,
    culling, rp_pick_all and the batch around them. Every callback gets desc.user and the
    primitive's index in [0, count). Each primitive is an object of its own with ids[index] (in a
-   prototype, a member of its own, counted in the order added as any member is).
+   prototype, a member of its own: see rp_prototype_add_custom).
    - bounds: the box of the primitive in the space it was added in (world, or the prototype's);
      asked once per primitive when added, on the caller's thread, and again by
      rp_scene_update_custom. Return 1 having written lo <= hi, finite, within +-1.844e18.
@@ -567,8 +567,8 @@ RP_API rp_result rp_prototype_add_aabbs(rp_prototype prototype, const rp_aabb* a
 RP_API rp_result rp_prototype_add_obbs(rp_prototype prototype, const rp_obb* obbs, size_t count);
 RP_API rp_result rp_prototype_add_capsules(rp_prototype prototype, const rp_capsule* capsules, size_t count);
 RP_API rp_result rp_prototype_add_cylinders(rp_prototype prototype, const rp_cylinder* cylinders, size_t count);
-/* Each primitive a member of its own, in index order; desc->ids are checked as for a scene but
-   otherwise unused, like any member's id. */
+/* Each primitive a member of its own, in index order (rp_hit.part counts it); desc->ids is not
+   read and may be NULL, as a member's id is never used. */
 RP_API rp_result rp_prototype_add_custom(rp_prototype prototype, const rp_custom_desc* desc);
 RP_API rp_result rp_prototype_add_mesh(rp_prototype prototype, const rp_mesh* mesh);
 /* Builds the prototype's acceleration structure. Instances place the prototype as it was at its
