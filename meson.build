@@ -74,6 +74,7 @@ raypick_sources = files(
   'src/shapes/custom.cpp',
   'src/shapes/cylinder.cpp',
   'src/shapes/sphere.cpp',
+  'src/shapes/tapered.cpp',
   'src/shapes/user_geometry.cpp',
 )
 

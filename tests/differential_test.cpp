@@ -168,6 +168,70 @@ TEST(Differential, CoherentWorldRaysMatchTheDoublePrecisionReference) {
   EXPECT_GE(tally.hits, tally.rays / 4);
 }
 
+// Tapered capsules and cylinders alone, against a reference that finds their intervals another
+// way (from "how far outside", by search): clicks and world rays, from outside and inside.
+TEST(Differential, TaperedShapesMatchTheDoublePrecisionReference) {
+  std::mt19937_64 rng(20261223);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  auto uniform = [&](float a, float b) { return a + (b - a) * unit(rng); };
+  Context context;
+  Tally clicks, rays;
+  for (int s = 0; s < 3; ++s) {
+    Scenery scenery;
+    add_tapered_shapes(rng, scenery);
+    add_tapered_shapes(rng, scenery);
+    Scene scene(context);
+    add_scenery(scenery, scene.handle);
+    const Reference reference(scenery);
+    for (int kind = 0; kind < kCameraKinds; kind += 2) {
+      const CameraCase camera = random_camera(rng, kind);
+      const float* vp = camera.camera.viewport;
+      const int n = 1500;
+      std::vector<float> xy;
+      for (int i = 0; i < n; ++i) {
+        xy.push_back(vp[0] + unit(rng) * vp[2]);
+        xy.push_back(vp[1] + unit(rng) * vp[3]);
+      }
+      std::vector<rp_hit> hits(n);
+      ASSERT_EQ(rp_pick(scene, &camera.camera, xy.data(), n, hits.data(), nullptr), RP_OK);
+      for (int i = 0; i < n; ++i) {
+        rp_ray ray;
+        ASSERT_EQ(rp_camera_ray(&camera.camera, xy[2 * i], xy[2 * i + 1], &ray), RP_OK);
+        const dvec3 o(vec(ray.origin)), d(vec(ray.direction));
+        judge(reference.trace(o, d, 0.0, ray.tmax), hits[i], o, d, clicks, camera.name);
+      }
+    }
+    std::vector<rp_ray> world(6000);
+    for (size_t i = 0; i < world.size(); ++i) {
+      glm::vec3 o(uniform(-60, 60), uniform(-60, 60), uniform(-60, 60));
+      if (i % 2) {  // from within a shape's reach of its axis
+        const float* a = i % 4 == 1 ? scenery.tapered_capsules[i / 4 % 40].a : scenery.tapered_cylinders[i / 4 % 40].a;
+        const float* b = i % 4 == 1 ? scenery.tapered_capsules[i / 4 % 40].b : scenery.tapered_cylinders[i / 4 % 40].b;
+        const float x = unit(rng);
+        o = glm::vec3(a[0] + x * (b[0] - a[0]), a[1] + x * (b[1] - a[1]), a[2] + x * (b[2] - a[2])) +
+            glm::vec3(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
+      }
+      glm::vec3 d = glm::vec3(uniform(-30, 30), uniform(-30, 30), uniform(-30, 30)) - o;
+      if (i % 7 == 0) d = glm::vec3(0, 1, 0);  // along the upright cones' axes
+      d *= std::pow(10.0f, uniform(-2, 2)) / glm::length(d);
+      world[i] = rp_ray{{o.x, o.y, o.z}, {d.x, d.y, d.z}, unit(rng) < 0.8f ? 0.0f : uniform(0, 10), INFINITY};
+    }
+    std::vector<rp_hit> hits(world.size());
+    ASSERT_EQ(rp_intersect(scene, world.data(), world.size(), hits.data(), nullptr), RP_OK);
+    for (size_t i = 0; i < world.size(); ++i) {
+      const dvec3 o(vec(world[i].origin)), d(vec(world[i].direction));
+      judge(reference.trace(o, d, world[i].tmin, world[i].tmax), hits[i], o, d, rays, "tapered shape ray");
+    }
+  }
+  report("rp_pick, tapered capsules and cylinders", clicks);
+  report("rp_intersect, tapered capsules and cylinders", rays);
+  for (const Tally* t : {&clicks, &rays}) {
+    EXPECT_EQ(t->failed, 0u);
+    EXPECT_GE(double(t->agree) / t->rays, 0.999);
+    EXPECT_GE(t->hits, t->rays / 5);
+  }
+}
+
 // Capsules and cylinders alone, so that their figures are their own: camera clicks of every
 // convention, then world rays with directions of any length, from outside and from inside.
 TEST(Differential, CapsulesAndCylindersMatchTheDoublePrecisionReference) {

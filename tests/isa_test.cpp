@@ -78,6 +78,7 @@ TEST(CrossIsa, EveryInstructionSetPathGivesTheSameAnswers) {
   for (int s = 0; s < scenes; ++s) {
     Scenery scenery = random_scenery(rng);
     add_swept_shapes(rng, scenery);
+    add_tapered_shapes(rng, scenery);
     const Reference reference(scenery);
     std::vector<Placed> copies;
     for (int k = 0; k < 4; ++k) {

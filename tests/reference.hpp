@@ -31,6 +31,8 @@ struct Scenery {
   std::vector<glm::dmat3> obb_axes;  // reference rotation of each OBB, from its normalised quaternion
   std::vector<rp_capsule> capsules;
   std::vector<rp_cylinder> cylinders;
+  std::vector<rp_tapered_capsule> tapered_capsules;
+  std::vector<rp_tapered_cylinder> tapered_cylinders;
   struct Mesh {
     std::vector<float> vertices;
     std::vector<uint32_t> indices;
@@ -172,6 +174,62 @@ inline bool swept_interval(const dvec3& o, const dvec3& d, const dvec3& a, const
   return enter <= leave;
 }
 
+// Where along the ray (d unit) a convex function g of the point is <= level, searched within
+// [lo, hi]: its minimum by golden section, then each crossing by bisection. A second way to the
+// tapered shapes' intervals, independent of raypick's: g is only "how far outside".
+template <class G>
+bool convex_interval(const dvec3& o, const dvec3& d, double lo, double hi, const G& g, double level, double& enter,
+                     double& leave) {
+  auto f = [&](double s) { return g(o + s * d) - level; };
+  const double ratio = 0.6180339887498949;
+  double a = lo, b = hi, x1 = b - ratio * (b - a), x2 = a + ratio * (b - a), f1 = f(x1), f2 = f(x2);
+  for (int i = 0; i < 120 && b - a > 1e-13 * (1 + std::fabs(a)); ++i) {
+    if (f1 <= f2) {
+      b = x2, x2 = x1, f2 = f1, x1 = b - ratio * (b - a), f1 = f(x1);
+    } else {
+      a = x1, x1 = x2, f1 = f2, x2 = a + ratio * (b - a), f2 = f(x2);
+    }
+  }
+  const double best = f1 <= f2 ? x1 : x2;
+  if (f(best) > 0) return false;
+  auto crossing = [&](double inside, double outside) {
+    if (f(outside) <= 0) return outside;
+    for (int i = 0; i < 64; ++i) {
+      const double mid = 0.5 * (inside + outside);
+      (f(mid) <= 0 ? inside : outside) = mid;
+    }
+    return inside;
+  };
+  enter = crossing(best, lo);
+  leave = crossing(best, hi);
+  return true;
+}
+
+// How far outside the hull of the sphere (a, ra) and the sphere (b, rb) p is: the least, over the
+// spheres along a-b whose radius runs from ra to rb, of the distance beyond them. With x along the
+// axis and y across it, that distance is least where (x - x*) / y = tan of the tangent cone's half
+// angle, x* clamped to the segment.
+inline double outside_tapered_capsule(const dvec3& p, const dvec3& a, const dvec3& b, double ra, double rb) {
+  const double length = glm::length(b - a);
+  if (length == 0) return glm::length(p - a) - std::max(ra, rb);
+  const dvec3 u = (b - a) / length;
+  const double x = glm::dot(p - a, u), y = glm::length((p - a) - x * u);
+  auto gap = [&](double at) { return std::hypot(x - at, y) - (ra + (rb - ra) * at / length); };
+  double best = std::min(gap(0), gap(length));
+  const double sine = (ra - rb) / length;
+  if (std::fabs(sine) < 1) best = std::min(best, gap(std::clamp(x - y * sine / std::sqrt(1 - sine * sine), 0.0, length)));
+  return best;
+}
+
+// The same for the capped cone frustum: beyond its side (across the axis), or beyond a disc's plane.
+inline double outside_tapered_cylinder(const dvec3& p, const dvec3& a, const dvec3& b, double ra, double rb) {
+  const double length = glm::length(b - a);
+  const dvec3 u = (b - a) / length;
+  const double s = glm::dot(p - a, u);
+  const double across = glm::length((p - a) - s * u) - (ra + (rb - ra) * s / length);
+  return std::max({across, -s, s - length});
+}
+
 // The entry when in [tmin, tmax], else the exit (a ray from inside).
 inline bool convex_root(double enter, double leave, double tmin, double tmax, double& t) {
   if (enter >= tmin && enter <= tmax)
@@ -225,8 +283,64 @@ class Reference {
     for (const rp_capsule& c : scenery_.capsules) add_swept(out, c.id, o, d, tmin, tmax, c.a, c.b, c.radius, true);
     for (const rp_cylinder& c : scenery_.cylinders)
       add_swept(out, c.id, o, d, tmin, tmax, c.a, c.b, c.radius, false);
+    for (const rp_tapered_capsule& c : scenery_.tapered_capsules)
+      add_tapered(out, c.id, o, d, tmin, tmax, c.a, c.b, c.radius_a, c.radius_b, true);
+    for (const rp_tapered_cylinder& c : scenery_.tapered_cylinders)
+      add_tapered(out, c.id, o, d, tmin, tmax, c.a, c.b, c.radius_a, c.radius_b, false);
     for (const Scenery::Mesh& m : scenery_.meshes) add_mesh(out, m, o, d, tmin, tmax);
     return out;
+  }
+
+  // A tapered capsule or cylinder through its "how far outside" function: exact (level 0),
+  // inflated and deflated by the rounding at its distance.
+  static void add_tapered(std::vector<Candidate>& out, rp_id id, const dvec3& o, const dvec3& d, double tmin,
+                          double tmax, const float* fa, const float* fb, double ra, double rb, bool capsule) {
+    const dvec3 a(fa[0], fa[1], fa[2]), b(fb[0], fb[1], fb[2]);
+    auto g = [&](const dvec3& p) {
+      return capsule ? outside_tapered_capsule(p, a, b, ra, rb) : outside_tapered_cylinder(p, a, b, ra, rb);
+    };
+    // Only within the ball around the middle that holds the shape.
+    const dvec3 middle = 0.5 * (a + b);
+    const double reach = 0.5 * glm::length(b - a) + std::max(ra, rb);
+    const double along = glm::dot(middle - o, d);
+    const double miss2 = glm::dot(middle - o - along * d, middle - o - along * d);
+    const double eps = kRelative * length_scale(o, middle) + 1e-6 * glm::length(b - a);
+    if (miss2 > (reach + 2 * eps) * (reach + 2 * eps)) return;
+    const double chord = std::sqrt((reach + 2 * eps) * (reach + 2 * eps) - miss2);
+    const double lo = along - chord, hi = along + chord;
+    double e = 0, l = 0, t = 0, t_in = 0, t_out = 0;
+    const bool exact = convex_interval(o, d, lo, hi, g, 0.0, e, l) && convex_root(e, l, tmin, tmax, t);
+    const bool inflated = convex_interval(o, d, lo, hi, g, eps, e, l) && convex_root(e, l, tmin - eps, tmax + eps, t_in);
+    const bool deflated = std::max(ra, rb) > 2 * eps && convex_interval(o, d, lo, hi, g, -eps, e, l) &&
+                          convex_root(e, l, tmin + eps, tmax - eps, t_out);
+    if (!exact && !inflated) return;
+    Candidate cand;
+    cand.id = id;
+    cand.t = exact ? t : t_in;
+    classify(exact, inflated, deflated, cand);
+    // An origin on the surface, or a rim or apex where the normal turns.
+    if (std::fabs(g(o)) <= eps) cand.ambiguous = true;
+    const dvec3 x = o + cand.t * d;
+    const double step = 1e-6 * (1 + glm::length(b - a) + std::max(ra, rb));
+    dvec3 n;
+    for (int k = 0; k < 3; ++k) {
+      dvec3 dx(0);
+      dx[k] = step;
+      n[k] = g(x + dx) - g(x - dx);
+    }
+    const double length_n = glm::length(n);
+    n = length_n > 0 ? n / length_n : dvec3(0, 0, 1);
+    if (!capsule) {
+      const double length = glm::length(b - a);
+      const dvec3 u = (b - a) / length;
+      const double s = glm::dot(x - a, u);
+      const double side = glm::length((x - a) - s * u) - (ra + (rb - ra) * s / length);
+      const double to_disc = std::min(std::fabs(s), std::fabs(s - length));
+      cand.normal_ambiguous = std::fabs(side) <= 1e3 * eps && to_disc <= 1e3 * eps;
+    }
+    cand.normal_ambiguous |= length_n < 1e-3 * step;
+    cand.normal = glm::dot(n, d) > 0 ? -n : n;
+    out.push_back(cand);
   }
 
   // A capsule or a capped cylinder, as exact, inflated and deflated (radius and ends) by the
@@ -375,7 +489,10 @@ inline void judge(const std::vector<Candidate>& candidates, const rp_hit& hit, c
   const Candidate* same = nullptr;
   for (const Candidate& c : candidates)
     if (c.id == hit.id && (!same || std::fabs(c.t - hit.distance) < std::fabs(same->t - hit.distance))) same = &c;
-  if (!same || std::fabs(same->t - hit.distance) > tolerance(same->t)) {
+  // Along a graze the distance is ill-conditioned (a position error e moves it by about
+  // sqrt(2 r e)): an ambiguous candidate allows more.
+  auto allowed = [&](const Candidate& c) { return c.ambiguous ? std::max(tolerance(c.t), 1e-3 * (c.t + glm::length(o))) : tolerance(c.t); };
+  if (!same || std::fabs(same->t - hit.distance) > allowed(*same)) {
     ++tally.failed;
     ADD_FAILURE() << what << ": raypick hit id " << hit.id << " at " << hit.distance
                   << ", which the reference does not hit there" << (same ? " (reference t " : "")
@@ -403,7 +520,7 @@ inline void judge(const std::vector<Candidate>& candidates, const rp_hit& hit, c
       glm::length(dvec3(hit.position[0], hit.position[1], hit.position[2]) - position) / (glm::length(position) + 1.0);
   tally.worst_distance = std::max(tally.worst_distance, distance_error);
   tally.worst_position = std::max(tally.worst_position, position_error);
-  EXPECT_LE(position_error, 1e-4) << what;
+  EXPECT_LE(position_error, same->ambiguous ? 1e-2 : 1e-4) << what;  // a graze: see allowed()
   const dvec3 normal(hit.normal[0], hit.normal[1], hit.normal[2]);
   EXPECT_NEAR(glm::length(normal), 1.0, 1e-5) << what;
   if (!same->normal_ambiguous && !same->ambiguous) {
@@ -628,6 +745,32 @@ inline void add_swept_shapes(std::mt19937_64& rng, Scenery& s) {
   }
 }
 
+// Appends 20 tapered capsules (some whose larger sphere holds the other, some a point at one end,
+// some with a = b) and 20 tapered cylinders (some cones) to s, with ids after its own.
+inline void add_tapered_shapes(std::mt19937_64& rng, Scenery& s) {
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  auto uniform = [&](float a, float b) { return a + (b - a) * unit(rng); };
+  auto point = [&](float r) { return glm::vec3{uniform(-r, r), uniform(-r, r), uniform(-r, r)}; };
+  rp_id next = 1 + static_cast<rp_id>(s.spheres.size() + s.aabbs.size() + s.obbs.size() + s.meshes.size() +
+                                      s.capsules.size() + s.cylinders.size() + s.tapered_capsules.size() +
+                                      s.tapered_cylinders.size());
+  for (int i = 0; i < 20; ++i) {
+    const glm::vec3 c = point(40), h = i % 10 == 9 ? glm::vec3(0) : point(6);
+    float ra = uniform(0.05f, 4.0f), rb = uniform(0.05f, 4.0f);
+    if (i % 7 == 3) rb = 0;                                          // a point at b
+    if (i % 7 == 5) ra = rb + 2.2f * glm::length(h) + 0.1f;          // a holds b
+    s.tapered_capsules.push_back(
+        rp_tapered_capsule{{c.x - h.x, c.y - h.y, c.z - h.z}, {c.x + h.x, c.y + h.y, c.z + h.z}, ra, rb, next++});
+  }
+  for (int i = 0; i < 20; ++i) {
+    const glm::vec3 c = point(40), h = i % 8 == 0 ? glm::vec3(0, uniform(0.5f, 6), 0) : point(6);
+    float ra = uniform(0.05f, 4.0f), rb = uniform(0.05f, 4.0f);
+    if (i % 5 == 2) ra = 0;  // a cone
+    s.tapered_cylinders.push_back(
+        rp_tapered_cylinder{{c.x - h.x, c.y - h.y, c.z - h.z}, {c.x + h.x, c.y + h.y, c.z + h.z}, ra, rb, next++});
+  }
+}
+
 // Adds every object of s to a scene (rp_scene_add_*) or a prototype (rp_prototype_add_*), then commits.
 template <class Target, class AddSpheres, class AddAabbs, class AddObbs, class AddMesh, class Commit>
 void add_scenery(const Scenery& s, Target target, AddSpheres add_spheres, AddAabbs add_aabbs, AddObbs add_obbs,
@@ -638,9 +781,18 @@ void add_scenery(const Scenery& s, Target target, AddSpheres add_spheres, AddAab
   if constexpr (std::is_same_v<Target, rp_scene>) {
     EXPECT_EQ(rp_scene_add_capsules(target, s.capsules.data(), s.capsules.size()), RP_OK) << rp_last_error();
     EXPECT_EQ(rp_scene_add_cylinders(target, s.cylinders.data(), s.cylinders.size()), RP_OK) << rp_last_error();
+    EXPECT_EQ(rp_scene_add_tapered_capsules(target, s.tapered_capsules.data(), s.tapered_capsules.size()), RP_OK)
+        << rp_last_error();
+    EXPECT_EQ(rp_scene_add_tapered_cylinders(target, s.tapered_cylinders.data(), s.tapered_cylinders.size()), RP_OK)
+        << rp_last_error();
   } else {
     EXPECT_EQ(rp_prototype_add_capsules(target, s.capsules.data(), s.capsules.size()), RP_OK) << rp_last_error();
     EXPECT_EQ(rp_prototype_add_cylinders(target, s.cylinders.data(), s.cylinders.size()), RP_OK) << rp_last_error();
+    EXPECT_EQ(rp_prototype_add_tapered_capsules(target, s.tapered_capsules.data(), s.tapered_capsules.size()), RP_OK)
+        << rp_last_error();
+    EXPECT_EQ(
+        rp_prototype_add_tapered_cylinders(target, s.tapered_cylinders.data(), s.tapered_cylinders.size()), RP_OK)
+        << rp_last_error();
   }
   for (const Scenery::Mesh& m : s.meshes) {
     const rp_mesh mesh = {m.vertices.data(), m.vertices.size() / 3, 0, m.indices.data(), m.indices.size() / 3, m.id};

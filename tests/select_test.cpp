@@ -240,19 +240,20 @@ Solid box(const glm::dmat4& m, const dvec3& lo, const dvec3& hi) {
   return s;
 }
 
-// The prism of a cylinder of axis a-b: its n-gons inscribed in the discs, or circumscribed.
-Solid prism(const dvec3& a, const dvec3& b, double r, bool outer) {
+// The prism of a cylinder (or cone frustum) of axis a-b: its n-gons inscribed in the discs of
+// radius ra at a and rb at b, or circumscribed.
+Solid prism(const dvec3& a, const dvec3& b, double ra, double rb, bool outer) {
   const int n = 48;
   const dvec3 u = glm::normalize(b - a);
   const dvec3 e1 = glm::normalize(glm::cross(u, std::fabs(u.x) < 0.6 ? dvec3(1, 0, 0) : dvec3(0, 1, 0)));
   const dvec3 e2 = glm::cross(u, e1);
-  const double reach = outer ? r / std::cos(M_PI / n) * (1 + 1e-9) : r;
+  const double grow = outer ? 1 / std::cos(M_PI / n) * (1 + 1e-9) : 1;
   Solid s;
   s.solid = true;
-  for (const dvec3& end : {a, b})
+  for (int end = 0; end < 2; ++end)
     for (int i = 0; i < n; ++i) {
       const double ph = 2 * M_PI * i / n;
-      s.vertices.push_back(end + reach * (std::cos(ph) * e1 + std::sin(ph) * e2));
+      s.vertices.push_back((end ? b : a) + (end ? rb : ra) * grow * (std::cos(ph) * e1 + std::sin(ph) * e2));
     }
   for (int i = 0; i < n; ++i) {
     const int j = (i + 1) % n;
@@ -303,6 +304,7 @@ TEST(SelectRect, EachModeAgreesWithTheClipSpaceReference) {
     Scene scene(context);
     Scenery scenery = random_scenery(rng);
     add_swept_shapes(rng, scenery);
+    add_tapered_shapes(rng, scenery);
     add_scenery(scenery, scene.handle);
     // Instances of a prototype made of one sphere, one box and a triangle soup.
     Prototype prototype(context);
@@ -396,7 +398,7 @@ TEST(SelectRect, EachModeAgreesWithTheClipSpaceReference) {
         auto parts = [&](bool outer) {
           std::vector<Solid> solids = {ball(glm::translate(identity, a), c.radius, outer),
                                        ball(glm::translate(identity, b), c.radius, outer)};
-          if (a != b) solids.push_back(prism(a, b, c.radius, outer));
+          if (a != b) solids.push_back(prism(a, b, c.radius, c.radius, outer));
           return solids;
         };
         consider(c.id, parts(false), parts(true), [&](const dvec3& p) {
@@ -408,11 +410,36 @@ TEST(SelectRect, EachModeAgreesWithTheClipSpaceReference) {
       }
       for (const rp_cylinder& c : scenery.cylinders) {
         const dvec3 a(c.a[0], c.a[1], c.a[2]), b(c.b[0], c.b[1], c.b[2]);
-        consider(c.id, {prism(a, b, c.radius, false)}, {prism(a, b, c.radius, true)}, [&](const dvec3& p) {
+        consider(c.id, {prism(a, b, c.radius, c.radius, false)}, {prism(a, b, c.radius, c.radius, true)}, [&](const dvec3& p) {
           const dvec3 ab = b - a;
           const double y = glm::dot(p - a, ab) / glm::dot(ab, ab);
           return y >= 0 && y <= 1 && glm::length(p - (a + y * ab)) <= c.radius;
         });
+      }
+      // Tapered capsules: two balls and the prism between the tangent cone's circles of contact;
+      // tapered cylinders: a prism; inscribed and circumscribed.
+      for (const rp_tapered_capsule& c : scenery.tapered_capsules) {
+        const dvec3 a(c.a[0], c.a[1], c.a[2]), b(c.b[0], c.b[1], c.b[2]);
+        const double length = glm::length(b - a), sine = length > 0 ? (c.radius_a - c.radius_b) / length : 2.0;
+        auto parts = [&](bool outer) {
+          std::vector<Solid> solids = {ball(glm::translate(identity, a), c.radius_a, outer),
+                                       ball(glm::translate(identity, b), c.radius_b, outer)};
+          if (std::fabs(sine) < 1) {
+            const dvec3 u = (b - a) / length;
+            const double cosine = std::sqrt(1 - sine * sine);
+            solids.push_back(prism(a + c.radius_a * sine * u, b + c.radius_b * sine * u, c.radius_a * cosine,
+                                   c.radius_b * cosine, outer));
+          }
+          return solids;
+        };
+        consider(c.id, parts(false), parts(true), [&](const dvec3& p) {
+          return outside_tapered_capsule(p, a, b, c.radius_a, c.radius_b) <= 0;
+        });
+      }
+      for (const rp_tapered_cylinder& c : scenery.tapered_cylinders) {
+        const dvec3 a(c.a[0], c.a[1], c.a[2]), b(c.b[0], c.b[1], c.b[2]);
+        consider(c.id, {prism(a, b, c.radius_a, c.radius_b, false)}, {prism(a, b, c.radius_a, c.radius_b, true)},
+                 [&](const dvec3& p) { return outside_tapered_cylinder(p, a, b, c.radius_a, c.radius_b) <= 0; });
       }
       for (const Scenery::Mesh& mesh : scenery.meshes) {
         Solid soup;

@@ -170,6 +170,7 @@ TEST(SweptShapes, NonUniformlyScaledInstancesMatchTheReference) {
   Context context;
   Scenery local;
   add_swept_shapes(rng, local);
+  add_tapered_shapes(rng, local);
   Prototype prototype(context);
   add_scenery(local, prototype.handle);
   const Reference reference(local);
@@ -361,4 +362,88 @@ TEST(SweptShapes, BadInputChangesNothing) {
   EXPECT_EQ(info.cylinders, 1u);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   EXPECT_EQ(intersect_one(scene, {0, 0.5f, -5}, {0, 0, 1}).id, 1u);
+}
+
+// The hull of a sphere of radius 1 at 0 and one of 0.5 at (0, 3, 0): its tangent cone has
+// sin(half angle) 1/6, and across the axis at height y it reaches (1 - y/6) / cos.
+TEST(TaperedShapes, HandWorkedHits) {
+  Context context;
+  Scene scene(context);
+  const rp_tapered_capsule capsule = {{0, 0, 0}, {0, 3, 0}, 1.0f, 0.5f, 1};
+  const rp_tapered_capsule holding = {{10, 0, 0}, {10, 0.5f, 0}, 2.0f, 1.0f, 2};  // a's sphere holds b's
+  const rp_tapered_capsule point = {{20, 0, 0}, {20, 0, 0}, 0.5f, 1.5f, 3};       // a = b: the larger sphere
+  const rp_tapered_cylinder frustum = {{0, 0, 10}, {0, 2, 10}, 1.0f, 0.5f, 4};
+  const rp_tapered_cylinder cone = {{10, 0, 10}, {10, 2, 10}, 1.0f, 0.0f, 5};
+  for (const rp_tapered_capsule* c : {&capsule, &holding, &point})
+    ASSERT_EQ(rp_scene_add_tapered_capsules(scene, c, 1), RP_OK) << rp_last_error();
+  for (const rp_tapered_cylinder* c : {&frustum, &cone})
+    ASSERT_EQ(rp_scene_add_tapered_cylinders(scene, c, 1), RP_OK) << rp_last_error();
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  const double sine = 1.0 / 6, cosine = std::sqrt(35.0) / 6;
+  expect_hit(intersect_one(scene, {0, 10, 0}, {0, -1, 0}), 1, 6.5f, {0, 1, 0}, "the small end's pole");
+  expect_hit(intersect_one(scene, {0, -10, 0}, {0, 1, 0}), 1, 9.0f, {0, -1, 0}, "the large end's pole");
+  expect_hit(intersect_one(scene, {-5, 1.5f, 0}, {1, 0, 0}), 1, float(5 - (1 - 1.5 * sine) / cosine),
+             {float(-cosine), float(sine), 0}, "the tangent cone");
+  expect_hit(intersect_one(scene, {0, 1.5f, 0}, {0, 0, 1}), 1, float((1 - 1.5 * sine) / cosine),
+             {0, float(-sine), float(-cosine)}, "the cone from inside");
+  expect_hit(intersect_one(scene, {10, 0, -5}, {0, 0, 1}), 2, 3.0f, {0, 0, -1}, "the holding sphere");
+  expect_hit(intersect_one(scene, {20, 0, -5}, {0, 0, 1}), 3, 3.5f, {0, 0, -1}, "a = b: the larger sphere");
+  // The frustum: radius 1 - y / 4, discs at y = 0 and 2.
+  const float slope = 0.25f, norm = std::sqrt(1 + slope * slope);
+  expect_hit(intersect_one(scene, {0, 10, 10}, {0, -1, 0}), 4, 8.0f, {0, 1, 0}, "the small disc");
+  expect_hit(intersect_one(scene, {0.2f, -10, 10}, {0, 1, 0}), 4, 10.0f, {0, -1, 0}, "the large disc");
+  expect_hit(intersect_one(scene, {-5, 1, 10}, {1, 0, 0}), 4, 4.25f, {-1 / norm, slope / norm, 0}, "the side");
+  expect_hit(intersect_one(scene, {0.8f, 10, 10}, {0, -1, 0}), 4, 9.2f, {1 / norm, slope / norm, 0},
+             "past the small disc, onto the side");
+  EXPECT_EQ(intersect_one(scene, {1.01f, 10, 10}, {0, -1, 0}).id, RP_INVALID_ID);
+  expect_hit(intersect_one(scene, {0, 1, 10}, {0, 0, 1}), 4, 0.75f, {0, -slope / norm, -1 / norm}, "from inside");
+  // The cone: radius 1 - y / 2.
+  const float cone_norm = std::sqrt(1.25f);
+  expect_hit(intersect_one(scene, {10.25f, 10, 10}, {0, -1, 0}), 5, 8.5f, {1 / cone_norm, 0.5f / cone_norm, 0},
+             "the cone's side, from above");
+  EXPECT_EQ(intersect_one(scene, {10.25f, 10, 11}, {0, -1, 0}).id, RP_INVALID_ID);
+  rp_scene_info info = {};
+  ASSERT_EQ(rp_scene_stats(scene, &info, sizeof info), RP_OK);
+  EXPECT_EQ(info.tapered_capsules, 3u);
+  EXPECT_EQ(info.tapered_cylinders, 2u);
+  // Bounds: the spheres' boxes together; the discs' boxes together.
+  float lo[3], hi[3];
+  ASSERT_EQ(rp_scene_bounds(scene, 1, lo, hi), RP_OK);
+  EXPECT_EQ(lo[1], -1.0f);
+  EXPECT_EQ(hi[1], 3.5f);
+  EXPECT_EQ(lo[0], -1.0f);
+  ASSERT_EQ(rp_scene_bounds(scene, 4, lo, hi), RP_OK);
+  EXPECT_EQ(lo[1], 0.0f);
+  EXPECT_EQ(hi[1], 2.0f);
+  EXPECT_EQ(hi[0], 1.0f);
+  // Updated in place, refitted: the capsule moves along x.
+  const rp_tapered_capsule moved = {{30, 0, 0}, {30, 3, 0}, 1.0f, 0.5f, 1};
+  ASSERT_EQ(rp_scene_update_tapered_capsules(scene, &moved, 1), RP_OK);
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  EXPECT_EQ(intersect_one(scene, {30, 10, 0}, {0, -1, 0}).id, 1u);
+  EXPECT_EQ(intersect_one(scene, {0, 10, 0}, {0, -1, 0}).id, RP_INVALID_ID);
+}
+
+TEST(TaperedShapes, BadInputChangesNothing) {
+  Context context;
+  Scene scene(context);
+  auto refused = [&](rp_result result, const char* words) {
+    EXPECT_EQ(result, RP_ERROR_INVALID_ARGUMENT) << words;
+    EXPECT_NE(std::string(rp_last_error()).find(words), std::string::npos) << rp_last_error();
+  };
+  rp_tapered_capsule c = {{0, 0, 0}, {0, 1, 0}, 0, 0, 1};
+  refused(rp_scene_add_tapered_capsules(scene, &c, 1), "capsules[0] has both radii 0");
+  c.radius_b = -1;
+  refused(rp_scene_add_tapered_capsules(scene, &c, 1), "capsules[0].radius_b is -1");
+  c.radius_b = NAN;
+  refused(rp_scene_add_tapered_capsules(scene, &c, 1), "capsules[0].radius_b is nan");
+  rp_tapered_cylinder y = {{1, 1, 1}, {1, 1, 1}, 1, 2, 2};
+  refused(rp_scene_add_tapered_cylinders(scene, &y, 1), "cylinders[0].a equals .b");
+  y.b[1] = 3;
+  y.radius_a = 0;
+  y.radius_b = 0;
+  refused(rp_scene_add_tapered_cylinders(scene, &y, 1), "cylinders[0] has both radii 0");
+  rp_scene_info info = {};
+  ASSERT_EQ(rp_scene_stats(scene, &info, sizeof info), RP_OK);
+  EXPECT_EQ(info.tapered_capsules + info.tapered_cylinders, 0u);
 }

@@ -35,8 +35,8 @@
  * against an earlier header of the same soversion could misbehave with this library:
  * - functions are only added; an existing function's parameters and meaning never change;
  * - enum values and #define values never change; new ones are added;
- * - the element structs of arrays (rp_sphere, rp_aabb, rp_obb, rp_capsule, rp_cylinder, rp_ray,
- *   rp_hit) never change;
+ * - the element structs of arrays (rp_sphere, rp_aabb, rp_obb, rp_capsule, rp_cylinder,
+ *   rp_tapered_capsule, rp_tapered_cylinder, rp_ray, rp_hit) never change;
  * - a struct written with a size the caller passes (rp_stats, rp_scene_info) may grow at its end;
  * - any other struct (rp_context_desc, rp_query, rp_gltf_desc, rp_gltf_info, rp_gltf_node,
  *   rp_context_info, rp_camera, rp_camera_info, rp_mesh) only grows by fields appended at its
@@ -266,6 +266,22 @@ typedef struct rp_cylinder {
   float radius; /* > 0 */
   rp_id id;
 } rp_cylinder;
+/* Tapered kinds (glTF's capsules and cylinders whose radii differ, Jolt's tapered capsule):
+   rp_tapered_capsule is the convex hull of the sphere of radius_a at a and that of radius_b at b
+   (a = b: the larger sphere); rp_tapered_cylinder the capped truncated cone with a disc of radius_a
+   at a and one of radius_b at b (a != b; a cone when one radius is 0). Radii >= 0, not both 0. */
+typedef struct rp_tapered_capsule {
+  float a[3];
+  float b[3];
+  float radius_a, radius_b;
+  rp_id id;
+} rp_tapered_capsule;
+typedef struct rp_tapered_cylinder {
+  float a[3];
+  float b[3];
+  float radius_a, radius_b;
+  rp_id id;
+} rp_tapered_cylinder;
 typedef struct rp_mesh {
   const float* vertices; /* xyz per vertex, in the mesh's local space, which is world space until
                             rp_scene_set_transform places the mesh (a prototype's: its own space) */
@@ -296,6 +312,8 @@ RP_API rp_result rp_scene_add_obbs(rp_scene scene, const rp_obb* obbs, size_t co
 /* Capsules and cylinders: as spheres; a cylinder with a = b is RP_ERROR_INVALID_ARGUMENT. */
 RP_API rp_result rp_scene_add_capsules(rp_scene scene, const rp_capsule* capsules, size_t count);
 RP_API rp_result rp_scene_add_cylinders(rp_scene scene, const rp_cylinder* cylinders, size_t count);
+RP_API rp_result rp_scene_add_tapered_capsules(rp_scene scene, const rp_tapered_capsule* capsules, size_t count);
+RP_API rp_result rp_scene_add_tapered_cylinders(rp_scene scene, const rp_tapered_cylinder* cylinders, size_t count);
 /* Triangles are two-sided. vertices must hold vertex_count vertices at vertex_stride bytes apart
    (the last one needs only 12 bytes); indices holds 3 * triangle_count values. */
 RP_API rp_result rp_scene_add_mesh(rp_scene scene, const rp_mesh* mesh);
@@ -567,6 +585,10 @@ RP_API rp_result rp_prototype_add_aabbs(rp_prototype prototype, const rp_aabb* a
 RP_API rp_result rp_prototype_add_obbs(rp_prototype prototype, const rp_obb* obbs, size_t count);
 RP_API rp_result rp_prototype_add_capsules(rp_prototype prototype, const rp_capsule* capsules, size_t count);
 RP_API rp_result rp_prototype_add_cylinders(rp_prototype prototype, const rp_cylinder* cylinders, size_t count);
+RP_API rp_result rp_prototype_add_tapered_capsules(rp_prototype prototype, const rp_tapered_capsule* capsules,
+                                                   size_t count);
+RP_API rp_result rp_prototype_add_tapered_cylinders(rp_prototype prototype, const rp_tapered_cylinder* cylinders,
+                                                    size_t count);
 /* Each primitive a member of its own, in index order (rp_hit.part counts it); desc->ids is not
    read and may be NULL, as a member's id is never used. */
 RP_API rp_result rp_prototype_add_custom(rp_prototype prototype, const rp_custom_desc* desc);
@@ -644,6 +666,9 @@ RP_API rp_result rp_scene_update_aabbs(rp_scene scene, const rp_aabb* aabbs, siz
 RP_API rp_result rp_scene_update_obbs(rp_scene scene, const rp_obb* obbs, size_t count);
 RP_API rp_result rp_scene_update_capsules(rp_scene scene, const rp_capsule* capsules, size_t count);
 RP_API rp_result rp_scene_update_cylinders(rp_scene scene, const rp_cylinder* cylinders, size_t count);
+RP_API rp_result rp_scene_update_tapered_capsules(rp_scene scene, const rp_tapered_capsule* capsules, size_t count);
+RP_API rp_result rp_scene_update_tapered_cylinders(rp_scene scene, const rp_tapered_cylinder* cylinders,
+                                                   size_t count);
 /* The engine's data for these custom primitives changed: their bounds callbacks are asked again
    (on this thread), and the next commit traces them where they are now. Queries already running
    may still call intersect on the old state until that commit: keep the data they read valid. */
@@ -704,6 +729,7 @@ typedef struct rp_scene_info {
   double origin[3];              /* the origin the last commit published (rp_scene_set_origin) */
   /* Appended in 0.5. */
   size_t capsules, cylinders, custom; /* custom: primitives of the engine's own shapes */
+  size_t tapered_capsules, tapered_cylinders;
 } rp_scene_info;
 /* Errors: NULL scene or info, info_size 0: RP_ERROR_INVALID_ARGUMENT. */
 RP_API rp_result rp_scene_stats(rp_scene scene, rp_scene_info* info, size_t info_size);

@@ -168,6 +168,22 @@ rp_result rp_scene_add_cylinders(rp_scene scene, const rp_cylinder* cylinders, s
   });
 }
 
+rp_result rp_scene_add_tapered_capsules(rp_scene scene, const rp_tapered_capsule* capsules, size_t count) {
+  return guarded(__func__, slot_of(scene), [&] {
+    require(scene, "scene");
+    require_array(capsules, count, sizeof(rp_tapered_capsule), "capsules");
+    scene->scene.add_tapered_capsules(capsules, count);
+  });
+}
+
+rp_result rp_scene_add_tapered_cylinders(rp_scene scene, const rp_tapered_cylinder* cylinders, size_t count) {
+  return guarded(__func__, slot_of(scene), [&] {
+    require(scene, "scene");
+    require_array(cylinders, count, sizeof(rp_tapered_cylinder), "cylinders");
+    scene->scene.add_tapered_cylinders(cylinders, count);
+  });
+}
+
 rp_result rp_scene_add_custom(rp_scene scene, const rp_custom_desc* desc) {
   return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
@@ -238,6 +254,22 @@ rp_result rp_prototype_add_cylinders(rp_prototype prototype, const rp_cylinder* 
     require(prototype, "prototype");
     require_array(cylinders, count, sizeof(rp_cylinder), "cylinders");
     prototype->prototype.add_cylinders(cylinders, count);
+  });
+}
+
+rp_result rp_prototype_add_tapered_capsules(rp_prototype prototype, const rp_tapered_capsule* capsules, size_t count) {
+  return guarded(__func__, slot_of(prototype), [&] {
+    require(prototype, "prototype");
+    require_array(capsules, count, sizeof(rp_tapered_capsule), "capsules");
+    prototype->prototype.add_tapered_capsules(capsules, count);
+  });
+}
+
+rp_result rp_prototype_add_tapered_cylinders(rp_prototype prototype, const rp_tapered_cylinder* cylinders, size_t count) {
+  return guarded(__func__, slot_of(prototype), [&] {
+    require(prototype, "prototype");
+    require_array(cylinders, count, sizeof(rp_tapered_cylinder), "cylinders");
+    prototype->prototype.add_tapered_cylinders(cylinders, count);
   });
 }
 
@@ -363,6 +395,22 @@ rp_result rp_scene_update_cylinders(rp_scene scene, const rp_cylinder* cylinders
     require(scene, "scene");
     require_array(cylinders, count, sizeof(rp_cylinder), "cylinders");
     scene->scene.update_cylinders(cylinders, count);
+  });
+}
+
+rp_result rp_scene_update_tapered_capsules(rp_scene scene, const rp_tapered_capsule* capsules, size_t count) {
+  return guarded(__func__, slot_of(scene), [&] {
+    require(scene, "scene");
+    require_array(capsules, count, sizeof(rp_tapered_capsule), "capsules");
+    scene->scene.update_tapered_capsules(capsules, count);
+  });
+}
+
+rp_result rp_scene_update_tapered_cylinders(rp_scene scene, const rp_tapered_cylinder* cylinders, size_t count) {
+  return guarded(__func__, slot_of(scene), [&] {
+    require(scene, "scene");
+    require_array(cylinders, count, sizeof(rp_tapered_cylinder), "cylinders");
+    scene->scene.update_tapered_cylinders(cylinders, count);
   });
 }
 

@@ -305,4 +305,95 @@ bool Polytope::cylinder_touches(const glm::dvec3& a, const glm::dvec3& b, double
   return n > 0 && distance_to_hull(seen, n) <= radius;
 }
 
+double Polytope::distance(const glm::dvec3& p) const {
+  if (contains(p)) return 0.0;
+  double nearest = INFINITY;
+  for (int f = 0; f < 6; ++f) nearest = std::min(nearest, distance_to_face(f, p));
+  return nearest;
+}
+
+namespace {
+
+// The minimum of a convex function on [lo, hi], by golden-section search to the last bits of
+// double: what the tapered shapes' touching tests minimise is convex, so this is its minimum.
+template <class F>
+double convex_minimum(const F& f, double lo, double hi) {
+  const double ratio = 0.6180339887498949;
+  double x1 = hi - ratio * (hi - lo), x2 = lo + ratio * (hi - lo), f1 = f(x1), f2 = f(x2);
+  for (int i = 0; i < 120 && hi - lo > 0.0; ++i) {
+    if (f1 <= f2) {
+      hi = x2, x2 = x1, f2 = f1;
+      x1 = hi - ratio * (hi - lo), f1 = f(x1);
+    } else {
+      lo = x1, x1 = x2, f1 = f2;
+      x2 = lo + ratio * (hi - lo), f2 = f(x2);
+    }
+  }
+  return std::min({f1, f2, f(lo), f(hi)});
+}
+
+}  // namespace
+
+bool Polytope::tapered_capsule_inside(const glm::dvec3& a, const glm::dvec3& b, double ra, double rb) const {
+  return sphere_inside(a, ra) && sphere_inside(b, rb);  // a hull of two spheres: both inside
+}
+
+bool Polytope::tapered_capsule_touches(const glm::dvec3& a, const glm::dvec3& b, double ra, double rb) const {
+  if (sphere_touches(a, ra) || sphere_touches(b, rb)) return true;
+  // The hull is the union of the spheres along a-b whose radius goes linearly from ra to rb: it
+  // touches where the distance to the polytope, less that radius (convex along the segment), is <= 0.
+  auto gap = [&](double t) { return distance(a + t * (b - a)) - (ra + t * (rb - ra)); };
+  return convex_minimum(gap, 0.0, 1.0) <= 0.0;
+}
+
+bool Polytope::tapered_cylinder_inside(const glm::dvec3& a, const glm::dvec3& b, double ra, double rb) const {
+  const glm::dvec3 u = glm::normalize(b - a);
+  for (const glm::dvec4& plane : plane_) {
+    const glm::dvec3 n(plane);
+    if (glm::dot(n, a) + plane.w < disc_reach(n, u, ra) || glm::dot(n, b) + plane.w < disc_reach(n, u, rb)) return false;
+  }
+  return true;
+}
+
+bool Polytope::tapered_cylinder_touches(const glm::dvec3& a, const glm::dvec3& b, double ra, double rb) const {
+  const glm::dvec3 axis = b - a;
+  const double length = glm::length(axis);
+  const glm::dvec3 u = axis / length;
+  for (const glm::dvec4& plane : plane_) {
+    const glm::dvec3 n(plane);
+    if (std::max(glm::dot(n, a) + disc_reach(n, u, ra), glm::dot(n, b) + disc_reach(n, u, rb)) + plane.w < 0.0)
+      return false;
+  }
+  // At axial position s the cone is the disc of radius r(s) about the axis; the polytope's slice
+  // there, seen along the axis, lies d(s) from it. d is convex in s (the least distance to the axis
+  // over a convex set's slices), so d - r is too: the shapes meet where its minimum is <= 0.
+  const glm::dvec3 e1 = glm::normalize(std::fabs(u.x) < 0.6 ? glm::cross(u, glm::dvec3(1, 0, 0))
+                                                             : glm::cross(u, glm::dvec3(0, 1, 0)));
+  const glm::dvec3 e2 = glm::cross(u, e1);
+  double s[8], lo = INFINITY, hi = -INFINITY;
+  for (int i = 0; i < 8; ++i) {
+    s[i] = glm::dot(corner_[i] - a, u);
+    lo = std::min(lo, s[i]);
+    hi = std::max(hi, s[i]);
+  }
+  lo = std::max(lo, 0.0);
+  hi = std::min(hi, length);
+  if (lo > hi) return false;
+  auto gap = [&](double at) {
+    glm::dvec2 seen[8 + 12];
+    int n = 0;
+    auto see = [&](const glm::dvec3& p) { seen[n++] = glm::dvec2(glm::dot(p - a, e1), glm::dot(p - a, e2)); };
+    for (int i = 0; i < 8; ++i)
+      if (s[i] == at) see(corner_[i]);
+    for (const auto& edge : kEdge) {
+      const double s0 = s[edge[0]], s1 = s[edge[1]];
+      if ((s0 - at) * (s1 - at) < 0.0)
+        see(corner_[edge[0]] + ((at - s0) / (s1 - s0)) * (corner_[edge[1]] - corner_[edge[0]]));
+    }
+    const double radius = ra + (rb - ra) * at / length;
+    return n > 0 ? distance_to_hull(seen, n) - radius : INFINITY;
+  };
+  return convex_minimum(gap, lo, hi) <= 0.0;
+}
+
 }  // namespace rp

@@ -30,6 +30,12 @@ class Polytope {
   // The capped cylinder of axis a-b (a != b).
   bool cylinder_touches(const glm::dvec3& a, const glm::dvec3& b, double radius) const;
   bool cylinder_inside(const glm::dvec3& a, const glm::dvec3& b, double radius) const;
+  // The hull of the sphere of radius ra at a and that of rb at b; the capped cone frustum with a
+  // disc of radius ra at a and one of rb at b (a != b).
+  bool tapered_capsule_touches(const glm::dvec3& a, const glm::dvec3& b, double ra, double rb) const;
+  bool tapered_capsule_inside(const glm::dvec3& a, const glm::dvec3& b, double ra, double rb) const;
+  bool tapered_cylinder_touches(const glm::dvec3& a, const glm::dvec3& b, double ra, double rb) const;
+  bool tapered_cylinder_inside(const glm::dvec3& a, const glm::dvec3& b, double ra, double rb) const;
   // The six inward planes: p is inside where dot(xyz, p) + w >= 0.
   const glm::dvec4* planes() const { return plane_; }
 
@@ -37,6 +43,7 @@ class Polytope {
   // Whether the convex polygon points[0, n) keeps any point once cut by every plane.
   bool polygon_touches(const glm::dvec3* points, int n) const;
   double distance_to_face(int face, const glm::dvec3& p) const;
+  double distance(const glm::dvec3& p) const;  // 0 inside
 
   glm::dvec3 corner_[8];
   glm::dvec4 plane_[6];  // inside where dot(xyz, p) + w >= 0; xyz unit

@@ -134,6 +134,14 @@ struct Selector {
     return enclosed ? frustum.cylinder_inside(point(c.a), point(c.b), c.radius)
                     : frustum.cylinder_touches(point(c.a), point(c.b), c.radius);
   }
+  bool tapered_capsule(const Polytope& frustum, const TaperedCapsulePrim& c) const {
+    return enclosed ? frustum.tapered_capsule_inside(point(c.a), point(c.b), c.radius_a, c.radius_b)
+                    : frustum.tapered_capsule_touches(point(c.a), point(c.b), c.radius_a, c.radius_b);
+  }
+  bool tapered_cylinder(const Polytope& frustum, const TaperedCylinderPrim& c) const {
+    return enclosed ? frustum.tapered_cylinder_inside(point(c.a), point(c.b), c.radius_a, c.radius_b)
+                    : frustum.tapered_cylinder_touches(point(c.a), point(c.b), c.radius_a, c.radius_b);
+  }
   // The engine's answer; a primitive without a select callback is never in a marquee.
   bool custom(const Polytope& frustum, const CustomPrim& c) const {
     const CustomKind& kind = *c.kind;
@@ -192,6 +200,10 @@ struct Selector {
       if (decide(capsule(frustum, s))) return !enclosed;
     for (const CylinderPrim& s : c.cylinders.prims)
       if (decide(cylinder(frustum, s))) return !enclosed;
+    for (const TaperedCapsulePrim& s : c.tapered_capsules.prims)
+      if (decide(tapered_capsule(frustum, s))) return !enclosed;
+    for (const TaperedCylinderPrim& s : c.tapered_cylinders.prims)
+      if (decide(tapered_cylinder(frustum, s))) return !enclosed;
     bool any_custom = false;
     for (const CustomPrim& s : c.custom.prims) {
       if (!selectable(s)) continue;
@@ -205,7 +217,8 @@ struct Selector {
       if (decide(mesh(frustum, *m.data))) return !enclosed;
     }
     const bool any = !c.spheres.prims.empty() || !c.aabbs.prims.empty() || !c.obbs.prims.empty() ||
-                     !c.capsules.prims.empty() || !c.cylinders.prims.empty() || any_custom || any_triangles;
+                     !c.capsules.prims.empty() || !c.cylinders.prims.empty() || !c.tapered_capsules.prims.empty() ||
+                     !c.tapered_cylinders.prims.empty() || any_custom || any_triangles;
     return enclosed && any;
   }
 
@@ -222,6 +235,8 @@ struct Selector {
     each(c.obbs, [&](const ObbPrim& b) { return box(frustum, b); });
     each(c.capsules, [&](const CapsulePrim& s) { return capsule(frustum, s); });
     each(c.cylinders, [&](const CylinderPrim& s) { return cylinder(frustum, s); });
+    each(c.tapered_capsules, [&](const TaperedCapsulePrim& s) { return tapered_capsule(frustum, s); });
+    each(c.tapered_cylinders, [&](const TaperedCylinderPrim& s) { return tapered_cylinder(frustum, s); });
     each(c.custom, [&](const CustomPrim& s) { return selectable(s) && custom(frustum, s); });
     for (const MeshEntry& m : c.meshes)
       if (wanted(m.id, m.mask) && mesh(frustum, *m.data)) out.push_back(m.id);

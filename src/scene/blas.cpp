@@ -26,6 +26,8 @@ rp_id Blas::object_id(unsigned geometry, unsigned primitive) const {
     case kCapsuleGeometry: return contents.capsules.ids[primitive];
     case kCylinderGeometry: return contents.cylinders.ids[primitive];
     case kCustomGeometry: return contents.custom.ids[primitive];
+    case kTaperedCapsuleGeometry: return contents.tapered_capsules.ids[primitive];
+    case kTaperedCylinderGeometry: return contents.tapered_cylinders.ids[primitive];
     default: return contents.meshes[geometry - kFirstMeshGeometry].id;
   }
 }
@@ -47,6 +49,8 @@ uint32_t Blas::object_mask(unsigned geometry, unsigned primitive) const {
     case kCapsuleGeometry: return mask_in(contents.capsules, primitive);
     case kCylinderGeometry: return mask_in(contents.cylinders, primitive);
     case kCustomGeometry: return mask_in(contents.custom, primitive);
+    case kTaperedCapsuleGeometry: return mask_in(contents.tapered_capsules, primitive);
+    case kTaperedCylinderGeometry: return mask_in(contents.tapered_cylinders, primitive);
     default: return contents.meshes[geometry - kFirstMeshGeometry].mask;
   }
 }
@@ -108,6 +112,12 @@ RTCGeometry new_shape_geometry(RTCDevice device, const std::vector<CylinderPrim>
 RTCGeometry new_shape_geometry(RTCDevice device, const std::vector<CustomPrim>& p) {
   return new_custom_geometry(device, p);
 }
+RTCGeometry new_shape_geometry(RTCDevice device, const std::vector<TaperedCapsulePrim>& p) {
+  return new_tapered_capsule_geometry(device, p);
+}
+RTCGeometry new_shape_geometry(RTCDevice device, const std::vector<TaperedCylinderPrim>& p) {
+  return new_tapered_cylinder_geometry(device, p);
+}
 
 template <class Prim>
 bool same_ids(const ShapeSet<Prim>& stored, const ShapeSet<Prim>& given) {
@@ -167,7 +177,8 @@ bool can_refit_shapes(const Blas& blas, const BlasContents& given) {
   const BlasContents& c = blas.contents;
   return blas.dynamic && same_ids(c.spheres, given.spheres) && same_ids(c.aabbs, given.aabbs) &&
          same_ids(c.obbs, given.obbs) && same_ids(c.capsules, given.capsules) &&
-         same_ids(c.cylinders, given.cylinders) && same_ids(c.custom, given.custom);
+         same_ids(c.cylinders, given.cylinders) && same_ids(c.custom, given.custom) &&
+         same_ids(c.tapered_capsules, given.tapered_capsules) && same_ids(c.tapered_cylinders, given.tapered_cylinders);
 }
 
 bool refit_shapes(Blas& blas, const BlasContents& given) {
@@ -179,6 +190,8 @@ bool refit_shapes(Blas& blas, const BlasContents& given) {
   take_values(c.capsules, given.capsules);
   take_values(c.cylinders, given.cylinders);
   take_values(c.custom, given.custom);
+  take_values(c.tapered_capsules, given.tapered_capsules);
+  take_values(c.tapered_cylinders, given.tapered_cylinders);
   c.each_shape_set([&](const auto& set, unsigned geometry) {
     if (!set.prims.empty()) rtcCommitGeometry(rtcGetGeometry(blas.scene, geometry));
   });

@@ -29,7 +29,9 @@ enum : unsigned {
   kCapsuleGeometry = 3,
   kCylinderGeometry = 4,
   kCustomGeometry = 5,
-  kFirstMeshGeometry = 6,  // mesh i has geometry id kFirstMeshGeometry + i
+  kTaperedCapsuleGeometry = 6,
+  kTaperedCylinderGeometry = 7,
+  kFirstMeshGeometry = 8,  // mesh i has geometry id kFirstMeshGeometry + i
 };
 
 template <class Prim>
@@ -64,6 +66,8 @@ struct BlasContents {
   ShapeSet<CapsulePrim> capsules;
   ShapeSet<CylinderPrim> cylinders;
   ShapeSet<CustomPrim> custom;
+  ShapeSet<TaperedCapsulePrim> tapered_capsules;
+  ShapeSet<TaperedCylinderPrim> tapered_cylinders;
   std::vector<MeshEntry> meshes;
 
   // f(set, geometry id) for each shape kind's set.
@@ -71,6 +75,7 @@ struct BlasContents {
   void each_shape_set(F&& f) {
     f(spheres, kSphereGeometry), f(aabbs, kAabbGeometry), f(obbs, kObbGeometry);
     f(capsules, kCapsuleGeometry), f(cylinders, kCylinderGeometry), f(custom, kCustomGeometry);
+    f(tapered_capsules, kTaperedCapsuleGeometry), f(tapered_cylinders, kTaperedCylinderGeometry);
   }
   template <class F>
   void each_shape_set(F&& f) const {

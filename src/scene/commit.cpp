@@ -68,6 +68,8 @@ BlasContents Scene::enabled_shapes() const {
   copy_enabled(capsules_, contents.capsules);
   copy_enabled(cylinders_, contents.cylinders);
   copy_enabled(custom_, contents.custom);
+  copy_enabled(tapered_capsules_, contents.tapered_capsules);
+  copy_enabled(tapered_cylinders_, contents.tapered_cylinders);
   return contents;
 }
 

@@ -23,6 +23,8 @@ Bounds Scene::world_box(rp_id id, const glm::dvec3& origin) const {
     case Kind::capsule: add_bounds(box, capsules_.set.prims[at.index], here); break;
     case Kind::cylinder: add_bounds(box, cylinders_.set.prims[at.index], here); break;
     case Kind::custom: add_bounds(box, custom_.set.prims[at.index], here); break;
+    case Kind::tapered_capsule: add_bounds(box, tapered_capsules_.set.prims[at.index], here); break;
+    case Kind::tapered_cylinder: add_bounds(box, tapered_cylinders_.set.prims[at.index], here); break;
     case Kind::mesh: {
       const MeshItem& mesh = meshes_[at.index];
       add_bounds(box, *mesh.data, mesh.placed ? relative_to(origin, mesh.transform) : here);
@@ -59,6 +61,8 @@ rp_scene_info Scene::info() const {
   info.capsules = capsules_.set.prims.size();
   info.cylinders = cylinders_.set.prims.size();
   info.custom = custom_.set.prims.size();
+  info.tapered_capsules = tapered_capsules_.set.prims.size();
+  info.tapered_cylinders = tapered_cylinders_.set.prims.size();
   info.meshes = meshes_.size();
   for (const MeshItem& mesh : meshes_) info.deforming_meshes += mesh.deforming;
   for (const InstanceItem& instance : instances_) (instance.gltf_node ? info.gltf_nodes : info.instances) += 1;

@@ -53,21 +53,38 @@ void add_bounds(Bounds& bounds, const CapsulePrim& capsule, const glm::dmat4& tr
   add_bounds(bounds, SpherePrim{{capsule.b[0], capsule.b[1], capsule.b[2]}, capsule.radius}, transform);
 }
 
-void add_bounds(Bounds& bounds, const CylinderPrim& cylinder, const glm::dmat4& transform) {
-  // The disc of radius r across unit axis u, mapped by the linear part M, reaches
-  // r sqrt(|M_k|^2 - (M_k . u)^2) along world axis k (M_k: row k of M).
-  glm::dvec3 u(double(cylinder.b[0]) - cylinder.a[0], double(cylinder.b[1]) - cylinder.a[1],
-               double(cylinder.b[2]) - cylinder.a[2]);
+namespace {
+
+// The discs of radius ra at a and rb at b across their common axis: the disc of radius r across
+// unit axis u, mapped by the linear part M, reaches r sqrt(|M_k|^2 - (M_k . u)^2) along world
+// axis k (M_k: row k of M).
+void add_discs(Bounds& bounds, const float fa[3], const float fb[3], double ra, double rb, const glm::dmat4& transform) {
+  glm::dvec3 u = glm::dvec3(fb[0], fb[1], fb[2]) - glm::dvec3(fa[0], fa[1], fa[2]);
   u /= std::sqrt(u.x * u.x + u.y * u.y + u.z * u.z);
-  const glm::dvec3 a = placed(transform, cylinder.a[0], cylinder.a[1], cylinder.a[2]);
-  const glm::dvec3 b = placed(transform, cylinder.b[0], cylinder.b[1], cylinder.b[2]);
+  const glm::dvec3 a = placed(transform, fa[0], fa[1], fa[2]), b = placed(transform, fb[0], fb[1], fb[2]);
   for (int k = 0; k < 3; ++k) {
     const glm::dvec3 row(transform[0][k], transform[1][k], transform[2][k]);
     const double along = row.x * u.x + row.y * u.y + row.z * u.z;
-    const double extent = cylinder.radius * std::sqrt(std::max(0.0, row.x * row.x + row.y * row.y + row.z * row.z - along * along));
-    bounds.lo[k] = std::min(bounds.lo[k], std::min(a[k], b[k]) - extent);
-    bounds.hi[k] = std::max(bounds.hi[k], std::max(a[k], b[k]) + extent);
+    const double across = std::sqrt(std::max(0.0, row.x * row.x + row.y * row.y + row.z * row.z - along * along));
+    bounds.lo[k] = std::min(bounds.lo[k], std::min(a[k] - ra * across, b[k] - rb * across));
+    bounds.hi[k] = std::max(bounds.hi[k], std::max(a[k] + ra * across, b[k] + rb * across));
   }
+}
+
+}  // namespace
+
+void add_bounds(Bounds& bounds, const CylinderPrim& cylinder, const glm::dmat4& transform) {
+  add_discs(bounds, cylinder.a, cylinder.b, cylinder.radius, cylinder.radius, transform);
+}
+
+void add_bounds(Bounds& bounds, const TaperedCylinderPrim& cylinder, const glm::dmat4& transform) {
+  add_discs(bounds, cylinder.a, cylinder.b, cylinder.radius_a, cylinder.radius_b, transform);
+}
+
+// The hull of two spheres is bounded by their boxes together, through any affine map.
+void add_bounds(Bounds& bounds, const TaperedCapsulePrim& capsule, const glm::dmat4& transform) {
+  add_bounds(bounds, SpherePrim{{capsule.a[0], capsule.a[1], capsule.a[2]}, capsule.radius_a}, transform);
+  add_bounds(bounds, SpherePrim{{capsule.b[0], capsule.b[1], capsule.b[2]}, capsule.radius_b}, transform);
 }
 
 void add_bounds(Bounds& bounds, const CustomPrim& custom, const glm::dmat4& transform) {

@@ -20,6 +20,8 @@ void add_bounds(Bounds& bounds, const AabbPrim& box, const glm::dmat4& transform
 void add_bounds(Bounds& bounds, const ObbPrim& box, const glm::dmat4& transform);
 void add_bounds(Bounds& bounds, const CapsulePrim& capsule, const glm::dmat4& transform);
 void add_bounds(Bounds& bounds, const CylinderPrim& cylinder, const glm::dmat4& transform);
+void add_bounds(Bounds& bounds, const TaperedCapsulePrim& capsule, const glm::dmat4& transform);
+void add_bounds(Bounds& bounds, const TaperedCylinderPrim& cylinder, const glm::dmat4& transform);
 // The box its bounds callback gave, through the transform.
 void add_bounds(Bounds& bounds, const CustomPrim& custom, const glm::dmat4& transform);
 // The vertices its triangles use.

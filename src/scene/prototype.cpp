@@ -56,6 +56,18 @@ void Prototype::add_cylinders(const rp_cylinder* cylinders, size_t count) {
   append(pending_.cylinders, prims);
 }
 
+void Prototype::add_tapered_capsules(const rp_tapered_capsule* capsules, size_t count) {
+  const std::vector<TaperedCapsulePrim> prims = make_tapered_capsule_prims(capsules, count, "capsules");
+  std::lock_guard<std::mutex> lock(mutex_);
+  append(pending_.tapered_capsules, prims);
+}
+
+void Prototype::add_tapered_cylinders(const rp_tapered_cylinder* cylinders, size_t count) {
+  const std::vector<TaperedCylinderPrim> prims = make_tapered_cylinder_prims(cylinders, count, "cylinders");
+  std::lock_guard<std::mutex> lock(mutex_);
+  append(pending_.tapered_cylinders, prims);
+}
+
 void Prototype::add_custom(const rp_custom_desc& desc) {
   rp_custom_desc unchecked_ids = desc;  // a member's id is not used
   unchecked_ids.ids = nullptr;

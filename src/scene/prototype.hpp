@@ -23,6 +23,8 @@ class Prototype {
   void add_capsules(const rp_capsule* capsules, size_t count);
   void add_cylinders(const rp_cylinder* cylinders, size_t count);
   void add_custom(const rp_custom_desc& desc);
+  void add_tapered_capsules(const rp_tapered_capsule* capsules, size_t count);
+  void add_tapered_cylinders(const rp_tapered_cylinder* cylinders, size_t count);
   void add_mesh(const rp_mesh& mesh);
   void commit();
 

@@ -49,6 +49,7 @@ size_t Scene::shape_bytes() const {
   size_t bytes = 0;
   auto count = [&bytes](const auto& shapes) { bytes += bytes_of(shapes.set) + shapes.enabled.size() * (1 + kRegistryBytes); };
   count(spheres_), count(aabbs_), count(obbs_), count(capsules_), count(cylinders_), count(custom_);
+  count(tapered_capsules_), count(tapered_cylinders_);
   return bytes;
 }
 
@@ -139,6 +140,18 @@ void Scene::add_cylinders(const rp_cylinder* cylinders, size_t count) {
   append(cylinders_, Kind::cylinder, std::move(prims), cylinders, count, "cylinders");
 }
 
+void Scene::add_tapered_capsules(const rp_tapered_capsule* capsules, size_t count) {
+  std::vector<TaperedCapsulePrim> prims = make_tapered_capsule_prims(capsules, count, "capsules");
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  append(tapered_capsules_, Kind::tapered_capsule, std::move(prims), capsules, count, "capsules");
+}
+
+void Scene::add_tapered_cylinders(const rp_tapered_cylinder* cylinders, size_t count) {
+  std::vector<TaperedCylinderPrim> prims = make_tapered_cylinder_prims(cylinders, count, "cylinders");
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  append(tapered_cylinders_, Kind::tapered_cylinder, std::move(prims), cylinders, count, "cylinders");
+}
+
 namespace {
 
 // A custom primitive's id as the shape adds and updates read items.
@@ -193,6 +206,8 @@ void Scene::set_origin(const glm::dvec3& origin) {
   require_near_origin(capsules_.set.prims, origin, "the scene's capsules");
   require_near_origin(cylinders_.set.prims, origin, "the scene's cylinders");
   require_near_origin(custom_.set.prims, origin, "the scene's custom primitives");
+  require_near_origin(tapered_capsules_.set.prims, origin, "the scene's tapered capsules");
+  require_near_origin(tapered_cylinders_.set.prims, origin, "the scene's tapered cylinders");
   for (const MeshItem& mesh : meshes_)
     require_placed_in_range(mesh.data->lo, mesh.data->hi,
                             relative_to(origin, mesh.placed ? mesh.transform : glm::dmat4(1.0)),
@@ -288,7 +303,7 @@ void Scene::set_transform(rp_id id, const glm::dmat4& transform) {
   } else {
     fail(RP_ERROR_INVALID_OPERATION,
          "id " + show_id(id) + " is a shape; move it with its update call (rp_scene_update_spheres, _aabbs, _obbs, " +
-             "_capsules, _cylinders or _custom)");
+             "_capsules, _cylinders, _tapered_capsules, _tapered_cylinders or _custom)");
   }
 }
 
@@ -325,6 +340,8 @@ const char* Scene::kind_name(Kind kind) {
     case Kind::capsule: return "a capsule";
     case Kind::cylinder: return "a cylinder";
     case Kind::custom: return "a custom primitive";
+    case Kind::tapered_capsule: return "a tapered capsule";
+    case Kind::tapered_cylinder: return "a tapered cylinder";
     default: return "a shape";
   }
 }
@@ -384,6 +401,18 @@ void Scene::update_cylinders(const rp_cylinder* cylinders, size_t count) {
   update(cylinders_, Kind::cylinder, std::move(prims), cylinders, count, "cylinders");
 }
 
+void Scene::update_tapered_capsules(const rp_tapered_capsule* capsules, size_t count) {
+  std::vector<TaperedCapsulePrim> prims = make_tapered_capsule_prims(capsules, count, "capsules");
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  update(tapered_capsules_, Kind::tapered_capsule, std::move(prims), capsules, count, "capsules");
+}
+
+void Scene::update_tapered_cylinders(const rp_tapered_cylinder* cylinders, size_t count) {
+  std::vector<TaperedCylinderPrim> prims = make_tapered_cylinder_prims(cylinders, count, "cylinders");
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  update(tapered_cylinders_, Kind::tapered_cylinder, std::move(prims), cylinders, count, "cylinders");
+}
+
 void Scene::update_custom(const rp_id* ids, size_t count) {
   const std::vector<IdItem> items = id_items(ids, count);
   std::lock_guard<std::mutex> lock(edit_mutex_);
@@ -416,6 +445,8 @@ void Scene::set_enabled(rp_id id, bool enabled) {
     case Kind::capsule: toggle(capsules_.enabled[at.index], true); break;
     case Kind::cylinder: toggle(cylinders_.enabled[at.index], true); break;
     case Kind::custom: toggle(custom_.enabled[at.index], true); break;
+    case Kind::tapered_capsule: toggle(tapered_capsules_.enabled[at.index], true); break;
+    case Kind::tapered_cylinder: toggle(tapered_cylinders_.enabled[at.index], true); break;
     case Kind::mesh: toggle(meshes_[at.index].enabled, !meshes_[at.index].own_blas()); break;
     case Kind::instance: toggle(instances_[at.index].enabled, false); break;
     case Kind::node: nodes_[at.index].enabled = enabled; break;
@@ -437,6 +468,8 @@ void Scene::set_mask(rp_id id, uint32_t mask) {
     case Kind::capsule: change(capsules_.set.masks[at.index], true); break;
     case Kind::cylinder: change(cylinders_.set.masks[at.index], true); break;
     case Kind::custom: change(custom_.set.masks[at.index], true); break;
+    case Kind::tapered_capsule: change(tapered_capsules_.set.masks[at.index], true); break;
+    case Kind::tapered_cylinder: change(tapered_cylinders_.set.masks[at.index], true); break;
     case Kind::mesh: change(meshes_[at.index].mask, !meshes_[at.index].own_blas()); break;
     case Kind::instance: change(instances_[at.index].mask, false); break;
     case Kind::node: nodes_[at.index].mask = mask; break;
@@ -473,6 +506,8 @@ void Scene::remove(rp_id id) {
     case Kind::capsule: remove_shape(capsules_, at.index); break;
     case Kind::cylinder: remove_shape(cylinders_, at.index); break;
     case Kind::custom: remove_shape(custom_, at.index); break;
+    case Kind::tapered_capsule: remove_shape(tapered_capsules_, at.index); break;
+    case Kind::tapered_cylinder: remove_shape(tapered_cylinders_, at.index); break;
     case Kind::mesh: {
       (meshes_[at.index].own_blas() ? top_changed_ : world_changed_) = true;
       if (at.index + 1 != meshes_.size()) {

@@ -116,6 +116,8 @@ class Scene {
   void add_capsules(const rp_capsule* capsules, size_t count);
   void add_cylinders(const rp_cylinder* cylinders, size_t count);
   void add_custom(const rp_custom_desc& desc);
+  void add_tapered_capsules(const rp_tapered_capsule* capsules, size_t count);
+  void add_tapered_cylinders(const rp_tapered_cylinder* cylinders, size_t count);
   void add_mesh(const rp_mesh& mesh);
   // `what` names the batch in messages ("instance", "node").
   void add_instances(const std::vector<NewInstance>& instances, const char* what);
@@ -133,6 +135,8 @@ class Scene {
   void update_obbs(const rp_obb* boxes, size_t count);
   void update_capsules(const rp_capsule* capsules, size_t count);
   void update_cylinders(const rp_cylinder* cylinders, size_t count);
+  void update_tapered_capsules(const rp_tapered_capsule* capsules, size_t count);
+  void update_tapered_cylinders(const rp_tapered_cylinder* cylinders, size_t count);
   // Asks the bounds callbacks of these custom primitives again.
   void update_custom(const rp_id* ids, size_t count);
   void set_enabled(rp_id id, bool enabled);
@@ -155,7 +159,19 @@ class Scene {
   const std::shared_ptr<Context>& shared_context() const { return context_; }
 
  private:
-  enum class Kind { sphere, aabb, obb, capsule, cylinder, custom, mesh, instance, node };
+  enum class Kind {
+    sphere,
+    aabb,
+    obb,
+    capsule,
+    cylinder,
+    custom,
+    tapered_capsule,
+    tapered_cylinder,
+    mesh,
+    instance,
+    node
+  };
   static const char* kind_name(Kind kind);  // "a capsule", for messages
   struct Location {
     Kind kind;
@@ -258,6 +274,8 @@ class Scene {
   Shapes<CapsulePrim> capsules_;
   Shapes<CylinderPrim> cylinders_;
   Shapes<CustomPrim> custom_;
+  Shapes<TaperedCapsulePrim> tapered_capsules_;
+  Shapes<TaperedCylinderPrim> tapered_cylinders_;
   std::vector<MeshItem> meshes_;
   std::vector<InstanceItem> instances_;
   std::vector<NodeItem> nodes_;

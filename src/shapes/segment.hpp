@@ -26,6 +26,25 @@ void check_swept(const Given& s, size_t i, const char* name) {
   }
 }
 
+// The same for a tapered shape: radii finite and >= 0, not both 0, the swept box in range.
+template <class Given>
+void check_tapered(const Given& s, size_t i, const char* name) {
+  require_finite(s.a, 3, name, i, "a");
+  require_finite(s.b, 3, name, i, "b");
+  require_finite(&s.radius_a, 1, name, i, "radius_a");
+  require_finite(&s.radius_b, 1, name, i, "radius_b");
+  for (const auto& [r, field] : {std::pair<float, const char*>{s.radius_a, "radius_a"}, {s.radius_b, "radius_b"}})
+    if (!(r >= 0.0f))
+      fail(RP_ERROR_INVALID_ARGUMENT, element_field(name, i, field) + " is " + show(r) + "; a radius must be >= 0");
+  if (!(s.radius_a > 0.0f || s.radius_b > 0.0f))
+    fail(RP_ERROR_INVALID_ARGUMENT, element(name, i) + " has both radii 0; one must be > 0");
+  const double reach = std::max(s.radius_a, s.radius_b);
+  for (int k = 0; k < 3; ++k) {
+    const double lo = std::min(s.a[k], s.b[k]) - reach, hi = std::max(s.a[k], s.b[k]) + reach;
+    if (!in_range(lo, hi)) fail_out_of_range(lo, hi, k, element(name, i));
+  }
+}
+
 // sphere.cpp's lane test: a capsule whose ends coincide is hit as that sphere.
 struct SpherePrim;
 bool sphere_lane_hit(const SpherePrim& s, const LaneRay& r, bool early_out, LaneHit& hit);
@@ -88,6 +107,76 @@ struct AxisRay {
     const float x = (-hh - ph) / dh, y = (hh - ph) / dh;
     s0 = x < y ? x : y;
     s1 = x < y ? y : x;
+    return true;
+  }
+
+  // Where the ray lies inside the cone frustum of radius c + k y (y = -1 at a, 1 at b) between the
+  // planes y = y0 and y = y1, where that radius is >= 0: [s0, s1], with the outward normals at
+  // both ends (of the side, or of the end plane crossed there, of any length). False if nowhere.
+  __attribute__((always_inline)) bool frustum(float c, float k, float y0, float y1, float& s0, float& s1,
+                                              float n0[3], float n1[3]) const {
+    const float ph = dot(p, h) / hh, dh = dot(d, h) / hh;
+    float pp[3], e[3];
+    for (int i = 0; i < 3; ++i) {
+      pp[i] = p[i] - ph * h[i];
+      e[i] = d[i] - dh * h[i];
+    }
+    // |pp + s e|^2 = (c0 + c1 s)^2, as differences of squares written as products (no cancellation).
+    const float c0 = c + k * ph, c1 = k * dh;
+    const float lp = std::sqrt(dot(pp, pp)), le = std::sqrt(dot(e, e));
+    const float A = (le - std::fabs(c1)) * (le + std::fabs(c1)), B = dot(pp, e) - c0 * c1, C = (lp - c0) * (lp + c0);
+    // The end planes.
+    float e0 = -__builtin_inff(), e1 = __builtin_inff();
+    bool from_plane0 = false, from_plane1 = false;  // the interval ends there at the y0 or y1 plane
+    if (dh == 0.0f) {
+      if (!(ph >= y0 && ph <= y1)) return false;
+    } else {
+      const float sa = (y0 - ph) / dh, sb = (y1 - ph) / dh;
+      e0 = dh > 0.0f ? sa : sb;
+      e1 = dh > 0.0f ? sb : sa;
+      from_plane0 = dh > 0.0f;  // entering by y0's plane when y grows along the ray
+      from_plane1 = !from_plane0;
+    }
+    // Inside the (double) cone: g(s) = A s^2 + 2 B s + C <= 0; within the planes the radius is >= 0,
+    // so the mirrored nappe falls outside them.
+    float lo[2] = {-__builtin_inff(), 0.0f}, hi[2] = {__builtin_inff(), -1.0f};  // up to two pieces
+    const float disc = B * B - A * C;
+    if (A == 0.0f) {
+      if (B > 0.0f) hi[0] = -C / (2.0f * B);
+      else if (B < 0.0f) lo[0] = -C / (2.0f * B);
+      else if (C > 0.0f) return false;
+    } else if (disc < 0.0f) {
+      if (A > 0.0f) return false;  // else inside everywhere
+    } else {
+      const float q = -(B + std::copysign(std::sqrt(disc), B));
+      const float r0 = q == 0.0f ? 0.0f : C / q, r1 = q == 0.0f ? 0.0f : q / A;
+      const float first = r0 < r1 ? r0 : r1, second = r0 < r1 ? r1 : r0;
+      if (A > 0.0f) {
+        lo[0] = first, hi[0] = second;
+      } else {
+        hi[0] = first, lo[1] = second, hi[1] = __builtin_inff();
+      }
+    }
+    s0 = __builtin_inff(), s1 = -__builtin_inff();
+    bool enter_plane = false, leave_plane = false;
+    for (int piece = 0; piece < 2; ++piece) {
+      const float a0 = lo[piece] > e0 ? lo[piece] : e0, a1 = hi[piece] < e1 ? hi[piece] : e1;
+      if (!(a0 <= a1)) continue;
+      if (a0 < s0) s0 = a0, enter_plane = !(lo[piece] > e0);
+      if (a1 > s1) s1 = a1, leave_plane = !(hi[piece] < e1);
+    }
+    if (!(s0 <= s1)) return false;
+    // The side's outward normal at s: the part of x across the axis less k R h / hh (the gradient
+    // of |x_perp| - R(y), times |x_perp|, which is R on the surface).
+    auto side = [&](float s, float n[3]) {
+      const float r = c0 + c1 * s;
+      for (int i = 0; i < 3; ++i) n[i] = pp[i] + s * e[i] - k * r * h[i] / hh;
+    };
+    auto plane = [&](bool lower, float n[3]) {
+      for (int i = 0; i < 3; ++i) n[i] = lower ? -h[i] : h[i];
+    };
+    if (enter_plane) plane(from_plane0, n0); else side(s0, n0);
+    if (leave_plane) plane(from_plane1, n1); else side(s1, n1);
     return true;
   }
 

@@ -38,6 +38,15 @@ struct CylinderPrim {
   float a[3], b[3];
   float radius;
 };
+// The hull of the sphere of radius_a at a and that of radius_b at b; the capped truncated cone.
+struct TaperedCapsulePrim {
+  float a[3], b[3];
+  float radius_a, radius_b;
+};
+struct TaperedCylinderPrim {
+  float a[3], b[3];
+  float radius_a, radius_b;
+};
 
 class Stats;
 
@@ -73,6 +82,12 @@ inline void center_of(const CapsulePrim& s, float c[3]) {
 inline void center_of(const CylinderPrim& s, float c[3]) {
   for (int k = 0; k < 3; ++k) c[k] = 0.5f * s.a[k] + 0.5f * s.b[k];
 }
+inline void center_of(const TaperedCapsulePrim& s, float c[3]) {
+  for (int k = 0; k < 3; ++k) c[k] = 0.5f * s.a[k] + 0.5f * s.b[k];
+}
+inline void center_of(const TaperedCylinderPrim& s, float c[3]) {
+  for (int k = 0; k < 3; ++k) c[k] = 0.5f * s.a[k] + 0.5f * s.b[k];
+}
 inline void center_of(const CustomPrim& s, float c[3]) {
   for (int k = 0; k < 3; ++k) c[k] = 0.5f * s.lo[k] + 0.5f * s.hi[k];
 }
@@ -84,6 +99,10 @@ std::vector<AabbPrim> make_aabb_prims(const rp_aabb* boxes, size_t count, const 
 std::vector<ObbPrim> make_obb_prims(const rp_obb* boxes, size_t count, const char* name);
 std::vector<CapsulePrim> make_capsule_prims(const rp_capsule* capsules, size_t count, const char* name);
 std::vector<CylinderPrim> make_cylinder_prims(const rp_cylinder* cylinders, size_t count, const char* name);
+std::vector<TaperedCapsulePrim> make_tapered_capsule_prims(const rp_tapered_capsule* capsules, size_t count,
+                                                           const char* name);
+std::vector<TaperedCylinderPrim> make_tapered_cylinder_prims(const rp_tapered_cylinder* cylinders, size_t count,
+                                                             const char* name);
 // The desc's callbacks as a kind, and its primitives with the boxes its bounds callback gives
 // (asked here, on the caller's thread); throws naming the desc field or primitive that is wrong.
 std::shared_ptr<const CustomKind> make_custom_kind(const rp_custom_desc& desc, Stats* stats);
@@ -98,6 +117,8 @@ RTCGeometry new_aabb_geometry(RTCDevice device, const std::vector<AabbPrim>& pri
 RTCGeometry new_obb_geometry(RTCDevice device, const std::vector<ObbPrim>& prims);
 RTCGeometry new_capsule_geometry(RTCDevice device, const std::vector<CapsulePrim>& prims);
 RTCGeometry new_cylinder_geometry(RTCDevice device, const std::vector<CylinderPrim>& prims);
+RTCGeometry new_tapered_capsule_geometry(RTCDevice device, const std::vector<TaperedCapsulePrim>& prims);
+RTCGeometry new_tapered_cylinder_geometry(RTCDevice device, const std::vector<TaperedCylinderPrim>& prims);
 RTCGeometry new_custom_geometry(RTCDevice device, const std::vector<CustomPrim>& prims);
 
 }  // namespace rp

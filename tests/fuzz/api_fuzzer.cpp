@@ -12,7 +12,8 @@
 // coordinates, non-finite ones, and one out of range while objects exist), rp_scene_add_instance_d
 // and rp_scene_set_transform_d (the same transforms in double, and one only a double holds), and
 // picks that ask for the origin they traced, which must be the one last committed. Version 4
-// (kVersion4) adds capsules and cylinders (adds and updates, degenerate ones included) and custom
+// (kVersion4) adds capsules, cylinders and their tapered kinds (adds and updates, degenerate ones
+// included) and custom
 // shapes whose callbacks give bad boxes, throw, or answer NaN and out-of-range hits. Inputs that do
 // not start with a version byte decode as before, so the saved regressions replay as they were found.
 #include <raypick/raypick.h>
@@ -74,7 +75,7 @@ rp_id pick_id(Bytes& in) {
   return k == 17 ? RP_INVALID_ID : rp_id(k);
 }
 
-enum class Kind { sphere, aabb, obb, mesh, instance, capsule, cylinder, custom };
+enum class Kind { sphere, aabb, obb, mesh, instance, capsule, cylinder, custom, tapered_capsule, tapered_cylinder };
 
 // What a fuzzed engine's custom shape does: a box about a centre, and hits that misbehave by mode
 // (0 a sphere of radius 1, 1 throws, 2 NaN, 3 before tmin, 4 a zero normal).
@@ -186,7 +187,7 @@ class Run {
   }
 
   void step(Bytes& in) {
-    switch (in.below(version_ >= 4 ? 27 : version_ >= 3 ? 22 : version_ >= 2 ? 19 : 16)) {
+    switch (in.below(version_ >= 4 ? 29 : version_ >= 3 ? 22 : version_ >= 2 ? 19 : 16)) {
       case 0: add_spheres(in); break;
       case 1: add_aabbs(in); break;
       case 2: add_obbs(in); break;
@@ -213,6 +214,8 @@ class Run {
       case 24: update_swept(in); break;
       case 25: add_custom(in); break;
       case 26: update_custom(in); break;
+      case 27: add_tapered(in, false); break;
+      case 28: add_tapered(in, true); break;
       default: intersect(in); break;
     }
   }
@@ -335,6 +338,38 @@ class Run {
       add_shapes<rp_capsule>(
           in, [this](Bytes& b, bool& valid) { return swept<rp_capsule>(b, false, valid); }, rp_scene_add_capsules,
           Kind::capsule, "rp_scene_add_capsules");
+  }
+  // A tapered capsule or cylinder: radii from the sizes (0 and negative ones too), ends as swept's.
+  template <class Tapered>
+  Tapered tapered(Bytes& in, bool cylinder, bool& valid) {
+    Tapered s;
+    for (float& c : s.a) c = kCoordinates[in.below(12)];
+    for (int k = 0; k < 3; ++k) s.b[k] = in.below(2) ? s.a[k] : kCoordinates[in.below(12)];
+    s.radius_a = kSizes[in.below(9)];
+    s.radius_b = kSizes[in.below(9)];
+    s.id = pick_id(in);
+    for (int k = 0; k < 3; ++k) valid = valid && finite(s.a[k]) && finite(s.b[k]);
+    valid = valid && finite(s.radius_a) && finite(s.radius_b) && s.radius_a >= 0 && s.radius_b >= 0 &&
+            (s.radius_a > 0 || s.radius_b > 0);
+    const double reach = std::max(s.radius_a, s.radius_b);
+    for (int k = 0; k < 3 && valid; ++k)
+      valid = within(std::min(s.a[k], s.b[k]) - reach, std::max(s.a[k], s.b[k]) + reach);
+    if (cylinder && valid) {
+      float hh = 0;
+      for (int k = 0; k < 3; ++k) hh += (0.5f * s.b[k] - 0.5f * s.a[k]) * (0.5f * s.b[k] - 0.5f * s.a[k]);
+      valid = hh >= std::numeric_limits<float>::min();
+    }
+    return s;
+  }
+  void add_tapered(Bytes& in, bool cylinder) {
+    if (cylinder)
+      add_shapes<rp_tapered_cylinder>(
+          in, [this](Bytes& b, bool& valid) { return tapered<rp_tapered_cylinder>(b, true, valid); },
+          rp_scene_add_tapered_cylinders, Kind::tapered_cylinder, "rp_scene_add_tapered_cylinders");
+    else
+      add_shapes<rp_tapered_capsule>(
+          in, [this](Bytes& b, bool& valid) { return tapered<rp_tapered_capsule>(b, false, valid); },
+          rp_scene_add_tapered_capsules, Kind::tapered_capsule, "rp_scene_add_tapered_capsules");
   }
   void update_swept(Bytes& in) {
     const bool cylinder = in.below(2);
@@ -476,7 +511,7 @@ class Run {
     rp_scene_info info;
     if (rp_scene_stats(scene_, &info, sizeof info) != RP_OK) mismatch("rp_scene_stats failed");
     const size_t counted = info.spheres + info.aabbs + info.obbs + info.meshes + info.instances + info.capsules +
-                           info.cylinders + info.custom;
+                           info.cylinders + info.custom + info.tapered_capsules + info.tapered_cylinders;
     if (counted != model_.objects.size()) mismatch("rp_scene_stats counts other objects than the model");
   }
   void update_spheres(Bytes& in) {

@@ -21,6 +21,8 @@ LAYOUTS = {
     "rp_obb": (_native.OBB_DTYPE.names, _native.OBB_DTYPE),
     "rp_capsule": (_native.SWEPT_DTYPE.names, _native.SWEPT_DTYPE),
     "rp_cylinder": (_native.SWEPT_DTYPE.names, _native.SWEPT_DTYPE),
+    "rp_tapered_capsule": (_native.TAPERED_DTYPE.names, _native.TAPERED_DTYPE),
+    "rp_tapered_cylinder": (_native.TAPERED_DTYPE.names, _native.TAPERED_DTYPE),
     "rp_camera": None,
     "rp_query": None,
     "rp_mesh": None,

@@ -67,6 +67,14 @@ def test_capsules_and_cylinders(context, camera):
     prototype.add_capsules(np.array([[0, -1, 0]]), np.array([[0, 1, 0]]), np.array([1.0]), np.array([0]))
     prototype.add_cylinders(np.array([[3, -1, 0]]), np.array([[3, 1, 0]]), np.array([1.0]), np.array([0]))
     prototype.commit()
+    # Tapered: a cone frustum of radii 1 and 0.5 along y; its side at y = 0 is at radius 0.75.
+    scene.add_tapered_cylinders(np.array([[0, -1, -4]]), np.array([[0, 1, -4]]), np.array([1.0]), np.array([0.5]),
+                                np.array([5]))
+    scene.add_tapered_capsules(np.array([[3, 0, -4]]), np.array([[3, 1, -4]]), np.array([1.0]), np.array([0.5]),
+                               np.array([6]))
+    scene.commit()
+    hit = one(scene, camera)
+    assert hit["id"] == 5 and hit["distance"] == pytest.approx(2.25, rel=1e-6)
 
 
 def test_intersect_world_rays_and_their_limits(context):

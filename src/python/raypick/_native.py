@@ -36,6 +36,10 @@ OBB_DTYPE = np.dtype(
 )
 # rp_capsule and rp_cylinder share one layout.
 SWEPT_DTYPE = np.dtype([("a", "<f4", (3,)), ("b", "<f4", (3,)), ("radius", "<f4"), ("id", "<u8")], align=True)
+# rp_tapered_capsule and rp_tapered_cylinder share one layout.
+TAPERED_DTYPE = np.dtype(
+    [("a", "<f4", (3,)), ("b", "<f4", (3,)), ("radius_a", "<f4"), ("radius_b", "<f4"), ("id", "<u8")], align=True
+)
 
 
 class ContextDesc(ctypes.Structure):
@@ -134,6 +138,8 @@ _signatures = {
     "rp_scene_add_obbs": (_res, [_p, _p, _size]),
     "rp_scene_add_capsules": (_res, [_p, _p, _size]),
     "rp_scene_add_cylinders": (_res, [_p, _p, _size]),
+    "rp_scene_add_tapered_capsules": (_res, [_p, _p, _size]),
+    "rp_scene_add_tapered_cylinders": (_res, [_p, _p, _size]),
     "rp_scene_add_mesh": (_res, [_p, ctypes.POINTER(Mesh)]),
     "rp_scene_commit": (_res, [_p]),
     "rp_scene_add_instance": (_res, [_p, _p, _p, rp_id]),
@@ -147,6 +153,8 @@ _signatures = {
     "rp_scene_update_obbs": (_res, [_p, _p, _size]),
     "rp_scene_update_capsules": (_res, [_p, _p, _size]),
     "rp_scene_update_cylinders": (_res, [_p, _p, _size]),
+    "rp_scene_update_tapered_capsules": (_res, [_p, _p, _size]),
+    "rp_scene_update_tapered_cylinders": (_res, [_p, _p, _size]),
     "rp_scene_set_enabled": (_res, [_p, rp_id, ctypes.c_int]),
     "rp_scene_set_mask": (_res, [_p, rp_id, ctypes.c_uint32]),
     "rp_scene_remove": (_res, [_p, rp_id]),
@@ -164,6 +172,8 @@ _signatures = {
     "rp_prototype_add_obbs": (_res, [_p, _p, _size]),
     "rp_prototype_add_capsules": (_res, [_p, _p, _size]),
     "rp_prototype_add_cylinders": (_res, [_p, _p, _size]),
+    "rp_prototype_add_tapered_capsules": (_res, [_p, _p, _size]),
+    "rp_prototype_add_tapered_cylinders": (_res, [_p, _p, _size]),
     "rp_prototype_add_mesh": (_res, [_p, ctypes.POINTER(Mesh)]),
     "rp_prototype_commit": (_res, [_p]),
     "rp_prototype_destroy": (None, [_p]),

@@ -125,11 +125,23 @@ def _swept(a, b, radii, ids):
     return packed
 
 
+def _tapered(a, b, radii_a, radii_b, ids):
+    a = arrays.values("a", a, np.float32, (3,))
+    packed = np.empty(a.shape[0], dtype=_native.TAPERED_DTYPE)
+    packed["a"] = a
+    packed["b"] = arrays.values("b", b, np.float32, (3,), len(packed))
+    packed["radius_a"] = arrays.values("radii_a", radii_a, np.float32, (), len(packed))
+    packed["radius_b"] = arrays.values("radii_b", radii_b, np.float32, (), len(packed))
+    packed["id"] = arrays.ids("ids", ids, len(packed))
+    return packed
+
+
 class _Geometry(_Handle):
     """Adds shared by scenes and prototypes; each add is atomic, as in C. Shapes are packed into
     the C structs (one copy); mesh arrays are read in place."""
 
     _create = _add_spheres = _add_aabbs = _add_obbs = _add_capsules = _add_cylinders = _add_mesh = None
+    _add_tapered_capsules = _add_tapered_cylinders = None
 
     def __init__(self, context):
         handle = ctypes.c_void_p()
@@ -160,6 +172,16 @@ class _Geometry(_Handle):
         packed = _swept(a, b, radii, ids)
         check(type(self)._add_cylinders(self.handle, packed.ctypes.data, len(packed)))
 
+    def add_tapered_capsules(self, a, b, radii_a, radii_b, ids):
+        """The hulls of the spheres (a, radii_a) and (b, radii_b)."""
+        packed = _tapered(a, b, radii_a, radii_b, ids)
+        check(type(self)._add_tapered_capsules(self.handle, packed.ctypes.data, len(packed)))
+
+    def add_tapered_cylinders(self, a, b, radii_a, radii_b, ids):
+        """Capped cone frustums: a disc of radii_a at a, one of radii_b at b (a != b)."""
+        packed = _tapered(a, b, radii_a, radii_b, ids)
+        check(type(self)._add_tapered_cylinders(self.handle, packed.ctypes.data, len(packed)))
+
     def add_mesh(self, vertices, triangles, id):
         """vertices (V, 3) float32 and triangles (T, 3) uint32, both C-contiguous; read in place."""
         vertices = arrays.exact("vertices", vertices, np.float32, (3,))
@@ -179,6 +201,8 @@ class Prototype(_Geometry):
     _add_obbs = staticmethod(_native.lib.rp_prototype_add_obbs)
     _add_capsules = staticmethod(_native.lib.rp_prototype_add_capsules)
     _add_cylinders = staticmethod(_native.lib.rp_prototype_add_cylinders)
+    _add_tapered_capsules = staticmethod(_native.lib.rp_prototype_add_tapered_capsules)
+    _add_tapered_cylinders = staticmethod(_native.lib.rp_prototype_add_tapered_cylinders)
     _add_mesh = staticmethod(_native.lib.rp_prototype_add_mesh)
 
     def commit(self):
@@ -196,6 +220,8 @@ class Scene(_Geometry):
     _add_obbs = staticmethod(_native.lib.rp_scene_add_obbs)
     _add_capsules = staticmethod(_native.lib.rp_scene_add_capsules)
     _add_cylinders = staticmethod(_native.lib.rp_scene_add_cylinders)
+    _add_tapered_capsules = staticmethod(_native.lib.rp_scene_add_tapered_capsules)
+    _add_tapered_cylinders = staticmethod(_native.lib.rp_scene_add_tapered_cylinders)
     _add_mesh = staticmethod(_native.lib.rp_scene_add_mesh)
 
     def add_gltf(self, path, base_id=0, root_transform=None, children_follow=False):
@@ -297,6 +323,14 @@ class Scene(_Geometry):
     def update_cylinders(self, a, b, radii, ids):
         packed = _swept(a, b, radii, ids)
         check(_native.lib.rp_scene_update_cylinders(self.handle, packed.ctypes.data, len(packed)))
+
+    def update_tapered_capsules(self, a, b, radii_a, radii_b, ids):
+        packed = _tapered(a, b, radii_a, radii_b, ids)
+        check(_native.lib.rp_scene_update_tapered_capsules(self.handle, packed.ctypes.data, len(packed)))
+
+    def update_tapered_cylinders(self, a, b, radii_a, radii_b, ids):
+        packed = _tapered(a, b, radii_a, radii_b, ids)
+        check(_native.lib.rp_scene_update_tapered_cylinders(self.handle, packed.ctypes.data, len(packed)))
 
     def set_enabled(self, id, enabled):
         check(_native.lib.rp_scene_set_enabled(self.handle, _id("id", id), 1 if enabled else 0))
