@@ -753,6 +753,20 @@ typedef void (*rp_gltf_node_callback)(void* user_data, const rp_gltf_node* node)
 /* rp_gltf_desc.flags: rp_scene_set_transform on a node of this file moves its descendants with it
    (each keeps its transform relative to its parent). Without it, every node moves alone. */
 #define RP_GLTF_CHILDREN_FOLLOW 1u
+/* rp_gltf_desc.flags, appended in 0.5: each node with a collider is hit as that collider instead of
+   its render mesh, under the node's id; nodes without one have nothing to hit. Colliders are those
+   of KHR_physics_rigid_bodies (geometry: a KHR_implicit_shapes shape, or a node's meshes with its
+   descendants', as they are or, with convexHull, as their convex hull) and of OMI_physics_body (an
+   OMI_physics_shape shape, trimesh and convex ones included; OMI_physics_shape on a node too).
+   Spheres, boxes, capsules and cylinders become those shapes, exact, along the node's +y; radii
+   that differ make tapered capsules and tapered cylinders (cones). Triggers are not colliders. A
+   KHR collider on a node scaled by 0 on every axis is disabled; a negative KHR scale counts as its
+   absolute value. Each extension is read by its own draft: defaults differ (KHR capsules are 0.5
+   high of radius 0.25, OMI's 1 high of radius 0.5). Without this flag those extensions are
+   accepted, even when required, and the render meshes are placed as always.
+   Errors: a degenerate or malformed shape, an index out of range: RP_ERROR_PARSE; a shape type
+   raypick does not pick (a KHR plane): RP_ERROR_UNSUPPORTED; the message names the field. */
+#define RP_GLTF_COLLIDERS 2u
 
 typedef struct rp_gltf_desc {
   rp_id base_id;                 /* a node with index i gets id base_id + i */

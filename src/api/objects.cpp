@@ -490,11 +490,13 @@ namespace {
 // An out parameter: a function in extern "C" cannot return a C++ type.
 void read_gltf_desc(const rp_gltf_desc* desc, rp::GltfPlacement& placement) {
   if (!desc) return;
-  if (desc->flags & ~RP_GLTF_CHILDREN_FOLLOW)
+  if (desc->flags & ~(RP_GLTF_CHILDREN_FOLLOW | RP_GLTF_COLLIDERS))
     rp::fail(RP_ERROR_INVALID_ARGUMENT,
-             "desc->flags is " + std::to_string(desc->flags) + "; only RP_GLTF_CHILDREN_FOLLOW (1) is defined");
+             "desc->flags is " + std::to_string(desc->flags) +
+                 "; only RP_GLTF_CHILDREN_FOLLOW (1) and RP_GLTF_COLLIDERS (2) are defined");
   placement.base_id = desc->base_id;
   placement.children_follow = (desc->flags & RP_GLTF_CHILDREN_FOLLOW) != 0;
+  placement.colliders = (desc->flags & RP_GLTF_COLLIDERS) != 0;
   if (desc->root_transform && desc->root_transform_d)
     rp::fail(RP_ERROR_INVALID_ARGUMENT,
              "desc->root_transform and desc->root_transform_d are both given; pass one (or neither: identity)");

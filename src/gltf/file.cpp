@@ -71,7 +71,8 @@ std::string directory_of(const std::string& path) {
 // Extensions that change nothing a pick can see, and the geometry extensions handled here.
 bool extension_supported(const std::string& name) {
   if (name == "KHR_mesh_quantization" || name == "EXT_meshopt_compression" || name == "KHR_draco_mesh_compression" ||
-      name == "KHR_lights_punctual" || name == "KHR_materials_variants")
+      name == "KHR_lights_punctual" || name == "KHR_materials_variants" || name == "KHR_implicit_shapes" ||
+      name == "KHR_physics_rigid_bodies" || name == "OMI_physics_shape" || name == "OMI_physics_body")
     return true;
   return name.rfind("KHR_materials_", 0) == 0 || name.rfind("KHR_texture_", 0) == 0;
 }

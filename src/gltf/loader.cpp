@@ -5,6 +5,7 @@
 
 #include "gltf/accessors.hpp"
 #include "gltf/cache.hpp"
+#include "gltf/colliders.hpp"
 #include "gltf/compression.hpp"
 #include "gltf/file.hpp"
 #include "gltf/nodes.hpp"
@@ -119,6 +120,38 @@ rp_gltf_info add_gltf(Scene& scene, const GltfSource& source, const GltfPlacemen
   std::vector<NewNode> parents;
   std::vector<NewLink> links;
   std::vector<MemoryCharge> decoded;  // what decompressed geometry holds until the load ends
+  // Mesh `mesh`, built the first time it is placed (and counted in info), or found in the cache.
+  auto built_mesh = [&](size_t mesh) -> CachedMesh& {
+    CachedMesh& built = meshes[mesh];
+    if (counted[mesh]) return built;
+    counted[mesh] = 1;
+    if (built.blas) {
+      ++info.shared_mesh_count;
+    } else {
+      // Draco first: it points accessors at new, uncompressed views.
+      decode_draco_primitives(model, file, mesh, decoded);
+      decode_meshopt_views(model, file, mesh, decoded);
+      BlasContents contents;
+      for (size_t part = 0; part < model.meshes[mesh].primitives.size(); ++part) {
+        std::shared_ptr<const MeshData> data = primitive_mesh(model, file, mesh, part);
+        if (!data) {
+          ++built.skipped_primitives;
+          continue;
+        }
+        built.triangles += data->triangle_count;
+        if (data->triangle_count) contents.meshes.push_back(MeshEntry{std::move(data), part});
+      }
+      built.blas = build_blas(scene.shared_context(), std::move(contents));
+    }
+    ++info.mesh_count;
+    info.triangle_count += built.triangles;
+    info.skipped_primitives += built.skipped_primitives;
+    return built;
+  };
+  std::unique_ptr<GltfColliders> colliders;
+  if (placement.colliders)
+    colliders = std::make_unique<GltfColliders>(model, file, scene.shared_context(),
+                                                [&](size_t mesh) { return built_mesh(mesh).blas; });
   for (const SceneNode& node : reached) {
     // Node ids must not wrap or reach RP_INVALID_ID.
     if (node.node >= RP_INVALID_ID - placement.base_id)
@@ -129,6 +162,18 @@ rp_gltf_info add_gltf(Scene& scene, const GltfSource& source, const GltfPlacemen
     if (placement.children_follow)
       links.push_back(NewLink{id, node.parent < 0 ? RP_INVALID_ID : placement.base_id + size_t(node.parent),
                               node.parent < 0 ? world : node.local});
+    if (colliders) {  // the node's collider stands in for its render mesh
+      const GltfColliders::Placed collider = colliders->of(node.node);
+      if (!collider.blas) {
+        parents.push_back(NewNode{id, world});
+        continue;
+      }
+      const glm::dmat4 placed = world * collider.local;
+      if (!invertible(glm::dmat3(placed)))
+        file.fail(RP_ERROR_PARSE, "node " + std::to_string(node.node) + " has a singular world transform");
+      instances.push_back(NewInstance{collider.blas, placed, id});
+      continue;
+    }
     const int mesh = model.nodes[node.node].mesh;
     if (mesh < 0) {
       parents.push_back(NewNode{id, world});
@@ -138,31 +183,7 @@ rp_gltf_info add_gltf(Scene& scene, const GltfSource& source, const GltfPlacemen
       file.fail(RP_ERROR_PARSE, "node " + std::to_string(node.node) + " names mesh " + std::to_string(mesh) +
                                     ", which is out of range (the file has " + std::to_string(model.meshes.size()) +
                                     ")");
-    CachedMesh& built = meshes[size_t(mesh)];
-    if (!counted[size_t(mesh)]) {
-      counted[size_t(mesh)] = 1;
-      if (built.blas) {
-        ++info.shared_mesh_count;
-      } else {
-        // Draco first: it points accessors at new, uncompressed views.
-        decode_draco_primitives(model, file, size_t(mesh), decoded);
-        decode_meshopt_views(model, file, size_t(mesh), decoded);
-        BlasContents contents;
-        for (size_t part = 0; part < model.meshes[size_t(mesh)].primitives.size(); ++part) {
-          std::shared_ptr<const MeshData> data = primitive_mesh(model, file, size_t(mesh), part);
-          if (!data) {
-            ++built.skipped_primitives;
-            continue;
-          }
-          built.triangles += data->triangle_count;
-          if (data->triangle_count) contents.meshes.push_back(MeshEntry{std::move(data), part});
-        }
-        built.blas = build_blas(scene.shared_context(), std::move(contents));
-      }
-      ++info.mesh_count;
-      info.triangle_count += built.triangles;
-      info.skipped_primitives += built.skipped_primitives;
-    }
+    CachedMesh& built = built_mesh(size_t(mesh));
     if (!invertible(glm::dmat3(world)))
       file.fail(RP_ERROR_PARSE, "node " + std::to_string(node.node) + " has a singular world transform");
     instances.push_back(NewInstance{built.blas, world, id});

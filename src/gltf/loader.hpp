@@ -24,6 +24,7 @@ struct GltfSource {
 struct GltfPlacement {
   rp_id base_id = 0;
   bool children_follow = false;  // RP_GLTF_CHILDREN_FOLLOW
+  bool colliders = false;        // RP_GLTF_COLLIDERS
   glm::dmat4 root = glm::dmat4(1.0);
   rp_gltf_node_callback on_node = nullptr;
   void* user_data = nullptr;

@@ -7,8 +7,6 @@
 
 namespace rp {
 
-namespace {
-
 glm::dmat4 local_transform(const tinygltf::Node& node, const GltfFile& file, size_t index) {
   const std::string where = "node " + std::to_string(index);
   auto require_finite = [&](const std::vector<double>& values, const char* field) {
@@ -46,6 +44,8 @@ glm::dmat4 local_transform(const tinygltf::Node& node, const GltfFile& file, siz
   }
   return m;
 }
+
+namespace {
 
 // Each node's parent (-1 for a root) after checking that the nodes form trees: children in
 // range, one parent at most, no cycle, anywhere in the file.

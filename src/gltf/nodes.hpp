@@ -17,6 +17,9 @@ struct SceneNode {
   glm::dmat4 world;  // the file's scene from the node's local space
 };
 
+// A node's own transform (parent from node), checked (finite, affine, a non-zero quaternion).
+glm::dmat4 local_transform(const tinygltf::Node& node, const GltfFile& file, size_t index);
+
 // Every node that scene `scene_index` reaches from its roots, parents first.
 std::vector<SceneNode> scene_nodes(const tinygltf::Model& model, const GltfFile& file, size_t scene_index);
 
