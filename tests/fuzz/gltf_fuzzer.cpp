@@ -3,7 +3,8 @@
 // on_node, and take the same file again as a prefab (its meshes shared), a node moved with its
 // children and a node removed, and a third placement in double 1e7 out, traced under an origin
 // beside it; a load that fails must leave the scene exactly as it was (a sphere at the origin,
-// hit and missed bit for bit as before).
+// hit and missed bit for bit as before). The same holds for a load of its colliders
+// (RP_GLTF_COLLIDERS) into a scene of its own.
 #include <raypick/raypick.h>
 
 #include <cmath>
@@ -132,6 +133,30 @@ void place_again_and_edit(rp_scene scene, const uint8_t* data, size_t size, cons
   require(rp_scene_set_origin(scene, zero) == RP_OK, "setting the origin back failed");
 }
 
+// The file's colliders in place of its meshes: a failure changes nothing, a success hits only
+// finite points on its nodes.
+void colliders_only(const uint8_t* data, size_t size, const std::vector<rp_ray>& rays) {
+  rp_scene scene = nullptr;
+  require(rp_scene_create(shared_context(), &scene) == RP_OK, "rp_scene_create failed");
+  const rp_sphere ball = {{0, 0, 0}, 1.0f, 1};
+  require(rp_scene_add_spheres(scene, &ball, 1) == RP_OK, "adding the sphere failed");
+  require(rp_scene_commit(scene) == RP_OK, "the first commit failed");
+  std::vector<rp_hit> before, after;
+  trace(scene, rays, before);
+  rp_gltf_desc desc = {kBaseId, RP_GLTF_COLLIDERS, nullptr, nullptr, nullptr, nullptr};
+  const rp_result result = rp_scene_add_gltf_memory(scene, data, size, "/nonexistent", &desc, nullptr);
+  require(result >= RP_OK && result < RP_ERROR_INTERNAL, "loading colliders: an unknown result or RP_ERROR_INTERNAL");
+  require(rp_scene_commit(scene) == RP_OK, "the commit after loading colliders failed");
+  trace(scene, rays, after);
+  if (result != RP_OK)
+    require(std::memcmp(before.data(), after.data(), before.size() * sizeof(rp_hit)) == 0,
+            "a failed collider load changed the scene");
+  for (const rp_hit& hit : after)
+    require(hit.id == RP_INVALID_ID || ((hit.id == 1 || hit.id >= kBaseId) && is_finite_with_unit_normal(hit)),
+            "a collider hit is not finite, or not on a node");
+  rp_scene_destroy(scene);
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -167,5 +192,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     place_again_and_edit(scene, data, size, info, seen, rays);
   }
   rp_scene_destroy(scene);
+  colliders_only(data, size, rays);
   return 0;
 }
