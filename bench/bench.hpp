@@ -73,6 +73,7 @@ class Bench {
   void query_rows();
   // shapes.cpp: capsules, cylinders and custom shapes against spheres of the same layout
   void shape_kinds();
+  void gltf_colliders();
   // commits.cpp
   void moving_spheres();
   void instancing_memory();

@@ -11,6 +11,7 @@
 
 #include <cstring>
 #include <map>
+#include <random>
 
 using namespace rptest;
 using nlohmann::json;
@@ -366,4 +367,59 @@ TEST(GltfColliders, ColliderTypeMatrixHoldsItsRenderMeshes) {
   EXPECT_EQ(loaded, 41u);
   EXPECT_GT(rendered, 10000u);
   EXPECT_GT(same_point, rendered / 3) << "boxes and meshes are their own colliders";
+}
+
+// The convex hull of a triangle soup's vertices (convexHull true): it holds every triangle (a ray
+// meeting one meets the hull no later), every hit is on a supporting plane of the vertices (none
+// lies beyond it), and rays from inside always leave it.
+TEST(GltfColliders, ConvexHullHoldsAndTouchesItsVertices) {
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+  std::vector<float> xyz;
+  std::vector<uint32_t> indices;
+  for (int t = 0; t < 60; ++t) {
+    const glm::vec3 c(3 * unit(rng), 2 * unit(rng), 4 * unit(rng));
+    for (int k = 0; k < 3; ++k) {
+      const glm::vec3 v = c + glm::vec3(unit(rng), unit(rng), unit(rng));
+      xyz.insert(xyz.end(), {v.x, v.y, v.z});
+      indices.push_back(uint32_t(3 * t + k));
+    }
+  }
+  Doc doc;
+  const size_t soup = doc.node({{"mesh", doc.mesh(xyz, indices)}}, false);
+  doc.node({{"extensions", khr_collider({{"node", soup}, {"convexHull", true}})}});
+  doc.node({{"mesh", 0}, {"translation", {100, 0, 0}}});  // the soup itself, for comparison
+  Context context;
+  Scene hull(context), render(context);
+  ASSERT_EQ(load(hull, doc.text(), RP_GLTF_COLLIDERS, 1), RP_OK) << rp_last_error();
+  ASSERT_EQ(load(render, doc.text(), 0, 1), RP_OK) << rp_last_error();
+  ASSERT_EQ(rp_scene_commit(hull), RP_OK);
+  ASSERT_EQ(rp_scene_commit(render), RP_OK);
+  size_t held = 0, touched = 0;
+  for (int i = 0; i < 4000; ++i) {
+    const glm::vec3 o = 20.0f * glm::normalize(glm::vec3(unit(rng), unit(rng), unit(rng)));
+    const glm::vec3 target(3 * unit(rng), 2 * unit(rng), 4 * unit(rng));
+    const rp_hit a = intersect_one(hull, o, target - o);
+    const rp_hit b = intersect_one(render, o + glm::vec3(100, 0, 0), target - o);
+    if (b.id != RP_INVALID_ID) {
+      ++held;
+      ASSERT_EQ(a.id, 2u) << i;
+      EXPECT_LE(a.distance, b.distance + 1e-4f) << i;
+    }
+    if (a.id == RP_INVALID_ID) continue;
+    ++touched;
+    const glm::vec3 p(a.position[0], a.position[1], a.position[2]), n(a.normal[0], a.normal[1], a.normal[2]);
+    float beyond = -INFINITY;
+    for (size_t v = 0; v < xyz.size(); v += 3)
+      beyond = std::max(beyond, glm::dot(n, glm::vec3(xyz[v], xyz[v + 1], xyz[v + 2]) - p));
+    EXPECT_LE(beyond, 1e-4f) << "ray " << i << ": a vertex lies beyond the hull's face";
+  }
+  for (int i = 0; i < 200; ++i) {
+    const glm::vec3 d(unit(rng), unit(rng), unit(rng));
+    EXPECT_EQ(intersect_one(hull, {0, 0, 0}, d).id, 2u) << "from inside, ray " << i;
+  }
+  std::printf("[ colliders    ] convex hull: %zu rays met the soup and its hull no later; %zu hull hits on "
+              "supporting planes\n", held, touched);
+  EXPECT_GT(held, 500u);
+  EXPECT_GT(touched, held);
 }
