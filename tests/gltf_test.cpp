@@ -612,10 +612,11 @@ TEST(GltfWritten, BadFilesGetClearErrorsAndChangeNothing) {
     EXPECT_THAT(rp_last_error(), HasSubstr(bad.words)) << bad.name;
     EXPECT_EQ(info.instance_count, 7u) << "info is written only on success";
   }
-  desc.flags = 2;
+  desc.flags = 4;
   EXPECT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr),
             RP_ERROR_INVALID_ARGUMENT);
-  EXPECT_THAT(rp_last_error(), HasSubstr("desc->flags is 2; only RP_GLTF_CHILDREN_FOLLOW (1) is defined"));
+  EXPECT_THAT(rp_last_error(),
+              HasSubstr("desc->flags is 4; only RP_GLTF_CHILDREN_FOLLOW (1) and RP_GLTF_COLLIDERS (2) are defined"));
   desc.flags = 0;
   const float projective[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0.5f, 0, 0, 0, 1};
   desc.root_transform = projective;

@@ -302,8 +302,8 @@ void Scene::set_transform(rp_id id, const glm::dmat4& transform) {
     top_changed_ = true;
   } else {
     fail(RP_ERROR_INVALID_OPERATION,
-         "id " + show_id(id) + " is a shape; move it with its update call (rp_scene_update_spheres, _aabbs, _obbs, " +
-             "_capsules, _cylinders, _tapered_capsules, _tapered_cylinders or _custom)");
+         "id " + show_id(id) + " is a shape; move it with rp_scene_update_spheres, _aabbs, _obbs, _capsules, " +
+             "_cylinders, _tapered_capsules, _tapered_cylinders or _custom, as its kind is");
   }
 }
 

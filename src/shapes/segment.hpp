@@ -1,5 +1,5 @@
-// What capsules and cylinders share: their checks, a ray seen from the middle of their segment,
-// and the intervals in which it lies within their pieces.
+// What capsules, cylinders and their tapered kinds share: their checks, a ray seen from the middle
+// of their segment, and the intervals in which it lies within their pieces.
 #pragma once
 
 #include "shapes/user_geometry.hpp"
@@ -127,14 +127,16 @@ struct AxisRay {
     const float A = (le - std::fabs(c1)) * (le + std::fabs(c1)), B = dot(pp, e) - c0 * c1, C = (lp - c0) * (lp + c0);
     // The end planes.
     float e0 = -__builtin_inff(), e1 = __builtin_inff();
-    bool from_plane0 = false, from_plane1 = false;  // the interval ends there at the y0 or y1 plane
+    // Which plane a plane-bound end lies on: the ray enters by y0's (and leaves by y1's) when y
+    // grows along it; from_plane0 / from_plane1: the entry / exit plane is y0's.
+    bool from_plane0 = false, from_plane1 = false;
     if (dh == 0.0f) {
       if (!(ph >= y0 && ph <= y1)) return false;
     } else {
       const float sa = (y0 - ph) / dh, sb = (y1 - ph) / dh;
       e0 = dh > 0.0f ? sa : sb;
       e1 = dh > 0.0f ? sb : sa;
-      from_plane0 = dh > 0.0f;  // entering by y0's plane when y grows along the ray
+      from_plane0 = dh > 0.0f;
       from_plane1 = !from_plane0;
     }
     // Inside the (double) cone: g(s) = A s^2 + 2 B s + C <= 0; within the planes the radius is >= 0,

@@ -77,6 +77,27 @@ def test_capsules_and_cylinders(context, camera):
     assert hit["id"] == 5 and hit["distance"] == pytest.approx(2.25, rel=1e-6)
 
 
+def test_gltf_colliders(context, camera, tmp_path):
+    # A node with a KHR sphere collider of radius 2 at z = -10 and no render mesh.
+    path = tmp_path / "collider.gltf"
+    path.write_text(
+        '{"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],'
+        ' "extensionsUsed": ["KHR_implicit_shapes", "KHR_physics_rigid_bodies"],'
+        ' "extensions": {"KHR_implicit_shapes": {"shapes": [{"type": "sphere", "sphere": {"radius": 2}}]}},'
+        ' "nodes": [{"translation": [0, 0, -10],'
+        ' "extensions": {"KHR_physics_rigid_bodies": {"collider": {"geometry": {"shape": 0}}}}}]}'
+    )
+    scene = context.scene()
+    scene.add_gltf(str(path), base_id=40, colliders=True)
+    scene.commit()
+    hit = one(scene, camera)
+    assert (hit["id"], hit["distance"]) == (40, 7.0)
+    plain = context.scene()
+    plain.add_gltf(str(path), base_id=40)
+    plain.commit()
+    assert one(plain, camera)["id"] == raypick.INVALID_ID
+
+
 def test_intersect_world_rays_and_their_limits(context):
     scene = context.scene()
     scene.add_spheres(np.array([[0, 0, 0]]), np.array([1.0]), np.array([5]))

@@ -224,16 +224,18 @@ class Scene(_Geometry):
     _add_tapered_cylinders = staticmethod(_native.lib.rp_scene_add_tapered_cylinders)
     _add_mesh = staticmethod(_native.lib.rp_scene_add_mesh)
 
-    def add_gltf(self, path, base_id=0, root_transform=None, children_follow=False):
+    def add_gltf(self, path, base_id=0, root_transform=None, children_follow=False, colliders=False):
         """Adds a .gltf or .glb file's default scene; node i gets id base_id + i, placed by
         root_transform (4x4, world from the file) when given: in double when it is a float64 numpy
         array (large worlds). Another load of the same file on this context shares its meshes (a
-        prefab). children_follow: set_transform on a node moves its descendants."""
+        prefab). children_follow: set_transform on a node moves its descendants. colliders: each
+        node is hit as its physics collider (KHR_physics_rigid_bodies, OMI_physics_body) instead of
+        its render mesh (RP_GLTF_COLLIDERS)."""
         root = root_d = None
         if root_transform is not None:
             matrix, in_double = _placement(root_transform, "root_transform")
             root_d, root = (matrix, None) if in_double else (None, matrix)
-        flags = 1 if children_follow else 0
+        flags = (1 if children_follow else 0) | (2 if colliders else 0)
         desc = _native.GltfDesc(
             _id("base_id", base_id),
             flags,
