@@ -77,6 +77,45 @@ def test_capsules_and_cylinders(context, camera):
     assert hit["id"] == 5 and hit["distance"] == pytest.approx(2.25, rel=1e-6)
 
 
+def test_custom_shapes(context, camera):
+    # Two unit spheres answered in Python, at z = -5 and z = -20; the ray of pixel (50, 50) runs
+    # down -z from z = -1.
+    centres = [(0.0, 0.0, -5.0), (0.0, 0.0, -20.0)]
+
+    def bounds(i):
+        c = centres[i]
+        return [v - 1 for v in c], [v + 1 for v in c]
+
+    def intersect(i, origin, direction, tmin, tmax):
+        f = np.subtract(origin, centres[i])
+        d = np.array(direction)
+        a, b, c = d @ d, f @ d, f @ f - 1
+        disc = b * b - a * c
+        if disc < 0:
+            return None
+        t = (-b - math.sqrt(disc)) / a
+        return (t, f + t * d) if tmin <= t <= tmax else None
+
+    scene = context.scene()
+    scene.add_custom(np.array([7, 8]), bounds, intersect)
+    scene.commit()
+    hit = one(scene, camera)
+    assert hit["id"] == 7 and hit["distance"] == pytest.approx(3.0, rel=1e-6)
+    assert hit["normal"].tolist() == pytest.approx([0, 0, 1], abs=1e-6)
+    centres[0] = (10.0, 0.0, -5.0)  # moved away
+    scene.update_custom(np.array([7]))
+    scene.commit()
+    assert one(scene, camera)["id"] == 8
+
+    def broken(i, origin, direction, tmin, tmax):
+        raise RuntimeError("engine bug")
+
+    failing = context.scene()
+    failing.add_custom(np.array([9]), bounds, broken)
+    failing.commit()
+    assert one(failing, camera)["id"] == raypick.INVALID_ID
+
+
 def test_gltf_colliders(context, camera, tmp_path):
     # A node with a KHR sphere collider of radius 2 at z = -10 and no render mesh.
     path = tmp_path / "collider.gltf"

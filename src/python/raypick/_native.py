@@ -123,6 +123,25 @@ class GltfInfoStruct(ctypes.Structure):
 _p = ctypes.c_void_p
 _size = ctypes.c_size_t
 _res = ctypes.c_int
+
+# rp_custom_desc and its callbacks.
+_floats = ctypes.POINTER(ctypes.c_float)
+CUSTOM_BOUNDS = ctypes.CFUNCTYPE(ctypes.c_int, _p, _size, _floats, _floats)
+CUSTOM_INTERSECT = ctypes.CFUNCTYPE(
+    ctypes.c_int, _p, _size, _floats, _floats, ctypes.c_float, ctypes.c_float, _floats, _floats
+)
+CUSTOM_SELECT = ctypes.CFUNCTYPE(ctypes.c_int, _p, _size, ctypes.POINTER(ctypes.c_double * 4), ctypes.c_int)
+
+
+class CustomDesc(ctypes.Structure):
+    _fields_ = [
+        ("count", _size),
+        ("ids", _p),
+        ("user", _p),
+        ("bounds", CUSTOM_BOUNDS),
+        ("intersect", CUSTOM_INTERSECT),
+        ("select", CUSTOM_SELECT),
+    ]
 _signatures = {
     "rp_version": (ctypes.c_uint32, []),
     "rp_result_string": (ctypes.c_char_p, [ctypes.c_int]),
@@ -141,6 +160,8 @@ _signatures = {
     "rp_scene_add_tapered_capsules": (_res, [_p, _p, _size]),
     "rp_scene_add_tapered_cylinders": (_res, [_p, _p, _size]),
     "rp_scene_add_mesh": (_res, [_p, ctypes.POINTER(Mesh)]),
+    "rp_scene_add_custom": (_res, [_p, ctypes.POINTER(CustomDesc)]),
+    "rp_scene_update_custom": (_res, [_p, _p, _size]),
     "rp_scene_commit": (_res, [_p]),
     "rp_scene_add_instance": (_res, [_p, _p, _p, rp_id]),
     "rp_scene_set_transform": (_res, [_p, rp_id, _p]),

@@ -255,6 +255,63 @@ class Scene(_Geometry):
             info.shared_mesh_count,
         )
 
+    def add_custom(self, ids, bounds, intersect, select=None):
+        """Primitives of the caller's own kind, one per id, answered by Python callables:
+        bounds(i) -> (lo, hi), three numbers each; intersect(i, origin, direction, tmin, tmax) ->
+        None for a miss, or (t, outward_normal); select(i, planes, enclosed) -> bool, planes a
+        (6, 4) array (a point p is inside where planes @ [p, 1] >= 0), or None to leave them out of
+        marquees. They run on raypick's threads while a query runs, each holding the GIL (so they
+        trace one at a time), and must not call raypick. An intersect that raises is a miss, counted
+        in the context's stats as a custom failure; a bounds that raises fails the add, the error
+        chained to it. The callables stay alive as long as the scene."""
+        ids = arrays.ids("ids", ids)
+        raised = []  # what a bounds callable raised, to raise again from the failed add
+
+        def c_bounds(_user, index, lo, hi):
+            try:
+                low, high = bounds(index)
+                for k in range(3):
+                    lo[k], hi[k] = float(low[k]), float(high[k])
+                return 1
+            except Exception as error:  # noqa: BLE001 - nothing may unwind through the C frames
+                raised.append(error)
+                return 0
+
+        def c_intersect(_user, index, origin, direction, tmin, tmax, t, normal):
+            try:
+                found = intersect(index, (origin[0], origin[1], origin[2]),
+                                  (direction[0], direction[1], direction[2]), tmin, tmax)
+                if found is None:
+                    return 0
+                t[0] = float(found[0])
+                for k in range(3):
+                    normal[k] = float(found[1][k])
+            except Exception:  # noqa: BLE001 - a NaN answer: a miss that raypick counts as a failure
+                t[0] = math.nan
+            return 1
+
+        def c_select(_user, index, planes, enclosed):
+            try:
+                return 1 if select(index, np.array([list(planes[f]) for f in range(6)]), bool(enclosed)) else 0
+            except Exception:  # noqa: BLE001 - not selected
+                return 0
+
+        callbacks = (_native.CUSTOM_BOUNDS(c_bounds), _native.CUSTOM_INTERSECT(c_intersect),
+                     _native.CUSTOM_SELECT(c_select) if select else _native.CUSTOM_SELECT(), ids)
+        desc = _native.CustomDesc(len(ids), ids.ctypes.data, None, *callbacks[:3])
+        try:
+            check(_native.lib.rp_scene_add_custom(self.handle, ctypes.byref(desc)))
+        except Exception as error:
+            if raised:
+                raise error from raised[0]
+            raise
+        self.__dict__.setdefault("_custom", []).append(callbacks)
+
+    def update_custom(self, ids):
+        """Asks these custom primitives' bounds callables again (their data moved)."""
+        ids = arrays.ids("ids", ids)
+        check(_native.lib.rp_scene_update_custom(self.handle, ids.ctypes.data, len(ids)))
+
     def update_mesh_vertices(self, id, vertices):
         """New (V, 3) float32 C-contiguous vertices for a mesh, its triangles kept; read in place."""
         vertices = arrays.exact("vertices", vertices, np.float32, (3,))
