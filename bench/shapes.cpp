@@ -77,18 +77,19 @@ std::string capsule_nodes_glb(const Grid& mesh, const std::vector<rp_sphere>& at
   for (size_t i = 0; i < at.size(); ++i) scene_nodes += (i ? "," : "") + std::to_string(i);
   const size_t vertex_bytes = mesh.vertices.size() * 4, index_bytes = mesh.indices.size() * 4;
   char head[1024];
-  std::snprintf(head, sizeof head,
-                "{\"asset\":{\"version\":\"2.0\"},\"extensionsUsed\":[\"KHR_implicit_shapes\",\"KHR_physics_rigid_bodies\"],"
-                "\"extensions\":{\"KHR_implicit_shapes\":{\"shapes\":[{\"type\":\"capsule\",\"capsule\":{\"height\":1,"
-                "\"radiusTop\":0.5,\"radiusBottom\":0.5}}]}},\"buffers\":[{\"byteLength\":%zu}],"
-                "\"bufferViews\":[{\"buffer\":0,\"byteOffset\":0,\"byteLength\":%zu},"
-                "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":%zu}],"
-                "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":%zu,\"type\":\"VEC3\","
-                "\"min\":[-0.5,-1,-0.5],\"max\":[0.5,1,0.5]},"
-                "{\"bufferView\":1,\"componentType\":5125,\"count\":%zu,\"type\":\"SCALAR\"}],"
-                "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"indices\":1}]}],\"nodes\":[",
-                vertex_bytes + index_bytes, vertex_bytes, vertex_bytes, index_bytes, mesh.vertices.size() / 3,
-                mesh.indices.size());
+  std::snprintf(
+      head, sizeof head,
+      "{\"asset\":{\"version\":\"2.0\"},\"extensionsUsed\":[\"KHR_implicit_shapes\",\"KHR_physics_rigid_bodies\"],"
+      "\"extensions\":{\"KHR_implicit_shapes\":{\"shapes\":[{\"type\":\"capsule\",\"capsule\":{\"height\":1,"
+      "\"radiusTop\":0.5,\"radiusBottom\":0.5}}]}},\"buffers\":[{\"byteLength\":%zu}],"
+      "\"bufferViews\":[{\"buffer\":0,\"byteOffset\":0,\"byteLength\":%zu},"
+      "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":%zu}],"
+      "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":%zu,\"type\":\"VEC3\","
+      "\"min\":[-0.5,-1,-0.5],\"max\":[0.5,1,0.5]},"
+      "{\"bufferView\":1,\"componentType\":5125,\"count\":%zu,\"type\":\"SCALAR\"}],"
+      "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"indices\":1}]}],\"nodes\":[",
+      vertex_bytes + index_bytes, vertex_bytes, vertex_bytes, index_bytes, mesh.vertices.size() / 3,
+      mesh.indices.size());
   std::string json = head + nodes + "],\"scenes\":[{\"nodes\":[" + scene_nodes + "]}],\"scene\":0}";
   while (json.size() % 4) json += ' ';
   std::string bin(vertex_bytes + index_bytes, '\0');
@@ -135,9 +136,9 @@ void Bench::gltf_colliders() {
     render = load(0, b);
     collider_ms.push_back(a), render_ms.push_back(b);
   }
-  const std::vector<double> t =
-      alternate(s.batches, {[&] { check(rp_pick(colliders, &camera_, xy.data(), n, hits_.data(), nullptr), "rp_pick"); },
-                            [&] { check(rp_pick(render, &camera_, xy.data(), n, hits_.data(), nullptr), "rp_pick"); }});
+  const std::vector<double> t = alternate(
+      s.batches, {[&] { check(rp_pick(colliders, &camera_, xy.data(), n, hits_.data(), nullptr), "rp_pick"); },
+                  [&] { check(rp_pick(render, &camera_, xy.data(), n, hits_.data(), nullptr), "rp_pick"); }});
   const std::string label = std::to_string(count) + " glTF nodes";
   report_.figures.push_back({"rp_pick, " + label + " as KHR capsule colliders", double(n) / t[0] / 1e6, "Mclick/s",
                              "their " + std::to_string(mesh.indices.size() / 3) + "-triangle render meshes",
@@ -185,9 +186,9 @@ void Bench::shape_kinds() {
       scene_of([&](rp_scene scene) { return rp_scene_add_spheres(scene, spheres.data(), spheres.size()); });
   auto row = [&](const std::string& name, rp_scene other) {
     progress_.step(name);
-    const std::vector<double> t =
-        alternate(s.batches, {[&] { check(rp_pick(sphere_scene, &camera_, xy.data(), n, hits_.data(), nullptr), "rp_pick"); },
-                              [&] { check(rp_pick(other, &camera_, xy.data(), n, hits_.data(), nullptr), "rp_pick"); }});
+    const std::vector<double> t = alternate(
+        s.batches, {[&] { check(rp_pick(sphere_scene, &camera_, xy.data(), n, hits_.data(), nullptr), "rp_pick"); },
+                    [&] { check(rp_pick(other, &camera_, xy.data(), n, hits_.data(), nullptr), "rp_pick"); }});
     report_.figures.push_back({name, rate(t[1]), "Mclick/s", "built-in spheres, same layout", rate(t[0])});
     rp_scene_destroy(other);
   };
@@ -206,10 +207,10 @@ void Bench::shape_kinds() {
   std::vector<rp_tapered_cylinder> tapered_cylinders(spheres.size());
   for (size_t i = 0; i < spheres.size(); ++i) {
     const rp_capsule& c = capsules[i];
-    tapered_capsules[i] = rp_tapered_capsule{{c.a[0], c.a[1], c.a[2]}, {c.b[0], c.b[1], c.b[2]}, c.radius,
-                                             0.6f * c.radius, c.id};
-    tapered_cylinders[i] = rp_tapered_cylinder{{c.a[0], c.a[1], c.a[2]}, {c.b[0], c.b[1], c.b[2]}, c.radius,
-                                               0.6f * c.radius, c.id};
+    tapered_capsules[i] =
+        rp_tapered_capsule{{c.a[0], c.a[1], c.a[2]}, {c.b[0], c.b[1], c.b[2]}, c.radius, 0.6f * c.radius, c.id};
+    tapered_cylinders[i] =
+        rp_tapered_cylinder{{c.a[0], c.a[1], c.a[2]}, {c.b[0], c.b[1], c.b[2]}, c.radius, 0.6f * c.radius, c.id};
   }
   row("rp_pick, " + count + " tapered capsules", scene_of([&](rp_scene scene) {
         return rp_scene_add_tapered_capsules(scene, tapered_capsules.data(), tapered_capsules.size());

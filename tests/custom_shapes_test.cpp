@@ -52,8 +52,8 @@ struct Heightfield {
     }
     return 1;
   }
-  static int intersect(void* user, size_t cell, const float origin[3], const float direction[3], float tmin,
-                       float tmax, float* t, float normal[3]) {
+  static int intersect(void* user, size_t cell, const float origin[3], const float direction[3], float tmin, float tmax,
+                       float* t, float normal[3]) {
     const Heightfield& h = *static_cast<const Heightfield*>(user);
     const std::array<glm::dvec3, 6> tri = h.triangles(cell);
     const glm::dvec3 o(origin[0], origin[1], origin[2]), d(direction[0], direction[1], direction[2]);
@@ -104,7 +104,8 @@ struct Octahedra {
     double enter = -INFINITY, leave = INFINITY;
     glm::dvec3 n_enter(0), n_leave(0);
     for (int sign = 0; sign < 8; ++sign) {
-      const glm::dvec3 n((sign & 1 ? -1 : 1) / s.size.x, (sign & 2 ? -1 : 1) / s.size.y, (sign & 4 ? -1 : 1) / s.size.z);
+      const glm::dvec3 n((sign & 1 ? -1 : 1) / s.size.x, (sign & 2 ? -1 : 1) / s.size.y,
+                         (sign & 4 ? -1 : 1) / s.size.z);
       const double height = glm::dot(n, o) - 1, rate = glm::dot(n, d);  // inside: height <= 0
       if (rate == 0) {
         if (height > 0) return 0;
@@ -132,7 +133,8 @@ struct Octahedra {
       glm::dvec3 p = s.center;
       p[v / 2] += (v % 2 ? -1 : 1) * s.size[v / 2];
       bool in = true;
-      for (int f = 0; f < 6; ++f) in &= planes[f][0] * p.x + planes[f][1] * p.y + planes[f][2] * p.z + planes[f][3] >= 0;
+      for (int f = 0; f < 6; ++f)
+        in &= planes[f][0] * p.x + planes[f][1] * p.y + planes[f][2] * p.z + planes[f][3] >= 0;
       inside += in;
     }
     return enclosed ? inside == 6 : inside > 0;
@@ -222,13 +224,14 @@ TEST(CustomShapes, HeightfieldAgreesWithItsMesh) {
     // The hit cell is the one under the hit point.
     const rp_id cell = rp_id(std::min(63.0f, std::floor(a[i].position[2]))) * 64 +
                        rp_id(std::min(63.0f, std::floor(a[i].position[0])));
-    const float fx = a[i].position[0] - std::floor(a[i].position[0]), fz = a[i].position[2] - std::floor(a[i].position[2]);
+    const float fx = a[i].position[0] - std::floor(a[i].position[0]),
+                fz = a[i].position[2] - std::floor(a[i].position[2]);
     if (fx > 1e-3f && fx < 1 - 1e-3f && fz > 1e-3f && fz < 1 - 1e-3f) {
       EXPECT_EQ(a[i].id, 1000 + cell) << i;
     }
   }
-  std::printf("[ custom       ] heightfield: %zu rays, %zu hits agree with the mesh, %zu differ (edges)\n",
-              rays.size(), hits, differ);
+  std::printf("[ custom       ] heightfield: %zu rays, %zu hits agree with the mesh, %zu differ (edges)\n", rays.size(),
+              hits, differ);
   EXPECT_GT(hits, rays.size() / 2);
   EXPECT_LE(differ, rays.size() / 10000);
   for (size_t i = 0; i < 100; ++i) {
@@ -275,7 +278,8 @@ TEST(CustomShapes, ConvexHullsAgreeWithTheirMeshes) {
     }
     ASSERT_EQ(rp_scene_commit(custom), RP_OK);
     ASSERT_EQ(rp_scene_commit(meshes), RP_OK);
-    const std::vector<rp_ray> rays = random_rays(rng, {-80, -80, -80}, {80, 80, 80}, {-40, -40, -40}, {40, 40, 40}, 40000);
+    const std::vector<rp_ray> rays =
+        random_rays(rng, {-80, -80, -80}, {80, 80, 80}, {-40, -40, -40}, {40, 40, 40}, 40000);
     const std::vector<rp_hit> a = intersect_batch(custom, rays), b = intersect_batch(meshes, rays);
     size_t hits = 0, differ = 0;
     expect_same_hits(a, b, hits, differ);
@@ -283,8 +287,7 @@ TEST(CustomShapes, ConvexHullsAgreeWithTheirMeshes) {
                 instanced ? " (instanced)" : "", rays.size(), hits, differ);
     EXPECT_GT(hits, rays.size() / 20);
     EXPECT_LE(differ, rays.size() / 5000);
-    for (size_t i = 0; instanced && i < a.size(); ++i)
-      EXPECT_TRUE(a[i].id == RP_INVALID_ID || a[i].id == 7u) << i;
+    for (size_t i = 0; instanced && i < a.size(); ++i) EXPECT_TRUE(a[i].id == RP_INVALID_ID || a[i].id == 7u) << i;
   }
   // From inside the first octahedron: its far face; none with culling.
   Scene scene(context);
@@ -295,9 +298,9 @@ TEST(CustomShapes, ConvexHullsAgreeWithTheirMeshes) {
   const rp_hit out = intersect_one(scene, c, {1, 0, 0});
   EXPECT_EQ(out.id, 1u);
   EXPECT_NEAR(out.distance, first.size.x, 1e-5);
-  EXPECT_NEAR(out.normal[0], -1.0f / std::sqrt(1 + std::pow(first.size.x / first.size.y, 2) +
-                                                std::pow(first.size.x / first.size.z, 2)),
-              1e-5);
+  EXPECT_NEAR(
+      out.normal[0],
+      -1.0f / std::sqrt(1 + std::pow(first.size.x / first.size.y, 2) + std::pow(first.size.x / first.size.z, 2)), 1e-5);
   rp_query cull = {};
   cull.flags = RP_QUERY_CULL_BACK_FACES;
   const rp_hit culled = intersect_one(scene, c, {1, 0, 0}, 0, INFINITY, &cull);

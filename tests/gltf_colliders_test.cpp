@@ -20,8 +20,10 @@ namespace {
 
 // A glTF document under construction: nodes in the default scene (or not), meshes in one buffer.
 struct Doc {
-  json gltf = {{"asset", {{"version", "2.0"}}}, {"scenes", json::array({{{"nodes", json::array()}}})},
-               {"scene", 0}, {"nodes", json::array()}};
+  json gltf = {{"asset", {{"version", "2.0"}}},
+               {"scenes", json::array({{{"nodes", json::array()}}})},
+               {"scene", 0},
+               {"nodes", json::array()}};
   std::string bytes;
 
   size_t node(json node, bool in_scene = true) {
@@ -40,14 +42,20 @@ struct Doc {
       return gltf["bufferViews"].size() - 1;
     };
     std::vector<float> lo(3, INFINITY), hi(3, -INFINITY);
-    for (size_t i = 0; i < xyz.size(); ++i) lo[i % 3] = std::min(lo[i % 3], xyz[i]), hi[i % 3] = std::max(hi[i % 3], xyz[i]);
+    for (size_t i = 0; i < xyz.size(); ++i)
+      lo[i % 3] = std::min(lo[i % 3], xyz[i]), hi[i % 3] = std::max(hi[i % 3], xyz[i]);
     const size_t positions = view(xyz.data(), xyz.size() * 4), order = view(indices.data(), indices.size() * 4);
-    gltf["accessors"].push_back({{"bufferView", positions}, {"componentType", 5126}, {"count", xyz.size() / 3},
-                                 {"type", "VEC3"}, {"min", lo}, {"max", hi}});
-    gltf["accessors"].push_back({{"bufferView", order}, {"componentType", 5125}, {"count", indices.size()},
-                                 {"type", "SCALAR"}});
+    gltf["accessors"].push_back({{"bufferView", positions},
+                                 {"componentType", 5126},
+                                 {"count", xyz.size() / 3},
+                                 {"type", "VEC3"},
+                                 {"min", lo},
+                                 {"max", hi}});
+    gltf["accessors"].push_back(
+        {{"bufferView", order}, {"componentType", 5125}, {"count", indices.size()}, {"type", "SCALAR"}});
     const size_t a = gltf["accessors"].size();
-    gltf["meshes"].push_back({{"primitives", json::array({{{"attributes", {{"POSITION", a - 2}}}, {"indices", a - 1}}})}});
+    gltf["meshes"].push_back(
+        {{"primitives", json::array({{{"attributes", {{"POSITION", a - 2}}}, {"indices", a - 1}}})}});
     return gltf["meshes"].size() - 1;
   }
   std::string text() const {
@@ -105,17 +113,19 @@ Doc khr_file() {
   doc.gltf["extensionsRequired"] = {"KHR_implicit_shapes", "KHR_physics_rigid_bodies"};
   const size_t quad = doc.mesh(kQuad, kQuadIndices), prism = doc.mesh(kTwoTriangles, kTwoTrianglesIndices);
   for (int k = 0; k < 7; ++k) doc.node(at(5.0f * k, {{"extensions", khr_collider({{"shape", k}})}}));  // 0-6
-  doc.node(at(20, {{"scale", {1, -1, 1}}, {"extensions", khr_collider({{"shape", 4}})}}), false);  // 7 (below)
+  doc.node(at(20, {{"scale", {1, -1, 1}}, {"extensions", khr_collider({{"shape", 4}})}}), false);      // 7 (below)
   doc.gltf["nodes"][4]["scale"] = {1, -1, 1};  // the tapered capsule mirrored: still radiusTop at +y
   const size_t quad_data = doc.node({{"mesh", quad}}, false), prism_data = doc.node({{"mesh", prism}}, false);
-  doc.node(at(35, {{"extensions", khr_collider({{"node", quad_data}})}}));                        // 10
+  doc.node(at(35, {{"extensions", khr_collider({{"node", quad_data}})}}));                         // 10
   doc.node(at(40, {{"extensions", khr_collider({{"node", prism_data}, {"convexHull", true}})}}));  // 11
   doc.node(at(45, {{"mesh", quad}}));                                                              // 12: render only
   doc.node(at(47, {{"scale", {0, 0, 0}}, {"extensions", khr_collider({{"shape", 0}})}}));          // 13: disabled
   doc.node(at(50, {{"scale", {2, 1, 1}}, {"extensions", khr_collider({{"shape", 0}})}}));          // 14: an ellipsoid
-  doc.node(at(55, {{"extensions", {{"KHR_physics_rigid_bodies", {{"trigger", {{"geometry", {{"shape", 0}}}}}}}}}}));  // 15
+  doc.node(
+      at(55, {{"extensions", {{"KHR_physics_rigid_bodies", {{"trigger", {{"geometry", {{"shape", 0}}}}}}}}}}));  // 15
   const size_t child = doc.node({{"translation", {0, 1, 0}}, {"extensions", khr_collider({{"shape", 1}})}}, false);
-  doc.node(at(60, {{"children", {child}}, {"extensions", {{"KHR_physics_rigid_bodies", {{"motion", {{"mass", 1}}}}}}}}));
+  doc.node(
+      at(60, {{"children", {child}}, {"extensions", {{"KHR_physics_rigid_bodies", {{"motion", {{"mass", 1}}}}}}}}));
   return doc;
 }
 
@@ -203,15 +213,25 @@ TEST(GltfColliders, BadShapesAreRefusedWithNothingAdded) {
     const char* words;
   };
   const Case cases[] = {
-      {"a plane", {{"type", "plane"}, {"plane", {{"sizeX", 1}, {"sizeZ", 1}}}}, RP_ERROR_UNSUPPORTED,
+      {"a plane",
+       {{"type", "plane"}, {"plane", {{"sizeX", 1}, {"sizeZ", 1}}}},
+       RP_ERROR_UNSUPPORTED,
        "extensions.KHR_implicit_shapes.shapes[0].type is \"plane\""},
-      {"radius 0", {{"type", "sphere"}, {"sphere", {{"radius", 0}}}}, RP_ERROR_PARSE,
+      {"radius 0",
+       {{"type", "sphere"}, {"sphere", {{"radius", 0}}}},
+       RP_ERROR_PARSE,
        "shapes[0].sphere.radius is 0; it must be > 0"},
-      {"both radii 0", {{"type", "capsule"}, {"capsule", {{"radiusTop", 0}, {"radiusBottom", 0}}}}, RP_ERROR_PARSE,
+      {"both radii 0",
+       {{"type", "capsule"}, {"capsule", {{"radiusTop", 0}, {"radiusBottom", 0}}}},
+       RP_ERROR_PARSE,
        "has radiusTop and radiusBottom 0"},
-      {"a negative size", {{"type", "box"}, {"box", {{"size", {1, -1, 1}}}}}, RP_ERROR_PARSE,
+      {"a negative size",
+       {{"type", "box"}, {"box", {{"size", {1, -1, 1}}}}},
+       RP_ERROR_PARSE,
        "shapes[0].box.size[1] is -1"},
-      {"a height that is text", {{"type", "cylinder"}, {"cylinder", {{"height", "tall"}}}}, RP_ERROR_PARSE,
+      {"a height that is text",
+       {{"type", "cylinder"}, {"cylinder", {{"height", "tall"}}}},
+       RP_ERROR_PARSE,
        "shapes[0].cylinder.height is not a number"},
       {"no type", {{"sphere", {{"radius", 1}}}}, RP_ERROR_PARSE, "shapes[0].type is not a string"},
   };
@@ -313,7 +333,8 @@ TEST(GltfColliders, ShapeTypesFromTheExtensionsAuthors) {
              "the cone above the cylinder: its top disc, radius 0.5");
   expect_hit(from_below(0.9096847772598267, z), 17, float(3.55570387840271 - 0.5 - 2.5), "cylinder from below");
   // DynamicTaperedCapsule (node 26): height 0.6, radiusTop 0.4, radiusBottom 0.25 at y 5.129024982452393.
-  expect_hit(from_above(-0.5016167163848877, z), 26, float(20 - 5.129024982452393 - 0.3 - 0.4), "tapered capsule's top");
+  expect_hit(from_above(-0.5016167163848877, z), 26, float(20 - 5.129024982452393 - 0.3 - 0.4),
+             "tapered capsule's top");
   const rp_hit tapered = intersect_one(scene, {-0.5016167f, 5.129025f + 0.3f + 0.4f + 1, float(z)}, {0, -1, 0});
   expect_hit(tapered, 26, 1.0f, "tapered capsule: radiusTop 0.4 above the centre 0.3 up");
   const rp_hit tapered_side = intersect_one(scene, {-0.5016167f - 2, 5.129025f + 0.3f, float(z)}, {1, 0, 0});
@@ -362,8 +383,10 @@ TEST(GltfColliders, ColliderTypeMatrixHoldsItsRenderMeshes) {
     ++loaded;
     EXPECT_EQ(down(scene, 0).id, 0u) << omi;
   }
-  std::printf("[ colliders    ] %zu files with colliders; %zu rays meet a render mesh, all meet the colliders no "
-              "later, %zu at the same point\n", loaded, rendered, same_point);
+  std::printf(
+      "[ colliders    ] %zu files with colliders; %zu rays meet a render mesh, all meet the colliders no "
+      "later, %zu at the same point\n",
+      loaded, rendered, same_point);
   EXPECT_EQ(loaded, 41u);
   EXPECT_GT(rendered, 10000u);
   EXPECT_GT(same_point, rendered / 3) << "boxes and meshes are their own colliders";
@@ -418,8 +441,10 @@ TEST(GltfColliders, ConvexHullHoldsAndTouchesItsVertices) {
     const glm::vec3 d(unit(rng), unit(rng), unit(rng));
     EXPECT_EQ(intersect_one(hull, {0, 0, 0}, d).id, 2u) << "from inside, ray " << i;
   }
-  std::printf("[ colliders    ] convex hull: %zu rays met the soup and its hull no later; %zu hull hits on "
-              "supporting planes\n", held, touched);
+  std::printf(
+      "[ colliders    ] convex hull: %zu rays met the soup and its hull no later; %zu hull hits on "
+      "supporting planes\n",
+      held, touched);
   EXPECT_GT(held, 500u);
   EXPECT_GT(touched, held);
 }

@@ -217,7 +217,8 @@ inline double outside_tapered_capsule(const dvec3& p, const dvec3& a, const dvec
   auto gap = [&](double at) { return std::hypot(x - at, y) - (ra + (rb - ra) * at / length); };
   double best = std::min(gap(0), gap(length));
   const double sine = (ra - rb) / length;
-  if (std::fabs(sine) < 1) best = std::min(best, gap(std::clamp(x - y * sine / std::sqrt(1 - sine * sine), 0.0, length)));
+  if (std::fabs(sine) < 1)
+    best = std::min(best, gap(std::clamp(x - y * sine / std::sqrt(1 - sine * sine), 0.0, length)));
   return best;
 }
 
@@ -281,8 +282,7 @@ class Reference {
       add_box(out, b.id, o, d, tmin, tmax, -h, h, scenery_.obb_axes[i], dvec3(b.center[0], b.center[1], b.center[2]));
     }
     for (const rp_capsule& c : scenery_.capsules) add_swept(out, c.id, o, d, tmin, tmax, c.a, c.b, c.radius, true);
-    for (const rp_cylinder& c : scenery_.cylinders)
-      add_swept(out, c.id, o, d, tmin, tmax, c.a, c.b, c.radius, false);
+    for (const rp_cylinder& c : scenery_.cylinders) add_swept(out, c.id, o, d, tmin, tmax, c.a, c.b, c.radius, false);
     for (const rp_tapered_capsule& c : scenery_.tapered_capsules)
       add_tapered(out, c.id, o, d, tmin, tmax, c.a, c.b, c.radius_a, c.radius_b, true);
     for (const rp_tapered_cylinder& c : scenery_.tapered_cylinders)
@@ -310,7 +310,8 @@ class Reference {
     const double lo = along - chord, hi = along + chord;
     double e = 0, l = 0, t = 0, t_in = 0, t_out = 0;
     const bool exact = convex_interval(o, d, lo, hi, g, 0.0, e, l) && convex_root(e, l, tmin, tmax, t);
-    const bool inflated = convex_interval(o, d, lo, hi, g, eps, e, l) && convex_root(e, l, tmin - eps, tmax + eps, t_in);
+    const bool inflated =
+        convex_interval(o, d, lo, hi, g, eps, e, l) && convex_root(e, l, tmin - eps, tmax + eps, t_in);
     const bool deflated = std::max(ra, rb) > 2 * eps && convex_interval(o, d, lo, hi, g, -eps, e, l) &&
                           convex_root(e, l, tmin + eps, tmax - eps, t_out);
     if (!exact && !inflated) return;
@@ -345,8 +346,8 @@ class Reference {
 
   // A capsule or a capped cylinder, as exact, inflated and deflated (radius and ends) by the
   // rounding at its distance.
-  static void add_swept(std::vector<Candidate>& out, rp_id id, const dvec3& o, const dvec3& d, double tmin,
-                        double tmax, const float* fa, const float* fb, double r, bool capsule) {
+  static void add_swept(std::vector<Candidate>& out, rp_id id, const dvec3& o, const dvec3& d, double tmin, double tmax,
+                        const float* fa, const float* fb, double r, bool capsule) {
     const dvec3 a(fa[0], fa[1], fa[2]), b(fb[0], fb[1], fb[2]);
     const double eps = kRelative * length_scale(o, 0.5 * (a + b)) + 1e-6 * glm::length(b - a);
     const double shrink = std::min(eps, 0.5 * r);
@@ -491,7 +492,9 @@ inline void judge(const std::vector<Candidate>& candidates, const rp_hit& hit, c
     if (c.id == hit.id && (!same || std::fabs(c.t - hit.distance) < std::fabs(same->t - hit.distance))) same = &c;
   // Along a graze the distance is ill-conditioned (a position error e moves it by about
   // sqrt(2 r e)): an ambiguous candidate allows more.
-  auto allowed = [&](const Candidate& c) { return c.ambiguous ? std::max(tolerance(c.t), 1e-3 * (c.t + glm::length(o))) : tolerance(c.t); };
+  auto allowed = [&](const Candidate& c) {
+    return c.ambiguous ? std::max(tolerance(c.t), 1e-3 * (c.t + glm::length(o))) : tolerance(c.t);
+  };
   if (!same || std::fabs(same->t - hit.distance) > allowed(*same)) {
     ++tally.failed;
     ADD_FAILURE() << what << ": raypick hit id " << hit.id << " at " << hit.distance
@@ -733,7 +736,8 @@ inline void add_swept_shapes(std::mt19937_64& rng, Scenery& s) {
   for (int i = 0; i < 40; ++i) {
     const glm::vec3 c = point(40), h = i % 10 == 0 ? glm::vec3(0) : point(8);
     const float radius = uniform(0.05f, 3.0f);
-    s.capsules.push_back(rp_capsule{{c.x - h.x, c.y - h.y, c.z - h.z}, {c.x + h.x, c.y + h.y, c.z + h.z}, radius, next++});
+    s.capsules.push_back(
+        rp_capsule{{c.x - h.x, c.y - h.y, c.z - h.z}, {c.x + h.x, c.y + h.y, c.z + h.z}, radius, next++});
   }
   for (int i = 0; i < 40; ++i) {
     const glm::vec3 c = point(40);
@@ -751,14 +755,14 @@ inline void add_tapered_shapes(std::mt19937_64& rng, Scenery& s) {
   std::uniform_real_distribution<float> unit(0.0f, 1.0f);
   auto uniform = [&](float a, float b) { return a + (b - a) * unit(rng); };
   auto point = [&](float r) { return glm::vec3{uniform(-r, r), uniform(-r, r), uniform(-r, r)}; };
-  rp_id next = 1 + static_cast<rp_id>(s.spheres.size() + s.aabbs.size() + s.obbs.size() + s.meshes.size() +
-                                      s.capsules.size() + s.cylinders.size() + s.tapered_capsules.size() +
-                                      s.tapered_cylinders.size());
+  rp_id next =
+      1 + static_cast<rp_id>(s.spheres.size() + s.aabbs.size() + s.obbs.size() + s.meshes.size() + s.capsules.size() +
+                             s.cylinders.size() + s.tapered_capsules.size() + s.tapered_cylinders.size());
   for (int i = 0; i < 20; ++i) {
     const glm::vec3 c = point(40), h = i % 10 == 9 ? glm::vec3(0) : point(6);
     float ra = uniform(0.05f, 4.0f), rb = uniform(0.05f, 4.0f);
-    if (i % 7 == 3) rb = 0;                                          // a point at b
-    if (i % 7 == 5) ra = rb + 2.2f * glm::length(h) + 0.1f;          // a holds b
+    if (i % 7 == 3) rb = 0;                                  // a point at b
+    if (i % 7 == 5) ra = rb + 2.2f * glm::length(h) + 0.1f;  // a holds b
     s.tapered_capsules.push_back(
         rp_tapered_capsule{{c.x - h.x, c.y - h.y, c.z - h.z}, {c.x + h.x, c.y + h.y, c.z + h.z}, ra, rb, next++});
   }
@@ -790,8 +794,7 @@ void add_scenery(const Scenery& s, Target target, AddSpheres add_spheres, AddAab
     EXPECT_EQ(rp_prototype_add_cylinders(target, s.cylinders.data(), s.cylinders.size()), RP_OK) << rp_last_error();
     EXPECT_EQ(rp_prototype_add_tapered_capsules(target, s.tapered_capsules.data(), s.tapered_capsules.size()), RP_OK)
         << rp_last_error();
-    EXPECT_EQ(
-        rp_prototype_add_tapered_cylinders(target, s.tapered_cylinders.data(), s.tapered_cylinders.size()), RP_OK)
+    EXPECT_EQ(rp_prototype_add_tapered_cylinders(target, s.tapered_cylinders.data(), s.tapered_cylinders.size()), RP_OK)
         << rp_last_error();
   }
   for (const Scenery::Mesh& m : s.meshes) {

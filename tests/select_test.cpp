@@ -410,11 +410,12 @@ TEST(SelectRect, EachModeAgreesWithTheClipSpaceReference) {
       }
       for (const rp_cylinder& c : scenery.cylinders) {
         const dvec3 a(c.a[0], c.a[1], c.a[2]), b(c.b[0], c.b[1], c.b[2]);
-        consider(c.id, {prism(a, b, c.radius, c.radius, false)}, {prism(a, b, c.radius, c.radius, true)}, [&](const dvec3& p) {
-          const dvec3 ab = b - a;
-          const double y = glm::dot(p - a, ab) / glm::dot(ab, ab);
-          return y >= 0 && y <= 1 && glm::length(p - (a + y * ab)) <= c.radius;
-        });
+        consider(c.id, {prism(a, b, c.radius, c.radius, false)}, {prism(a, b, c.radius, c.radius, true)},
+                 [&](const dvec3& p) {
+                   const dvec3 ab = b - a;
+                   const double y = glm::dot(p - a, ab) / glm::dot(ab, ab);
+                   return y >= 0 && y <= 1 && glm::length(p - (a + y * ab)) <= c.radius;
+                 });
       }
       // Tapered capsules: two balls and the prism between the tangent cone's circles of contact;
       // tapered cylinders: a prism; inscribed and circumscribed.
@@ -432,9 +433,8 @@ TEST(SelectRect, EachModeAgreesWithTheClipSpaceReference) {
           }
           return solids;
         };
-        consider(c.id, parts(false), parts(true), [&](const dvec3& p) {
-          return outside_tapered_capsule(p, a, b, c.radius_a, c.radius_b) <= 0;
-        });
+        consider(c.id, parts(false), parts(true),
+                 [&](const dvec3& p) { return outside_tapered_capsule(p, a, b, c.radius_a, c.radius_b) <= 0; });
       }
       for (const rp_tapered_cylinder& c : scenery.tapered_cylinders) {
         const dvec3 a(c.a[0], c.a[1], c.a[2]), b(c.b[0], c.b[1], c.b[2]);

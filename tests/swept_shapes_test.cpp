@@ -145,16 +145,16 @@ TEST(SweptShapes, EverySizeAtEveryDistance) {
         const float eye = -float(distance);
         const rp_hit side = intersect_one(scene, {0.3f * half, off, eye}, {0, 0, 1});
         ASSERT_EQ(side.id, kind ? 2u : 1u);
-        EXPECT_NEAR(side.distance, expected, 2 * std::nextafter(float(distance), INFINITY) - 2 * float(distance) +
-                                                 1e-5 * radius);
+        EXPECT_NEAR(side.distance, expected,
+                    2 * std::nextafter(float(distance), INFINITY) - 2 * float(distance) + 1e-5 * radius);
         EXPECT_NEAR(side.normal[2], -std::sqrt(1 - 1.0 / 16), 1e-4);
         EXPECT_EQ(intersect_one(scene, {0, 1.1f * radius, eye}, {0, 0, 1}).id, RP_INVALID_ID);
         // Along the axis from as far: the end, at distance - half (- radius for the capsule).
         const rp_hit end = intersect_one(scene, {eye, 0.25f * radius, 0}, {1, 0, 0});
         ASSERT_EQ(end.id, kind ? 2u : 1u);
         const double to_end = distance - half - (kind ? 0.0 : std::sqrt(double(radius) * radius - double(off) * off));
-        EXPECT_NEAR(end.distance, to_end, 2 * std::nextafter(float(distance), INFINITY) - 2 * float(distance) +
-                                              1e-5 * radius);
+        EXPECT_NEAR(end.distance, to_end,
+                    2 * std::nextafter(float(distance), INFINITY) - 2 * float(distance) + 1e-5 * radius);
         ++checked;
       }
     }
@@ -289,7 +289,8 @@ TEST(SweptShapes, MarqueeIsExact) {
                                        glm::ortho(-0.5f, 0.5f, -0.5f, 0.5f, 0.1f, 100.0f), 100, 100);
   // Upright cylinders (axis z) of radius 0.5 beyond the corner (1, 1): their circle reaches it
   // from (1.3, 1.3) (0.42 away), not from (1.4, 1.4) (0.57 away), though both boxes overlap.
-  const rp_cylinder upright[2] = {{{1.3f, 1.3f, -1}, {1.3f, 1.3f, 1}, 0.5f, 1}, {{1.4f, 1.4f, -1}, {1.4f, 1.4f, 1}, 0.5f, 2}};
+  const rp_cylinder upright[2] = {{{1.3f, 1.3f, -1}, {1.3f, 1.3f, 1}, 0.5f, 1},
+                                  {{1.4f, 1.4f, -1}, {1.4f, 1.4f, 1}, 0.5f, 2}};
   // Lying along x from 1.2: the capsule's round end reaches x = 0.9, the cylinder's disc stays at 1.2.
   const rp_capsule lying_capsule = {{1.2f, 0.5f, 0}, {3, 0.5f, 0}, 0.3f, 3};
   const rp_cylinder lying_cylinder = {{1.2f, 0.2f, 0}, {3, 0.2f, 0}, 0.15f, 4};

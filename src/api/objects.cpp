@@ -265,7 +265,8 @@ rp_result rp_prototype_add_tapered_capsules(rp_prototype prototype, const rp_tap
   });
 }
 
-rp_result rp_prototype_add_tapered_cylinders(rp_prototype prototype, const rp_tapered_cylinder* cylinders, size_t count) {
+rp_result rp_prototype_add_tapered_cylinders(rp_prototype prototype, const rp_tapered_cylinder* cylinders,
+                                             size_t count) {
   return guarded(__func__, slot_of(prototype), [&] {
     require(prototype, "prototype");
     require_array(cylinders, count, sizeof(rp_tapered_cylinder), "cylinders");
@@ -491,9 +492,8 @@ namespace {
 void read_gltf_desc(const rp_gltf_desc* desc, rp::GltfPlacement& placement) {
   if (!desc) return;
   if (desc->flags & ~(RP_GLTF_CHILDREN_FOLLOW | RP_GLTF_COLLIDERS))
-    rp::fail(RP_ERROR_INVALID_ARGUMENT,
-             "desc->flags is " + std::to_string(desc->flags) +
-                 "; only RP_GLTF_CHILDREN_FOLLOW (1) and RP_GLTF_COLLIDERS (2) are defined");
+    rp::fail(RP_ERROR_INVALID_ARGUMENT, "desc->flags is " + std::to_string(desc->flags) +
+                                            "; only RP_GLTF_CHILDREN_FOLLOW (1) and RP_GLTF_COLLIDERS (2) are defined");
   placement.base_id = desc->base_id;
   placement.children_follow = (desc->flags & RP_GLTF_CHILDREN_FOLLOW) != 0;
   placement.colliders = (desc->flags & RP_GLTF_COLLIDERS) != 0;

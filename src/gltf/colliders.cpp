@@ -65,8 +65,8 @@ std::shared_ptr<const Blas> GltfColliders::shape(Source source, size_t index) {
     const std::string at = where + "." + type + "." + field;
     if (it != params.end() && !it->is_number()) file_.fail(RP_ERROR_PARSE, at + " is not a number");
     if (!std::isfinite(v) || !(zero_allowed ? v >= 0 : v > 0) || v > 1e18)
-      file_.fail(RP_ERROR_PARSE, at + " is " + show(v) + "; it must be " + (zero_allowed ? ">= 0" : "> 0") +
-                                     " (and at most 1e18)");
+      file_.fail(RP_ERROR_PARSE,
+                 at + " is " + show(v) + "; it must be " + (zero_allowed ? ">= 0" : "> 0") + " (and at most 1e18)");
     return float(v);
   };
   BlasContents contents;
@@ -105,7 +105,8 @@ std::shared_ptr<const Blas> GltfColliders::shape(Source source, size_t index) {
       contents.cylinders.prims.push_back(CylinderPrim{{a[0], a[1], a[2]}, {b[0], b[1], b[2]}, top});
       contents.cylinders.ids.push_back(0);
     } else if (capsule) {
-      contents.tapered_capsules.prims.push_back(TaperedCapsulePrim{{a[0], a[1], a[2]}, {b[0], b[1], b[2]}, bottom, top});
+      contents.tapered_capsules.prims.push_back(
+          TaperedCapsulePrim{{a[0], a[1], a[2]}, {b[0], b[1], b[2]}, bottom, top});
       contents.tapered_capsules.ids.push_back(0);
     } else {
       contents.tapered_cylinders.prims.push_back(
@@ -123,9 +124,10 @@ std::shared_ptr<const Blas> GltfColliders::shape(Source source, size_t index) {
     shapes_[{int(source), index}] = blas;
     return blas;
   } else {
-    file_.fail(RP_ERROR_UNSUPPORTED, where + ".type is \"" + type + "\"; raypick picks " +
-                                         (khr ? "sphere, box, capsule and cylinder" :
-                                                "sphere, box, capsule, cylinder, convex and trimesh") + " shapes");
+    file_.fail(RP_ERROR_UNSUPPORTED,
+               where + ".type is \"" + type + "\"; raypick picks " +
+                   (khr ? "sphere, box, capsule and cylinder" : "sphere, box, capsule, cylinder, convex and trimesh") +
+                   " shapes");
   }
   auto blas = build_blas(context_, std::move(contents));
   shapes_[{int(source), index}] = blas;
@@ -133,7 +135,8 @@ std::shared_ptr<const Blas> GltfColliders::shape(Source source, size_t index) {
 }
 
 std::shared_ptr<const Blas> GltfColliders::triangles_of(const std::vector<double>& xyz,
-                                                        const std::vector<uint32_t>& indices, const std::string& where) {
+                                                        const std::vector<uint32_t>& indices,
+                                                        const std::string& where) {
   auto data = std::make_shared<MeshData>();
   const size_t vertices = xyz.size() / 3;
   file_.charge(data->charge, mesh_bytes(vertices, indices.size() / 3), "a glTF collider mesh");
@@ -201,11 +204,13 @@ std::shared_ptr<const Blas> GltfColliders::node_meshes(size_t index, bool hull, 
     const auto [n, placed] = stack.back();
     stack.pop_back();
     const tinygltf::Node& node = model_.nodes[n];
-    if (node.mesh >= 0 && size_t(node.mesh) < model_.meshes.size()) gather(*mesh_blas_(size_t(node.mesh)), placed, xyz, indices);
+    if (node.mesh >= 0 && size_t(node.mesh) < model_.meshes.size())
+      gather(*mesh_blas_(size_t(node.mesh)), placed, xyz, indices);
     for (int child : node.children)
       stack.push_back({size_t(child), placed * local_transform(model_.nodes[size_t(child)], file_, size_t(child))});
   }
-  if (indices.empty()) file_.fail(RP_ERROR_PARSE, where + " names node " + std::to_string(index) + ", which has no triangles");
+  if (indices.empty())
+    file_.fail(RP_ERROR_PARSE, where + " names node " + std::to_string(index) + ", which has no triangles");
   return hull ? hull_of(xyz, where) : triangles_of(xyz, indices, where);
 }
 
@@ -220,21 +225,22 @@ GltfColliders::Placed GltfColliders::of(size_t index) {
     const json& collider = khr["collider"];
     const json geometry = collider.is_object() && collider.contains("geometry") ? collider["geometry"] : json();
     if (!geometry.is_object()) file_.fail(RP_ERROR_PARSE, at + " is not an object");
-    const bool hull = geometry.contains("convexHull") && geometry["convexHull"].is_boolean() &&
-                      geometry["convexHull"].get<bool>();
+    const bool hull =
+        geometry.contains("convexHull") && geometry["convexHull"].is_boolean() && geometry["convexHull"].get<bool>();
     auto index_of = [&](const char* field, size_t count, const char* what) {
       const json& v = geometry[field];
       const double i = v.is_number() ? v.get<double>() : -1;
       if (!(i >= 0) || i != std::floor(i) || i >= double(count))
-        file_.fail(RP_ERROR_PARSE, at + "." + field + " is " + v.dump() + "; the file has " + std::to_string(count) +
-                                       " " + what);
+        file_.fail(RP_ERROR_PARSE,
+                   at + "." + field + " is " + v.dump() + "; the file has " + std::to_string(count) + " " + what);
       return size_t(i);
     };
     // A scale of 0 on every axis disables the collider; a negative one counts as its absolute value.
     const std::vector<double>& s = node.scale;
     if (s.size() == 3 && s[0] == 0 && s[1] == 0 && s[2] == 0) return placed;
     if (geometry.contains("shape")) {
-      const size_t shape_index = index_of("shape", khr_shapes_.is_array() ? khr_shapes_.size() : 0, "KHR_implicit_shapes shapes");
+      const size_t shape_index =
+          index_of("shape", khr_shapes_.is_array() ? khr_shapes_.size() : 0, "KHR_implicit_shapes shapes");
       placed.blas = shape(Source::khr, shape_index);
       if (s.size() == 3)
         placed.local = glm::scale(glm::dmat4(1.0), glm::dvec3(s[0] < 0 ? -1 : 1, s[1] < 0 ? -1 : 1, s[2] < 0 ? -1 : 1));
@@ -260,7 +266,8 @@ GltfColliders::Placed GltfColliders::of(size_t index) {
   const size_t count = omi_shapes_.is_array() ? omi_shapes_.size() : 0;
   const double i = v.is_number() ? v.get<double>() : -1;
   if (!(i >= 0) || i != std::floor(i) || i >= double(count))
-    file_.fail(RP_ERROR_PARSE, at + " is " + v.dump() + "; the file has " + std::to_string(count) + " OMI_physics_shape shapes");
+    file_.fail(RP_ERROR_PARSE,
+               at + " is " + v.dump() + "; the file has " + std::to_string(count) + " OMI_physics_shape shapes");
   placed.blas = shape(Source::omi, size_t(i));
   return placed;
 }

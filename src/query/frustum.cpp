@@ -57,7 +57,8 @@ constexpr int kEdge[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6},
 
 // The distance from 0 to the convex hull of the 2D points (monotone chain; n <= kMaxPoints).
 double distance_to_hull(glm::dvec2* points, int n) {
-  std::sort(points, points + n, [](const glm::dvec2& p, const glm::dvec2& q) { return p.x < q.x || (p.x == q.x && p.y < q.y); });
+  std::sort(points, points + n,
+            [](const glm::dvec2& p, const glm::dvec2& q) { return p.x < q.x || (p.x == q.x && p.y < q.y); });
   auto cross = [](const glm::dvec2& o, const glm::dvec2& a, const glm::dvec2& b) {
     return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
   };
@@ -283,8 +284,8 @@ bool Polytope::cylinder_touches(const glm::dvec3& a, const glm::dvec3& b, double
   // meets the polytope there when the polytope's part between those planes, seen along the axis,
   // comes within the radius of it. That part's corners are the polytope's corners between the
   // planes and its edges' crossings of them.
-  const glm::dvec3 e1 = glm::normalize(std::fabs(u.x) < 0.6 ? glm::cross(u, glm::dvec3(1, 0, 0))
-                                                             : glm::cross(u, glm::dvec3(0, 1, 0)));
+  const glm::dvec3 e1 =
+      glm::normalize(std::fabs(u.x) < 0.6 ? glm::cross(u, glm::dvec3(1, 0, 0)) : glm::cross(u, glm::dvec3(0, 1, 0)));
   const glm::dvec3 e2 = glm::cross(u, e1);
   glm::dvec2 seen[8 + 12 * 2];
   int n = 0;
@@ -350,7 +351,8 @@ bool Polytope::tapered_cylinder_inside(const glm::dvec3& a, const glm::dvec3& b,
   const glm::dvec3 u = glm::normalize(b - a);
   for (const glm::dvec4& plane : plane_) {
     const glm::dvec3 n(plane);
-    if (glm::dot(n, a) + plane.w < disc_reach(n, u, ra) || glm::dot(n, b) + plane.w < disc_reach(n, u, rb)) return false;
+    if (glm::dot(n, a) + plane.w < disc_reach(n, u, ra) || glm::dot(n, b) + plane.w < disc_reach(n, u, rb))
+      return false;
   }
   return true;
 }
@@ -367,8 +369,8 @@ bool Polytope::tapered_cylinder_touches(const glm::dvec3& a, const glm::dvec3& b
   // At axial position s the cone is the disc of radius r(s) about the axis; the polytope's slice
   // there, seen along the axis, lies d(s) from it. d is convex in s (the least distance to the axis
   // over a convex set's slices), so d - r is too: the shapes meet where its minimum is <= 0.
-  const glm::dvec3 e1 = glm::normalize(std::fabs(u.x) < 0.6 ? glm::cross(u, glm::dvec3(1, 0, 0))
-                                                             : glm::cross(u, glm::dvec3(0, 1, 0)));
+  const glm::dvec3 e1 =
+      glm::normalize(std::fabs(u.x) < 0.6 ? glm::cross(u, glm::dvec3(1, 0, 0)) : glm::cross(u, glm::dvec3(0, 1, 0)));
   const glm::dvec3 e2 = glm::cross(u, e1);
   double s[8], lo = INFINITY, hi = -INFINITY;
   for (int i = 0; i < 8; ++i) {

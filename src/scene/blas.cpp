@@ -100,8 +100,12 @@ void store_spatially(Context& context, ShapeSet<Prim>& set) {
   }
 }
 
-RTCGeometry new_shape_geometry(RTCDevice device, const std::vector<SpherePrim>& p) { return new_sphere_geometry(device, p); }
-RTCGeometry new_shape_geometry(RTCDevice device, const std::vector<AabbPrim>& p) { return new_aabb_geometry(device, p); }
+RTCGeometry new_shape_geometry(RTCDevice device, const std::vector<SpherePrim>& p) {
+  return new_sphere_geometry(device, p);
+}
+RTCGeometry new_shape_geometry(RTCDevice device, const std::vector<AabbPrim>& p) {
+  return new_aabb_geometry(device, p);
+}
 RTCGeometry new_shape_geometry(RTCDevice device, const std::vector<ObbPrim>& p) { return new_obb_geometry(device, p); }
 RTCGeometry new_shape_geometry(RTCDevice device, const std::vector<CapsulePrim>& p) {
   return new_capsule_geometry(device, p);

@@ -90,7 +90,8 @@ struct BlasContents {
   // What the shapes keep (meshes carry charges of their own), once stored in spatial order.
   size_t stored_shape_bytes() const {
     size_t bytes = 0;
-    each_shape_set([&bytes](const auto& set, unsigned) { bytes += bytes_of(set) + set.prims.size() * sizeof(uint32_t); });
+    each_shape_set(
+        [&bytes](const auto& set, unsigned) { bytes += bytes_of(set) + set.prims.size() * sizeof(uint32_t); });
     return bytes;
   }
 };

@@ -58,7 +58,8 @@ namespace {
 // The discs of radius ra at a and rb at b across their common axis: the disc of radius r across
 // unit axis u, mapped by the linear part M, reaches r sqrt(|M_k|^2 - (M_k . u)^2) along world
 // axis k (M_k: row k of M).
-void add_discs(Bounds& bounds, const float fa[3], const float fb[3], double ra, double rb, const glm::dmat4& transform) {
+void add_discs(Bounds& bounds, const float fa[3], const float fb[3], double ra, double rb,
+               const glm::dmat4& transform) {
   glm::dvec3 u = glm::dvec3(fb[0], fb[1], fb[2]) - glm::dvec3(fa[0], fa[1], fa[2]);
   u /= std::sqrt(u.x * u.x + u.y * u.y + u.z * u.z);
   const glm::dvec3 a = placed(transform, fa[0], fa[1], fa[2]), b = placed(transform, fb[0], fb[1], fb[2]);

@@ -47,7 +47,9 @@ void require_near_origin(const std::vector<Prim>& prims, const glm::dvec3& origi
 
 size_t Scene::shape_bytes() const {
   size_t bytes = 0;
-  auto count = [&bytes](const auto& shapes) { bytes += bytes_of(shapes.set) + shapes.enabled.size() * (1 + kRegistryBytes); };
+  auto count = [&bytes](const auto& shapes) {
+    bytes += bytes_of(shapes.set) + shapes.enabled.size() * (1 + kRegistryBytes);
+  };
   count(spheres_), count(aabbs_), count(obbs_), count(capsules_), count(cylinders_), count(custom_);
   count(tapered_capsules_), count(tapered_cylinders_);
   return bytes;
@@ -358,8 +360,7 @@ void Scene::update(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, con
     if (it == where_.end())
       fail(RP_ERROR_INVALID_OPERATION, element_field(name, i, "id") + " " + show_id(id) + " is not in this scene");
     if (it->second.kind != kind)
-      fail(RP_ERROR_INVALID_OPERATION,
-           element_field(name, i, "id") + " " + show_id(id) + " is not " + kind_name(kind));
+      fail(RP_ERROR_INVALID_OPERATION, element_field(name, i, "id") + " " + show_id(id) + " is not " + kind_name(kind));
     auto inserted = first_index.emplace(id, i);
     if (!inserted.second)
       fail(RP_ERROR_INVALID_OPERATION, element_field(name, i, "id") + " " + show_id(id) + " repeats " +
@@ -422,8 +423,9 @@ void Scene::update_custom(const rp_id* ids, size_t count) {
   for (size_t i = 0; i < count; ++i) {
     auto it = where_.find(ids[i]);
     if (it == where_.end() || it->second.kind != Kind::custom)
-      fail(RP_ERROR_INVALID_OPERATION, element("ids", i) + " " + show_id(ids[i]) +
-                                           (it == where_.end() ? " is not in this scene" : " is not a custom primitive"));
+      fail(RP_ERROR_INVALID_OPERATION,
+           element("ids", i) + " " + show_id(ids[i]) +
+               (it == where_.end() ? " is not in this scene" : " is not a custom primitive"));
     now.push_back(custom_.set.prims[it->second.index]);
   }
   update(custom_, Kind::custom, remake_custom_prims(now), items.data(), count, "ids");

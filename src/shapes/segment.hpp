@@ -113,8 +113,8 @@ struct AxisRay {
   // Where the ray lies inside the cone frustum of radius c + k y (y = -1 at a, 1 at b) between the
   // planes y = y0 and y = y1, where that radius is >= 0: [s0, s1], with the outward normals at
   // both ends (of the side, or of the end plane crossed there, of any length). False if nowhere.
-  __attribute__((always_inline)) bool frustum(float c, float k, float y0, float y1, float& s0, float& s1,
-                                              float n0[3], float n1[3]) const {
+  __attribute__((always_inline)) bool frustum(float c, float k, float y0, float y1, float& s0, float& s1, float n0[3],
+                                              float n1[3]) const {
     const float ph = dot(p, h) / hh, dh = dot(d, h) / hh;
     float pp[3], e[3];
     for (int i = 0; i < 3; ++i) {
@@ -144,9 +144,12 @@ struct AxisRay {
     float lo[2] = {-__builtin_inff(), 0.0f}, hi[2] = {__builtin_inff(), -1.0f};  // up to two pieces
     const float disc = B * B - A * C;
     if (A == 0.0f) {
-      if (B > 0.0f) hi[0] = -C / (2.0f * B);
-      else if (B < 0.0f) lo[0] = -C / (2.0f * B);
-      else if (C > 0.0f) return false;
+      if (B > 0.0f)
+        hi[0] = -C / (2.0f * B);
+      else if (B < 0.0f)
+        lo[0] = -C / (2.0f * B);
+      else if (C > 0.0f)
+        return false;
     } else if (disc < 0.0f) {
       if (A > 0.0f) return false;  // else inside everywhere
     } else {
@@ -177,8 +180,14 @@ struct AxisRay {
     auto plane = [&](bool lower, float n[3]) {
       for (int i = 0; i < 3; ++i) n[i] = lower ? -h[i] : h[i];
     };
-    if (enter_plane) plane(from_plane0, n0); else side(s0, n0);
-    if (leave_plane) plane(from_plane1, n1); else side(s1, n1);
+    if (enter_plane)
+      plane(from_plane0, n0);
+    else
+      side(s0, n0);
+    if (leave_plane)
+      plane(from_plane1, n1);
+    else
+      side(s1, n1);
     return true;
   }
 

@@ -156,18 +156,22 @@ int main(int argc, char** argv) {
     std::string path = dir + "/colliders.gltf";
     b.write(path, false);
     json file = json::parse(read_file(path));
-    file["extensionsUsed"] = {"KHR_implicit_shapes", "KHR_physics_rigid_bodies", "OMI_physics_shape", "OMI_physics_body"};
+    file["extensionsUsed"] = {"KHR_implicit_shapes", "KHR_physics_rigid_bodies", "OMI_physics_shape",
+                              "OMI_physics_body"};
     file["extensions"]["KHR_implicit_shapes"]["shapes"] = json::parse(R"([
       {"type": "sphere", "sphere": {"radius": 0.5}}, {"type": "box", "box": {"size": [1, 2, 3]}},
       {"type": "capsule", "capsule": {"height": 1, "radiusTop": 0.4, "radiusBottom": 0.2}},
       {"type": "cylinder", "cylinder": {"height": 2, "radiusTop": 0, "radiusBottom": 1}}])");
-    file["extensions"]["OMI_physics_shape"]["shapes"] = json::parse(R"([{"type": "capsule"}, {"type": "trimesh", "trimesh": {"mesh": 0}}])");
+    file["extensions"]["OMI_physics_shape"]["shapes"] =
+        json::parse(R"([{"type": "capsule"}, {"type": "trimesh", "trimesh": {"mesh": 0}}])");
     for (int k = 0; k < 4; ++k) {
       file["nodes"][k]["extensions"]["KHR_physics_rigid_bodies"]["collider"]["geometry"]["shape"] = k;
       file["nodes"][k]["translation"] = {3.0 * k, 0, -5};
     }
-    file["nodes"][4]["extensions"]["KHR_physics_rigid_bodies"]["collider"]["geometry"] = {{"node", 8}, {"convexHull", false}};
-    file["nodes"][5]["extensions"]["KHR_physics_rigid_bodies"]["collider"]["geometry"] = {{"shape", 2}, {"convexHull", true}};
+    file["nodes"][4]["extensions"]["KHR_physics_rigid_bodies"]["collider"]["geometry"] = {{"node", 8},
+                                                                                          {"convexHull", false}};
+    file["nodes"][5]["extensions"]["KHR_physics_rigid_bodies"]["collider"]["geometry"] = {{"shape", 2},
+                                                                                          {"convexHull", true}};
     file["nodes"][6]["extensions"]["OMI_physics_body"]["collider"]["shape"] = 0;
     file["nodes"][7]["extensions"]["OMI_physics_body"]["collider"]["shape"] = 1;
     write_file(path, file.dump());
