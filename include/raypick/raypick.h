@@ -309,7 +309,9 @@ typedef struct rp_mesh {
 RP_API rp_result rp_scene_add_spheres(rp_scene scene, const rp_sphere* spheres, size_t count);
 RP_API rp_result rp_scene_add_aabbs(rp_scene scene, const rp_aabb* aabbs, size_t count);
 RP_API rp_result rp_scene_add_obbs(rp_scene scene, const rp_obb* obbs, size_t count);
-/* Capsules and cylinders: as spheres; a cylinder with a = b is RP_ERROR_INVALID_ARGUMENT. */
+/* Appended in 0.5. Capsules, cylinders and their tapered kinds: as spheres, their radii as their
+   structs say; a cylinder of either kind with a = b (or a and b closer than about 2e-19) is
+   RP_ERROR_INVALID_ARGUMENT. */
 RP_API rp_result rp_scene_add_capsules(rp_scene scene, const rp_capsule* capsules, size_t count);
 RP_API rp_result rp_scene_add_cylinders(rp_scene scene, const rp_cylinder* cylinders, size_t count);
 RP_API rp_result rp_scene_add_tapered_capsules(rp_scene scene, const rp_tapered_capsule* capsules, size_t count);
