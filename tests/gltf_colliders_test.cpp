@@ -349,7 +349,7 @@ TEST(GltfColliders, ColliderTypeMatrixHoldsItsRenderMeshes) {
   Context context;
   std::vector<std::string> files;
   for (int k = 0; k < 36; ++k) {
-    char name[64];
+    char name[96];
     std::snprintf(name, sizeof name, "/ColliderTypeMatrix/RigidBodies_ColliderTypeMatrix_%02d.gltf", k);
     files.push_back(kPhysics + name);
   }
