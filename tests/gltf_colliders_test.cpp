@@ -234,6 +234,10 @@ TEST(GltfColliders, BadShapesAreRefusedWithNothingAdded) {
        RP_ERROR_PARSE,
        "shapes[0].cylinder.height is not a number"},
       {"no type", {{"sphere", {{"radius", 1}}}}, RP_ERROR_PARSE, "shapes[0].type is not a string"},
+      {"a cylinder too short for float",
+       {{"type", "cylinder"}, {"cylinder", {{"height", 1e-30}}}},
+       RP_ERROR_PARSE,
+       "shapes[0].cylinder[0].a equals .b"},
   };
   Context context;
   Scene scene(context);

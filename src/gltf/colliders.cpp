@@ -97,22 +97,28 @@ std::shared_ptr<const Blas> GltfColliders::shape(Source source, size_t index) {
     const float top = number("radiusTop", radius_default, true), bottom = number("radiusBottom", radius_default, true);
     if (!(top > 0 || bottom > 0))
       file_.fail(RP_ERROR_PARSE, where + "." + type + " has radiusTop and radiusBottom 0; one must be > 0");
-    const float a[3] = {0, -0.5f * height, 0}, b[3] = {0, 0.5f * height, 0};
-    if (top == bottom && capsule) {
-      contents.capsules.prims.push_back(CapsulePrim{{a[0], a[1], a[2]}, {b[0], b[1], b[2]}, top});
-      contents.capsules.ids.push_back(0);
-    } else if (top == bottom) {
-      contents.cylinders.prims.push_back(CylinderPrim{{a[0], a[1], a[2]}, {b[0], b[1], b[2]}, top});
-      contents.cylinders.ids.push_back(0);
-    } else if (capsule) {
-      contents.tapered_capsules.prims.push_back(
-          TaperedCapsulePrim{{a[0], a[1], a[2]}, {b[0], b[1], b[2]}, bottom, top});
-      contents.tapered_capsules.ids.push_back(0);
-    } else {
-      contents.tapered_cylinders.prims.push_back(
-          TaperedCylinderPrim{{a[0], a[1], a[2]}, {b[0], b[1], b[2]}, bottom, top});
-      contents.tapered_cylinders.ids.push_back(0);
-    }
+    // Checked as the API's adds check them (a cylinder too short for float is refused there), as
+    // a malformed file.
+    const float y = 0.5f * height;
+    const std::string name = where + "." + type;
+    auto made = [&](auto make, const auto& given, auto& set) {
+      try {
+        set.prims = make(&given, 1, name.c_str());
+      } catch (const Error& error) {
+        file_.fail(RP_ERROR_PARSE, error.message);
+      }
+      set.ids.push_back(0);
+    };
+    if (top == bottom && capsule)
+      made(make_capsule_prims, rp_capsule{{0, -y, 0}, {0, y, 0}, top, 0}, contents.capsules);
+    else if (top == bottom)
+      made(make_cylinder_prims, rp_cylinder{{0, -y, 0}, {0, y, 0}, top, 0}, contents.cylinders);
+    else if (capsule)
+      made(make_tapered_capsule_prims, rp_tapered_capsule{{0, -y, 0}, {0, y, 0}, bottom, top, 0},
+           contents.tapered_capsules);
+    else
+      made(make_tapered_cylinder_prims, rp_tapered_cylinder{{0, -y, 0}, {0, y, 0}, bottom, top, 0},
+           contents.tapered_cylinders);
   } else if (!khr && (type == "convex" || type == "trimesh")) {
     const auto it = params.find("mesh");
     const double mesh = it != params.end() && it->is_number() ? it->get<double>() : -1;
