@@ -39,29 +39,21 @@ __attribute__((always_inline)) inline bool capsule_hit(const CapsulePrim& c, con
   // The ray passes the middle farther than any point of the capsule lies from it.
   const float reach = std::sqrt(ray.hh) + c.radius;
   if (early_out && AxisRay::dot(ray.p, ray.p) > reach * reach * 1.0001f) return false;
-  float enter = __builtin_inff(), leave = -__builtin_inff(), n_enter[3] = {0, 0, 0}, n_leave[3] = {0, 0, 0};
-  auto take = [&](float s0, float s1, const float q[3], float mid, const float* along) {
-    if (s0 < enter) {
-      enter = s0;
-      for (int k = 0; k < 3; ++k) n_enter[k] = q[k] + (s0 - mid) * along[k];
-    }
-    if (s1 > leave) {
-      leave = s1;
-      for (int k = 0; k < 3; ++k) n_leave[k] = q[k] + (s1 - mid) * along[k];
-    }
-  };
+  ConvexUnion hull;
   float mid, half, q[3], e[3], slab0, slab1;
   bool parallel_inside;
   // The body counts only between the end planes (beyond them the spheres cover it); parallel to
   // the axis it adds nothing the spheres do not span.
   if (ray.body(c.radius, mid, half, q, e, parallel_inside) && ray.slab(slab0, slab1)) {
     const float s0 = std::max(mid - half, slab0), s1 = std::min(mid + half, slab1);
-    if (s0 <= s1) take(s0, s1, q, mid, e);
+    float n0[3], n1[3];
+    for (int k = 0; k < 3; ++k) n0[k] = q[k] + (s0 - mid) * e[k], n1[k] = q[k] + (s1 - mid) * e[k];
+    if (s0 <= s1) hull.take(s0, s1, n0, n1);
   }
-  for (float side : {-1.0f, 1.0f})
-    if (ray.sphere(side, c.radius, mid, half, q)) take(mid - half, mid + half, q, mid, ray.d);
-  if (!(enter <= leave)) return false;
-  return convex_hit(ray, r, enter, leave, n_enter, n_leave, hit);
+  hull.take_sphere(ray, -1.0f, c.radius);
+  hull.take_sphere(ray, 1.0f, c.radius);
+  if (!(hull.enter <= hull.leave)) return false;
+  return convex_hit(ray, r, hull.enter, hull.leave, hull.n_enter, hull.n_leave, hit);
 }
 
 // Lane by lane, as spheres: most lanes leave at the reach test.

@@ -5,8 +5,6 @@
 
 #include "core/handover.hpp"
 
-#include <cfloat>
-
 namespace rp {
 
 std::vector<CylinderPrim> make_cylinder_prims(const rp_cylinder* cylinders, size_t count, const char* name) {
@@ -14,15 +12,7 @@ std::vector<CylinderPrim> make_cylinder_prims(const rp_cylinder* cylinders, size
   for (size_t i = 0; i < count; ++i) {
     const rp_cylinder& c = cylinders[i];
     check_swept(c, i, name);
-    // The intersection divides by the squared half axis, in float: it must be a normal float.
-    float hh = 0.0f;
-    for (int k = 0; k < 3; ++k) {
-      const float h = 0.5f * c.b[k] - 0.5f * c.a[k];
-      hh += h * h;
-    }
-    if (!(hh >= FLT_MIN))
-      fail(RP_ERROR_INVALID_ARGUMENT, element(name, i) + ".a " + (hh == 0.0f ? "equals" : "lies too close to") +
-                                          " .b; a cylinder needs an axis longer than 2.2e-19");
+    check_axis(c, i, name);
     prims[i] = CylinderPrim{{c.a[0], c.a[1], c.a[2]}, {c.b[0], c.b[1], c.b[2]}, c.radius};
   }
   return prims;
@@ -30,23 +20,11 @@ std::vector<CylinderPrim> make_cylinder_prims(const rp_cylinder* cylinders, size
 
 namespace {
 
-// The box of the discs at a and b: across an axis of unit direction u, a disc of radius r spans
-// r sqrt(1 - u_k^2) along axis k (in double, rounded outward, so that no rim is cut off).
 void cylinder_bounds(const RTCBoundsFunctionArguments* args) {
   take_over(build_token());
   const CylinderPrim& c = static_cast<const CylinderPrim*>(args->geometryUserPtr)[args->primID];
-  double u[3], length2 = 0.0;
-  for (int k = 0; k < 3; ++k) {
-    u[k] = double(c.b[k]) - double(c.a[k]);
-    length2 += u[k] * u[k];
-  }
   float lo[3], hi[3];
-  for (int k = 0; k < 3; ++k) {
-    const double across = std::sqrt(std::max(0.0, 1.0 - u[k] * u[k] / length2));
-    const float extent = static_cast<float>(c.radius * across * (1.0 + 1e-6));
-    lo[k] = std::min(c.a[k], c.b[k]) - extent;
-    hi[k] = std::max(c.a[k], c.b[k]) + extent;
-  }
+  disc_bounds(c.a, c.b, c.radius, c.radius, lo, hi);
   write_bounds(args->bounds_o, lo, hi);
   hand_over(build_token());
 }

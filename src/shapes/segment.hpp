@@ -7,6 +7,7 @@
 #include "core/validate.hpp"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 
 namespace rp {
@@ -42,6 +43,37 @@ void check_tapered(const Given& s, size_t i, const char* name) {
   for (int k = 0; k < 3; ++k) {
     const double lo = std::min(s.a[k], s.b[k]) - reach, hi = std::max(s.a[k], s.b[k]) + reach;
     if (!in_range(lo, hi)) fail_out_of_range(lo, hi, k, element(name, i));
+  }
+}
+
+// A cylinder's (of either kind) axis: the intersection divides by the squared half axis, in float,
+// so it must be a normal float.
+template <class Given>
+void check_axis(const Given& c, size_t i, const char* name) {
+  float hh = 0.0f;
+  for (int k = 0; k < 3; ++k) {
+    const float h = 0.5f * c.b[k] - 0.5f * c.a[k];
+    hh += h * h;
+  }
+  if (!(hh >= FLT_MIN))
+    fail(RP_ERROR_INVALID_ARGUMENT, element(name, i) + ".a " + (hh == 0.0f ? "equals" : "lies too close to") +
+                                        " .b; a cylinder needs an axis longer than 2.2e-19");
+}
+
+// The box of a disc of radius ra at a and one of rb at b across their common axis: a disc across
+// unit direction u spans r sqrt(1 - u_k^2) along axis k (in double, rounded outward, so that no
+// rim is cut off).
+inline void disc_bounds(const float a[3], const float b[3], float ra, float rb, float lo[3], float hi[3]) {
+  double u[3], length2 = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    u[k] = double(b[k]) - double(a[k]);
+    length2 += u[k] * u[k];
+  }
+  for (int k = 0; k < 3; ++k) {
+    const double across = std::sqrt(std::max(0.0, 1.0 - u[k] * u[k] / length2)) * (1.0 + 1e-6);
+    const float ea = static_cast<float>(ra * across), eb = static_cast<float>(rb * across);
+    lo[k] = std::min(a[k] - ea, b[k] - eb);
+    hi[k] = std::max(a[k] + ea, b[k] + eb);
   }
 }
 
@@ -203,6 +235,28 @@ struct AxisRay {
     if (!(g2 >= 0.0f)) return false;
     half = std::sqrt(g2 / dd);
     return true;
+  }
+};
+
+// The interval of a convex union of pieces, each given as [s0, s1] with the outward normals at
+// its ends: the first entry and the last exit, and their normals.
+struct ConvexUnion {
+  float enter = __builtin_inff(), leave = -__builtin_inff(), n_enter[3] = {0, 0, 0}, n_leave[3] = {0, 0, 0};
+  void take(float s0, float s1, const float n0[3], const float n1[3]) {
+    if (s0 < enter) {
+      enter = s0;
+      for (int k = 0; k < 3; ++k) n_enter[k] = n0[k];
+    }
+    if (s1 > leave) {
+      leave = s1;
+      for (int k = 0; k < 3; ++k) n_leave[k] = n1[k];
+    }
+  }
+  void take_sphere(const AxisRay& ray, float side, float radius) {
+    float mid, half, q[3], n0[3], n1[3];
+    if (!ray.sphere(side, radius, mid, half, q)) return;
+    for (int k = 0; k < 3; ++k) n0[k] = q[k] - half * ray.d[k], n1[k] = q[k] + half * ray.d[k];
+    take(mid - half, mid + half, n0, n1);
   }
 };
 

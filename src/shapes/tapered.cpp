@@ -6,8 +6,6 @@
 
 #include "core/handover.hpp"
 
-#include <cfloat>
-
 namespace rp {
 
 std::vector<TaperedCapsulePrim> make_tapered_capsule_prims(const rp_tapered_capsule* capsules, size_t count,
@@ -27,11 +25,7 @@ std::vector<TaperedCylinderPrim> make_tapered_cylinder_prims(const rp_tapered_cy
   for (size_t i = 0; i < count; ++i) {
     const rp_tapered_cylinder& c = cylinders[i];
     check_tapered(c, i, name);
-    float hh = 0.0f;  // as for rp_cylinder: the squared half axis must be a normal float
-    for (int k = 0; k < 3; ++k) hh += (0.5f * c.b[k] - 0.5f * c.a[k]) * (0.5f * c.b[k] - 0.5f * c.a[k]);
-    if (!(hh >= FLT_MIN))
-      fail(RP_ERROR_INVALID_ARGUMENT, element(name, i) + ".a " + (hh == 0.0f ? "equals" : "lies too close to") +
-                                          " .b; a cylinder needs an axis longer than 2.2e-19");
+    check_axis(c, i, name);
     prims[i] = TaperedCylinderPrim{{c.a[0], c.a[1], c.a[2]}, {c.b[0], c.b[1], c.b[2]}, c.radius_a, c.radius_b};
   }
   return prims;
@@ -51,46 +45,14 @@ void tapered_capsule_bounds(const RTCBoundsFunctionArguments* args) {
   hand_over(build_token());
 }
 
-// Each disc spans r sqrt(1 - u_k^2) along axis k (in double, rounded outward), as cylinder.cpp's.
 void tapered_cylinder_bounds(const RTCBoundsFunctionArguments* args) {
   take_over(build_token());
   const TaperedCylinderPrim& c = static_cast<const TaperedCylinderPrim*>(args->geometryUserPtr)[args->primID];
-  double u[3], length2 = 0.0;
-  for (int k = 0; k < 3; ++k) {
-    u[k] = double(c.b[k]) - double(c.a[k]);
-    length2 += u[k] * u[k];
-  }
   float lo[3], hi[3];
-  for (int k = 0; k < 3; ++k) {
-    const double across = std::sqrt(std::max(0.0, 1.0 - u[k] * u[k] / length2)) * (1.0 + 1e-6);
-    const float ea = static_cast<float>(c.radius_a * across), eb = static_cast<float>(c.radius_b * across);
-    lo[k] = std::min(c.a[k] - ea, c.b[k] - eb);
-    hi[k] = std::max(c.a[k] + ea, c.b[k] + eb);
-  }
+  disc_bounds(c.a, c.b, c.radius_a, c.radius_b, lo, hi);
   write_bounds(args->bounds_o, lo, hi);
   hand_over(build_token());
 }
-
-// The convex union of pieces, as capsule.cpp takes it: first entry, last exit, their normals.
-struct Hull {
-  float enter = __builtin_inff(), leave = -__builtin_inff(), n_enter[3] = {0, 0, 0}, n_leave[3] = {0, 0, 0};
-  void take(float s0, float s1, const float n0[3], const float n1[3]) {
-    if (s0 < enter) {
-      enter = s0;
-      for (int k = 0; k < 3; ++k) n_enter[k] = n0[k];
-    }
-    if (s1 > leave) {
-      leave = s1;
-      for (int k = 0; k < 3; ++k) n_leave[k] = n1[k];
-    }
-  }
-  void take_sphere(const AxisRay& ray, float side, float radius) {
-    float mid, half, q[3], n0[3], n1[3];
-    if (!ray.sphere(side, radius, mid, half, q)) return;
-    for (int k = 0; k < 3; ++k) n0[k] = q[k] - half * ray.d[k], n1[k] = q[k] + half * ray.d[k];
-    take(mid - half, mid + half, n0, n1);
-  }
-};
 
 __attribute__((always_inline)) inline bool tapered_capsule_hit(const TaperedCapsulePrim& c, const LaneRay& r,
                                                                bool early_out, LaneHit& hit) {
@@ -103,7 +65,7 @@ __attribute__((always_inline)) inline bool tapered_capsule_hit(const TaperedCaps
   const float half_length = std::sqrt(ray.hh);
   const float reach = half_length + (ra > rb ? ra : rb);
   if (early_out && AxisRay::dot(ray.p, ray.p) > reach * reach * 1.0001f) return false;
-  Hull hull;
+  ConvexUnion hull;
   const float sine = (ra - rb) / (2.0f * half_length);  // of the tangent cone's half angle
   if (sine >= 1.0f || sine <= -1.0f) {
     hull.take_sphere(ray, sine > 0.0f ? -1.0f : 1.0f, sine > 0.0f ? ra : rb);  // one sphere holds the other
