@@ -2,6 +2,9 @@
 // (reference.hpp), over random scenes of every object kind and random cameras of every convention.
 #include "reference.hpp"
 
+#include <functional>
+#include <utility>
+
 using namespace rptest;
 
 TEST(Differential, PicksMatchTheDoublePrecisionReference) {
@@ -168,12 +171,66 @@ TEST(Differential, CoherentWorldRaysMatchTheDoublePrecisionReference) {
   EXPECT_GE(tally.hits, tally.rays / 4);
 }
 
+namespace {
+
+// n clicks spread over the viewport of a random camera of every step-th kind, judged.
+void judge_clicks(std::mt19937_64& rng, rp_scene scene, const Reference& reference, int step, int n, Tally& tally) {
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  for (int kind = 0; kind < kCameraKinds; kind += step) {
+    const CameraCase camera = random_camera(rng, kind);
+    const float* vp = camera.camera.viewport;
+    std::vector<float> xy;
+    for (int i = 0; i < n; ++i) {
+      xy.push_back(vp[0] + unit(rng) * vp[2]);
+      xy.push_back(vp[1] + unit(rng) * vp[3]);
+    }
+    std::vector<rp_hit> hits(n);
+    ASSERT_EQ(rp_pick(scene, &camera.camera, xy.data(), n, hits.data(), nullptr), RP_OK);
+    for (int i = 0; i < n; ++i) {
+      rp_ray ray;
+      ASSERT_EQ(rp_camera_ray(&camera.camera, xy[2 * i], xy[2 * i + 1], &ray), RP_OK);
+      const dvec3 o(vec(ray.origin)), d(vec(ray.direction));
+      judge(reference.trace(o, d, 0.0, ray.tmax), hits[i], o, d, tally, camera.name);
+    }
+  }
+}
+
+// count world rays, judged: the odd ones from within 1 of a point of the segment segment(i) gives
+// (from inside its shape, often), the others from anywhere; aimed across the scene with
+// directions of any length, every 7th along `axis`; tmin 0 mostly.
+void judge_world_rays(std::mt19937_64& rng, rp_scene scene, const Reference& reference, size_t count,
+                      const std::function<std::pair<const float*, const float*>(size_t)>& segment, glm::vec3 axis,
+                      const char* what, Tally& tally) {
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  auto uniform = [&](float a, float b) { return a + (b - a) * unit(rng); };
+  std::vector<rp_ray> world(count);
+  for (size_t i = 0; i < world.size(); ++i) {
+    glm::vec3 o(uniform(-60, 60), uniform(-60, 60), uniform(-60, 60));
+    if (i % 2) {
+      const auto [a, b] = segment(i);
+      const float x = unit(rng);
+      o = glm::vec3(a[0] + x * (b[0] - a[0]), a[1] + x * (b[1] - a[1]), a[2] + x * (b[2] - a[2])) +
+          glm::vec3(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
+    }
+    glm::vec3 d = glm::vec3(uniform(-30, 30), uniform(-30, 30), uniform(-30, 30)) - o;
+    if (i % 7 == 0) d = axis;
+    d *= std::pow(10.0f, uniform(-2, 2)) / glm::length(d);
+    world[i] = rp_ray{{o.x, o.y, o.z}, {d.x, d.y, d.z}, unit(rng) < 0.8f ? 0.0f : uniform(0, 10), INFINITY};
+  }
+  std::vector<rp_hit> hits(world.size());
+  ASSERT_EQ(rp_intersect(scene, world.data(), world.size(), hits.data(), nullptr), RP_OK);
+  for (size_t i = 0; i < world.size(); ++i) {
+    const dvec3 o(vec(world[i].origin)), d(vec(world[i].direction));
+    judge(reference.trace(o, d, world[i].tmin, world[i].tmax), hits[i], o, d, tally, what);
+  }
+}
+
+}  // namespace
+
 // Tapered capsules and cylinders alone, against a reference that finds their intervals another
 // way (from "how far outside", by search): clicks and world rays, from outside and inside.
 TEST(Differential, TaperedShapesMatchTheDoublePrecisionReference) {
   std::mt19937_64 rng(20261223);
-  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
-  auto uniform = [&](float a, float b) { return a + (b - a) * unit(rng); };
   Context context;
   Tally clicks, rays;
   for (int s = 0; s < 3; ++s) {
@@ -183,45 +240,16 @@ TEST(Differential, TaperedShapesMatchTheDoublePrecisionReference) {
     Scene scene(context);
     add_scenery(scenery, scene.handle);
     const Reference reference(scenery);
-    for (int kind = 0; kind < kCameraKinds; kind += 2) {
-      const CameraCase camera = random_camera(rng, kind);
-      const float* vp = camera.camera.viewport;
-      const int n = 1500;
-      std::vector<float> xy;
-      for (int i = 0; i < n; ++i) {
-        xy.push_back(vp[0] + unit(rng) * vp[2]);
-        xy.push_back(vp[1] + unit(rng) * vp[3]);
-      }
-      std::vector<rp_hit> hits(n);
-      ASSERT_EQ(rp_pick(scene, &camera.camera, xy.data(), n, hits.data(), nullptr), RP_OK);
-      for (int i = 0; i < n; ++i) {
-        rp_ray ray;
-        ASSERT_EQ(rp_camera_ray(&camera.camera, xy[2 * i], xy[2 * i + 1], &ray), RP_OK);
-        const dvec3 o(vec(ray.origin)), d(vec(ray.direction));
-        judge(reference.trace(o, d, 0.0, ray.tmax), hits[i], o, d, clicks, camera.name);
-      }
-    }
-    std::vector<rp_ray> world(6000);
-    for (size_t i = 0; i < world.size(); ++i) {
-      glm::vec3 o(uniform(-60, 60), uniform(-60, 60), uniform(-60, 60));
-      if (i % 2) {  // from within a shape's reach of its axis
-        const float* a = i % 4 == 1 ? scenery.tapered_capsules[i / 4 % 40].a : scenery.tapered_cylinders[i / 4 % 40].a;
-        const float* b = i % 4 == 1 ? scenery.tapered_capsules[i / 4 % 40].b : scenery.tapered_cylinders[i / 4 % 40].b;
-        const float x = unit(rng);
-        o = glm::vec3(a[0] + x * (b[0] - a[0]), a[1] + x * (b[1] - a[1]), a[2] + x * (b[2] - a[2])) +
-            glm::vec3(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
-      }
-      glm::vec3 d = glm::vec3(uniform(-30, 30), uniform(-30, 30), uniform(-30, 30)) - o;
-      if (i % 7 == 0) d = glm::vec3(0, 1, 0);  // along the upright cones' axes
-      d *= std::pow(10.0f, uniform(-2, 2)) / glm::length(d);
-      world[i] = rp_ray{{o.x, o.y, o.z}, {d.x, d.y, d.z}, unit(rng) < 0.8f ? 0.0f : uniform(0, 10), INFINITY};
-    }
-    std::vector<rp_hit> hits(world.size());
-    ASSERT_EQ(rp_intersect(scene, world.data(), world.size(), hits.data(), nullptr), RP_OK);
-    for (size_t i = 0; i < world.size(); ++i) {
-      const dvec3 o(vec(world[i].origin)), d(vec(world[i].direction));
-      judge(reference.trace(o, d, world[i].tmin, world[i].tmax), hits[i], o, d, rays, "tapered shape ray");
-    }
+    judge_clicks(rng, scene, reference, 2, 1500, clicks);
+    // The odd world rays from near the axis of a tapered capsule (i % 4 == 1) or cylinder.
+    judge_world_rays(
+        rng, scene, reference, 6000,
+        [&](size_t i) {
+          return i % 4 == 1
+                     ? std::make_pair(scenery.tapered_capsules[i / 4 % 40].a, scenery.tapered_capsules[i / 4 % 40].b)
+                     : std::make_pair(scenery.tapered_cylinders[i / 4 % 40].a, scenery.tapered_cylinders[i / 4 % 40].b);
+        },
+        glm::vec3(0, 1, 0), "tapered shape ray", rays);  // along the upright cones' axes
   }
   report("rp_pick, tapered capsules and cylinders", clicks);
   report("rp_intersect, tapered capsules and cylinders", rays);
@@ -236,8 +264,6 @@ TEST(Differential, TaperedShapesMatchTheDoublePrecisionReference) {
 // convention, then world rays with directions of any length, from outside and from inside.
 TEST(Differential, CapsulesAndCylindersMatchTheDoublePrecisionReference) {
   std::mt19937_64 rng(20261222);
-  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
-  auto uniform = [&](float a, float b) { return a + (b - a) * unit(rng); };
   Context context;
   Tally clicks, rays;
   for (int s = 0; s < 6; ++s) {
@@ -247,48 +273,16 @@ TEST(Differential, CapsulesAndCylindersMatchTheDoublePrecisionReference) {
     Scene scene(context);
     add_scenery(scenery, scene.handle);
     const Reference reference(scenery);
-    for (int kind = 0; kind < kCameraKinds; ++kind) {
-      const CameraCase camera = random_camera(rng, kind);
-      const float* vp = camera.camera.viewport;
-      const int n = 3000;
-      std::vector<float> xy;
-      for (int i = 0; i < n; ++i) {
-        xy.push_back(vp[0] + unit(rng) * vp[2]);
-        xy.push_back(vp[1] + unit(rng) * vp[3]);
-      }
-      std::vector<rp_hit> hits(n);
-      ASSERT_EQ(rp_pick(scene, &camera.camera, xy.data(), n, hits.data(), nullptr), RP_OK);
-      for (int i = 0; i < n; ++i) {
-        rp_ray ray;
-        ASSERT_EQ(rp_camera_ray(&camera.camera, xy[2 * i], xy[2 * i + 1], &ray), RP_OK);
-        const dvec3 o(vec(ray.origin)), d(vec(ray.direction));
-        judge(reference.trace(o, d, 0.0, ray.tmax), hits[i], o, d, clicks, camera.name);
-      }
-    }
-    std::vector<rp_ray> world(20000);
-    for (size_t i = 0; i < world.size(); ++i) {
-      // Half from inside a shape's box (many from inside the shape), half from anywhere.
-      glm::vec3 o(uniform(-60, 60), uniform(-60, 60), uniform(-60, 60));
-      if (i % 2) {
-        const rp_capsule& c = scenery.capsules[i / 2 % scenery.capsules.size()];
-        const rp_cylinder& y = scenery.cylinders[i / 2 % scenery.cylinders.size()];
-        const float* a = i % 4 == 1 ? c.a : y.a;
-        const float* b = i % 4 == 1 ? c.b : y.b;
-        const float x = unit(rng);
-        o = glm::vec3(a[0] + x * (b[0] - a[0]), a[1] + x * (b[1] - a[1]), a[2] + x * (b[2] - a[2])) +
-            glm::vec3(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
-      }
-      glm::vec3 d = glm::vec3(uniform(-30, 30), uniform(-30, 30), uniform(-30, 30)) - o;
-      if (i % 7 == 0) d = glm::vec3(0, 0, 1);  // along the axis-aligned cylinders' axes
-      d *= std::pow(10.0f, uniform(-2, 2)) / glm::length(d);
-      world[i] = rp_ray{{o.x, o.y, o.z}, {d.x, d.y, d.z}, unit(rng) < 0.8f ? 0.0f : uniform(0, 10), INFINITY};
-    }
-    std::vector<rp_hit> hits(world.size());
-    ASSERT_EQ(rp_intersect(scene, world.data(), world.size(), hits.data(), nullptr), RP_OK);
-    for (size_t i = 0; i < world.size(); ++i) {
-      const dvec3 o(vec(world[i].origin)), d(vec(world[i].direction));
-      judge(reference.trace(o, d, world[i].tmin, world[i].tmax), hits[i], o, d, rays, "capsule/cylinder ray");
-    }
+    judge_clicks(rng, scene, reference, 1, 3000, clicks);
+    // The odd world rays from near the axis of a capsule (i % 4 == 1) or cylinder.
+    judge_world_rays(
+        rng, scene, reference, 20000,
+        [&](size_t i) {
+          const rp_capsule& c = scenery.capsules[i / 2 % scenery.capsules.size()];
+          const rp_cylinder& y = scenery.cylinders[i / 2 % scenery.cylinders.size()];
+          return i % 4 == 1 ? std::make_pair(c.a, c.b) : std::make_pair(y.a, y.b);
+        },
+        glm::vec3(0, 0, 1), "capsule/cylinder ray", rays);  // along the axis-aligned cylinders' axes
   }
   report("rp_pick, capsules and cylinders", clicks);
   report("rp_intersect, capsules and cylinders", rays);
