@@ -30,8 +30,9 @@ const char* name_of(bool khr) { return khr ? "KHR_implicit_shapes" : "OMI_physic
 GltfColliders::GltfColliders(const tinygltf::Model& model, const GltfFile& file, std::shared_ptr<Context> context,
                              std::function<std::shared_ptr<const Blas>(size_t)> mesh_blas)
     : model_(model), file_(file), context_(std::move(context)), mesh_blas_(std::move(mesh_blas)) {
+  const json extensions = parsed_extensions(model.extensions_json_string);
   for (bool khr : {true, false}) {
-    const json top = extension_object(model.extensions_json_string, name_of(khr));
+    const json top = extension_object(extensions, name_of(khr));
     json& shapes = khr ? khr_shapes_ : omi_shapes_;
     if (top.is_null()) continue;
     const std::string where = std::string("extensions.") + name_of(khr);
@@ -220,12 +221,20 @@ std::shared_ptr<const Blas> GltfColliders::node_meshes(size_t index, bool hull, 
   return hull ? hull_of(xyz, where) : triangles_of(xyz, indices, where);
 }
 
+size_t GltfColliders::index_in(const json& v, size_t count, const std::string& at, const char* what) const {
+  const double i = v.is_number() ? v.get<double>() : -1;
+  if (!(i >= 0) || i != std::floor(i) || i >= double(count))
+    file_.fail(RP_ERROR_PARSE, at + " is " + v.dump() + "; the file has " + std::to_string(count) + " " + what);
+  return size_t(i);
+}
+
 GltfColliders::Placed GltfColliders::of(size_t index) {
   const tinygltf::Node& node = model_.nodes[index];
   const std::string where = "node " + std::to_string(index) + " ";
   Placed placed;
   // KHR_physics_rigid_bodies first; then OMI_physics_body, or OMI_physics_shape on the node.
-  const json khr = extension_object(node.extensions_json_string, "KHR_physics_rigid_bodies");
+  const json extensions = parsed_extensions(node.extensions_json_string);
+  const json khr = extension_object(extensions, "KHR_physics_rigid_bodies");
   if (khr.is_object() && khr.contains("collider")) {
     const std::string at = where + "extensions.KHR_physics_rigid_bodies.collider.geometry";
     const json& collider = khr["collider"];
@@ -234,12 +243,7 @@ GltfColliders::Placed GltfColliders::of(size_t index) {
     const bool hull =
         geometry.contains("convexHull") && geometry["convexHull"].is_boolean() && geometry["convexHull"].get<bool>();
     auto index_of = [&](const char* field, size_t count, const char* what) {
-      const json& v = geometry[field];
-      const double i = v.is_number() ? v.get<double>() : -1;
-      if (!(i >= 0) || i != std::floor(i) || i >= double(count))
-        file_.fail(RP_ERROR_PARSE,
-                   at + "." + field + " is " + v.dump() + "; the file has " + std::to_string(count) + " " + what);
-      return size_t(i);
+      return index_in(geometry[field], count, at + "." + field, what);
     };
     // A scale of 0 on every axis disables the collider; a negative one counts as its absolute value.
     const std::vector<double>& s = node.scale;
@@ -257,24 +261,20 @@ GltfColliders::Placed GltfColliders::of(size_t index) {
     }
     return placed;
   }
-  json omi = extension_object(node.extensions_json_string, "OMI_physics_body");
+  json omi = extension_object(extensions, "OMI_physics_body");
   json reference;
   std::string at;
   if (omi.is_object() && omi.contains("collider")) {
     reference = omi["collider"];
     at = where + "extensions.OMI_physics_body.collider.shape";
   } else {
-    reference = extension_object(node.extensions_json_string, "OMI_physics_shape");
+    reference = extension_object(extensions, "OMI_physics_shape");
     at = where + "extensions.OMI_physics_shape.shape";
   }
   if (!reference.is_object() || !reference.contains("shape")) return placed;
-  const json& v = reference["shape"];
-  const size_t count = omi_shapes_.is_array() ? omi_shapes_.size() : 0;
-  const double i = v.is_number() ? v.get<double>() : -1;
-  if (!(i >= 0) || i != std::floor(i) || i >= double(count))
-    file_.fail(RP_ERROR_PARSE,
-               at + " is " + v.dump() + "; the file has " + std::to_string(count) + " OMI_physics_shape shapes");
-  placed.blas = shape(Source::omi, size_t(i));
+  const size_t i =
+      index_in(reference["shape"], omi_shapes_.is_array() ? omi_shapes_.size() : 0, at, "OMI_physics_shape shapes");
+  placed.blas = shape(Source::omi, i);
   return placed;
 }
 

@@ -38,6 +38,8 @@ class GltfColliders {
   std::shared_ptr<const Blas> node_meshes(size_t index, bool hull, const std::string& where);
   // Mesh `mesh`'s triangles as one mesh, or their hull, for OMI's trimesh and convex shapes.
   std::shared_ptr<const Blas> mesh_shape(size_t mesh, bool hull, const std::string& where);
+  // A JSON index of one of `count` things (`what`, for the message naming `at`), checked.
+  size_t index_in(const nlohmann::json& v, size_t count, const std::string& at, const char* what) const;
   std::shared_ptr<const Blas> hull_of(const std::vector<double>& xyz, const std::string& where);
   std::shared_ptr<const Blas> triangles_of(const std::vector<double>& xyz, const std::vector<uint32_t>& indices,
                                            const std::string& where);

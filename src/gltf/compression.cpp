@@ -28,12 +28,18 @@ json* extension_in(json& property, const char* name) {
 
 }  // namespace
 
+json parsed_extensions(const std::string& extensions_json) {
+  return extensions_json.empty() ? json(nullptr) : json::parse(extensions_json, nullptr, false);
+}
+
+json extension_object(const json& extensions, const char* name) {
+  if (!extensions.is_object()) return nullptr;
+  const auto found = extensions.find(name);
+  return found == extensions.end() ? json(nullptr) : *found;
+}
+
 json extension_object(const std::string& extensions_json, const char* name) {
-  if (extensions_json.empty()) return nullptr;
-  const json all = json::parse(extensions_json, nullptr, false);
-  if (!all.is_object()) return nullptr;
-  const auto found = all.find(name);
-  return found == all.end() ? json(nullptr) : *found;
+  return extension_object(parsed_extensions(extensions_json), name);
 }
 
 bool prepared_for_tinygltf(json root, const unsigned char* bytes, size_t size, bool binary,

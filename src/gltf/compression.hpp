@@ -17,6 +17,10 @@ namespace rp {
 // The named extension's object among a property's extensions (tinygltf's original JSON text of
 // them), or null.
 nlohmann::json extension_object(const std::string& extensions_json, const char* name);
+// The same from the extensions parsed once (parsed_extensions: null when absent or malformed),
+// for a property whose several extensions are read.
+nlohmann::json parsed_extensions(const std::string& extensions_json);
+nlohmann::json extension_object(const nlohmann::json& extensions, const char* name);
 
 // A JSON integer the schema checked (>= 0), as an index: values past max read as max, so that the
 // range check that follows refuses them (a double beyond the target type cannot be cast).
