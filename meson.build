@@ -1,5 +1,5 @@
 project('raypick', 'cpp', 'c',
-  version: '0.5.0',
+  version: '0.6.0',
   license: 'MIT',
   meson_version: '>=1.0',
   default_options: [
@@ -12,7 +12,7 @@ project('raypick', 'cpp', 'c',
 
 # Bumped as raypick.h's ABI rules say (1: rp_query grew in 0.2; 2: rp_context_desc, rp_gltf_desc and
 # rp_gltf_info grew in 0.3; 3: rp_query, rp_gltf_desc and rp_gltf_node grew in 0.4).
-soversion = '3'
+soversion = '4'
 
 embree_dep = dependency('embree', version: '>=3.13', method: 'cmake', modules: ['embree'])
 tbb_dep = dependency('tbb')
@@ -59,12 +59,14 @@ raypick_sources = files(
   'src/query/options.cpp',
   'src/query/packet_trace.cpp',
   'src/query/plane_pick.cpp',
+  'src/query/wire_pick.cpp',
   'src/query/ray_sort.cpp',
   'src/query/select_rect.cpp',
   'src/scene/blas.cpp',
   'src/scene/commit.cpp',
   'src/scene/info.cpp',
   'src/scene/mesh.cpp',
+  'src/scene/wires.cpp',
   'src/scene/nodes.cpp',
   'src/scene/object_bounds.cpp',
   'src/scene/prototype.cpp',

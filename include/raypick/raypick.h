@@ -65,7 +65,7 @@ extern "C" {
 /* ---- Version ------------------------------------------------------------------------------ */
 
 #define RAYPICK_VERSION_MAJOR 0
-#define RAYPICK_VERSION_MINOR 5
+#define RAYPICK_VERSION_MINOR 6
 #define RAYPICK_VERSION_PATCH 0
 
 /* The version of the library actually linked: MAJOR*10000 + MINOR*100 + PATCH. Compare it with
@@ -320,6 +320,67 @@ RP_API rp_result rp_scene_add_tapered_cylinders(rp_scene scene, const rp_tapered
    (the last one needs only 12 bytes); indices holds 3 * triangle_count values. */
 RP_API rp_result rp_scene_add_mesh(rp_scene scene, const rp_mesh* mesh);
 
+/* ---- Points and lines, picked within a radius in pixels ----------------------------------- */
+
+/* Appended in 0.6 (soversion 4). A point cloud or a set of polylines as one object: LiDAR scans,
+   CAD edges, splines, paths, gizmos. A ray hits it where it passes within
+     radius(t) = world_radius + pixel_radius * pixel_width(t)
+   of one of its points or segments, t being the distance along the ray of the ray's point nearest
+   them, and pixel_width(t) the width of one pixel there:
+   - rp_pick, rp_pick_ids, rp_pick_all (and RP_SELECT_VISIBLE): from the camera. For a perspective
+     camera, depth * (the width of a pixel at depth 1, along the viewport's x axis), depth being
+     the distance along the view axis from the eye; for an orthographic one, the width of a
+     pixel, the same at every distance. So 4 px is 4 px on screen at any distance and zoom.
+   - rp_intersect and rp_intersect_all: rp_query.pixel_width + rp_query.pixel_spread * t; 0 and 0
+     (the default) leave the world radius alone.
+   The hit: distance = t, position = the point of the object nearest the ray (of a segment, the
+   point where it comes deepest within its radius), normal = the unit direction from there toward
+   the ray origin (-direction when they coincide), uv = 0. rp_hit.primitive is the point's or the
+   segment's index; so is rp_hit.part for an object of the scene's own (a prototype's member and a
+   glTF primitive give part as for meshes).
+   Against surfaces (and each other): a point or line counts as met at t - radius(t), a surface
+   where the ray meets it, and the nearest wins; equal, the point or line wins. So a point or line
+   lying on a surface, or behind it by less than its radius (the edge of a face, a vertex marker),
+   is picked rather than the surface, as a CAD viewer does; one farther behind is hidden. Ties
+   between points and lines go to the smaller id, then the smaller primitive index.
+   Masks, ignore lists, enabling, removal, bounds, rp_pick_all (one entry per object, ordered by
+   where each is met) and rp_select_rect apply as for any object; RP_QUERY_CULL_BACK_FACES and
+   pick_radius's disc do not (a point or line has no faces, and its own radius is its disc).
+   rp_select_rect: a point is inside the frustum or not (its radius is not counted); a segment
+   touches when some part of it is inside, and is enclosed when both its ends are.
+   rp_scene_bounds: the box of the points or segments grown by world_radius.
+   Checks, as rp_scene_add_mesh's: finite positions within +-1.844e18, a stride of 0 (12) or a
+   multiple of 4 of at least 12, indices < vertex_count; radii finite and >= 0, and not both 0
+   (nothing could hit it); a pixel_radius <= 64. count 0 is RP_OK and takes the id.
+   Under an instance, distances are measured in world space, exactly, whatever the instance's
+   scale: the radius is the world's, not scaled with the instance. */
+typedef struct rp_points {
+  const float* positions; /* xyz per point */
+  size_t count;
+  size_t stride; /* bytes between points; 0 = 12 */
+  float pixel_radius;
+  float world_radius;
+  rp_id id;
+} rp_points;
+typedef struct rp_lines {
+  const float* positions; /* xyz per vertex */
+  size_t vertex_count;
+  size_t stride;            /* bytes between vertices; 0 = 12 */
+  const uint32_t* indices;  /* NULL: the vertices in order, 0, 1, 2, ... */
+  size_t index_count;       /* with indices */
+  uint32_t strip;           /* 0: segment i joins entries 2i and 2i+1 (an odd last entry is an
+                               error); 1: a polyline, segment i joins entries i and i+1 */
+  float pixel_radius;
+  float world_radius;
+  rp_id id;
+} rp_lines;
+RP_API rp_result rp_scene_add_points(rp_scene scene, const rp_points* points);
+RP_API rp_result rp_scene_add_lines(rp_scene scene, const rp_lines* lines);
+/* Replace the points or lines of the object with this id (which must be of that kind) by these,
+   counts and radii included. Atomic. */
+RP_API rp_result rp_scene_update_points(rp_scene scene, const rp_points* points);
+RP_API rp_result rp_scene_update_lines(rp_scene scene, const rp_lines* lines);
+
 /* ---- The engine's own shapes ---------------------------------------------------------------- */
 
 /* Appended in 0.5. Primitives of a kind raypick does not know (convex hulls, heightfields, SDFs),
@@ -457,6 +518,11 @@ typedef struct rp_query {
   /* Appended in 0.4 (soversion 3). */
   double* traced_origin; /* NULL, or 3 doubles: the query writes the origin of the snapshot it
                             traced (rp_scene_set_origin; 0, 0, 0 before the first commit) */
+  /* Appended in 0.6 (soversion 4). rp_intersect and rp_intersect_all: the width of a pixel at
+     distance t along each ray is pixel_width + pixel_spread * t, for points and lines with a
+     pixel radius (a ray cone); 0 and 0: none, world radii only. Both finite and >= 0. */
+  float pixel_width;
+  float pixel_spread;
 } rp_query;
 /* A zero-initialised rp_query, and NULL, mean: no distance limit, every object, the exact ray.
    Errors (RP_ERROR_INVALID_ARGUMENT): a negative or NaN max_distance; flags other than
@@ -595,6 +661,9 @@ RP_API rp_result rp_prototype_add_tapered_cylinders(rp_prototype prototype, cons
    read and may be NULL, as a member's id is never used. */
 RP_API rp_result rp_prototype_add_custom(rp_prototype prototype, const rp_custom_desc* desc);
 RP_API rp_result rp_prototype_add_mesh(rp_prototype prototype, const rp_mesh* mesh);
+/* A member of points or lines: hits report the point's or segment's index in rp_hit.primitive. */
+RP_API rp_result rp_prototype_add_points(rp_prototype prototype, const rp_points* points);
+RP_API rp_result rp_prototype_add_lines(rp_prototype prototype, const rp_lines* lines);
 /* Builds the prototype's acceleration structure. Instances place the prototype as it was at its
    last commit: members added later show only in instances added after the next commit.
    Errors: NULL prototype: RP_ERROR_INVALID_ARGUMENT; out of memory: RP_ERROR_OUT_OF_MEMORY. */
@@ -732,6 +801,9 @@ typedef struct rp_scene_info {
   /* Appended in 0.5. */
   size_t capsules, cylinders, custom; /* custom: primitives of the engine's own shapes */
   size_t tapered_capsules, tapered_cylinders;
+  /* Appended in 0.6. */
+  size_t points, lines;             /* objects of points and of lines (glTF ones not counted) */
+  size_t point_count, segment_count; /* what they hold */
 } rp_scene_info;
 /* Errors: NULL scene or info, info_size 0: RP_ERROR_INVALID_ARGUMENT. */
 RP_API rp_result rp_scene_stats(rp_scene scene, rp_scene_info* info, size_t info_size);

@@ -200,6 +200,38 @@ rp_result rp_scene_add_mesh(rp_scene scene, const rp_mesh* mesh) {
   });
 }
 
+rp_result rp_scene_add_points(rp_scene scene, const rp_points* points) {
+  return guarded(__func__, slot_of(scene), [&] {
+    require(scene, "scene");
+    require(points, "points");
+    scene->scene.add_points(*points);
+  });
+}
+
+rp_result rp_scene_add_lines(rp_scene scene, const rp_lines* lines) {
+  return guarded(__func__, slot_of(scene), [&] {
+    require(scene, "scene");
+    require(lines, "lines");
+    scene->scene.add_lines(*lines);
+  });
+}
+
+rp_result rp_scene_update_points(rp_scene scene, const rp_points* points) {
+  return guarded(__func__, slot_of(scene), [&] {
+    require(scene, "scene");
+    require(points, "points");
+    scene->scene.update_points(*points);
+  });
+}
+
+rp_result rp_scene_update_lines(rp_scene scene, const rp_lines* lines) {
+  return guarded(__func__, slot_of(scene), [&] {
+    require(scene, "scene");
+    require(lines, "lines");
+    scene->scene.update_lines(*lines);
+  });
+}
+
 rp_result rp_scene_commit(rp_scene scene) {
   return guarded(__func__, slot_of(scene), [&] {
     require(scene, "scene");
@@ -287,6 +319,22 @@ rp_result rp_prototype_add_mesh(rp_prototype prototype, const rp_mesh* mesh) {
     require(prototype, "prototype");
     require(mesh, "mesh");
     prototype->prototype.add_mesh(*mesh);
+  });
+}
+
+rp_result rp_prototype_add_points(rp_prototype prototype, const rp_points* points) {
+  return guarded(__func__, slot_of(prototype), [&] {
+    require(prototype, "prototype");
+    require(points, "points");
+    prototype->prototype.add_points(*points);
+  });
+}
+
+rp_result rp_prototype_add_lines(rp_prototype prototype, const rp_lines* lines) {
+  return guarded(__func__, slot_of(prototype), [&] {
+    require(prototype, "prototype");
+    require(lines, "lines");
+    prototype->prototype.add_lines(*lines);
   });
 }
 

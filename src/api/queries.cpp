@@ -41,12 +41,20 @@ rp::QueryOptions options_of(const rp_query* query) {
     rp::fail(RP_ERROR_INVALID_ARGUMENT,
              "query->ignore is NULL but ignore_count is " + std::to_string(query->ignore_count));
   require_array(query->ignore, query->ignore_count, sizeof(rp_id), "query->ignore");
+  if (!(std::isfinite(query->pixel_width) && query->pixel_width >= 0.0f))
+    rp::fail(RP_ERROR_INVALID_ARGUMENT,
+             "query->pixel_width is " + rp::show(query->pixel_width) + "; it must be finite and >= 0");
+  if (!(std::isfinite(query->pixel_spread) && query->pixel_spread >= 0.0f))
+    rp::fail(RP_ERROR_INVALID_ARGUMENT,
+             "query->pixel_spread is " + rp::show(query->pixel_spread) + "; it must be finite and >= 0");
   options.limit = rp::distance_limit(query->max_distance);
   options.mask = query->mask;
   options.cull_back_faces = (query->flags & RP_QUERY_CULL_BACK_FACES) != 0;
   options.pick_radius = query->pick_radius;
   options.ignore = rp::IdSet(query->ignore, query->ignore_count);
   options.traced_origin = query->traced_origin;
+  options.pixel_width = query->pixel_width;
+  options.pixel_spread = query->pixel_spread;
   return options;
 }
 

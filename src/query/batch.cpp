@@ -15,11 +15,13 @@
 #include "query/ray_sort.hpp"
 #include "query/rays.hpp"
 #include "query/screen_tiles.hpp"
+#include "query/wire_pick.hpp"
 
 #include <tbb/blocked_range.h>
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 namespace rp {
 
@@ -200,16 +202,10 @@ void pick_near_misses(Context& context, const Snapshot& snapshot, const Camera& 
                        [&](const tbb::blocked_range<size_t>& r) { look(r.begin(), r.end()); });
 }
 
-}  // namespace
-
+// The surfaces' nearest hits of each click (pick, before points and lines and the pick radius).
 template <class Out>
-void pick(const Scene& scene, const Camera& camera, const float* xy, size_t count, Out* out,
-          const QueryOptions& options) {
-  Context& context = scene.context();
-  if (context.stats().enabled()) context.stats().count_batch(count);
-  const QueryState state = scene.begin_query();
-  const Snapshot* snapshot = state.snapshot.get();
-  report_origin(options, snapshot);
+void pick_surfaces(Context& context, const Snapshot* snapshot, const Camera& camera, const float* xy, size_t count,
+                   Out* out, const QueryOptions& options) {
   if (count <= kSmallBatch || !snapshot || !snapshot->top) {
     const ClickRays clicks{camera, xy, options.limit, snapshot ? snapshot->origin_limit : kMaxCoordinate};
     trace_one_by_one(snapshot, clicks, options, 0, count, out);
@@ -223,19 +219,20 @@ void pick(const Scene& scene, const Camera& camera, const float* xy, size_t coun
                              outcome);
         });
   }
-  if (options.pick_radius > 0.0f && snapshot && snapshot->top)
-    pick_near_misses(context, *snapshot, camera, xy, count, out, options);
 }
-template void pick(const Scene&, const Camera&, const float*, size_t, rp_hit*, const QueryOptions&);
-template void pick(const Scene&, const Camera&, const float*, size_t, rp_id*, const QueryOptions&);
 
-void intersect(const Scene& scene, const rp_ray* rays, size_t count, rp_hit* hits, const QueryOptions& options) {
-  Context& context = scene.context();
-  if (context.stats().enabled()) context.stats().count_batch(count);
-  const QueryState state = scene.begin_query();
-  const Snapshot* snapshot = state.snapshot.get();
-  report_origin(options, snapshot);
-  const WorldRays world_rays{rays, options.limit, snapshot ? snapshot->origin_limit : kMaxCoordinate};
+WidthSource camera_widths(const Camera& camera) { return WidthSource{true, PixelWidth::of_camera(camera), 0.0, 0.0}; }
+WidthSource cone_widths(const QueryOptions& options) {
+  return WidthSource{false, PixelWidth{}, options.pixel_width, options.pixel_spread};
+}
+
+void copy_ids(const rp_hit* hits, size_t count, rp_hit*) { (void)hits, (void)count; }
+void copy_ids(const rp_hit* hits, size_t count, rp_id* ids) {
+  for (size_t i = 0; i < count; ++i) ids[i] = hits[i].id;
+}
+
+void intersect_surfaces(Context& context, const Snapshot* snapshot, const WorldRays& world_rays, const rp_ray* rays,
+                        size_t count, rp_hit* hits, const QueryOptions& options) {
   if (count <= kSmallBatch || !snapshot || !snapshot->top) {
     trace_one_by_one(snapshot, world_rays, options, 0, count, hits);
     return;
@@ -259,6 +256,52 @@ void intersect(const Scene& scene, const rp_ray* rays, size_t count, rp_hit* hit
       [&](Scratch& scratch, size_t begin, size_t lanes, rp_hit* out, uint8_t* outcome) {
         trace_ray_packet(*snapshot, scratch.sorted_rays.data() + begin, lanes, options, plan.spread, out, outcome);
       });
+}
+
+}  // namespace
+
+template <class Out>
+void pick(const Scene& scene, const Camera& camera, const float* xy, size_t count, Out* out,
+          const QueryOptions& options) {
+  Context& context = scene.context();
+  if (context.stats().enabled()) context.stats().count_batch(count);
+  const QueryState state = scene.begin_query();
+  const Snapshot* snapshot = state.snapshot.get();
+  report_origin(options, snapshot);
+  if (snapshot && snapshot->has_wires()) {
+    // Points and lines are weighed against the surfaces' distances: ids alone need full hits first.
+    std::vector<rp_hit> own;
+    rp_hit* hits = nullptr;
+    if constexpr (std::is_same_v<Out, rp_hit>) {
+      hits = out;
+    } else {
+      own.resize(count);
+      hits = own.data();
+    }
+    pick_surfaces(context, snapshot, camera, xy, count, hits, options);
+    const ClickRays clicks{camera, xy, options.limit, snapshot->origin_limit};
+    pick_wires(context, *snapshot, clicks, camera_widths(camera), count, hits, options);
+    copy_ids(hits, count, out);
+  } else {
+    pick_surfaces(context, snapshot, camera, xy, count, out, options);
+  }
+  if (options.pick_radius > 0.0f && snapshot && snapshot->top)
+    pick_near_misses(context, *snapshot, camera, xy, count, out, options);
+}
+template void pick(const Scene&, const Camera&, const float*, size_t, rp_hit*, const QueryOptions&);
+template void pick(const Scene&, const Camera&, const float*, size_t, rp_id*, const QueryOptions&);
+
+void intersect(const Scene& scene, const rp_ray* rays, size_t count, rp_hit* hits, const QueryOptions& options) {
+  Context& context = scene.context();
+  if (context.stats().enabled()) context.stats().count_batch(count);
+  const QueryState state = scene.begin_query();
+  const Snapshot* snapshot = state.snapshot.get();
+  report_origin(options, snapshot);
+  const WorldRays world_rays{rays, options.limit, snapshot ? snapshot->origin_limit : kMaxCoordinate};
+  intersect_surfaces(context, snapshot, world_rays, rays, count, hits, options);
+  // Then points and lines, weighed against the surfaces' distances.
+  if (snapshot && snapshot->has_wires())
+    pick_wires(context, *snapshot, world_rays, cone_widths(options), count, hits, options);
 }
 
 namespace {
@@ -287,6 +330,8 @@ void pick_all(const Scene& scene, const Camera& camera, const float* xy, size_t 
   report_origin(options, snapshot);
   const ClickRays clicks{camera, xy, options.limit, snapshot ? snapshot->origin_limit : kMaxCoordinate};
   all_hits(scene.context(), snapshot, clicks, count, max_hits, hits, options);
+  if (snapshot && snapshot->has_wires())
+    all_wires_into(scene.context(), *snapshot, clicks, camera_widths(camera), count, max_hits, hits, options);
 }
 
 void intersect_all(const Scene& scene, const rp_ray* rays, size_t count, size_t max_hits, rp_hit* hits,
@@ -296,6 +341,8 @@ void intersect_all(const Scene& scene, const rp_ray* rays, size_t count, size_t 
   report_origin(options, snapshot);
   const WorldRays world_rays{rays, options.limit, snapshot ? snapshot->origin_limit : kMaxCoordinate};
   all_hits(scene.context(), snapshot, world_rays, count, max_hits, hits, options);
+  if (snapshot && snapshot->has_wires())
+    all_wires_into(scene.context(), *snapshot, world_rays, cone_widths(options), count, max_hits, hits, options);
 }
 
 }  // namespace rp

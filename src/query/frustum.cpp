@@ -186,6 +186,19 @@ bool Polytope::polygon_touches(const glm::dvec3* points, int n) const {
   return true;
 }
 
+bool Polytope::segment_touches(const glm::dvec3& a, const glm::dvec3& b) const {
+  double enter = 0.0, leave = 1.0;  // the part of a + s (b - a) on the inner side so far
+  for (const glm::dvec4& plane : plane_) {
+    const glm::dvec3 normal(plane);
+    const double ha = glm::dot(normal, a) + plane.w, hb = glm::dot(normal, b) + plane.w;
+    if (ha < 0.0 && hb < 0.0) return false;
+    if (ha < 0.0) enter = std::max(enter, ha / (ha - hb));
+    if (hb < 0.0) leave = std::min(leave, ha / (ha - hb));
+    if (enter > leave) return false;
+  }
+  return true;
+}
+
 bool Polytope::triangle_touches(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) const {
   // The common cases first, from the corners' heights alone: wholly beyond one plane, or a corner inside.
   bool inside[3] = {true, true, true};

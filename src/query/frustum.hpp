@@ -24,6 +24,8 @@ class Polytope {
   bool box_touches(const glm::dvec3 corners[8]) const;
   bool box_inside(const glm::dvec3 corners[8]) const;
   bool triangle_touches(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) const;
+  // Whether some point of the segment a-b is inside (the segment clipped by every plane).
+  bool segment_touches(const glm::dvec3& a, const glm::dvec3& b) const;
   // The segment a-b swept by a sphere of radius r.
   bool capsule_touches(const glm::dvec3& a, const glm::dvec3& b, double radius) const;
   bool capsule_inside(const glm::dvec3& a, const glm::dvec3& b, double radius) const;

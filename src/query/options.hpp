@@ -39,6 +39,8 @@ struct QueryOptions {
   float pick_radius = 0.0f;  // pixels
   IdSet ignore;
   double* traced_origin = nullptr;  // where the query writes its snapshot's origin; may be null
+  // World rays' cone for points and lines: a pixel is pixel_width + pixel_spread * t wide at t.
+  float pixel_width = 0.0f, pixel_spread = 0.0f;
   // Whether candidate hits must be checked one by one as Embree finds them.
   bool filters() const { return mask != 0 || cull_back_faces || !ignore.empty(); }
 };

@@ -78,11 +78,11 @@ bool rect_frustum(const Camera& camera, const Snapshot& snapshot, double x0, dou
     forward = direction[0];  // a rectangle too small to span a plane in double
   else
     forward /= length;
-  RTCBounds b;
-  rtcGetSceneBounds(snapshot.top, &b);
+  double lo[3], hi[3];
+  snapshot.bounds(lo, hi);
   double depth = 1.0;  // how far beyond the near plane the scene reaches
-  for (int i = 0; i < 8; ++i) {
-    const glm::dvec3 p(i & 1 ? b.upper_x : b.lower_x, i & 2 ? b.upper_y : b.lower_y, i & 4 ? b.upper_z : b.lower_z);
+  for (int i = 0; i < 8 && lo[0] <= hi[0]; ++i) {
+    const glm::dvec3 p(i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2]);
     depth = std::max(depth, 2.0 * glm::dot(p - origin[0], forward) + 1.0);
   }
   for (int k = 0; k < 4; ++k) {
@@ -162,8 +162,9 @@ struct Selector {
     box_corners(b, c);
     return enclosed ? frustum.box_inside(c) : frustum.box_touches(c);
   }
+  static bool selectable(const MeshData& m) { return m.triangle_count > 0 || (m.is_wire() && m.wire_count > 0); }
   bool mesh(const Polytope& frustum, const MeshData& m) const {
-    if (m.triangle_count == 0) return false;
+    if (!selectable(m)) return false;
     // Its bounds decide when they are wholly inside or wholly outside.
     const AabbPrim bounds{{m.lo[0], m.lo[1], m.lo[2]}, {m.hi[0], m.hi[1], m.hi[2]}};
     glm::dvec3 c[8];
@@ -174,6 +175,19 @@ struct Selector {
       const float* v = &m.vertices[3 * size_t(index)];
       return glm::dvec3(v[0], v[1], v[2]);
     };
+    if (m.kind == MeshKind::points) {  // a point is inside or not: its radius does not count
+      for (size_t p = 0; p < m.vertex_count; ++p)
+        if (frustum.contains(vertex(static_cast<uint32_t>(p))) != enclosed) return !enclosed;
+      return enclosed;
+    }
+    if (m.kind == MeshKind::lines) {
+      for (size_t s = 0; s < m.wire_count; ++s) {
+        const glm::dvec3 a = vertex(m.indices[2 * s]), b = vertex(m.indices[2 * s + 1]);
+        if (enclosed ? !(frustum.contains(a) && frustum.contains(b)) : frustum.segment_touches(a, b))
+          return !enclosed;
+      }
+      return enclosed;
+    }
     for (size_t t = 0; t < m.triangle_count; ++t) {
       const uint32_t* tri = &m.indices[3 * t];
       if (enclosed) {
@@ -212,7 +226,7 @@ struct Selector {
     }
     bool any_triangles = false;
     for (const MeshEntry& m : c.meshes) {
-      if (m.data->triangle_count == 0) continue;
+      if (!selectable(*m.data)) continue;
       any_triangles = true;
       if (decide(mesh(frustum, *m.data))) return !enclosed;
     }

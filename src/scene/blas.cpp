@@ -2,6 +2,8 @@
 
 #include "scene/spatial_order.hpp"
 
+#include <algorithm>
+
 namespace rp {
 
 Blas::~Blas() {
@@ -15,6 +17,12 @@ void Blas::bounds(float lo[3], float hi[3]) const {
   for (int k = 0; k < 3; ++k) {
     lo[k] = low[k];
     hi[k] = high[k];
+  }
+  if (!wires) return;
+  const BoxNode& root = wires->tree.nodes[0];
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = std::min(lo[k], root.lo[k]);
+    hi[k] = std::max(hi[k], root.hi[k]);
   }
 }
 
@@ -174,6 +182,7 @@ std::shared_ptr<Blas> build_blas(const std::shared_ptr<Context>& context, BlasCo
     attach(blas->scene, refittable(new_mesh_geometry(device, *c.meshes[i].data), blas->refittable_meshes),
            kFirstMeshGeometry + static_cast<unsigned>(i));
   commit_scene(*context, blas->scene, "building the scene");
+  blas->wires = build_wire_set(*context, c.meshes);
   return blas;
 }
 

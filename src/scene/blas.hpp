@@ -9,6 +9,7 @@
 
 #include "core/context.hpp"
 #include "scene/mesh.hpp"
+#include "scene/wires.hpp"
 #include "shapes/shapes.hpp"
 
 #include <raypick/raypick.h>
@@ -105,13 +106,15 @@ struct Blas {
   bool dynamic = false;
   bool refittable_meshes = false;  // its meshes take new vertices in place (refit_mesh)
   MemoryCharge charge;             // for the shapes' copies in contents
+  // Its points and lines, which Embree does not trace (wires.hpp); null when it has none.
+  std::unique_ptr<WireSet> wires;
 
   Blas() = default;
   Blas(const Blas&) = delete;
   Blas& operator=(const Blas&) = delete;
   ~Blas();
 
-  // The box around everything in the BLAS (lo > hi when it is empty).
+  // The box around everything in the BLAS, points and lines included (lo > hi when it is empty).
   void bounds(float lo[3], float hi[3]) const;
   // The id (or part) stored for a hit on (geometry, primitive).
   rp_id object_id(unsigned geometry, unsigned primitive) const;

@@ -3,7 +3,11 @@
 #include "scene/scene.hpp"
 
 #include "core/error.hpp"
+#include "scene/object_bounds.hpp"
 #include "scene/transform.hpp"
+
+#include <glm/mat3x3.hpp>
+#include <glm/matrix.hpp>
 
 #include <algorithm>
 
@@ -11,6 +15,27 @@ namespace rp {
 
 Snapshot::~Snapshot() {
   if (instance_top) rtcReleaseScene(instance_top);
+}
+
+void Snapshot::bounds(double lo[3], double hi[3]) const {
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = INFINITY;
+    hi[k] = -INFINITY;
+  }
+  if (top) {
+    RTCBounds b;
+    rtcGetSceneBounds(top, &b);
+    const float low[3] = {b.lower_x, b.lower_y, b.lower_z}, high[3] = {b.upper_x, b.upper_y, b.upper_z};
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = low[k];
+      hi[k] = high[k];
+    }
+  }
+  if (wire_top.empty()) return;
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = std::min(lo[k], double(wire_top.nodes[0].lo[k]));
+    hi[k] = std::max(hi[k], double(wire_top.nodes[0].hi[k]));
+  }
 }
 
 void Snapshot::resolve(unsigned instance, unsigned geometry, unsigned primitive, float ng[3], ResolvedHit& out) const {
@@ -56,6 +81,64 @@ void attach_instance(RTCDevice device, RTCScene top, const Blas& blas, const glm
   rtcAttachGeometryByID(top, geometry, id);
   rtcReleaseGeometry(geometry);
   check_embree("placing an instance");
+}
+
+// The spectral norm of m's linear part (the square root of the largest eigenvalue of its Gram
+// matrix, in closed form), rounded up a little so that it never falls short of it.
+double largest_stretch(const glm::dmat4& m) {
+  const glm::dmat3 a(m);
+  const glm::dmat3 g = glm::transpose(a) * a;
+  const double off = g[0][1] * g[0][1] + g[0][2] * g[0][2] + g[1][2] * g[1][2];
+  double largest;
+  if (off == 0.0) {
+    largest = std::max({g[0][0], g[1][1], g[2][2]});
+  } else {
+    const double q = (g[0][0] + g[1][1] + g[2][2]) / 3.0;
+    const double p2 = (g[0][0] - q) * (g[0][0] - q) + (g[1][1] - q) * (g[1][1] - q) + (g[2][2] - q) * (g[2][2] - q) +
+                      2.0 * off;
+    const double p = std::sqrt(p2 / 6.0);
+    const glm::dmat3 c = (g - q * glm::dmat3(1.0)) / p;
+    const double r = std::min(1.0, std::max(-1.0, glm::determinant(c) / 2.0));
+    largest = q + 2.0 * p * std::cos(std::acos(r) / 3.0);
+    // Whatever rounding did, no eigenvalue exceeds the trace.
+    largest = std::min(largest * (1.0 + 1e-6), g[0][0] + g[1][1] + g[2][2]);
+  }
+  return std::sqrt(largest) * (1.0 + 1e-6);
+}
+
+// The points and lines of the snapshot's BLASes as placed (transforms as traced), and the tree
+// over their world boxes.
+void place_wires(Context& context, Snapshot& next, const std::vector<glm::dmat4>& transforms) {
+  auto add = [&](const Blas& blas, const glm::dmat4& traced, rp_id id, uint32_t mask, bool world) {
+    if (!blas.wires) return;
+    const glm::dmat4 inverse = glm::inverse(traced);
+    next.wire_placements.push_back(WirePlacement{&blas, traced, inverse, largest_stretch(inverse), id, mask, world});
+    next.wire_max_pixel_radius = std::max(next.wire_max_pixel_radius, blas.wires->max_pixel_radius);
+    next.wire_max_world_radius = std::max(next.wire_max_world_radius, blas.wires->max_world_radius);
+  };
+  if (next.placements.empty()) {
+    if (next.world) add(*next.world, relative_to(next.origin, glm::dmat4(1.0)), 0, kAllLayers, true);
+  } else {
+    for (size_t i = 0; i < next.placements.size(); ++i) {
+      const Placement& p = next.placements[i];
+      add(*p.blas, transforms[i], p.id, p.mask, p.world_geometry);
+    }
+  }
+  if (next.wire_placements.empty()) return;
+  std::vector<float> lo, hi;
+  for (const WirePlacement& w : next.wire_placements) {
+    const BoxNode& root = w.blas->wires->tree.nodes[0];
+    Bounds box;
+    for (int c = 0; c < 8; ++c)
+      box.add(glm::dvec3(w.world_from_local * glm::dvec4(c & 1 ? root.hi[0] : root.lo[0],
+                                                         c & 2 ? root.hi[1] : root.lo[1],
+                                                         c & 4 ? root.hi[2] : root.lo[2], 1.0)));
+    float flo[3], fhi[3];
+    to_floats(box, flo, fhi);
+    lo.insert(lo.end(), flo, flo + 3);
+    hi.insert(hi.end(), fhi, fhi + 3);
+  }
+  next.wire_top = build_box_tree(context, lo, hi);
 }
 
 }  // namespace
@@ -171,9 +254,11 @@ void Scene::build_top(Snapshot& next, const std::vector<size_t>& refitted_later)
   // The world BLAS is traced as it is only from the world's own origin.
   if (next.placements.empty() && next.origin == glm::dvec3(0.0)) {
     next.top = next.world ? next.world->scene : nullptr;
+    place_wires(*context_, next, transforms);
     return;
   }
   if (next.world) place(next.world, glm::dmat4(1.0), 0, kAllLayers, true);
+  place_wires(*context_, next, transforms);
   if (next.placements.empty()) return;  // an empty scene under a moved origin
   RTCDevice device = context_->device();
   next.instance_top = rtcNewScene(device);

@@ -63,8 +63,20 @@ rp_scene_info Scene::info() const {
   info.custom = custom_.set.prims.size();
   info.tapered_capsules = tapered_capsules_.set.prims.size();
   info.tapered_cylinders = tapered_cylinders_.set.prims.size();
-  info.meshes = meshes_.size();
-  for (const MeshItem& mesh : meshes_) info.deforming_meshes += mesh.deforming;
+  for (const MeshItem& mesh : meshes_) {
+    info.deforming_meshes += mesh.deforming;
+    switch (mesh.data->kind) {
+      case MeshKind::triangles: ++info.meshes; break;
+      case MeshKind::points:
+        ++info.points;
+        info.point_count += mesh.data->wire_count;
+        break;
+      case MeshKind::lines:
+        ++info.lines;
+        info.segment_count += mesh.data->wire_count;
+        break;
+    }
+  }
   for (const InstanceItem& instance : instances_) (instance.gltf_node ? info.gltf_nodes : info.instances) += 1;
   info.gltf_empty_nodes = nodes_.size();
   info.commits = commits_;

@@ -1,5 +1,6 @@
 // Triangle meshes: the caller's vertices and indices, validated and copied into the layout
-// Embree's triangle geometry reads.
+// Embree's triangle geometry reads. Points and lines (wires.hpp) are kept as meshes of another
+// kind, so that they are placed, prototyped, enabled and removed as meshes are.
 #pragma once
 
 #include "core/memory_budget.hpp"
@@ -15,11 +16,17 @@
 
 namespace rp {
 
+enum class MeshKind : uint8_t { triangles, points, lines };
+
 struct MeshData {
   std::vector<float> vertices;    // xyz per vertex, plus 4 bytes of padding Embree may read past the end
-  std::vector<uint32_t> indices;  // 3 per triangle
+  std::vector<uint32_t> indices;  // 3 per triangle, 2 per segment, none for points
   size_t vertex_count = 0;
-  size_t triangle_count = 0;
+  size_t triangle_count = 0;  // 0 for points and lines
+  MeshKind kind = MeshKind::triangles;
+  size_t wire_count = 0;  // points (one per vertex) or segments
+  float pixel_radius = 0.0f, world_radius = 0.0f;
+  bool is_wire() const { return kind != MeshKind::triangles; }
   // Of every vertex, referenced or not (lo > hi without vertices): for checking placements.
   float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   MemoryCharge charge;  // for the vertices and indices, while anything holds this mesh

@@ -94,8 +94,25 @@ void add_bounds(Bounds& bounds, const CustomPrim& custom, const glm::dmat4& tran
 }
 
 void add_bounds(Bounds& bounds, const MeshData& mesh, const glm::dmat4& transform) {
-  for (uint32_t v : mesh.indices)
-    bounds.add(placed(transform, mesh.vertices[3 * v], mesh.vertices[3 * v + 1], mesh.vertices[3 * v + 2]));
+  if (!mesh.is_wire()) {
+    for (uint32_t v : mesh.indices)
+      bounds.add(placed(transform, mesh.vertices[3 * v], mesh.vertices[3 * v + 1], mesh.vertices[3 * v + 2]));
+    return;
+  }
+  // Points and lines: what they reach in world units, which no placement scales.
+  Bounds own;
+  auto add_vertex = [&](size_t v) {
+    own.add(placed(transform, mesh.vertices[3 * v], mesh.vertices[3 * v + 1], mesh.vertices[3 * v + 2]));
+  };
+  if (mesh.kind == MeshKind::points)
+    for (size_t v = 0; v < mesh.vertex_count; ++v) add_vertex(v);
+  else
+    for (uint32_t v : mesh.indices) add_vertex(v);
+  for (int k = 0; k < 3; ++k) {
+    if (own.lo[k] > own.hi[k]) return;
+    bounds.lo[k] = std::min(bounds.lo[k], own.lo[k] - mesh.world_radius);
+    bounds.hi[k] = std::max(bounds.hi[k], own.hi[k] + mesh.world_radius);
+  }
 }
 
 void add_bounds(Bounds& bounds, const BlasContents& contents, const glm::dmat4& transform) {

@@ -24,7 +24,7 @@ void add_bounds(Bounds& bounds, const TaperedCapsulePrim& capsule, const glm::dm
 void add_bounds(Bounds& bounds, const TaperedCylinderPrim& cylinder, const glm::dmat4& transform);
 // The box its bounds callback gave, through the transform.
 void add_bounds(Bounds& bounds, const CustomPrim& custom, const glm::dmat4& transform);
-// The vertices its triangles use.
+// The vertices its triangles use; of points and lines, their points or segments grown by the world radius.
 void add_bounds(Bounds& bounds, const MeshData& mesh, const glm::dmat4& transform);
 void add_bounds(Bounds& bounds, const BlasContents& contents, const glm::dmat4& transform);
 

@@ -79,7 +79,18 @@ void Prototype::add_custom(const rp_custom_desc& desc) {
 }
 
 void Prototype::add_mesh(const rp_mesh& mesh) {
-  auto data = std::make_shared<const MeshData>(make_mesh_data(mesh, context_->budget()));
+  add_mesh_data(std::make_shared<const MeshData>(make_mesh_data(mesh, context_->budget())));
+}
+
+void Prototype::add_points(const rp_points& points) {
+  add_mesh_data(std::make_shared<const MeshData>(make_points_data(points, context_->budget())));
+}
+
+void Prototype::add_lines(const rp_lines& lines) {
+  add_mesh_data(std::make_shared<const MeshData>(make_lines_data(lines, context_->budget())));
+}
+
+void Prototype::add_mesh_data(std::shared_ptr<const MeshData> data) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (next_part_ >= std::numeric_limits<uint32_t>::max())
     fail(RP_ERROR_INVALID_ARGUMENT, "a prototype holds at most 4294967295 members (rp_hit.part is 32 bits)");

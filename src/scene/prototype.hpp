@@ -26,6 +26,8 @@ class Prototype {
   void add_tapered_capsules(const rp_tapered_capsule* capsules, size_t count);
   void add_tapered_cylinders(const rp_tapered_cylinder* cylinders, size_t count);
   void add_mesh(const rp_mesh& mesh);
+  void add_points(const rp_points& points);
+  void add_lines(const rp_lines& lines);
   void commit();
 
   std::shared_ptr<const Blas> committed() const;  // nullptr before the first commit
@@ -34,6 +36,7 @@ class Prototype {
  private:
   template <class Prim>
   void append(ShapeSet<Prim>& set, const std::vector<Prim>& prims);
+  void add_mesh_data(std::shared_ptr<const MeshData> data);
 
   std::shared_ptr<Context> context_;
   mutable std::mutex mutex_;

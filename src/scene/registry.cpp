@@ -180,17 +180,54 @@ void Scene::add_custom(const rp_custom_desc& desc) {
 }
 
 void Scene::add_mesh(const rp_mesh& mesh) {
-  std::shared_ptr<const MeshData> data = std::make_shared<MeshData>(make_mesh_data(mesh, context_->budget()));
+  add_mesh_data(std::make_shared<MeshData>(make_mesh_data(mesh, context_->budget())), mesh.id, "mesh");
+}
+
+void Scene::add_points(const rp_points& points) {
+  add_mesh_data(std::make_shared<MeshData>(make_points_data(points, context_->budget())), points.id, "points");
+}
+
+void Scene::add_lines(const rp_lines& lines) {
+  add_mesh_data(std::make_shared<MeshData>(make_lines_data(lines, context_->budget())), lines.id, "lines");
+}
+
+void Scene::add_mesh_data(std::shared_ptr<const MeshData> data, rp_id id, const char* name) {
   std::lock_guard<std::mutex> lock(edit_mutex_);
   check_new_ids(
-      1, [&](size_t) { return mesh.id; }, [](size_t) { return std::string("mesh.id"); });
+      1, [&](size_t) { return id; }, [name](size_t) { return std::string(name) + ".id"; });
   require_placed_in_range(data->lo, data->hi, relative_to(origin_, glm::dmat4(1.0)),
-                          "mesh id " + show_id(mesh.id) + " relative to the origin");
+                          std::string(name) + " id " + show_id(id) + " relative to the origin");
   reserve_more(meshes_, 1);
-  where_.emplace(mesh.id, Location{Kind::mesh, meshes_.size()});
-  MeshItem item{std::move(data), mesh.id, true, kAllLayers, false, glm::dmat4(1.0), nullptr};
+  where_.emplace(id, Location{Kind::mesh, meshes_.size()});
+  MeshItem item{std::move(data), id, true, kAllLayers, false, glm::dmat4(1.0), nullptr};
   meshes_.push_back(std::move(item));
   world_changed_ = true;
+}
+
+void Scene::update_points(const rp_points& points) {
+  replace_wires(std::make_shared<MeshData>(make_points_data(points, context_->budget())), points.id, "points");
+}
+
+void Scene::update_lines(const rp_lines& lines) {
+  replace_wires(std::make_shared<MeshData>(make_lines_data(lines, context_->budget())), lines.id, "lines");
+}
+
+void Scene::replace_wires(std::shared_ptr<const MeshData> data, rp_id id, const char* name) {
+  std::lock_guard<std::mutex> lock(edit_mutex_);
+  const Location& at = find(id);
+  const std::string what = std::string(name) + ".id " + show_id(id);
+  if (at.kind != Kind::mesh || meshes_[at.index].data->kind != data->kind)
+    fail(RP_ERROR_INVALID_OPERATION, what + " is not an object of " + name + "; update it as its kind is");
+  MeshItem& item = meshes_[at.index];
+  require_placed_in_range(data->lo, data->hi, relative_to(origin_, item.placed ? item.transform : glm::dmat4(1.0)),
+                          what + (item.placed ? " under its transform" : " relative to the origin"));
+  item.data = std::move(data);
+  if (item.own_blas()) {
+    item.alone = nullptr;  // rebuilt by the next commit; the last snapshot keeps its own
+    top_changed_ = true;
+  } else {
+    world_changed_ = true;
+  }
 }
 
 void Scene::set_origin(const glm::dvec3& origin) {
@@ -317,6 +354,11 @@ void Scene::update_mesh_vertices(rp_id id, const float* vertices, size_t vertex_
          "id " + show_id(id) + " is not a mesh; only meshes added with rp_scene_add_mesh take new vertices");
   MeshItem& item = meshes_[at.index];
   const MeshData& now = *item.data;
+  if (now.is_wire())
+    fail(RP_ERROR_INVALID_OPERATION, "id " + show_id(id) + " is " +
+                                         (now.kind == MeshKind::points ? "points" : "lines") +
+                                         ", not a mesh; give it new positions with rp_scene_update_" +
+                                         (now.kind == MeshKind::points ? "points" : "lines"));
   if (vertex_count != now.vertex_count)
     fail(RP_ERROR_INVALID_ARGUMENT, "vertex_count is " + show(static_cast<unsigned long long>(vertex_count)) +
                                         " but mesh id " + show_id(id) + " has " +

@@ -27,6 +27,20 @@ struct Placement {
   float normal[9];      // local -> world for normals, column-major 3x3
 };
 
+// A BLAS with points or lines as a snapshot places it, for the queries that traverse their trees
+// themselves (query/wire_pick.cpp).
+struct WirePlacement {
+  const Blas* blas;              // held by the snapshot's world or placements
+  glm::dmat4 world_from_local;   // as traced: relative to the origin
+  glm::dmat4 local_from_world;
+  // At least the largest factor by which local_from_world lengthens a vector: a world distance r
+  // is at most r * stretch in local units.
+  double stretch;
+  rp_id id;             // what a hit reports; unused for the world geometry
+  uint32_t mask;        // unused for the world geometry
+  bool world_geometry;  // ids, parts and masks come from the BLAS's entries
+};
+
 // What a hit on Embree's (instance, geometry, primitive) means in the caller's terms.
 struct ResolvedHit {
   rp_id id;
@@ -68,6 +82,14 @@ struct Snapshot {
   }
   // Fills `out` and turns the normal ng from the hit object's space into world space.
   void resolve(unsigned instance, unsigned geometry, unsigned primitive, float ng[3], ResolvedHit& out) const;
+  // Every BLAS with points or lines, and the tree over their world boxes (the query's frame,
+  // without their radii); both empty when there are none.
+  std::vector<WirePlacement> wire_placements;
+  BoxTree wire_top;
+  float wire_max_pixel_radius = 0.0f, wire_max_world_radius = 0.0f;  // over every placement's
+  bool has_wires() const { return !wire_placements.empty(); }
+  // The box around everything traced, points and lines included (lo > hi when empty).
+  void bounds(double lo[3], double hi[3]) const;
   // Placements of meshes that take new vertices (rp_scene_update_mesh_vertices), refitted in place.
   bool has_deforming_meshes = false;
   // Whether a commit may refit something of this snapshot in place, so queries must hold the gate.
@@ -119,6 +141,11 @@ class Scene {
   void add_tapered_capsules(const rp_tapered_capsule* capsules, size_t count);
   void add_tapered_cylinders(const rp_tapered_cylinder* cylinders, size_t count);
   void add_mesh(const rp_mesh& mesh);
+  // Points and lines are meshes of their own kind: placed, enabled and removed as meshes are.
+  void add_points(const rp_points& points);
+  void add_lines(const rp_lines& lines);
+  void update_points(const rp_points& points);
+  void update_lines(const rp_lines& lines);
   // `what` names the batch in messages ("instance", "node").
   void add_instances(const std::vector<NewInstance>& instances, const char* what);
   // A glTF file's nodes, all or none: those with a mesh as instances, the others as nodes, and,
@@ -231,6 +258,8 @@ class Scene {
   template <class Prim, class Item>
   void update(Shapes<Prim>& shapes, Kind kind, std::vector<Prim> prims, const Item* items, size_t count,
               const char* name);
+  void add_mesh_data(std::shared_ptr<const MeshData> data, rp_id id, const char* name);
+  void replace_wires(std::shared_ptr<const MeshData> data, rp_id id, const char* name);
   const Location& find(rp_id id) const;  // throws RP_ERROR_INVALID_OPERATION for an unknown id
   // The box of an object's geometry relative to `origin`, in double.
   Bounds world_box(rp_id id, const glm::dvec3& origin) const;

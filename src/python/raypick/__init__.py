@@ -37,7 +37,7 @@ from .scene import (
     Scene,
 )
 
-__version__ = "0.5.0"
+__version__ = "0.6.0"
 
 _linked = _lib.rp_version()
 if _linked // 100 != 5:  # 0.5.x: the structs above are 0.5's

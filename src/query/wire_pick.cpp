@@ -1,0 +1,461 @@
+#include "query/wire_pick.hpp"
+
+#include <tbb/blocked_range.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace rp {
+
+PixelWidth PixelWidth::of_camera(const Camera& camera) {
+  PixelWidth w;
+  const Camera::Info& info = camera.info();
+  const float* viewport = camera.viewport();
+  const float cx = viewport[0] + 0.5f * viewport[2], cy = viewport[1] + 0.5f * viewport[3];
+  double o0[3], o1[3], d[3], tfar;
+  if (!camera.ray_in_double(cx, cy, o0, d, tfar) || !camera.ray_in_double(cx + 1.0f, cy, o1, d, tfar)) return w;
+  double step = 0.0;
+  for (int k = 0; k < 3; ++k) step += (o1[k] - o0[k]) * (o1[k] - o0[k]);
+  step = std::sqrt(step) / double((cx + 1.0f) - cx);  // the float step may not be exactly 1
+  if (info.orthographic) {
+    w.base = step;
+    return w;
+  }
+  // The near-plane points lie at one depth from the eye; whichever way the view axis was found.
+  double depth = 0.0;
+  for (int k = 0; k < 3; ++k) depth += (o0[k] - info.eye[k]) * info.forward[k];
+  const double sign = depth < 0.0 ? -1.0 : 1.0;
+  depth = std::fabs(depth);
+  if (!(depth > 0.0)) return w;
+  const double per_depth = step / depth;
+  for (int k = 0; k < 3; ++k) w.slope[k] = sign * per_depth * info.forward[k];
+  w.base = 0.0;
+  for (int k = 0; k < 3; ++k) w.base -= w.slope[k] * info.eye[k];
+  return w;
+}
+
+PixelWidth PixelWidth::of_cone(const Ray& ray, double width, double spread) {
+  PixelWidth w;
+  w.base = width;
+  for (int k = 0; k < 3; ++k) {
+    w.slope[k] = spread * ray.direction[k];
+    w.base -= w.slope[k] * ray.origin[k];
+  }
+  return w;
+}
+
+namespace {
+
+inline double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+// The ray in world space (the query's frame), in double.
+struct WorldRay {
+  double o[3], d[3];
+  double tnear, tfar;
+  PixelWidth width;
+
+  double width_at(double t) const {
+    double w = width.base;
+    for (int k = 0; k < 3; ++k) w += width.slope[k] * (o[k] + t * d[k]);
+    return w > 0.0 ? w : 0.0;
+  }
+};
+
+// A point p: the ray's nearest approach at t, within its radius there.
+bool point_met(const WorldRay& r, const double p[3], double world_radius, double pixel_radius, double& t,
+               double& key) {
+  double v[3];
+  for (int k = 0; k < 3; ++k) v[k] = p[k] - r.o[k];
+  t = dot3(v, r.d);
+  if (!(t >= r.tnear && t <= r.tfar)) return false;
+  double gap = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double e = v[k] - t * r.d[k];
+    gap += e * e;
+  }
+  const double radius = world_radius + pixel_radius * r.width_at(t);
+  if (std::sqrt(gap) > radius) return false;
+  key = t - radius;
+  return true;
+}
+
+// A segment a-b: the point q of it that comes deepest within its radius of the ray (the minimum
+// of the convex gap(s) - radius(s) over the part of it the ray's t range sees), met at t.
+bool segment_met(const WorldRay& r, const double a[3], const double b[3], double world_radius, double pixel_radius,
+                 double& t, double& key, double q[3]) {
+  double e[3], from[3];
+  for (int k = 0; k < 3; ++k) {
+    e[k] = b[k] - a[k];
+    from[k] = a[k] - r.o[k];
+  }
+  const double ta = dot3(from, r.d), te = dot3(e, r.d);  // t(s) = ta + s te
+  double s_lo = 0.0, s_hi = 1.0;
+  if (te != 0.0) {
+    double s1 = (r.tnear - ta) / te, s2 = (r.tfar - ta) / te;
+    if (te < 0.0) std::swap(s1, s2);
+    s_lo = std::max(s_lo, s1);
+    s_hi = std::min(s_hi, s2);
+  } else if (!(ta >= r.tnear && ta <= r.tfar)) {
+    return false;
+  }
+  if (!(s_lo <= s_hi)) return false;
+  double v0[3], ve[3];  // the gap vector at s: v0 + s ve
+  for (int k = 0; k < 3; ++k) {
+    v0[k] = from[k] - ta * r.d[k];
+    ve[k] = e[k] - te * r.d[k];
+  }
+  // radius(s) = world_radius + pixel_radius * (w0 + s w1), while the width is positive.
+  const double w_a = r.width_at(ta), w_b = r.width_at(ta + te);
+  const double m = pixel_radius * (w_b - w_a);
+  const double aa = dot3(ve, ve);
+  double s;
+  if (!(aa > 0.0)) {
+    // Parallel to the ray: the gap is constant; the larger radius, or on a tie the nearer end.
+    s = m > 0.0 ? s_hi : m < 0.0 ? s_lo : (te >= 0.0 ? s_lo : s_hi);
+  } else {
+    // gap(s) = sqrt(aa) * sqrt((s - s0)^2 + h^2), less m s: zero slope where (s - s0) / sqrt(...) = mu.
+    const double s0 = -dot3(v0, ve) / aa;
+    const double h2 = std::max(0.0, dot3(v0, v0) - dot3(v0, ve) * dot3(v0, ve) / aa);
+    const double mu = m / std::sqrt(aa);
+    if (mu >= 1.0)
+      s = s_hi;
+    else if (mu <= -1.0)
+      s = s_lo;
+    else
+      s = s0 + mu * std::sqrt(h2 / aa) / std::sqrt(1.0 - mu * mu);
+    s = std::min(std::max(s, s_lo), s_hi);
+  }
+  double gap = 0.0;
+  for (int k = 0; k < 3; ++k) q[k] = a[k] + s * e[k];
+  double v[3];
+  for (int k = 0; k < 3; ++k) v[k] = q[k] - r.o[k];
+  t = std::min(std::max(dot3(v, r.d), r.tnear), r.tfar);
+  for (int k = 0; k < 3; ++k) {
+    const double g = v[k] - t * r.d[k];
+    gap += g * g;
+  }
+  const double radius = world_radius + pixel_radius * r.width_at(t);
+  if (std::sqrt(gap) > radius) return false;
+  key = t - radius;
+  return true;
+}
+
+// The ray in a tree's space: local origin and direction (not unit), the same t, and the pixel
+// width as a function of local points.
+struct TreeRay {
+  double o[3], d[3];
+  double tnear, tfar;
+  double base, slope[3];
+};
+
+// Whether any point of the box could be met with key <= best_key, within radii of at most
+// world_radius + pixel_radius * width (in world units, `stretch` to local ones); enter: the
+// least t it could be met at.
+inline bool box_reached(const TreeRay& r, const float lo[3], const float hi[3], double world_radius,
+                        double pixel_radius, double stretch, double best_key, double& enter) {
+  double width = r.base;
+  for (int k = 0; k < 3; ++k) width += std::max(r.slope[k] * lo[k], r.slope[k] * hi[k]);
+  const double radius = world_radius + pixel_radius * std::max(width, 0.0);
+  const double grow = radius * stretch;
+  double t0 = r.tnear, t1 = r.tfar;
+  for (int k = 0; k < 3; ++k) {
+    const double l = double(lo[k]) - grow, h = double(hi[k]) + grow;
+    if (r.d[k] == 0.0) {
+      if (r.o[k] < l || r.o[k] > h) return false;
+      continue;
+    }
+    const double inv = 1.0 / r.d[k];
+    double ta = (l - r.o[k]) * inv, tb = (h - r.o[k]) * inv;
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  if (!(t0 <= t1) || t0 - radius > best_key) return false;
+  enter = t0;
+  return true;
+}
+
+// What a traversal keeps: the nearest wire (Nearest) or every object met (Every).
+struct Nearest {
+  double best_key = INFINITY;
+  bool found = false;
+  WireHit hit{};
+  double limit() const { return best_key; }
+  void offer(const WireHit& h) {
+    if (found && (h.key > hit.key || (h.key == hit.key && (h.id > hit.id || (h.id == hit.id &&
+                                                                             h.primitive >= hit.primitive)))))
+      return;
+    if (!found && h.key > best_key) return;
+    hit = h;
+    found = true;
+    best_key = h.key;
+  }
+};
+struct Every {
+  std::vector<WireHit>& hits;
+  double limit() const { return INFINITY; }
+  void offer(const WireHit& h) {
+    for (WireHit& kept : hits)
+      if (kept.id == h.id) {
+        if (h.key < kept.key || (h.key == kept.key && h.primitive < kept.primitive)) kept = h;
+        return;
+      }
+    hits.push_back(h);
+  }
+};
+
+bool wanted(const QueryOptions& options, rp_id id, uint32_t mask) {
+  if (options.mask != 0 && (mask & options.mask) == 0) return false;
+  return options.ignore.empty() || !options.ignore.contains(id);
+}
+
+inline void to_world(const glm::dmat4& m, const float* x, double out[3]) {
+  for (int k = 0; k < 3; ++k) out[k] = m[0][k] * x[0] + m[1][k] * x[1] + m[2][k] * x[2] + m[3][k];
+}
+
+template <class Keep>
+void traverse_placement(const WirePlacement& placement, const WorldRay& world, const QueryOptions& options,
+                        Keep& keep) {
+  const WireSet& set = *placement.blas->wires;
+  const BlasContents& contents = placement.blas->contents;
+  const glm::dmat4& to_local = placement.local_from_world;
+  const glm::dmat4& to_world_m = placement.world_from_local;
+  TreeRay r;
+  for (int k = 0; k < 3; ++k) {
+    r.o[k] = to_local[0][k] * world.o[0] + to_local[1][k] * world.o[1] + to_local[2][k] * world.o[2] + to_local[3][k];
+    r.d[k] = to_local[0][k] * world.d[0] + to_local[1][k] * world.d[1] + to_local[2][k] * world.d[2];
+  }
+  r.tnear = world.tnear;
+  r.tfar = world.tfar;
+  // width(world(x)) = base + slope . (M x + T) = (base + slope . T) + (M^T slope) . x
+  r.base = world.width.base;
+  for (int k = 0; k < 3; ++k) {
+    r.base += world.width.slope[k] * to_world_m[3][k];
+    r.slope[k] = 0.0;
+    for (int j = 0; j < 3; ++j) r.slope[k] += to_world_m[k][j] * world.width.slope[j];
+  }
+  const double max_world = set.max_world_radius, max_pixel = set.max_pixel_radius, stretch = placement.stretch;
+  const std::vector<BoxNode>& nodes = set.tree.nodes;
+  double enter;
+  if (!box_reached(r, nodes[0].lo, nodes[0].hi, max_world, max_pixel, stretch, keep.limit(), enter)) return;
+  uint32_t stack[96];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const BoxNode& node = nodes[stack[--top]];
+    if (node.count == 0) {
+      double enter_a, enter_b;
+      const uint32_t a = node.first, b = node.first + 1;
+      const bool hit_a = box_reached(r, nodes[a].lo, nodes[a].hi, max_world, max_pixel, stretch, keep.limit(), enter_a);
+      const bool hit_b = box_reached(r, nodes[b].lo, nodes[b].hi, max_world, max_pixel, stretch, keep.limit(), enter_b);
+      if (hit_a && hit_b) {  // the nearer one on top
+        stack[top++] = enter_a <= enter_b ? b : a;
+        stack[top++] = enter_a <= enter_b ? a : b;
+      } else if (hit_a) {
+        stack[top++] = a;
+      } else if (hit_b) {
+        stack[top++] = b;
+      }
+      continue;
+    }
+    for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+      const uint32_t item = set.tree.items[i];
+      const size_t e = set.entries.size() == 1 ? 0 : set.entry_of(item);
+      const uint32_t primitive = item - set.first[e];
+      const MeshEntry& entry = contents.meshes[set.entries[e]];
+      if (placement.world_geometry && !wanted(options, entry.id, entry.mask)) continue;
+      const MeshData& m = *entry.data;
+      WireHit h;
+      bool met;
+      if (m.kind == MeshKind::points) {
+        to_world(to_world_m, &m.vertices[3 * size_t(primitive)], h.position);
+        met = point_met(world, h.position, m.world_radius, m.pixel_radius, h.t, h.key);
+      } else {
+        double a[3], b[3];
+        to_world(to_world_m, &m.vertices[3 * size_t(m.indices[2 * size_t(primitive)])], a);
+        to_world(to_world_m, &m.vertices[3 * size_t(m.indices[2 * size_t(primitive) + 1])], b);
+        met = segment_met(world, a, b, m.world_radius, m.pixel_radius, h.t, h.key, h.position);
+      }
+      if (!met) continue;
+      h.id = placement.world_geometry ? entry.id : placement.id;
+      h.part = placement.world_geometry ? primitive : static_cast<uint32_t>(entry.id);
+      h.primitive = primitive;
+      keep.offer(h);
+    }
+  }
+}
+
+template <class Keep>
+void traverse(const Snapshot& snapshot, const Ray& ray, const PixelWidth& width, const QueryOptions& options,
+              Keep& keep) {
+  WorldRay world;
+  for (int k = 0; k < 3; ++k) {
+    world.o[k] = ray.origin[k];
+    world.d[k] = ray.direction[k];
+  }
+  world.tnear = ray.tnear;
+  world.tfar = ray.tfar;
+  world.width = width;
+  if (snapshot.wire_placements.size() == 1) {
+    const WirePlacement& only = snapshot.wire_placements[0];
+    if (only.world_geometry || wanted(options, only.id, only.mask)) traverse_placement(only, world, options, keep);
+    return;
+  }
+  // The top tree over the placements' world boxes, with the largest radii of any.
+  TreeRay r;
+  for (int k = 0; k < 3; ++k) {
+    r.o[k] = world.o[k];
+    r.d[k] = world.d[k];
+    r.slope[k] = width.slope[k];
+  }
+  r.tnear = world.tnear;
+  r.tfar = world.tfar;
+  r.base = width.base;
+  const double max_world = snapshot.wire_max_world_radius, max_pixel = snapshot.wire_max_pixel_radius;
+  const std::vector<BoxNode>& nodes = snapshot.wire_top.nodes;
+  double enter;
+  if (!box_reached(r, nodes[0].lo, nodes[0].hi, max_world, max_pixel, 1.0, keep.limit(), enter)) return;
+  uint32_t stack[96];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const BoxNode& node = nodes[stack[--top]];
+    if (node.count == 0) {
+      for (uint32_t child = node.first; child < node.first + 2; ++child)
+        if (box_reached(r, nodes[child].lo, nodes[child].hi, max_world, max_pixel, 1.0, keep.limit(), enter))
+          stack[top++] = child;
+      continue;
+    }
+    for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+      const WirePlacement& placement = snapshot.wire_placements[snapshot.wire_top.items[i]];
+      if (!placement.world_geometry && !wanted(options, placement.id, placement.mask)) continue;
+      traverse_placement(placement, world, options, keep);
+    }
+  }
+}
+
+}  // namespace
+
+bool nearest_wire(const Snapshot& snapshot, const Ray& ray, const PixelWidth& width, const QueryOptions& options,
+                  double best_key, WireHit& out) {
+  if (!snapshot.has_wires()) return false;
+  Nearest keep;
+  keep.best_key = best_key;
+  traverse(snapshot, ray, width, options, keep);
+  if (keep.found) out = keep.hit;
+  return keep.found;
+}
+
+void all_wires(const Snapshot& snapshot, const Ray& ray, const PixelWidth& width, const QueryOptions& options,
+               std::vector<WireHit>& out) {
+  out.clear();
+  if (!snapshot.has_wires()) return;
+  Every keep{out};
+  traverse(snapshot, ray, width, options, keep);
+}
+
+void write_wire_hit(const WireHit& wire, const Ray& ray, rp_hit& hit) {
+  hit = rp_hit{};
+  hit.id = wire.id;
+  hit.part = wire.part;
+  hit.primitive = wire.primitive;
+  hit.distance = static_cast<float>(wire.t);
+  double toward[3], length = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    hit.position[k] = static_cast<float>(wire.position[k]);
+    toward[k] = double(ray.origin[k]) - wire.position[k];
+    length += toward[k] * toward[k];
+  }
+  length = std::sqrt(length);
+  for (int k = 0; k < 3; ++k)
+    hit.normal[k] = length > 0.0 ? static_cast<float>(toward[k] / length) : -ray.direction[k];
+}
+
+namespace {
+
+constexpr size_t kWireSmallBatch = 256;
+constexpr size_t kWireQueriesPerTask = 64;
+
+template <class Body>
+void for_queries(Context& context, size_t count, const Body& body) {
+  if (count <= kWireSmallBatch) {
+    body(0, count);
+    return;
+  }
+  context.parallel_for(tbb::blocked_range<size_t>(0, count, kWireQueriesPerTask),
+                       [&](const tbb::blocked_range<size_t>& r) { body(r.begin(), r.end()); });
+}
+
+}  // namespace
+
+template <class Rays>
+void pick_wires(Context& context, const Snapshot& snapshot, const Rays& rays, const WidthSource& widths, size_t count,
+                rp_hit* hits, const QueryOptions& options) {
+  for_queries(context, count, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      Ray ray;
+      if (rays.make(i, ray) != RayStatus::ok) continue;
+      rp_hit& hit = hits[i];
+      const double best = hit.id == RP_INVALID_ID ? INFINITY : double(hit.distance);
+      WireHit wire;
+      if (nearest_wire(snapshot, ray, widths.of(ray), options, best, wire)) write_wire_hit(wire, ray, hit);
+    }
+  });
+}
+template void pick_wires(Context&, const Snapshot&, const ClickRays&, const WidthSource&, size_t, rp_hit*,
+                         const QueryOptions&);
+template void pick_wires(Context&, const Snapshot&, const WorldRays&, const WidthSource&, size_t, rp_hit*,
+                         const QueryOptions&);
+
+template <class Rays>
+void all_wires_into(Context& context, const Snapshot& snapshot, const Rays& rays, const WidthSource& widths,
+                    size_t count, size_t max_hits, rp_hit* hits, const QueryOptions& options) {
+  for_queries(context, count, [&](size_t begin, size_t end) {
+    std::vector<WireHit> wires;
+    struct Entry {
+      double key;
+      bool wire;
+      rp_hit hit;
+    };
+    std::vector<Entry> merged;
+    for (size_t i = begin; i < end; ++i) {
+      Ray ray;
+      if (rays.make(i, ray) != RayStatus::ok) continue;
+      all_wires(snapshot, ray, widths.of(ray), options, wires);
+      if (wires.empty()) continue;
+      rp_hit* slots = hits + i * max_hits;
+      merged.clear();
+      for (size_t j = 0; j < max_hits && slots[j].id != RP_INVALID_ID; ++j)
+        merged.push_back(Entry{double(slots[j].distance), false, slots[j]});
+      for (const WireHit& w : wires) {
+        Entry entry{w.key, true, {}};
+        write_wire_hit(w, ray, entry.hit);
+        merged.push_back(entry);
+      }
+      // By where each is met; a point or line first on a tie, then the smaller id.
+      std::stable_sort(merged.begin(), merged.end(), [](const Entry& a, const Entry& b) {
+        if (a.key != b.key) return a.key < b.key;
+        if (a.wire != b.wire) return a.wire;
+        return a.hit.id < b.hit.id;
+      });
+      size_t kept = 0;
+      for (const Entry& entry : merged) {
+        if (kept == max_hits) break;
+        bool seen = false;
+        for (size_t j = 0; j < kept && !seen; ++j) seen = slots[j].id == entry.hit.id;
+        if (!seen) slots[kept++] = entry.hit;
+      }
+      for (size_t j = kept; j < max_hits; ++j) {
+        slots[j] = rp_hit{};
+        slots[j].id = RP_INVALID_ID;
+        slots[j].distance = INFINITY;
+      }
+    }
+  });
+}
+template void all_wires_into(Context&, const Snapshot&, const ClickRays&, const WidthSource&, size_t, size_t,
+                             rp_hit*, const QueryOptions&);
+template void all_wires_into(Context&, const Snapshot&, const WorldRays&, const WidthSource&, size_t, size_t,
+                             rp_hit*, const QueryOptions&);
+
+}  // namespace rp
