@@ -15,7 +15,7 @@ using ::testing::HasSubstr;
 namespace {
 
 rp_result add_memory(rp_scene scene, const std::string& bytes, rp_id base, rp_gltf_info* info = nullptr) {
-  rp_gltf_desc desc = {base, 0, nullptr, nullptr, nullptr, nullptr};
+  rp_gltf_desc desc = {base, 0, nullptr, nullptr, nullptr, nullptr, 0, 0};
   return rp_scene_add_gltf_memory(scene, bytes.data(), bytes.size(), nullptr, &desc, info);
 }
 
@@ -199,7 +199,7 @@ TEST(MeshoptWritten, CorruptStreamsAreParseErrorsThatChangeNothing) {
       SCOPED_TRACE(std::string(corruption.name) + (glb ? " (glb)" : " (gltf)"));
       const MeshoptVariant variant = {Positions::Float, Indices::Triangles32, Fallback::NoData, true, glb};
       const std::string bytes = meshopt_sphere(variant, corruption.edit).compressed;
-      rp_gltf_info info = {99, 99, 99, 99, 99, 99};
+      rp_gltf_info info = {99, 99, 99, 99, 99, 99, 99, 99};
       EXPECT_EQ(add_memory(scene, bytes, 0, &info), RP_ERROR_PARSE);
       EXPECT_THAT(rp_last_error(), HasSubstr(corruption.message));
       EXPECT_EQ(info.instance_count, 99u);  // untouched

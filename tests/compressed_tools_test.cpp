@@ -130,7 +130,7 @@ std::vector<rp_ray> clear_rays(const std::vector<Placed>& objects) {
 }
 
 rp_gltf_info load(rp_scene scene, const std::filesystem::path& path, rp_result expected = RP_OK) {
-  rp_gltf_desc desc = {100, 0, nullptr, nullptr, nullptr, nullptr};
+  rp_gltf_desc desc = {100, 0, nullptr, nullptr, nullptr, nullptr, 0, 0};
   rp_gltf_info info = {};
   EXPECT_EQ(rp_scene_add_gltf(scene, path.c_str(), &desc, &info), expected) << path << ": " << rp_last_error();
   if (expected == RP_OK) {
@@ -315,15 +315,15 @@ TEST(CompressedTools, CorruptDracoStreamsAreParseErrorsThatChangeNothing) {
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
-    rp_gltf_desc desc = {100, 0, nullptr, nullptr, nullptr, nullptr};
-    rp_gltf_info info = {7, 7, 7, 7, 7, 7};
+    rp_gltf_desc desc = {100, 0, nullptr, nullptr, nullptr, nullptr, 0, 0};
+    rp_gltf_info info = {7, 7, 7, 7, 7, 7, 7, 7};
     EXPECT_EQ(rp_scene_add_gltf_memory(scene, c.bytes.data(), c.bytes.size(), nullptr, &desc, &info), RP_ERROR_PARSE);
     EXPECT_THAT(rp_last_error(), HasSubstr(c.message));
     EXPECT_EQ(info.instance_count, 7u);
     ASSERT_EQ(rp_scene_commit(scene), RP_OK);
     EXPECT_EQ(intersect_one(scene, glm::vec3(0, 0, 3), glm::vec3(0, 0, -1)).id, 5000u);
   }
-  rp_gltf_desc desc = {100, 0, nullptr, nullptr, nullptr, nullptr};
+  rp_gltf_desc desc = {100, 0, nullptr, nullptr, nullptr, nullptr, 0, 0};
   EXPECT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_OK)
       << rp_last_error();
 }

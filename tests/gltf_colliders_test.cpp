@@ -282,7 +282,7 @@ TEST(GltfColliders, BadShapesAreRefusedWithNothingAdded) {
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   EXPECT_EQ(down(scene, 0).id, 999u) << "the scene kept what it had";
   rp_gltf_desc bad_flags = {};
-  bad_flags.flags = 4;
+  bad_flags.flags = 8;
   const std::string text = khr_file().text();
   EXPECT_EQ(rp_scene_add_gltf_memory(scene, text.data(), text.size(), nullptr, &bad_flags, nullptr),
             RP_ERROR_INVALID_ARGUMENT);

@@ -43,7 +43,7 @@ bool shared_data_present() {
                   "lives beside the project, in ../shared)"
 
 rp_gltf_info load(rp_scene scene, const std::string& path, rp_id base, rp_result expected = RP_OK) {
-  rp_gltf_desc desc = {base, 0, nullptr, nullptr, nullptr, nullptr};
+  rp_gltf_desc desc = {base, 0, nullptr, nullptr, nullptr, nullptr, 0, 0};
   rp_gltf_info info = {};
   EXPECT_EQ(rp_scene_add_gltf(scene, path.c_str(), &desc, &info), expected) << path << ": " << rp_last_error();
   return info;
@@ -430,7 +430,7 @@ TEST(GltfWritten, MatchesTheFlattenedGeometry) {
   for (bool binary : {false, true}) {
     const std::string file = b.write(binary);
     Scene gltf(context), flat(context);
-    rp_gltf_desc desc = {1000, 0, nullptr, nullptr, nullptr, nullptr};
+    rp_gltf_desc desc = {1000, RP_GLTF_SKIP_POINTS_LINES, nullptr, nullptr, nullptr, nullptr, 0, 0};
     rp_gltf_info info;
     ASSERT_EQ(rp_scene_add_gltf_memory(gltf, file.data(), file.size(), nullptr, &desc, &info), RP_OK)
         << rp_last_error();
@@ -496,6 +496,112 @@ TEST(GltfWritten, MatchesTheFlattenedGeometry) {
   }
 }
 
+// Points and lines in a written file (modes 0 to 3, indexed or not, two nodes, one of them scaled
+// unevenly) pick as the same points and lines added in world space with rp_scene_add_points and
+// rp_scene_add_lines; RP_GLTF_SKIP_POINTS_LINES leaves them out as before.
+TEST(GltfWritten, PointsAndLinesPickAsAdded) {
+  std::mt19937_64 rng(29);
+  Builder b;
+  tinygltf::Mesh mesh;
+  struct Wire {
+    int mode;
+    std::vector<glm::vec3> positions;
+    std::vector<uint32_t> indices;  // empty: in order
+  };
+  std::vector<Wire> wires = {
+      {TINYGLTF_MODE_POINTS, random_points(rng, 40, 2.0f), {}},
+      {TINYGLTF_MODE_LINE, random_points(rng, 10, 2.0f), {0, 3, 5, 1, 9, 2, 4, 8}},
+      {TINYGLTF_MODE_LINE_LOOP, random_points(rng, 6, 2.0f), {}},
+      {TINYGLTF_MODE_LINE_STRIP, random_points(rng, 8, 2.0f), {7, 6, 0, 1, 2}},
+  };
+  wires[0].indices = {3, 1, 4, 1, 5, 9, 2, 6, 5, 3, 5, 8, 9, 7, 9, 3, 2, 3, 8, 4};  // points by index, some twice
+  for (const Wire& w : wires) {
+    tinygltf::Primitive p;
+    p.attributes["POSITION"] = encode_positions(b, w.positions, TINYGLTF_COMPONENT_TYPE_FLOAT, false).accessor;
+    p.indices = w.indices.empty() ? -1 : encode_indices(b, w.indices, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT);
+    p.mode = w.mode;
+    mesh.primitives.push_back(p);
+  }
+  b.model.meshes = {mesh};
+  std::vector<tinygltf::Node> nodes(2);
+  nodes[0].mesh = 0;
+  nodes[0].translation = {0, 0, -12};
+  nodes[1].mesh = 0;
+  nodes[1].translation = {3, -1, -16};
+  nodes[1].rotation = {0, 0.38268343236, 0, 0.92387953251};
+  nodes[1].scale = {2.5, 0.5, 1};
+  b.model.nodes = nodes;
+  tinygltf::Scene scene_def;
+  scene_def.nodes = {0, 1};
+  b.model.scenes = {scene_def};
+  b.model.defaultScene = 0;
+  const std::string file = b.write(true);
+
+  Context context;
+  Scene gltf(context), flat(context), skipped(context);
+  rp_gltf_desc desc = {100, 0, nullptr, nullptr, nullptr, nullptr, 2.5f, 0.01f};
+  rp_gltf_info info;
+  ASSERT_EQ(rp_scene_add_gltf_memory(gltf, file.data(), file.size(), nullptr, &desc, &info), RP_OK) << rp_last_error();
+  EXPECT_EQ(info.skipped_primitives, 0u);
+  EXPECT_EQ(info.point_count, 20u);
+  EXPECT_EQ(info.segment_count, 4u + 6u + 4u);
+  desc.flags = RP_GLTF_SKIP_POINTS_LINES;
+  ASSERT_EQ(rp_scene_add_gltf_memory(skipped, file.data(), file.size(), nullptr, &desc, &info), RP_OK);
+  EXPECT_EQ(info.skipped_primitives, 4u);
+  EXPECT_EQ(info.point_count + info.segment_count, 0u);
+  // The same in world space: object id 1000 * node + 10 * primitive.
+  const glm::dmat4 world[2] = {
+      glm::translate(glm::dmat4(1), glm::dvec3(0, 0, -12)),
+      glm::scale(glm::translate(glm::dmat4(1), glm::dvec3(3, -1, -16)) *
+                     glm::mat4_cast(glm::dquat(0.92387953251, 0, 0.38268343236, 0)),
+                 glm::dvec3(2.5, 0.5, 1))};
+  for (int node = 0; node < 2; ++node)
+    for (size_t p = 0; p < wires.size(); ++p) {
+      const Wire& w = wires[p];
+      std::vector<glm::vec3> placed;
+      for (const glm::vec3& v : w.positions) placed.push_back(glm::vec3(world[node] * glm::dvec4(v, 1)));
+      std::vector<uint32_t> order = w.indices;
+      if (order.empty())
+        for (uint32_t i = 0; i < w.positions.size(); ++i) order.push_back(i);
+      const rp_id id = rp_id(1000 * node + 10 * p);
+      if (w.mode == TINYGLTF_MODE_POINTS) {
+        std::vector<glm::vec3> points;
+        for (uint32_t i : order) points.push_back(placed[i]);
+        const rp_points add = {&points[0].x, points.size(), 0, 2.5f, 0.01f, id};
+        ASSERT_EQ(rp_scene_add_points(flat, &add), RP_OK) << rp_last_error();
+        continue;
+      }
+      if (w.mode == TINYGLTF_MODE_LINE_LOOP) order.push_back(order[0]);
+      const rp_lines add = {&placed[0].x, placed.size(), 0, order.data(), order.size(),
+                            w.mode == TINYGLTF_MODE_LINE ? 0u : 1u, 2.5f, 0.01f, id};
+      ASSERT_EQ(rp_scene_add_lines(flat, &add), RP_OK) << rp_last_error();
+    }
+  ASSERT_EQ(rp_scene_commit(gltf), RP_OK);
+  ASSERT_EQ(rp_scene_commit(flat), RP_OK);
+  ASSERT_EQ(rp_scene_commit(skipped), RP_OK);
+  const rp_camera camera = look_at_camera({1, 2, 4}, {1, -1, -14}, 320, 240);
+  std::vector<float> xy;
+  for (int j = 0; j < 240; ++j)
+    for (int i = 0; i < 320; ++i) xy.insert(xy.end(), {i + 0.5f, j + 0.5f});
+  const std::vector<rp_hit> a = pick_batch(gltf, camera, xy), f = pick_batch(flat, camera, xy);
+  size_t hits = 0, by_mode[4] = {0, 0, 0, 0};
+  for (size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].id == RP_INVALID_ID, f[i].id == RP_INVALID_ID) << "click " << i;
+    if (f[i].id == RP_INVALID_ID) continue;
+    ++hits;
+    const rp_id node = f[i].id / 1000, part = (f[i].id % 1000) / 10;
+    EXPECT_EQ(a[i].id, 100 + node) << "click " << i;
+    EXPECT_EQ(a[i].part, part) << "click " << i;
+    EXPECT_EQ(a[i].primitive, f[i].primitive) << "click " << i;
+    EXPECT_NEAR(a[i].distance, f[i].distance, 1e-4f * f[i].distance);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(a[i].position[k], f[i].position[k], 1e-4f);
+    ++by_mode[part];
+  }
+  for (int mode = 0; mode < 4; ++mode) EXPECT_GT(by_mode[mode], 50u) << "mode " << mode;
+  EXPECT_GT(hits, 1500u);
+  for (const rp_hit& hit : pick_batch(skipped, camera, xy)) ASSERT_EQ(hit.id, RP_INVALID_ID);
+}
+
 namespace {
 
 // A minimal valid file: one triangle, one node; `edit` spoils it.
@@ -529,7 +635,7 @@ TEST(GltfWritten, BadFilesGetClearErrorsAndChangeNothing) {
   Context context;
   Scene scene(context);
   const std::string good = triangle_file([](tinygltf::Model&) {});
-  rp_gltf_desc desc = {50, 0, nullptr, nullptr, nullptr, nullptr};
+  rp_gltf_desc desc = {50, 0, nullptr, nullptr, nullptr, nullptr, 0, 0};
   ASSERT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_OK)
       << rp_last_error();
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
@@ -606,18 +712,28 @@ TEST(GltfWritten, BadFilesGetClearErrorsAndChangeNothing) {
       }
     }
     desc.base_id = 0;
-    rp_gltf_info info = {7, 7, 7, 7, 7, 7};
+    rp_gltf_info info = {7, 7, 7, 7, 7, 7, 7, 7};
     EXPECT_EQ(rp_scene_add_gltf_memory(scene, file.data(), file.size(), "/nonexistent-dir", &desc, &info), bad.expected)
         << bad.name << ": " << rp_last_error();
     EXPECT_THAT(rp_last_error(), HasSubstr(bad.words)) << bad.name;
     EXPECT_EQ(info.instance_count, 7u) << "info is written only on success";
   }
-  desc.flags = 4;
+  desc.flags = 8;
   EXPECT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr),
             RP_ERROR_INVALID_ARGUMENT);
-  EXPECT_THAT(rp_last_error(),
-              HasSubstr("desc->flags is 4; only RP_GLTF_CHILDREN_FOLLOW (1) and RP_GLTF_COLLIDERS (2) are defined"));
+  EXPECT_THAT(rp_last_error(), HasSubstr("desc->flags is 8; only RP_GLTF_CHILDREN_FOLLOW (1), RP_GLTF_COLLIDERS (2) "
+                                         "and RP_GLTF_SKIP_POINTS_LINES (4) are defined"));
   desc.flags = 0;
+  desc.pixel_radius = -2;
+  EXPECT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr),
+            RP_ERROR_INVALID_ARGUMENT);
+  EXPECT_THAT(rp_last_error(), HasSubstr("desc->pixel_radius is -2; it must be in [0, 64]"));
+  desc.pixel_radius = 0;
+  desc.world_radius = INFINITY;
+  EXPECT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr),
+            RP_ERROR_INVALID_ARGUMENT);
+  EXPECT_THAT(rp_last_error(), HasSubstr("desc->world_radius is inf"));
+  desc.world_radius = 0;
   const float projective[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0.5f, 0, 0, 0, 1};
   desc.root_transform = projective;
   EXPECT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr),
@@ -626,7 +742,7 @@ TEST(GltfWritten, BadFilesGetClearErrorsAndChangeNothing) {
   desc.root_transform = nullptr;
   EXPECT_EQ(rp_scene_add_gltf(scene, nullptr, nullptr, nullptr), RP_ERROR_INVALID_ARGUMENT);
   EXPECT_EQ(rp_scene_add_gltf_memory(scene, nullptr, 10, nullptr, nullptr, nullptr), RP_ERROR_INVALID_ARGUMENT);
-  desc = rp_gltf_desc{RP_INVALID_ID, 0, nullptr, nullptr, nullptr, nullptr};  // node 0 would get RP_INVALID_ID
+  desc = rp_gltf_desc{RP_INVALID_ID, 0, nullptr, nullptr, nullptr, nullptr, 0, 0};  // node 0 would get RP_INVALID_ID
   EXPECT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr),
             RP_ERROR_INVALID_OPERATION);
 
@@ -666,7 +782,7 @@ TEST(GltfWritten, SchemaViolationsAndHostileFilesAreRefused) {
   Context context;
   Scene scene(context);
   const std::string good = triangle_file([](tinygltf::Model&) {});
-  rp_gltf_desc desc = {50, 0, nullptr, nullptr, nullptr, nullptr};
+  rp_gltf_desc desc = {50, 0, nullptr, nullptr, nullptr, nullptr, 0, 0};
   ASSERT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_OK)
       << rp_last_error();
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
@@ -770,7 +886,7 @@ TEST(GltfWritten, SchemaViolationsAndHostileFilesAreRefused) {
     std::string file = bad.file;
     const size_t deep_at = file.find("\"DEEP\"");
     if (deep_at != std::string::npos) file = file.substr(0, deep_at) + deep + file.substr(deep_at + 6);
-    rp_gltf_info info = {7, 7, 7, 7, 7, 7};
+    rp_gltf_info info = {7, 7, 7, 7, 7, 7, 7, 7};
     const auto start = std::chrono::steady_clock::now();
     EXPECT_EQ(rp_scene_add_gltf_memory(scene, file.data(), file.size(), ".", &desc, &info), bad.expected)
         << bad.name << ": " << rp_last_error();
@@ -872,7 +988,7 @@ TEST(GltfWritten, CoversWhatTheSharedFilesTest) {
   };
   for (const Loads& l : loads) {
     Scene scene(context);
-    rp_gltf_desc desc = {0, 0, nullptr, nullptr, nullptr, nullptr};
+    rp_gltf_desc desc = {0, 0, nullptr, nullptr, nullptr, nullptr, 0, 0};
     rp_gltf_info info = {};
     ASSERT_EQ(rp_scene_add_gltf_memory(scene, l.file.data(), l.file.size(), "/nonexistent-dir", &desc, &info), RP_OK)
         << l.name << ": " << rp_last_error();
@@ -884,7 +1000,7 @@ TEST(GltfWritten, CoversWhatTheSharedFilesTest) {
 
   Scene scene(context);
   const std::string good = triangle_file([](tinygltf::Model&) {});
-  rp_gltf_desc desc = {50, 0, nullptr, nullptr, nullptr, nullptr};
+  rp_gltf_desc desc = {50, 0, nullptr, nullptr, nullptr, nullptr, 0, 0};
   ASSERT_EQ(rp_scene_add_gltf_memory(scene, good.data(), good.size(), nullptr, &desc, nullptr), RP_OK);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   const rp_hit before = intersect_one(scene, {0, 0, 0}, {0, 0, -1});

@@ -255,7 +255,7 @@ TEST(Memory, UsageIsReportedAndTheLimitIsKept) {
         "{\"asset\":{\"version\":\"2.0\"},\"accessors\":[{\"componentType\":5126,\"count\":10000000,"
         "\"type\":\"VEC3\"}],\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}}]}],"
         "\"nodes\":[{\"mesh\":0}],\"scenes\":[{\"nodes\":[0]}]}";
-    rp_gltf_desc gltf = {100, 0, nullptr, nullptr, nullptr, nullptr};
+    rp_gltf_desc gltf = {100, 0, nullptr, nullptr, nullptr, nullptr, 0, 0};
     EXPECT_EQ(rp_scene_add_gltf_memory(scene, zeros.data(), zeros.size(), nullptr, &gltf, nullptr),
               RP_ERROR_OUT_OF_MEMORY);
     EXPECT_NE(std::string(rp_last_error()).find("glTF in memory: out of memory: a glTF accessor's values"),

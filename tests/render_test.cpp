@@ -119,7 +119,7 @@ TEST(RaypickRender, IdImageMatchesRpPickThroughTheFilesCamera) {
   // The same picks through the file's camera, from the test.
   Context context;
   Scene scene(context);
-  rp_gltf_desc desc = {0, 0, nullptr, nullptr, nullptr, nullptr};
+  rp_gltf_desc desc = {0, 0, nullptr, nullptr, nullptr, nullptr, 0, 0};
   ASSERT_EQ(rp_scene_add_gltf(scene, scene_path.c_str(), &desc, nullptr), RP_OK) << rp_last_error();
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   const glm::mat4 world = glm::translate(glm::mat4(1), glm::vec3(0, 6, 14)) *
@@ -179,7 +179,7 @@ TEST(GltfNodes, TakeMasksAndIgnoreLists) {
   write_demo(path);
   Context context;
   Scene scene(context);
-  const rp_gltf_desc desc = {100, 0, nullptr, nullptr, nullptr, nullptr};
+  const rp_gltf_desc desc = {100, 0, nullptr, nullptr, nullptr, nullptr, 0, 0};
   ASSERT_EQ(rp_scene_add_gltf(scene, path.c_str(), &desc, nullptr), RP_OK) << rp_last_error();
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   const glm::mat4 world = glm::translate(glm::mat4(1), glm::vec3(0, 6, 14)) *

@@ -841,6 +841,12 @@ typedef void (*rp_gltf_node_callback)(void* user_data, const rp_gltf_node* node)
    Errors: a degenerate or malformed shape, an index out of range: RP_ERROR_PARSE; a shape type
    raypick does not pick (a KHR plane): RP_ERROR_UNSUPPORTED; the message names the field. */
 #define RP_GLTF_COLLIDERS 2u
+/* rp_gltf_desc.flags, appended in 0.6: points and lines (modes 0 to 3) are skipped and counted in
+   rp_gltf_info.skipped_primitives, as before 0.6. Without it they load as points and lines
+   (see "Points and lines"): each index of a POINTS primitive is a point (rp_hit.primitive its
+   position in the indices), LINES pair them up, LINE_STRIP joins each to the next and LINE_LOOP
+   closes the strip; rp_hit.part is the primitive's index in its mesh, as for triangles. */
+#define RP_GLTF_SKIP_POINTS_LINES 4u
 
 typedef struct rp_gltf_desc {
   rp_id base_id;                 /* a node with index i gets id base_id + i */
@@ -853,15 +859,22 @@ typedef struct rp_gltf_desc {
   /* Appended in 0.4 (soversion 3). */
   const double* root_transform_d; /* 16 doubles, column-major, used instead of root_transform when
                                      not NULL (both given: RP_ERROR_INVALID_ARGUMENT) */
+  /* Appended in 0.6 (soversion 4): the radii of the file's points and lines (primitives of modes
+     0 to 3), as rp_points and rp_lines have them; both 0 (the default) is a pixel radius of 3. */
+  float pixel_radius;
+  float world_radius;
 } rp_gltf_desc;
 typedef struct rp_gltf_info {
   size_t instance_count;     /* nodes with a mesh that were added */
   size_t mesh_count;         /* distinct meshes placed (each built once, however often it is placed) */
   size_t triangle_count;     /* triangles in those meshes */
-  size_t skipped_primitives; /* points and lines, which cannot be picked as triangles */
+  size_t skipped_primitives; /* points and lines left out by RP_GLTF_SKIP_POINTS_LINES */
   size_t node_count;         /* nodes added, with a mesh or without */
   size_t shared_mesh_count;  /* of mesh_count, those an earlier load of the same file on this
                                 context had built and that were placed again, not rebuilt */
+  /* Appended in 0.6 (soversion 4). */
+  size_t point_count;   /* points in the meshes placed (mode 0 primitives, one per index) */
+  size_t segment_count; /* line segments in them (modes 1 to 3) */
 } rp_gltf_info;
 
 /* Adds the default scene of a glTF 2.0 file (.gltf with external .bin files or data URIs, or
@@ -880,8 +893,8 @@ typedef struct rp_gltf_info {
    KHR_mesh_quantization included), byteStride and sparse accessors, and compressed geometry:
    EXT_meshopt_compression (every mode and filter; fallback buffers need no data) and
    KHR_draco_mesh_compression, required or only used (the compressed data is read either way).
-   Points and lines are skipped
-   and counted; images are never decoded. Nodes can be moved, hidden and removed by id like any
+   Points and lines load as points and lines with desc's radii (RP_GLTF_SKIP_POINTS_LINES skips
+   them); images are never decoded. Nodes can be moved, hidden and removed by id like any
    instance. Atomic: on any error the scene is exactly as before.
    Errors: missing or unreadable file or buffer: RP_ERROR_IO; malformed JSON or binary, a
    violation of the glTF 2.0 schema in any property raypick reads (required, type, minimum; the

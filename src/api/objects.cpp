@@ -8,6 +8,7 @@
 #include "api/handles.hpp"
 #include "core/error.hpp"
 #include "gltf/loader.hpp"
+#include "scene/wires.hpp"
 #include "scene/transform.hpp"
 
 #include <algorithm>
@@ -539,12 +540,19 @@ namespace {
 // An out parameter: a function in extern "C" cannot return a C++ type.
 void read_gltf_desc(const rp_gltf_desc* desc, rp::GltfPlacement& placement) {
   if (!desc) return;
-  if (desc->flags & ~(RP_GLTF_CHILDREN_FOLLOW | RP_GLTF_COLLIDERS))
+  if (desc->flags & ~(RP_GLTF_CHILDREN_FOLLOW | RP_GLTF_COLLIDERS | RP_GLTF_SKIP_POINTS_LINES))
     rp::fail(RP_ERROR_INVALID_ARGUMENT, "desc->flags is " + std::to_string(desc->flags) +
-                                            "; only RP_GLTF_CHILDREN_FOLLOW (1) and RP_GLTF_COLLIDERS (2) are defined");
+                                            "; only RP_GLTF_CHILDREN_FOLLOW (1), RP_GLTF_COLLIDERS (2) and "
+                                            "RP_GLTF_SKIP_POINTS_LINES (4) are defined");
   placement.base_id = desc->base_id;
   placement.children_follow = (desc->flags & RP_GLTF_CHILDREN_FOLLOW) != 0;
   placement.colliders = (desc->flags & RP_GLTF_COLLIDERS) != 0;
+  placement.skip_points_and_lines = (desc->flags & RP_GLTF_SKIP_POINTS_LINES) != 0;
+  if (desc->pixel_radius != 0.0f || desc->world_radius != 0.0f) {
+    rp::check_wire_radii(desc->pixel_radius, desc->world_radius, "desc->");  // as rp_points checks them
+    placement.pixel_radius = desc->pixel_radius;
+    placement.world_radius = desc->world_radius;
+  }
   if (desc->root_transform && desc->root_transform_d)
     rp::fail(RP_ERROR_INVALID_ARGUMENT,
              "desc->root_transform and desc->root_transform_d are both given; pass one (or neither: identity)");

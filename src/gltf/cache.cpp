@@ -48,6 +48,8 @@ std::vector<CachedMesh> GltfMeshCache::find(const GltfKey& key, size_t mesh_coun
     if (meshes[i].blas) {
       meshes[i].triangles = entry.triangles;
       meshes[i].skipped_primitives = entry.skipped_primitives;
+      meshes[i].points = entry.points;
+      meshes[i].segments = entry.segments;
     }
   }
   return meshes;
@@ -56,7 +58,8 @@ std::vector<CachedMesh> GltfMeshCache::find(const GltfKey& key, size_t mesh_coun
 void GltfMeshCache::store(const GltfKey& key, const std::vector<CachedMesh>& meshes) {
   std::vector<Entry> entries(meshes.size());
   for (size_t i = 0; i < meshes.size(); ++i)
-    entries[i] = Entry{meshes[i].blas, meshes[i].triangles, meshes[i].skipped_primitives};
+    entries[i] =
+        Entry{meshes[i].blas, meshes[i].triangles, meshes[i].skipped_primitives, meshes[i].points, meshes[i].segments};
   std::lock_guard<std::mutex> lock(mutex_);
   for (auto it = files_.begin(); it != files_.end();) {
     bool alive = false;

@@ -28,6 +28,7 @@ void add_to_key(GltfKey& key, const unsigned char* data, size_t size);
 struct CachedMesh {
   std::shared_ptr<const Blas> blas;  // null: not built
   size_t triangles = 0, skipped_primitives = 0;
+  size_t points = 0, segments = 0;
 };
 
 class GltfMeshCache {
@@ -40,7 +41,7 @@ class GltfMeshCache {
  private:
   struct Entry {
     std::weak_ptr<const Blas> blas;
-    size_t triangles, skipped_primitives;
+    size_t triangles, skipped_primitives, points, segments;
   };
   struct KeyHash {
     size_t operator()(const GltfKey& key) const { return size_t(key.a); }

@@ -176,6 +176,7 @@ namespace {
 void gather(const Blas& mesh, const glm::dmat4& placed, std::vector<double>& xyz, std::vector<uint32_t>& indices) {
   for (const MeshEntry& entry : mesh.contents.meshes) {
     const MeshData& m = *entry.data;
+    if (m.is_wire()) continue;  // points and lines collide with nothing
     const uint32_t base = uint32_t(xyz.size() / 3);
     for (size_t v = 0; v < m.vertex_count; ++v) {
       const glm::dvec4 p = placed * glm::dvec4(m.vertices[3 * v], m.vertices[3 * v + 1], m.vertices[3 * v + 2], 1.0);
@@ -189,11 +190,13 @@ void gather(const Blas& mesh, const glm::dmat4& placed, std::vector<double>& xyz
 
 std::shared_ptr<const Blas> GltfColliders::mesh_shape(size_t mesh, bool hull, const std::string& where) {
   std::shared_ptr<const Blas> built = mesh_blas_(mesh);
-  if (!hull) return built;
+  if (!hull && !built->wires) return built;
   std::vector<double> xyz;
   std::vector<uint32_t> indices;
   gather(*built, glm::dmat4(1.0), xyz, indices);
-  return hull_of(xyz, where);
+  if (!hull && indices.empty())
+    file_.fail(RP_ERROR_PARSE, where + " names mesh " + std::to_string(mesh) + ", which has no triangles");
+  return hull ? hull_of(xyz, where) : triangles_of(xyz, indices, where);
 }
 
 std::shared_ptr<const Blas> GltfColliders::node_meshes(size_t index, bool hull, const std::string& where) {
@@ -201,7 +204,8 @@ std::shared_ptr<const Blas> GltfColliders::node_meshes(size_t index, bool hull, 
   if (root.children.empty() && !hull) {
     if (root.mesh < 0 || size_t(root.mesh) >= model_.meshes.size())
       file_.fail(RP_ERROR_PARSE, where + " names node " + std::to_string(index) + ", which has no mesh");
-    return mesh_blas_(size_t(root.mesh));
+    std::shared_ptr<const Blas> built = mesh_blas_(size_t(root.mesh));
+    if (!built->wires) return built;
   }
   // The node's meshes and its descendants', in its space (the file's node graph is a forest).
   std::vector<double> xyz;

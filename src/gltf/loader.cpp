@@ -22,15 +22,62 @@ namespace {
 
 using tinygltf::Model;
 
-// The triangles of one primitive as a mesh; nullptr for points and lines.
+// Points and lines (modes 0-3) as a mesh of their kind: each index a point, or the segments the
+// mode draws between them (a loop closed from the last back to the first).
+std::shared_ptr<const MeshData> wire_mesh(const GltfFile& file, int mode, const std::vector<double>& xyz,
+                                          const std::vector<uint32_t>& order, const GltfPlacement& placement,
+                                          const std::string& where) {
+  auto data = std::make_shared<MeshData>();
+  data->pixel_radius = placement.pixel_radius;
+  data->world_radius = placement.world_radius;
+  const size_t n = order.size();
+  std::vector<uint32_t>& indices = data->indices;
+  size_t vertices;
+  if (mode == TINYGLTF_MODE_POINTS) {
+    data->kind = MeshKind::points;
+    vertices = n;  // point i is vertex order[i]: the positions in index order
+  } else {
+    data->kind = MeshKind::lines;
+    vertices = xyz.size() / 3;
+    const size_t segments = mode == TINYGLTF_MODE_LINE ? n / 2
+                            : mode == TINYGLTF_MODE_LINE_STRIP ? (n > 0 ? n - 1 : 0)
+                                                               : (n > 1 ? n : 0);
+    file.charge(data->charge, wire_bytes(vertices, segments), "a glTF primitive's lines");
+    indices.resize(2 * segments);
+    for (size_t s = 0; s < segments; ++s) {
+      const size_t a = mode == TINYGLTF_MODE_LINE ? 2 * s : s;
+      indices[2 * s] = order[a];
+      indices[2 * s + 1] = order[(a + 1) % n];
+    }
+    data->wire_count = segments;
+  }
+  if (mode == TINYGLTF_MODE_POINTS) file.charge(data->charge, wire_bytes(vertices, 0), "a glTF primitive's points");
+  data->vertex_count = vertices;
+  data->vertices.resize(3 * vertices + 1, 0.0f);
+  for (size_t v = 0; v < vertices; ++v)
+    for (int k = 0; k < 3; ++k) {
+      const size_t from = mode == TINYGLTF_MODE_POINTS ? size_t(order[v]) : v;
+      const float x = static_cast<float>(xyz[3 * from + k]);
+      if (!std::isfinite(x))
+        file.fail(RP_ERROR_PARSE, where + ": POSITION of vertex " + std::to_string(from) + " is not finite");
+      data->vertices[3 * v + k] = x;
+    }
+  if (mode == TINYGLTF_MODE_POINTS) data->wire_count = vertices;
+  file.named([&] { find_bounds(*data, where + ": POSITION"); });
+  return data;
+}
+
+// The triangles of one primitive as a mesh, or its points or lines; nullptr for points and lines
+// when the placement leaves them out.
 std::shared_ptr<const MeshData> primitive_mesh(const Model& model, const GltfFile& file, size_t mesh_index,
-                                               size_t primitive_index) {
+                                               size_t primitive_index, const GltfPlacement& placement) {
   const tinygltf::Primitive& primitive = model.meshes[mesh_index].primitives[primitive_index];
   const std::string where = "mesh " + std::to_string(mesh_index) + " primitive " + std::to_string(primitive_index);
   const int mode = primitive.mode < 0 ? TINYGLTF_MODE_TRIANGLES : primitive.mode;
+  const bool wire = mode >= TINYGLTF_MODE_POINTS && mode <= TINYGLTF_MODE_LINE_STRIP;
   if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN) {
-    if (mode >= TINYGLTF_MODE_POINTS && mode <= TINYGLTF_MODE_LINE_STRIP) return nullptr;
-    file.fail(RP_ERROR_PARSE, where + ": mode " + std::to_string(mode) + " is not a glTF primitive mode");
+    if (wire && placement.skip_points_and_lines) return nullptr;
+    if (!wire) file.fail(RP_ERROR_PARSE, where + ": mode " + std::to_string(mode) + " is not a glTF primitive mode");
   }
   auto position = primitive.attributes.find("POSITION");
   if (position == primitive.attributes.end()) file.fail(RP_ERROR_PARSE, where + " has no POSITION attribute");
@@ -52,6 +99,8 @@ std::shared_ptr<const MeshData> primitive_mesh(const Model& model, const GltfFil
     order.resize(vertices);
     for (size_t i = 0; i < vertices; ++i) order[i] = static_cast<uint32_t>(i);
   }
+
+  if (wire) return wire_mesh(file, mode, xyz, order, placement, where);
 
   auto data = std::make_shared<MeshData>();
   const size_t corners =
@@ -112,6 +161,9 @@ rp_gltf_info add_gltf(Scene& scene, const GltfSource& source, const GltfPlacemen
   else
     add_to_key(key, bytes_read.data(), bytes_read.size());
   for (const tinygltf::Buffer& buffer : model.buffers) add_to_key(key, buffer.data.data(), buffer.data.size());
+  // And how its points and lines are built.
+  const float radii[3] = {placement.pixel_radius, placement.world_radius, placement.skip_points_and_lines ? 1.0f : 0.0f};
+  add_to_key(key, reinterpret_cast<const unsigned char*>(radii), sizeof radii);
   GltfMeshCache& cache = scene.context().attachment<GltfMeshCache>();
   std::vector<CachedMesh> meshes = cache.find(key, model.meshes.size());
   std::vector<uint8_t> counted(model.meshes.size(), 0);
@@ -133,19 +185,22 @@ rp_gltf_info add_gltf(Scene& scene, const GltfSource& source, const GltfPlacemen
       decode_meshopt_views(model, file, mesh, decoded);
       BlasContents contents;
       for (size_t part = 0; part < model.meshes[mesh].primitives.size(); ++part) {
-        std::shared_ptr<const MeshData> data = primitive_mesh(model, file, mesh, part);
+        std::shared_ptr<const MeshData> data = primitive_mesh(model, file, mesh, part, placement);
         if (!data) {
           ++built.skipped_primitives;
           continue;
         }
         built.triangles += data->triangle_count;
-        if (data->triangle_count) contents.meshes.push_back(MeshEntry{std::move(data), part});
+        (data->kind == MeshKind::points ? built.points : built.segments) += data->is_wire() ? data->wire_count : 0;
+        if (data->triangle_count || data->wire_count) contents.meshes.push_back(MeshEntry{std::move(data), part});
       }
       built.blas = build_blas(scene.shared_context(), std::move(contents));
     }
     ++info.mesh_count;
     info.triangle_count += built.triangles;
     info.skipped_primitives += built.skipped_primitives;
+    info.point_count += built.points;
+    info.segment_count += built.segments;
     return built;
   };
   std::unique_ptr<GltfColliders> colliders;

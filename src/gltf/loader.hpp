@@ -25,6 +25,8 @@ struct GltfPlacement {
   rp_id base_id = 0;
   bool children_follow = false;  // RP_GLTF_CHILDREN_FOLLOW
   bool colliders = false;        // RP_GLTF_COLLIDERS
+  bool skip_points_and_lines = false;  // RP_GLTF_SKIP_POINTS_LINES
+  float pixel_radius = 3.0f, world_radius = 0.0f;  // of its points and lines
   glm::dmat4 root = glm::dmat4(1.0);
   rp_gltf_node_callback on_node = nullptr;
   void* user_data = nullptr;

@@ -14,18 +14,22 @@ namespace {
 
 std::string count_text(size_t n) { return show(static_cast<unsigned long long>(n)); }
 
-void check_radii(float pixel_radius, float world_radius, const char* name) {
-  const std::string what(name);
+}  // namespace
+
+void check_wire_radii(float pixel_radius, float world_radius, const char* prefix) {
+  const std::string what(prefix);
   if (!std::isfinite(pixel_radius) || pixel_radius < 0.0f || pixel_radius > kMaxPixelRadius)
-    fail(RP_ERROR_INVALID_ARGUMENT, what + ".pixel_radius is " + show(pixel_radius) + "; it must be in [0, 64]");
+    fail(RP_ERROR_INVALID_ARGUMENT, what + "pixel_radius is " + show(pixel_radius) + "; it must be in [0, 64]");
   if (!std::isfinite(world_radius) || world_radius < 0.0f)
-    fail(RP_ERROR_INVALID_ARGUMENT, what + ".world_radius is " + show(world_radius) + "; it must be finite and >= 0");
+    fail(RP_ERROR_INVALID_ARGUMENT, what + "world_radius is " + show(world_radius) + "; it must be finite and >= 0");
   if (pixel_radius == 0.0f && world_radius == 0.0f)
-    fail(RP_ERROR_INVALID_ARGUMENT, what + ".pixel_radius and world_radius are both 0; nothing could hit it");
+    fail(RP_ERROR_INVALID_ARGUMENT, what + "pixel_radius and world_radius are both 0; nothing could hit it");
   if (!in_range(-double(world_radius), world_radius))
-    fail(RP_ERROR_INVALID_ARGUMENT, what + ".world_radius is " + show(world_radius) + "; it must be within " +
+    fail(RP_ERROR_INVALID_ARGUMENT, what + "world_radius is " + show(world_radius) + "; it must be within " +
                                         kMaxCoordinateText);
 }
+
+namespace {
 
 // Copies `count` positions at `stride` bytes, each finite and in range, into data.
 void copy_positions(MeshData& data, const float* positions, size_t count, size_t stride_given, const char* name) {
@@ -66,7 +70,7 @@ void copy_positions(MeshData& data, const float* positions, size_t count, size_t
 }  // namespace
 
 MeshData make_points_data(const rp_points& points, const std::shared_ptr<MemoryBudget>& budget) {
-  check_radii(points.pixel_radius, points.world_radius, "points");
+  check_wire_radii(points.pixel_radius, points.world_radius, "points.");
   MeshData data;
   data.kind = MeshKind::points;
   data.pixel_radius = points.pixel_radius;
@@ -80,7 +84,7 @@ MeshData make_points_data(const rp_points& points, const std::shared_ptr<MemoryB
 }
 
 MeshData make_lines_data(const rp_lines& lines, const std::shared_ptr<MemoryBudget>& budget) {
-  check_radii(lines.pixel_radius, lines.world_radius, "lines");
+  check_wire_radii(lines.pixel_radius, lines.world_radius, "lines.");
   if (lines.strip > 1)
     fail(RP_ERROR_INVALID_ARGUMENT, "lines.strip is " + std::to_string(lines.strip) + "; it must be 0 or 1");
   if (lines.indices && lines.index_count > std::numeric_limits<uint32_t>::max())

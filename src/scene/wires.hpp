@@ -17,6 +17,10 @@ namespace rp {
 // The largest pixel_radius: a radius in pixels beyond it is a marquee, not a pick.
 constexpr float kMaxPixelRadius = 64.0f;
 
+// Throws unless the radii are finite, >= 0, not both 0, and the pixel one at most 64: "<prefix>pixel_radius is -1"
+// (prefix "points." or "desc->").
+void check_wire_radii(float pixel_radius, float world_radius, const char* prefix);
+
 // Validates and copies; throws rp::Error naming the field ("points.positions[3][1] is nan").
 MeshData make_points_data(const rp_points& points, const std::shared_ptr<MemoryBudget>& budget);
 MeshData make_lines_data(const rp_lines& lines, const std::shared_ptr<MemoryBudget>& budget);

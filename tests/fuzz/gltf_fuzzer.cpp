@@ -84,7 +84,7 @@ void place_again_and_edit(rp_scene scene, const uint8_t* data, size_t size, cons
                           const NodesSeen& seen, const std::vector<rp_ray>& rays) {
   const float root[16] = {0, 0, -2, 0, 0, 2, 0, 0, 2, 0, 0, 0, 0.5f, -3, 1, 1};  // a turn, a scale of 2, a shift
   NodesSeen again{kPrefabBaseId, {}};
-  rp_gltf_desc desc = {kPrefabBaseId, RP_GLTF_CHILDREN_FOLLOW, root, on_node, &again, nullptr};
+  rp_gltf_desc desc = {kPrefabBaseId, RP_GLTF_CHILDREN_FOLLOW, root, on_node, &again, nullptr, 0, 0};
   rp_gltf_info info = {};
   const rp_result placed = rp_scene_add_gltf_memory(scene, data, size, "/nonexistent", &desc, &info);
   // Scaled by 2, a mesh near Embree's range may leave it: bad input, nothing else.
@@ -116,7 +116,7 @@ void place_again_and_edit(rp_scene scene, const uint8_t* data, size_t size, cons
   // node's float world matrix is its double one rounded.
   const double far[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 1e7 + 0.5, -2.5e6, 1e7, 1};
   NodesSeen far_seen{kFarBaseId, {}};
-  rp_gltf_desc far_desc = {kFarBaseId, 0, nullptr, on_node, &far_seen, far};
+  rp_gltf_desc far_desc = {kFarBaseId, 0, nullptr, on_node, &far_seen, far, 0, 0};
   const rp_result far_placed = rp_scene_add_gltf_memory(scene, data, size, "/nonexistent", &far_desc, nullptr);
   require(far_placed == RP_OK || far_placed == RP_ERROR_INVALID_ARGUMENT, "placing the file in double failed");
   for (const rp_gltf_node& node : far_seen.nodes)
@@ -143,7 +143,7 @@ void colliders_only(const uint8_t* data, size_t size, const std::vector<rp_ray>&
   require(rp_scene_commit(scene) == RP_OK, "the first commit failed");
   std::vector<rp_hit> before, after;
   trace(scene, rays, before);
-  rp_gltf_desc desc = {kBaseId, RP_GLTF_COLLIDERS, nullptr, nullptr, nullptr, nullptr};
+  rp_gltf_desc desc = {kBaseId, RP_GLTF_COLLIDERS, nullptr, nullptr, nullptr, nullptr, 0, 0};
   const rp_result result = rp_scene_add_gltf_memory(scene, data, size, "/nonexistent", &desc, nullptr);
   require(result >= RP_OK && result < RP_ERROR_INTERNAL, "loading colliders: an unknown result or RP_ERROR_INTERNAL");
   require(rp_scene_commit(scene) == RP_OK, "the commit after loading colliders failed");
@@ -170,7 +170,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   trace(scene, rays, before);
 
   NodesSeen seen{kBaseId, {}};
-  rp_gltf_desc desc = {kBaseId, RP_GLTF_CHILDREN_FOLLOW, nullptr, on_node, &seen, nullptr};
+  rp_gltf_desc desc = {kBaseId, RP_GLTF_CHILDREN_FOLLOW, nullptr, on_node, &seen, nullptr, 0, 0};
   rp_gltf_info info = {};
   const rp_result result = rp_scene_add_gltf_memory(scene, data, size, "/nonexistent", &desc, &info);
   require(result >= RP_OK && result <= RP_ERROR_INTERNAL, "an unknown result code");
