@@ -545,6 +545,7 @@ typedef struct rp_query {
         a negative determinant, flips it so that its front faces stay the ones it shows) are not  \
         hit, and a ray does not hit a sphere or box from inside */
 #define RP_HIT_NEAR 2u /* rp_hit.flags: found within pick_radius, not under the exact click */
+#define RP_HIT_INSIDE 4u /* rp_hit.flags, rp_closest_points: the point lies inside the solid it found */
 
 /* Distances in rp_hit are measured from the ray's origin on the near plane, not from the eye (a
    box centre 13.35 from the eye of a camera whose near plane is at 0.5 is hit at about 12.85).
@@ -594,6 +595,35 @@ RP_API rp_result rp_pick_all(rp_scene scene, const rp_camera* camera, const floa
 /* The same for world rays, with rp_intersect's rules for them. */
 RP_API rp_result rp_intersect_all(rp_scene scene, const rp_ray* rays, size_t count, size_t max_hits, rp_hit* hits,
                                   const rp_query* query /* NULL = defaults */);
+
+/* Appended in 0.6. The nearest surface: snapping a cursor, distance queries. For each of `count`
+   points (xyz each, in the frame rays are: relative to the scene's origin), the nearest point of
+   any object within max_distance (> 0; INFINITY for no limit), through Embree's rtcPointQuery.
+   hits[i].position is that point, distance its distance from points[i], and id, part, primitive
+   and uv as a pick on it would give them (uv: the barycentrics of a triangle's point). normal:
+   - triangles: the unit geometric normal, facing the point (a mesh is a surface, two-sided);
+   - spheres, boxes, capsules, cylinders and the tapered kinds: the outward normal there (from
+     outside, the direction from there to the point, which at an edge, a rim or a tip is the one
+     that means anything). These
+     are solids: a point inside one gets the nearest point of its surface, its distance to it,
+     and RP_HIT_INSIDE in flags (so a point inside a sphere of radius 2, 0.5 from its centre, gets
+     distance 1.5 and the flag);
+   - points and lines: their points and segments, radii not counted; the normal toward the point.
+   The engine's custom shapes are never found (they have no nearest-point callback).
+   Instances: triangles, points and lines are measured exactly in world space under any
+   placement. A shape under a placement that is a similarity (rotation, uniform scale,
+   translation) is exact too; under a non-uniform scale or shear its nearest point is found in
+   the prototype's own space and carried out: the point is on the shape's surface and the
+   distance is exactly its distance, but a nearer point of that shape may exist (by at most the
+   ratio of the scale's largest to smallest stretch).
+   Ties (equal distances): the smaller id, then the kind and member added first, then the smaller
+   primitive. mask and ignore apply; max_distance, flags and the other fields of rp_query do not.
+   A point with a non-finite coordinate or beyond +-1.844e18 is a miss flagged
+   RP_HIT_INVALID_INPUT; nothing within max_distance is a plain miss. Runs on the context's
+   threads; deterministic like rp_pick. Errors: NULL scene, or points or hits NULL with count > 0,
+   max_distance <= 0 or NaN, a bad query: RP_ERROR_INVALID_ARGUMENT. */
+RP_API rp_result rp_closest_points(rp_scene scene, const float* points, size_t count, float max_distance,
+                                   rp_hit* hits, const rp_query* query /* NULL = defaults */);
 
 /* Marquee selection: the objects in the frustum of a screen rectangle, between the camera's near
    and far planes. rect = {x0, y0, x1, y1} in the camera's pixel coordinates, any corner order; its

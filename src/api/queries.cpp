@@ -6,6 +6,7 @@
 #include "api/handles.hpp"
 #include "query/batch.hpp"
 #include "query/camera.hpp"
+#include "query/closest_points.hpp"
 #include "query/plane_pick.hpp"
 #include "query/rays.hpp"
 #include "query/select_rect.hpp"
@@ -165,6 +166,20 @@ rp_result rp_intersect(rp_scene scene, const rp_ray* rays, size_t count, rp_hit*
     require_array(hits, count, sizeof(rp_hit), "hits");
     const rp::QueryOptions options = options_of(query);
     rp::intersect(scene->scene, rays, count, hits, options);
+  });
+}
+
+rp_result rp_closest_points(rp_scene scene, const float* points, size_t count, float max_distance, rp_hit* hits,
+                            const rp_query* query) {
+  return guarded(__func__, slot_of(scene), [&] {
+    require(scene, "scene");
+    require_array(points, count, 3 * sizeof(float), "points");
+    require_array(hits, count, sizeof(rp_hit), "hits");
+    if (!(max_distance > 0.0f))
+      rp::fail(RP_ERROR_INVALID_ARGUMENT,
+               "max_distance is " + rp::show(max_distance) + "; it must be > 0 (INFINITY: no limit)");
+    const rp::QueryOptions options = options_of(query);
+    rp::closest_points(scene->scene, points, count, max_distance, hits, options);
   });
 }
 

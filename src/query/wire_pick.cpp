@@ -334,7 +334,115 @@ void traverse(const Snapshot& snapshot, const Ray& ray, const PixelWidth& width,
   }
 }
 
+// The distance from q to the box, at least (in the box's space).
+inline double box_distance(const double q[3], const float lo[3], const float hi[3]) {
+  double d2 = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double below = double(lo[k]) - q[k], above = q[k] - double(hi[k]);
+    const double out = std::max({below, above, 0.0});
+    d2 += out * out;
+  }
+  return std::sqrt(d2);
+}
+
+struct NearestPoint {
+  double best;
+  bool found = false;
+  WireHit hit{};
+  void offer(const WireHit& h) {
+    if (h.t > best) return;
+    if (found && (h.t == hit.t) && (h.id > hit.id || (h.id == hit.id && h.primitive >= hit.primitive))) return;
+    hit = h;
+    found = true;
+    best = h.t;
+  }
+};
+
+void nearest_point_in(const WirePlacement& placement, const double q[3], const QueryOptions& options,
+                      NearestPoint& keep) {
+  const WireSet& set = *placement.blas->wires;
+  const BlasContents& contents = placement.blas->contents;
+  const glm::dmat4& to_local = placement.local_from_world;
+  double local[3];
+  for (int k = 0; k < 3; ++k) local[k] = to_local[0][k] * q[0] + to_local[1][k] * q[1] + to_local[2][k] * q[2] + to_local[3][k];
+  const std::vector<BoxNode>& nodes = set.tree.nodes;
+  // A world distance d is at most d * stretch locally: a box farther than best * stretch is out.
+  auto reached = [&](const BoxNode& node) { return box_distance(local, node.lo, node.hi) <= keep.best * placement.stretch; };
+  if (!reached(nodes[0])) return;
+  uint32_t stack[96];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const BoxNode& node = nodes[stack[--top]];
+    if (!reached(node)) continue;  // best may have shrunk since it was pushed
+    if (node.count == 0) {
+      const uint32_t a = node.first, b = node.first + 1;
+      const bool a_first = box_distance(local, nodes[a].lo, nodes[a].hi) <= box_distance(local, nodes[b].lo, nodes[b].hi);
+      stack[top++] = a_first ? b : a;
+      stack[top++] = a_first ? a : b;
+      continue;
+    }
+    for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+      const uint32_t item = set.tree.items[i];
+      const size_t e = set.entries.size() == 1 ? 0 : set.entry_of(item);
+      const uint32_t primitive = item - set.first[e];
+      const MeshEntry& entry = contents.meshes[set.entries[e]];
+      if (placement.world_geometry && !wanted(options, entry.id, entry.mask)) continue;
+      const MeshData& m = *entry.data;
+      WireHit h;
+      if (m.kind == MeshKind::points) {
+        to_world(placement.world_from_local, &m.vertices[3 * size_t(primitive)], h.position);
+      } else {
+        double a[3], b[3], e3[3], ee = 0.0, along = 0.0;
+        to_world(placement.world_from_local, &m.vertices[3 * size_t(m.indices[2 * size_t(primitive)])], a);
+        to_world(placement.world_from_local, &m.vertices[3 * size_t(m.indices[2 * size_t(primitive) + 1])], b);
+        for (int k = 0; k < 3; ++k) {
+          e3[k] = b[k] - a[k];
+          ee += e3[k] * e3[k];
+          along += (q[k] - a[k]) * e3[k];
+        }
+        const double s = ee > 0.0 ? std::min(std::max(along / ee, 0.0), 1.0) : 0.0;
+        for (int k = 0; k < 3; ++k) h.position[k] = a[k] + s * e3[k];
+      }
+      double d2 = 0.0;
+      for (int k = 0; k < 3; ++k) d2 += (h.position[k] - q[k]) * (h.position[k] - q[k]);
+      h.t = std::sqrt(d2);
+      h.key = h.t;
+      h.id = placement.world_geometry ? entry.id : placement.id;
+      h.part = placement.world_geometry ? primitive : static_cast<uint32_t>(entry.id);
+      h.primitive = primitive;
+      keep.offer(h);
+    }
+  }
+}
+
 }  // namespace
+
+bool nearest_wire_point(const Snapshot& snapshot, const double q[3], const QueryOptions& options,
+                        double best_distance, WireHit& out) {
+  if (!snapshot.has_wires()) return false;
+  NearestPoint keep{best_distance};
+  const std::vector<BoxNode>& nodes = snapshot.wire_top.nodes;
+  uint32_t stack[96];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const BoxNode& node = nodes[stack[--top]];
+    if (box_distance(q, node.lo, node.hi) > keep.best) continue;
+    if (node.count == 0) {
+      stack[top++] = node.first + 1;
+      stack[top++] = node.first;
+      continue;
+    }
+    for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+      const WirePlacement& placement = snapshot.wire_placements[snapshot.wire_top.items[i]];
+      if (!placement.world_geometry && !wanted(options, placement.id, placement.mask)) continue;
+      nearest_point_in(placement, q, options, keep);
+    }
+  }
+  if (keep.found) out = keep.hit;
+  return keep.found;
+}
 
 bool nearest_wire(const Snapshot& snapshot, const Ray& ray, const PixelWidth& width, const QueryOptions& options,
                   double best_key, WireHit& out) {

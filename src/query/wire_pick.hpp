@@ -40,6 +40,11 @@ bool nearest_wire(const Snapshot& snapshot, const Ray& ray, const PixelWidth& wi
 void all_wires(const Snapshot& snapshot, const Ray& ray, const PixelWidth& width, const QueryOptions& options,
                std::vector<WireHit>& out);
 
+// The point of any point or line nearest q (radii not counted) within best_distance (ties: the
+// smaller id, then primitive): true, with out.t its distance and out.position, when there is one.
+bool nearest_wire_point(const Snapshot& snapshot, const double q[3], const QueryOptions& options,
+                        double best_distance, WireHit& out);
+
 // The hit as rp_pick reports it: normal toward the ray origin.
 void write_wire_hit(const WireHit& wire, const Ray& ray, rp_hit& hit);
 

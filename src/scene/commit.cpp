@@ -226,9 +226,9 @@ void Scene::build_top(Snapshot& next, const std::vector<size_t>& refitted_later)
   auto place = [&](const std::shared_ptr<const Blas>& blas, const glm::dmat4& world_from_local, rp_id id, uint32_t mask,
                    bool world) {
     if (blas->contents.empty()) return;
-    Placement placement{blas, id, mask, world, {}};
-    normal_matrix(world_from_local, placement.normal);
     const glm::dmat4 traced = relative_to(next.origin, world_from_local);
+    Placement placement{blas, id, mask, world, {}, traced};
+    normal_matrix(world_from_local, placement.normal);
     next.origin_limit = std::min(next.origin_limit, static_cast<float>(origin_limit(traced)));
     next.placements.push_back(std::move(placement));
     transforms.push_back(traced);

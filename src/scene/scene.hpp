@@ -25,6 +25,7 @@ struct Placement {
   uint32_t mask;        // the object's layer mask; unused for the world geometry
   bool world_geometry;  // the scene's world BLAS, moved by -origin only: ids and masks come from the BLAS itself
   float normal[9];      // local -> world for normals, column-major 3x3
+  glm::dmat4 traced;    // world (relative to the origin) from local, as given to Embree before rounding
 };
 
 // A BLAS with points or lines as a snapshot places it, for the queries that traverse their trees
