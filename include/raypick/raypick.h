@@ -545,7 +545,7 @@ typedef struct rp_query {
         a negative determinant, flips it so that its front faces stay the ones it shows) are not  \
         hit, and a ray does not hit a sphere or box from inside */
 #define RP_HIT_NEAR 2u /* rp_hit.flags: found within pick_radius, not under the exact click */
-#define RP_HIT_INSIDE 4u /* rp_hit.flags, rp_closest_points: the point lies inside the solid it found */
+#define RP_HIT_INSIDE 8u /* rp_hit.flags, rp_closest_points: the point lies inside the solid it found */
 
 /* Distances in rp_hit are measured from the ray's origin on the near plane, not from the eye (a
    box centre 13.35 from the eye of a camera whose near plane is at 0.5 is hit at about 12.85).

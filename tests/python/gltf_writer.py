@@ -5,8 +5,9 @@ import json
 import numpy as np
 
 
-def write_gltf(path, vertices, triangles, translations):
-    """A .gltf whose buffer is a data URI: one mesh, one node per translation placing it."""
+def write_gltf(path, vertices, triangles, translations, mode=4):
+    """A .gltf whose buffer is a data URI: one mesh (of primitive mode `mode`, 4 = triangles), one
+    node per translation placing it."""
     vertices = np.asarray(vertices, dtype=np.float32)
     indices = np.asarray(triangles, dtype=np.uint32).ravel()
     blob = vertices.tobytes() + indices.tobytes()
@@ -15,7 +16,7 @@ def write_gltf(path, vertices, triangles, translations):
         "scene": 0,
         "scenes": [{"nodes": list(range(len(translations)))}],
         "nodes": [{"mesh": 0, "translation": [float(c) for c in t]} for t in translations],
-        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "mode": mode}]}],
         "buffers": [
             {"byteLength": len(blob), "uri": "data:application/octet-stream;base64," + base64.b64encode(blob).decode()}
         ],

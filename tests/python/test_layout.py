@@ -30,6 +30,8 @@ LAYOUTS = {
     "rp_context_info": None,
     "rp_gltf_desc": None,
     "rp_gltf_info": None,
+    "rp_points": None,
+    "rp_lines": None,
 }
 STRUCTS = {
     "rp_camera": _native.CameraStruct,
@@ -40,6 +42,8 @@ STRUCTS = {
     "rp_gltf_desc": _native.GltfDesc,
     "rp_gltf_info": _native.GltfInfoStruct,
     "rp_ray": _native.RayStruct,
+    "rp_points": _native.Points,
+    "rp_lines": _native.Lines,
 }
 
 

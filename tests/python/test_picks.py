@@ -233,7 +233,8 @@ def test_gltf_nodes_are_picked_by_node_id(context, camera, tmp_path):
     scene = context.scene()
     info = scene.add_gltf(path, base_id=100)
     assert info == raypick.GltfInfo(
-        instance_count=3, mesh_count=1, triangle_count=2, skipped_primitives=0, node_count=3, shared_mesh_count=0
+        instance_count=3, mesh_count=1, triangle_count=2, skipped_primitives=0, node_count=3, shared_mesh_count=0,
+        point_count=0, segment_count=0,
     )
     assert info.triangle_count == 2
     scene.commit()

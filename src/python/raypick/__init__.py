@@ -26,6 +26,7 @@ from .errors import (
 from .scene import (
     CULL_BACK_FACES,
     HIT_INVALID_INPUT,
+    HIT_INSIDE,
     HIT_NEAR,
     PLANE_MISS,
     SELECT_ENCLOSED,
@@ -40,5 +41,5 @@ from .scene import (
 __version__ = "0.6.0"
 
 _linked = _lib.rp_version()
-if _linked // 100 != 5:  # 0.5.x: the structs above are 0.5's
+if _linked // 100 != 6:  # 0.6.x: the structs above are 0.6's
     raise ImportError(f"raypick {__version__} found libraypick {_linked // 10000}.{_linked // 100 % 100}.{_linked % 100}")

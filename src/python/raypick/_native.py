@@ -95,6 +95,8 @@ class Query(ctypes.Structure):
         ("ignore", ctypes.c_void_p),
         ("ignore_count", ctypes.c_size_t),
         ("traced_origin", ctypes.c_void_p),
+        ("pixel_width", ctypes.c_float),
+        ("pixel_spread", ctypes.c_float),
     ]
 
 
@@ -106,6 +108,8 @@ class GltfDesc(ctypes.Structure):
         ("on_node", ctypes.c_void_p),
         ("user_data", ctypes.c_void_p),
         ("root_transform_d", ctypes.c_void_p),
+        ("pixel_radius", ctypes.c_float),
+        ("world_radius", ctypes.c_float),
     ]
 
 
@@ -117,6 +121,33 @@ class GltfInfoStruct(ctypes.Structure):
         ("skipped_primitives", ctypes.c_size_t),
         ("node_count", ctypes.c_size_t),
         ("shared_mesh_count", ctypes.c_size_t),
+        ("point_count", ctypes.c_size_t),
+        ("segment_count", ctypes.c_size_t),
+    ]
+
+
+class Points(ctypes.Structure):
+    _fields_ = [
+        ("positions", ctypes.c_void_p),
+        ("count", ctypes.c_size_t),
+        ("stride", ctypes.c_size_t),
+        ("pixel_radius", ctypes.c_float),
+        ("world_radius", ctypes.c_float),
+        ("id", rp_id),
+    ]
+
+
+class Lines(ctypes.Structure):
+    _fields_ = [
+        ("positions", ctypes.c_void_p),
+        ("vertex_count", ctypes.c_size_t),
+        ("stride", ctypes.c_size_t),
+        ("indices", ctypes.c_void_p),
+        ("index_count", ctypes.c_size_t),
+        ("strip", ctypes.c_uint32),
+        ("pixel_radius", ctypes.c_float),
+        ("world_radius", ctypes.c_float),
+        ("id", rp_id),
     ]
 
 
@@ -160,6 +191,10 @@ _signatures = {
     "rp_scene_add_tapered_capsules": (_res, [_p, _p, _size]),
     "rp_scene_add_tapered_cylinders": (_res, [_p, _p, _size]),
     "rp_scene_add_mesh": (_res, [_p, ctypes.POINTER(Mesh)]),
+    "rp_scene_add_points": (_res, [_p, ctypes.POINTER(Points)]),
+    "rp_scene_add_lines": (_res, [_p, ctypes.POINTER(Lines)]),
+    "rp_scene_update_points": (_res, [_p, ctypes.POINTER(Points)]),
+    "rp_scene_update_lines": (_res, [_p, ctypes.POINTER(Lines)]),
     "rp_scene_add_custom": (_res, [_p, ctypes.POINTER(CustomDesc)]),
     "rp_scene_update_custom": (_res, [_p, _p, _size]),
     "rp_scene_commit": (_res, [_p]),
@@ -196,11 +231,14 @@ _signatures = {
     "rp_prototype_add_tapered_capsules": (_res, [_p, _p, _size]),
     "rp_prototype_add_tapered_cylinders": (_res, [_p, _p, _size]),
     "rp_prototype_add_mesh": (_res, [_p, ctypes.POINTER(Mesh)]),
+    "rp_prototype_add_points": (_res, [_p, ctypes.POINTER(Points)]),
+    "rp_prototype_add_lines": (_res, [_p, ctypes.POINTER(Lines)]),
     "rp_prototype_commit": (_res, [_p]),
     "rp_prototype_destroy": (None, [_p]),
     "rp_camera_ray": (_res, [ctypes.POINTER(CameraStruct), ctypes.c_float, ctypes.c_float, ctypes.POINTER(RayStruct)]),
     "rp_pick": (_res, [_p, ctypes.POINTER(CameraStruct), _p, _size, _p, ctypes.POINTER(Query)]),
     "rp_intersect": (_res, [_p, _p, _size, _p, ctypes.POINTER(Query)]),
+    "rp_closest_points": (_res, [_p, _p, _size, ctypes.c_float, _p, ctypes.POINTER(Query)]),
     "rp_pick_ids": (_res, [_p, ctypes.POINTER(CameraStruct), _p, _size, _p, ctypes.POINTER(Query)]),
     "rp_pick_all": (_res, [_p, ctypes.POINTER(CameraStruct), _p, _size, _size, _p, ctypes.POINTER(Query)]),
     "rp_intersect_all": (_res, [_p, _p, _size, _size, _p, ctypes.POINTER(Query)]),

@@ -14,12 +14,15 @@ CULL_BACK_FACES = 1
 HIT_INVALID_INPUT = 1
 HIT_NEAR = 2
 PLANE_MISS = 4
+HIT_INSIDE = 8
+GLTF_SKIP_POINTS_LINES = 4
 SELECT_TOUCHING, SELECT_ENCLOSED, SELECT_VISIBLE = 0, 1, 2
 MAX_THREAD_COUNT = 1024  # RP_MAX_THREAD_COUNT
 _select_modes = {"touching": SELECT_TOUCHING, "enclosed": SELECT_ENCLOSED, "visible": SELECT_VISIBLE}
 
 GltfInfo = collections.namedtuple(
-    "GltfInfo", "instance_count mesh_count triangle_count skipped_primitives node_count shared_mesh_count"
+    "GltfInfo",
+    "instance_count mesh_count triangle_count skipped_primitives node_count shared_mesh_count point_count segment_count",
 )
 
 
@@ -141,7 +144,7 @@ class _Geometry(_Handle):
     the C structs (one copy); mesh arrays are read in place."""
 
     _create = _add_spheres = _add_aabbs = _add_obbs = _add_capsules = _add_cylinders = _add_mesh = None
-    _add_tapered_capsules = _add_tapered_cylinders = None
+    _add_tapered_capsules = _add_tapered_cylinders = _add_points = _add_lines = None
 
     def __init__(self, context):
         handle = ctypes.c_void_p()
@@ -190,6 +193,36 @@ class _Geometry(_Handle):
                             _id("id", id))
         check(type(self)._add_mesh(self.handle, ctypes.byref(mesh)))
 
+    def add_points(self, positions, id, pixel_radius=0.0, world_radius=0.0):
+        """A point cloud as one object: positions (N, 3) float32, C-contiguous, read in place; hit
+        within world_radius + pixel_radius pixels (rp_points). part and primitive: the point's index."""
+        check(type(self)._add_points(self.handle, ctypes.byref(_points(positions, id, pixel_radius, world_radius))))
+
+    def add_lines(self, positions, id, pixel_radius=0.0, world_radius=0.0, indices=None, strip=False):
+        """Polylines as one object: positions (V, 3) float32; indices (uint32, flat) or None for the
+        vertices in order; strip: each entry joins the next, else they pair up (rp_lines)."""
+        lines, _keep = _lines(positions, id, pixel_radius, world_radius, indices, strip)
+        check(type(self)._add_lines(self.handle, ctypes.byref(lines)))
+
+
+def _points(positions, id, pixel_radius, world_radius):
+    positions = arrays.exact("positions", positions, np.float32, (3,))
+    return _native.Points(positions.ctypes.data, positions.shape[0], 12, float(pixel_radius), float(world_radius),
+                          _id("id", id))
+
+
+def _lines(positions, id, pixel_radius, world_radius, indices, strip):
+    positions = arrays.exact("positions", positions, np.float32, (3,))
+    keep = None
+    if indices is not None:
+        keep = np.ascontiguousarray(np.asarray(indices).reshape(-1))
+        if keep.dtype != np.uint32:
+            raise TypeError(f"indices must be uint32, got {keep.dtype}")
+    lines = _native.Lines(positions.ctypes.data, positions.shape[0], 12, None if keep is None else keep.ctypes.data,
+                          0 if keep is None else keep.shape[0], 1 if strip else 0, float(pixel_radius),
+                          float(world_radius), _id("id", id))
+    return lines, keep
+
 
 class Prototype(_Geometry):
     """Geometry defined once and placed many times with Scene.add_instance."""
@@ -204,6 +237,8 @@ class Prototype(_Geometry):
     _add_tapered_capsules = staticmethod(_native.lib.rp_prototype_add_tapered_capsules)
     _add_tapered_cylinders = staticmethod(_native.lib.rp_prototype_add_tapered_cylinders)
     _add_mesh = staticmethod(_native.lib.rp_prototype_add_mesh)
+    _add_points = staticmethod(_native.lib.rp_prototype_add_points)
+    _add_lines = staticmethod(_native.lib.rp_prototype_add_lines)
 
     def commit(self):
         check(_native.lib.rp_prototype_commit(self.handle))
@@ -223,19 +258,23 @@ class Scene(_Geometry):
     _add_tapered_capsules = staticmethod(_native.lib.rp_scene_add_tapered_capsules)
     _add_tapered_cylinders = staticmethod(_native.lib.rp_scene_add_tapered_cylinders)
     _add_mesh = staticmethod(_native.lib.rp_scene_add_mesh)
+    _add_points = staticmethod(_native.lib.rp_scene_add_points)
+    _add_lines = staticmethod(_native.lib.rp_scene_add_lines)
 
-    def add_gltf(self, path, base_id=0, root_transform=None, children_follow=False, colliders=False):
+    def add_gltf(self, path, base_id=0, root_transform=None, children_follow=False, colliders=False,
+                 points_and_lines=True, pixel_radius=0.0, world_radius=0.0):
         """Adds a .gltf or .glb file's default scene; node i gets id base_id + i, placed by
         root_transform (4x4, world from the file) when given: in double when it is a float64 numpy
         array (large worlds). Another load of the same file on this context shares its meshes (a
         prefab). children_follow: set_transform on a node moves its descendants. colliders: each
         node is hit as its physics collider (KHR_physics_rigid_bodies, OMI_physics_body) instead of
-        its render mesh (RP_GLTF_COLLIDERS)."""
+        its render mesh (RP_GLTF_COLLIDERS). Points and lines load with pixel_radius and world_radius
+        (both 0: 3 pixels) unless points_and_lines is False (RP_GLTF_SKIP_POINTS_LINES)."""
         root = root_d = None
         if root_transform is not None:
             matrix, in_double = _placement(root_transform, "root_transform")
             root_d, root = (matrix, None) if in_double else (None, matrix)
-        flags = (1 if children_follow else 0) | (2 if colliders else 0)
+        flags = (1 if children_follow else 0) | (2 if colliders else 0) | (0 if points_and_lines else 4)
         desc = _native.GltfDesc(
             _id("base_id", base_id),
             flags,
@@ -243,6 +282,8 @@ class Scene(_Geometry):
             None,
             None,
             None if root_d is None else root_d.ctypes.data,
+            float(pixel_radius),
+            float(world_radius),
         )
         info = _native.GltfInfoStruct()
         check(_native.lib.rp_scene_add_gltf(self.handle, os.fsencode(path), ctypes.byref(desc), ctypes.byref(info)))
@@ -253,6 +294,8 @@ class Scene(_Geometry):
             info.skipped_primitives,
             info.node_count,
             info.shared_mesh_count,
+            info.point_count,
+            info.segment_count,
         )
 
     def add_custom(self, ids, bounds, intersect, select=None):
@@ -391,6 +434,15 @@ class Scene(_Geometry):
         packed = _tapered(a, b, radii_a, radii_b, ids)
         check(_native.lib.rp_scene_update_tapered_cylinders(self.handle, packed.ctypes.data, len(packed)))
 
+    def update_points(self, positions, id, pixel_radius=0.0, world_radius=0.0):
+        """New points (count and radii included) for the points object id."""
+        check(_native.lib.rp_scene_update_points(self.handle,
+                                                 ctypes.byref(_points(positions, id, pixel_radius, world_radius))))
+
+    def update_lines(self, positions, id, pixel_radius=0.0, world_radius=0.0, indices=None, strip=False):
+        lines, _keep = _lines(positions, id, pixel_radius, world_radius, indices, strip)
+        check(_native.lib.rp_scene_update_lines(self.handle, ctypes.byref(lines)))
+
     def set_enabled(self, id, enabled):
         check(_native.lib.rp_scene_set_enabled(self.handle, _id("id", id), 1 if enabled else 0))
 
@@ -450,6 +502,16 @@ class Scene(_Geometry):
                                            ctypes.byref(q)))
         return hits
 
+    def closest_points(self, points, max_distance=math.inf, **query):
+        """The nearest point of any object to each of points (N, 3) float32, within max_distance:
+        (N,) HIT_DTYPE (rp_closest_points); HIT_INSIDE in flags for a point inside a solid."""
+        points = arrays.exact("points", points, np.float32, (3,))
+        hits = np.empty(points.shape[0], dtype=_native.HIT_DTYPE)
+        q, _ignore = _query(0.0, **query)
+        check(_native.lib.rp_closest_points(self.handle, points.ctypes.data, points.shape[0], float(max_distance),
+                                            hits.ctypes.data, ctypes.byref(q)))
+        return hits
+
     def select_rect(self, camera, rect, mode="touching", **query):
         """Ids (ascending, uint64) of the objects in the rectangle's frustum: rect (x0, y0, x1, y1);
         mode "touching", "enclosed" or "visible" (or SELECT_*)."""
@@ -494,11 +556,13 @@ def _placement(transform, name="transform"):
     return arrays.matrix4(name, transform), False
 
 
-def _query(max_distance, flags=0, mask=0, pick_radius=0.0, ignore=None, cull_back_faces=False):
+def _query(max_distance, flags=0, mask=0, pick_radius=0.0, ignore=None, cull_back_faces=False, pixel_width=0.0,
+           pixel_spread=0.0):
     """An rp_query and the ignore array it points into (kept alive by the caller)."""
     flags = _uint32("flags", flags) | (CULL_BACK_FACES if cull_back_faces else 0)
     keep = None
-    q = _native.Query(float(max_distance), flags, _uint32("mask", mask), float(pick_radius), None, 0)
+    q = _native.Query(float(max_distance), flags, _uint32("mask", mask), float(pick_radius), None, 0, None,
+                      float(pixel_width), float(pixel_spread))
     if ignore is not None:
         keep = np.ascontiguousarray(arrays.ids("ignore", np.atleast_1d(np.asarray(ignore))))
         q.ignore, q.ignore_count = keep.ctypes.data, keep.shape[0]
