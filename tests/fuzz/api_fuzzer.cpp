@@ -14,8 +14,11 @@
 // picks that ask for the origin they traced, which must be the one last committed. Version 4
 // (kVersion4) adds capsules, cylinders and their tapered kinds (adds and updates, degenerate ones
 // included) and custom
-// shapes whose callbacks give bad boxes, throw, or answer NaN and out-of-range hits. Inputs that do
-// not start with a version byte decode as before, so the saved regressions replay as they were found.
+// shapes whose callbacks give bad boxes, throw, or answer NaN and out-of-range hits. Version 5
+// (kVersion5) adds points and lines (adds and updates, with hostile positions, indices and radii),
+// picks and world rays with a pixel cone, and rp_closest_points with hostile points and limits.
+// Inputs that do not start with a version byte decode as before, so the saved regressions replay
+// as they were found.
 #include <raypick/raypick.h>
 
 #include <algorithm>
@@ -59,6 +62,7 @@ class Bytes {
 constexpr uint8_t kVersion2 = 0xB2;
 constexpr uint8_t kVersion3 = 0xB3;
 constexpr uint8_t kVersion4 = 0xB4;
+constexpr uint8_t kVersion5 = 0xB5;
 constexpr float kInf = std::numeric_limits<float>::infinity();
 const float kNaN = std::numeric_limits<float>::quiet_NaN();
 // Coordinates: ordinary, large, a denormal, and invalid ones (non-finite, beyond 1.844e18).
@@ -75,7 +79,20 @@ rp_id pick_id(Bytes& in) {
   return k == 17 ? RP_INVALID_ID : rp_id(k);
 }
 
-enum class Kind { sphere, aabb, obb, mesh, instance, capsule, cylinder, custom, tapered_capsule, tapered_cylinder };
+enum class Kind {
+  sphere,
+  aabb,
+  obb,
+  mesh,
+  instance,
+  capsule,
+  cylinder,
+  custom,
+  tapered_capsule,
+  tapered_cylinder,
+  points,
+  lines
+};
 
 // What a fuzzed engine's custom shape does: a box about a centre, and hits that misbehave by mode
 // (0 a sphere of radius 1, 1 throws, 2 NaN, 3 before tmin, 4 a zero normal).
@@ -187,7 +204,7 @@ class Run {
   }
 
   void step(Bytes& in) {
-    switch (in.below(version_ >= 4 ? 29 : version_ >= 3 ? 22 : version_ >= 2 ? 19 : 16)) {
+    switch (in.below(version_ >= 5 ? 33 : version_ >= 4 ? 29 : version_ >= 3 ? 22 : version_ >= 2 ? 19 : 16)) {
       case 0: add_spheres(in); break;
       case 1: add_aabbs(in); break;
       case 2: add_obbs(in); break;
@@ -216,6 +233,10 @@ class Run {
       case 26: update_custom(in); break;
       case 27: add_tapered(in, false); break;
       case 28: add_tapered(in, true); break;
+      case 29: add_wires(in, false); break;
+      case 30: add_wires(in, true); break;
+      case 31: closest(in); break;
+      case 32: cone_rays(in); break;
       default: intersect(in); break;
     }
   }
@@ -456,6 +477,105 @@ class Run {
       object.indices = indices;
     }
   }
+  // Points or lines (or, for an id of that kind, their update), with hostile positions, indices
+  // and radii.
+  void add_wires(Bytes& in, bool lines) {
+    const size_t vertex_count = in.below(6);
+    std::vector<float> positions;
+    bool valid = true;
+    float lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
+    for (size_t v = 0; v < vertex_count; ++v)
+      for (int k = 0; k < 3; ++k) {
+        const float c = in.below(4) ? kCoordinates[in.below(6)] : kCoordinates[in.below(12)];
+        positions.push_back(c);
+        valid = valid && finite(c) && within(c, c);
+        lo[k] = std::fmin(lo[k], c);
+        hi[k] = std::fmax(hi[k], c);
+      }
+    const float pixel_radius = in.below(3) ? float(in.below(8)) : kSizes[in.below(9)];
+    const float world_radius = in.below(2) ? 0.0f : kSizes[in.below(9)];
+    valid = valid && finite(pixel_radius) && pixel_radius >= 0 && pixel_radius <= 64 && finite(world_radius) &&
+            world_radius >= 0 && (pixel_radius > 0 || world_radius > 0) && within(-world_radius, world_radius);
+    for (int k = 0; k < 3 && valid && vertex_count; ++k)
+      valid = within(double(lo[k]) - world_radius, double(hi[k]) + world_radius);
+    std::vector<uint32_t> indices;
+    const bool indexed = lines && in.below(2);
+    const uint32_t strip = lines ? uint32_t(in.below(3) == 0 ? 2 : in.below(2)) : 0;  // 2 is invalid
+    if (indexed)
+      for (size_t i = 0, n = in.below(6); i < n; ++i) {
+        indices.push_back(uint32_t(in.below(vertex_count + 1)));
+        valid = valid && indices.back() < vertex_count;
+      }
+    const size_t entries = indexed ? indices.size() : vertex_count;
+    if (lines) valid = valid && strip <= 1 && (strip == 1 || entries % 2 == 0);
+    const rp_id id = pick_id(in);
+    auto it = model_.objects.find(id);
+    const Kind kind = lines ? Kind::lines : Kind::points;
+    const bool update = in.below(3) == 0;
+    rp_result wanted;
+    if (update)  // checked as an add checks them first, then the id
+      wanted = !valid                                                ? RP_ERROR_INVALID_ARGUMENT
+               : it == model_.objects.end() || it->second.kind != kind ? RP_ERROR_INVALID_OPERATION
+               : it->second.transform >= 0 && vertex_count && !placement_valid(size_t(it->second.transform), lo, hi)
+                   ? RP_ERROR_INVALID_ARGUMENT
+                   : RP_OK;
+    else
+      wanted = valid ? ids_result({id}) : RP_ERROR_INVALID_ARGUMENT;
+    const float* at = positions.empty() ? nullptr : positions.data();
+    rp_result got;
+    if (lines) {
+      static const uint32_t no_index = 0;  // an indexed object with no indices: no segments
+      const rp_lines l = {at, vertex_count, 0, indexed ? (indices.empty() ? &no_index : indices.data()) : nullptr,
+                          indices.size(), strip, pixel_radius, world_radius, id};
+      got = update ? rp_scene_update_lines(scene_, &l) : rp_scene_add_lines(scene_, &l);
+    } else {
+      const rp_points p = {at, vertex_count, 0, pixel_radius, world_radius, id};
+      got = update ? rp_scene_update_points(scene_, &p) : rp_scene_add_points(scene_, &p);
+    }
+    expect(got, wanted, update ? "rp_scene_update_points/lines" : "rp_scene_add_points/lines");
+    if (wanted != RP_OK) return;
+    Object& object = update ? it->second : (model_.objects[id] = Object{kind, true, {0, 0, 0}, {0, 0, 0}});
+    for (int k = 0; k < 3; ++k) {
+      object.lo[k] = vertex_count ? lo[k] : 0.0f;
+      object.hi[k] = vertex_count ? hi[k] : 0.0f;
+    }
+  }
+  // rp_closest_points at hostile points and limits: finite hits on enabled objects in the mask.
+  void closest(Bytes& in) {
+    const size_t n = in.below(5);
+    std::vector<float> points;
+    for (size_t i = 0; i < 3 * n; ++i) points.push_back(in.below(4) ? kCoordinates[in.below(6)] : kCoordinates[in.below(12)]);
+    const float limits[] = {kInf, 10.0f, 1e-30f, 0.0f, -1.0f, kNaN};
+    const float max_distance = limits[in.below(6)];
+    rp_query query = {};
+    query.mask = in.below(2) ? 0 : kMasks[in.below(4)];
+    std::vector<rp_hit> hits(n);
+    const rp_result got = rp_closest_points(scene_, points.empty() ? nullptr : points.data(), n, max_distance,
+                                            hits.data(), &query);
+    expect(got, max_distance > 0 ? RP_OK : RP_ERROR_INVALID_ARGUMENT, "rp_closest_points");
+    if (got != RP_OK) return;
+    check_hits(hits, query.mask);
+    for (const rp_hit& hit : hits)
+      if (hit.id != RP_INVALID_ID && !(hit.distance >= 0 && hit.distance <= max_distance))
+        mismatch("rp_closest_points: a distance beyond the limit");
+  }
+  // World rays with a pixel cone, hostile ones included.
+  void cone_rays(Bytes& in) {
+    rp_ray ray = {{kCoordinates[in.below(6)], kCoordinates[in.below(6)], 50.0f},
+                  {0, 0, -1},
+                  0,
+                  in.below(2) ? kInf : kCoordinates[in.below(12)]};
+    rp_query query = {};
+    const float widths[] = {0.0f, 0.01f, 1.0f, 1e30f, -1.0f, kNaN, kInf};
+    query.pixel_width = widths[in.below(7)];
+    query.pixel_spread = widths[in.below(7)];
+    const bool valid = finite(query.pixel_width) && query.pixel_width >= 0 && finite(query.pixel_spread) &&
+                       query.pixel_spread >= 0;
+    rp_hit hit;
+    const rp_result got = rp_intersect(scene_, &ray, 1, &hit, &query);
+    expect(got, valid ? RP_OK : RP_ERROR_INVALID_ARGUMENT, "rp_intersect with a cone");
+    if (got == RP_OK) check_hits({hit});
+  }
   // New vertices for a mesh (mostly its own count), valid or not, placed or not.
   void update_mesh_vertices(Bytes& in) {
     const rp_id id = pick_id(in);
@@ -575,11 +695,13 @@ class Run {
     auto it = model_.objects.find(id);
     if (!transform_well_formed(k)) {
       wanted = RP_ERROR_INVALID_ARGUMENT;
-    } else if (it == model_.objects.end() || (it->second.kind != Kind::mesh && it->second.kind != Kind::instance)) {
+    } else if (it == model_.objects.end() ||
+               (it->second.kind != Kind::mesh && it->second.kind != Kind::instance && it->second.kind != Kind::points &&
+                it->second.kind != Kind::lines)) {
       wanted = RP_ERROR_INVALID_OPERATION;
     } else {
       const float unit_lo[3] = {-1, -1, -1}, unit_hi[3] = {1, 1, 1};
-      const bool mesh = it->second.kind == Kind::mesh;
+      const bool mesh = it->second.kind != Kind::instance;
       wanted = placement_valid(k, mesh ? it->second.lo : unit_lo, mesh ? it->second.hi : unit_hi)
                    ? RP_OK
                    : RP_ERROR_INVALID_ARGUMENT;
@@ -588,7 +710,7 @@ class Run {
       expect(rp_scene_set_transform_d(scene_, id, md), wanted, "rp_scene_set_transform_d");
     else
       expect(rp_scene_set_transform(scene_, id, m), wanted, "rp_scene_set_transform");
-    if (wanted == RP_OK && it->second.kind == Kind::mesh) it->second.transform = int(k);
+    if (wanted == RP_OK && it->second.kind != Kind::instance) it->second.transform = int(k);
   }
   void add_instance(Bytes& in, bool in_double = false) {
     const rp_id id = pick_id(in);
@@ -910,7 +1032,8 @@ rp_context shared_context() {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const int version = size && data[0] == kVersion4   ? 4
+  const int version = size && data[0] == kVersion5   ? 5
+                      : size && data[0] == kVersion4 ? 4
                       : size && data[0] == kVersion3 ? 3
                       : size && data[0] == kVersion2 ? 2
                                                      : 1;

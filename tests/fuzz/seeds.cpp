@@ -98,6 +98,24 @@ int main(int argc, char** argv) {
       b.write(dir + "/triangle" + ext, binary);
     }
     {
+      // Points and every kind of line, indexed and not.
+      Builder b;
+      const int p = b.positions(kQuad);
+      const int points = b.mesh(p, b.indices<uint16_t>({3, 0, 2, 2}, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT), 0);
+      const int lines = b.mesh(p, b.indices<uint8_t>({0, 1, 2, 3}, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE), 1);
+      const int loop = b.mesh(p, -1, 2);
+      const int strip = b.mesh(p, b.indices<uint32_t>({3, 1, 0}, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT), 3);
+      for (int mesh : {points, lines, loop, strip}) {
+        b.model.nodes.emplace_back();
+        b.model.nodes.back().mesh = mesh;
+        b.model.nodes.back().translation = {double(mesh), 0, -3};
+      }
+      tinygltf::Scene scene;
+      scene.nodes = {0, 1, 2, 3};
+      b.model.scenes = {scene};
+      b.write(dir + "/lines" + ext, binary);
+    }
+    {
       Builder b;
       const int p = b.positions(kQuad);
       const int strip = b.mesh(p, b.indices<uint8_t>({0, 1, 3, 2}, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE), 5);
