@@ -74,6 +74,8 @@ class Bench {
   // shapes.cpp: capsules, cylinders and custom shapes against spheres of the same layout
   void shape_kinds();
   void gltf_colliders();
+  // wires.cpp: points and lines, a LiDAR cloud, closest points
+  void wires();
   // commits.cpp
   void moving_spheres();
   void instancing_memory();

@@ -118,10 +118,10 @@ void Bench::run() {
   // The steps of the progress line: scenes built (terrain, the sphere series, boxes, mixed,
   // instances), their rows (three distributions on five scenes, uniform only on the rest of the
   // series), two latency runs, two rp_intersect scenes, the ten of queries.cpp, and the four
-  // parts of commits.cpp, engine.cpp's, and shapes.cpp's six.
+  // parts of commits.cpp, engine.cpp's, shapes.cpp's six and wires.cpp's three.
   const Settings& s = settings_;
   const size_t builds = 4 + s.scaling.size(), rows = 5 * 3 + s.scaling.size() - 1;
-  progress_.total = int(builds + rows + 2 + 2 + 4 + 10 + 3 + 5 + 1);
+  progress_.total = int(builds + rows + 2 + 2 + 4 + 10 + 3 + 5 + 1 + 3);
   auto label = [&](const char* kind, size_t n) {
     return std::string(kind) + " " + (options_.quick ? std::to_string(n) : std::to_string(n / 1000) + "k");
   };
@@ -163,6 +163,7 @@ void Bench::run() {
   query_rows();
   shape_kinds();
   gltf_colliders();
+  wires();
   moving_spheres();
   instancing_memory();
   gltf_loading();

@@ -11,6 +11,7 @@ raypick_bench = executable('raypick_bench',
   'report.cpp',
   'scenes.cpp',
   'shapes.cpp',
+  'wires.cpp',
   'world_rays.cpp',
   dependencies: [raypick_dep, embree_dep, glm_dep],
   # The compressors of the compressed-glTF load rows (bench/run installs both).

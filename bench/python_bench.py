@@ -72,6 +72,7 @@ def main():
     parser.add_argument("--out", default="build/bench-report")
     parser.add_argument("--grid", type=int, default=708)
     parser.add_argument("--clicks", type=int, default=1048576)
+    parser.add_argument("--closest", type=int, default=100000)
     args = parser.parse_args()
 
     vertices, triangles = terrain(args.grid)
@@ -109,6 +110,22 @@ def main():
                 call()
                 seconds[name].append(time.perf_counter() - start)
 
+        # The nearest surface: the same points to both, near and above the terrain.
+        points = np.ascontiguousarray(
+            rng.uniform((-990, -25, -990), (990, 40, 990), (args.closest, 3)).astype(np.float32))
+        o3d_points = o3d.core.Tensor(points)
+        nearest = {
+            "raypick scene.closest_points": lambda: scene.closest_points(points),
+            "Open3D compute_closest_points": lambda: o3d_scene.compute_closest_points(o3d_points),
+        }
+        nearest_results = {name: call() for name, call in nearest.items()}
+        nearest_seconds = {name: [] for name in nearest}
+        for _ in range(5):
+            for name, call in nearest.items():
+                start = time.perf_counter()
+                call()
+                nearest_seconds[name].append(time.perf_counter() - start)
+
     picked = results["raypick scene.pick"]
     o3d_t = results["Open3D cast_rays"]["t_hit"].numpy()
     o3d_t = np.where(o3d_t <= tmax, o3d_t, np.inf)  # raypick stops at the far plane
@@ -131,11 +148,24 @@ def main():
           f"{1e3 * o3d_build:.0f} ms")
     print(f"  answers: hit or miss agree on {100 * agree_hit:.3f}% of rays; distances within 1e-3 relative on "
           f"{100 * close:.3f}% of the {int(both.sum()):,} both hit")
+    ours = nearest_results["raypick scene.closest_points"]
+    theirs = np.linalg.norm(nearest_results["Open3D compute_closest_points"]["points"].numpy() - points, axis=1)
+    nearest_close = float(np.mean(np.abs(ours["distance"] - theirs) <= 1e-5 * np.maximum(1.0, theirs)))
+    nearest_medians = {name: statistics.median(s) for name, s in nearest_seconds.items()}
+    nearest_base = nearest_medians["Open3D compute_closest_points"]
+    print(f"  closest points, {args.closest:,} points:")
+    for name, value in nearest_medians.items():
+        rate = args.closest / value / 1e6
+        rows.append({"name": name, "mpoints_per_s": rate, "seconds": value, "vs_open3d": nearest_base / value})
+        print(f"  {name:<30} {rate:8.2f} Mpoint/s {1e3 * value:8.1f} ms   x{nearest_base / value:.2f} Open3D "
+              f"compute_closest_points")
+    print(f"  answers: distances within 1e-5 relative on {100 * nearest_close:.3f}% of the points")
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, "python.json"), "w") as out:
         json.dump({"cpu": cpu, "open3d": o3d.__version__, "triangles": int(len(triangles)), "rays": args.clicks,
                    "rows": rows, "raypick_build_s": raypick_build, "open3d_build_s": o3d_build,
-                   "hit_agreement": agree_hit, "distance_agreement": close}, out, indent=1)
+                   "hit_agreement": agree_hit, "distance_agreement": close,
+                   "closest_distance_agreement": nearest_close}, out, indent=1)
 
 
 if __name__ == "__main__":

@@ -146,13 +146,17 @@ struct TreeRay {
   double o[3], d[3];
   double tnear, tfar;
   double base, slope[3];
+  double inverse[3];  // 1 / d, infinite on an axis d is square to
+  void finish() {
+    for (int k = 0; k < 3; ++k) inverse[k] = 1.0 / d[k];
+  }
 };
 
 // Whether any point of the box could be met with key <= best_key, within radii of at most
-// world_radius + pixel_radius * width (in world units, `stretch` to local ones); enter: the
-// least t it could be met at.
+// world_radius + pixel_radius * width (in world units, `stretch` to local ones); least_key: the
+// least key it could be met at.
 inline bool box_reached(const TreeRay& r, const float lo[3], const float hi[3], double world_radius,
-                        double pixel_radius, double stretch, double best_key, double& enter) {
+                        double pixel_radius, double stretch, double best_key, double& least_key) {
   double width = r.base;
   for (int k = 0; k < 3; ++k) width += std::max(r.slope[k] * lo[k], r.slope[k] * hi[k]);
   const double radius = world_radius + pixel_radius * std::max(width, 0.0);
@@ -164,16 +168,20 @@ inline bool box_reached(const TreeRay& r, const float lo[3], const float hi[3], 
       if (r.o[k] < l || r.o[k] > h) return false;
       continue;
     }
-    const double inv = 1.0 / r.d[k];
-    double ta = (l - r.o[k]) * inv, tb = (h - r.o[k]) * inv;
+    double ta = (l - r.o[k]) * r.inverse[k], tb = (h - r.o[k]) * r.inverse[k];
     if (ta > tb) std::swap(ta, tb);
     t0 = std::max(t0, ta);
     t1 = std::min(t1, tb);
   }
-  if (!(t0 <= t1) || t0 - radius > best_key) return false;
-  enter = t0;
-  return true;
+  least_key = t0 - radius;
+  return t0 <= t1 && least_key <= best_key;
 }
+
+// A node waiting on a traversal's stack, with the least key it could give.
+struct Pending {
+  uint32_t node;
+  double least_key;
+};
 
 // What a traversal keeps: the nearest wire (Nearest) or every object met (Every).
 struct Nearest {
@@ -234,27 +242,30 @@ void traverse_placement(const WirePlacement& placement, const WorldRay& world, c
     r.slope[k] = 0.0;
     for (int j = 0; j < 3; ++j) r.slope[k] += to_world_m[k][j] * world.width.slope[j];
   }
+  r.finish();
   const double max_world = set.max_world_radius, max_pixel = set.max_pixel_radius, stretch = placement.stretch;
   const std::vector<BoxNode>& nodes = set.tree.nodes;
-  double enter;
-  if (!box_reached(r, nodes[0].lo, nodes[0].hi, max_world, max_pixel, stretch, keep.limit(), enter)) return;
-  uint32_t stack[96];
+  double least;
+  if (!box_reached(r, nodes[0].lo, nodes[0].hi, max_world, max_pixel, stretch, keep.limit(), least)) return;
+  Pending stack[96];
   int top = 0;
-  stack[top++] = 0;
+  stack[top++] = Pending{0, least};
   while (top > 0) {
-    const BoxNode& node = nodes[stack[--top]];
+    const Pending at = stack[--top];
+    if (at.least_key > keep.limit()) continue;  // a nearer hit was found since it was pushed
+    const BoxNode& node = nodes[at.node];
     if (node.count == 0) {
-      double enter_a, enter_b;
+      double key_a = 0.0, key_b = 0.0;
       const uint32_t a = node.first, b = node.first + 1;
-      const bool hit_a = box_reached(r, nodes[a].lo, nodes[a].hi, max_world, max_pixel, stretch, keep.limit(), enter_a);
-      const bool hit_b = box_reached(r, nodes[b].lo, nodes[b].hi, max_world, max_pixel, stretch, keep.limit(), enter_b);
+      const bool hit_a = box_reached(r, nodes[a].lo, nodes[a].hi, max_world, max_pixel, stretch, keep.limit(), key_a);
+      const bool hit_b = box_reached(r, nodes[b].lo, nodes[b].hi, max_world, max_pixel, stretch, keep.limit(), key_b);
       if (hit_a && hit_b) {  // the nearer one on top
-        stack[top++] = enter_a <= enter_b ? b : a;
-        stack[top++] = enter_a <= enter_b ? a : b;
+        stack[top++] = key_a <= key_b ? Pending{b, key_b} : Pending{a, key_a};
+        stack[top++] = key_a <= key_b ? Pending{a, key_a} : Pending{b, key_b};
       } else if (hit_a) {
-        stack[top++] = a;
+        stack[top++] = Pending{a, key_a};
       } else if (hit_b) {
-        stack[top++] = b;
+        stack[top++] = Pending{b, key_b};
       }
       continue;
     }
@@ -311,19 +322,22 @@ void traverse(const Snapshot& snapshot, const Ray& ray, const PixelWidth& width,
   r.tnear = world.tnear;
   r.tfar = world.tfar;
   r.base = width.base;
+  r.finish();
   const double max_world = snapshot.wire_max_world_radius, max_pixel = snapshot.wire_max_pixel_radius;
   const std::vector<BoxNode>& nodes = snapshot.wire_top.nodes;
-  double enter;
-  if (!box_reached(r, nodes[0].lo, nodes[0].hi, max_world, max_pixel, 1.0, keep.limit(), enter)) return;
-  uint32_t stack[96];
+  double least;
+  if (!box_reached(r, nodes[0].lo, nodes[0].hi, max_world, max_pixel, 1.0, keep.limit(), least)) return;
+  Pending stack[96];
   int top = 0;
-  stack[top++] = 0;
+  stack[top++] = Pending{0, least};
   while (top > 0) {
-    const BoxNode& node = nodes[stack[--top]];
+    const Pending at = stack[--top];
+    if (at.least_key > keep.limit()) continue;
+    const BoxNode& node = nodes[at.node];
     if (node.count == 0) {
       for (uint32_t child = node.first; child < node.first + 2; ++child)
-        if (box_reached(r, nodes[child].lo, nodes[child].hi, max_world, max_pixel, 1.0, keep.limit(), enter))
-          stack[top++] = child;
+        if (box_reached(r, nodes[child].lo, nodes[child].hi, max_world, max_pixel, 1.0, keep.limit(), least))
+          stack[top++] = Pending{child, least};
       continue;
     }
     for (uint32_t i = node.first; i < node.first + node.count; ++i) {
