@@ -151,6 +151,8 @@ def main():
     ours = nearest_results["raypick scene.closest_points"]
     theirs = np.linalg.norm(nearest_results["Open3D compute_closest_points"]["points"].numpy() - points, axis=1)
     nearest_close = float(np.mean(np.abs(ours["distance"] - theirs) <= 1e-5 * np.maximum(1.0, theirs)))
+    # Open3D measures in float: near the surface, at coordinates of 1000, that is 1e-4 or so.
+    nearest_worst = float(np.max(np.abs(ours["distance"] - theirs)))
     nearest_medians = {name: statistics.median(s) for name, s in nearest_seconds.items()}
     nearest_base = nearest_medians["Open3D compute_closest_points"]
     print(f"  closest points, {args.closest:,} points:")
@@ -159,13 +161,15 @@ def main():
         rows.append({"name": name, "mpoints_per_s": rate, "seconds": value, "vs_open3d": nearest_base / value})
         print(f"  {name:<30} {rate:8.2f} Mpoint/s {1e3 * value:8.1f} ms   x{nearest_base / value:.2f} Open3D "
               f"compute_closest_points")
-    print(f"  answers: distances within 1e-5 relative on {100 * nearest_close:.3f}% of the points")
+    print(f"  answers: distances within 1e-5 relative on {100 * nearest_close:.3f}% of the points; the largest "
+          f"difference {nearest_worst:.2g} (Open3D's float, at coordinates of 1,000)")
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, "python.json"), "w") as out:
         json.dump({"cpu": cpu, "open3d": o3d.__version__, "triangles": int(len(triangles)), "rays": args.clicks,
                    "rows": rows, "raypick_build_s": raypick_build, "open3d_build_s": o3d_build,
                    "hit_agreement": agree_hit, "distance_agreement": close,
-                   "closest_distance_agreement": nearest_close}, out, indent=1)
+                   "closest_distance_agreement": nearest_close, "closest_largest_difference": nearest_worst}, out,
+                  indent=1)
 
 
 if __name__ == "__main__":

@@ -10,6 +10,7 @@
 #include <glm/matrix.hpp>
 #include <tbb/blocked_range.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace rp {
@@ -125,8 +126,8 @@ bool offer_primitive(RTCPointQueryFunctionArguments* args) {
   return false;
 }
 
-void closest_one(const Snapshot& snapshot, const float* point, float max_distance, const QueryOptions& options,
-                 rp_hit& out) {
+void closest_one(const Snapshot& snapshot, const float* point, float max_distance, float first_radius,
+                 const QueryOptions& options, rp_hit& out) {
   const float p[3] = {point[0], point[1], point[2]};
   if (!traceable_origin(p, snapshot.origin_limit)) {
     write_miss(out, RP_HIT_INVALID_INPUT);
@@ -136,18 +137,26 @@ void closest_one(const Snapshot& snapshot, const float* point, float max_distanc
   s.snapshot = &snapshot;
   s.options = &options;
   s.q = glm::dvec3(p[0], p[1], p[2]);
-  s.best = max_distance;
   if (snapshot.top) {
-    RTCPointQueryContext context;
-    rtcInitPointQueryContext(&context);
-    RTCPointQuery query;
-    query.x = p[0];
-    query.y = p[1];
-    query.z = p[2];
-    query.radius = max_distance;
-    query.time = 0.0f;
-    rtcPointQuery(snapshot.top, &query, &context, offer_primitive, &s);
+    // Embree does not visit nearer nodes first: a small sphere grown until it finds something
+    // visits far fewer than one as wide as max_distance.
+    float radius = std::min(max_distance, first_radius);
+    for (;;) {
+      s.best = radius;
+      RTCPointQueryContext context;
+      rtcInitPointQueryContext(&context);
+      RTCPointQuery query;
+      query.x = p[0];
+      query.y = p[1];
+      query.z = p[2];
+      query.radius = radius;
+      query.time = 0.0f;
+      rtcPointQuery(snapshot.top, &query, &context, offer_primitive, &s);
+      if (s.found || radius >= max_distance) break;
+      radius = std::min(max_distance, radius * 16.0f);
+    }
   }
+  if (!s.found) s.best = max_distance;
   WireHit wire;
   const double q[3] = {s.q.x, s.q.y, s.q.z};
   if (nearest_wire_point(snapshot, q, options, s.best, wire) && (!s.found || wire.t < s.best || wire.id < s.id)) {
@@ -182,12 +191,21 @@ void closest_points(const Scene& scene, const float* points, size_t count, float
   const QueryState state = scene.begin_query();
   const Snapshot* snapshot = state.snapshot.get();
   report_origin(options, snapshot);
+  // The first sphere each search tries: a thousandth of the scene's extent.
+  float first_radius = max_distance;
+  if (snapshot) {
+    double lo[3], hi[3];
+    snapshot->bounds(lo, hi);
+    double extent = 0.0;
+    for (int k = 0; k < 3; ++k) extent = std::max(extent, hi[k] - lo[k]);
+    if (extent > 0.0 && std::isfinite(extent)) first_radius = std::max(float(extent * 1e-3), 1e-30f);
+  }
   auto run = [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) {
       if (!snapshot)
         write_miss(hits[i], std::isfinite(points[3 * i] + points[3 * i + 1] + points[3 * i + 2]) ? 0u : RP_HIT_INVALID_INPUT);
       else
-        closest_one(*snapshot, &points[3 * i], max_distance, options, hits[i]);
+        closest_one(*snapshot, &points[3 * i], max_distance, first_radius, options, hits[i]);
     }
   };
   if (count <= 64) {
