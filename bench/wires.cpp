@@ -4,6 +4,7 @@
 // on the terrain against rp_intersect of as many rays.
 #include "bench.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
@@ -100,7 +101,8 @@ void Bench::wires() {
     check(rp_context_memory_usage(context_, &after), "reading memory");
     const double resident = resident_mib() - resident_before;
     std::vector<float>().swap(p);
-    const std::vector<double> t = alternate(s.batches, {[&] { pick(terrain); }, [&] { pick(scan); }});
+    // Three batches, not nine: a 10M-point pick batch takes seconds.
+    const std::vector<double> t = alternate(std::min(s.batches, 3), {[&] { pick(terrain); }, [&] { pick(scan); }});
     size_t hit = 0;
     pick(scan);
     for (size_t i = 0; i < n; ++i) hit += hits_[i].id != RP_INVALID_ID;

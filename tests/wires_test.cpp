@@ -578,6 +578,10 @@ TEST(Wires, DifferentialAgainstBruteForce) {
           xy.insert(xy.end(), {float(px + uniform(-10, 10)), float(py + uniform(-10, 10))});
         }
         const std::vector<rp_hit> hits = pick_batch(scene, c.camera, xy);
+        // A batch traces points and lines in packets of neighbouring clicks; a click alone, by
+        // itself: the same bits.
+        for (size_t i = 0; i < 200 && i < hits.size(); ++i)
+          ASSERT_TRUE(same_hit_bits(pick_one(scene, c.camera, xy[2 * i], xy[2 * i + 1]), hits[i])) << "click " << i;
         size_t n_hits = 0, ties = 0, failed = 0, wire_hits = 0;
         for (size_t i = 0; i < hits.size(); ++i) {
           dvec3 o, d;

@@ -490,7 +490,8 @@ RP_API rp_result rp_camera_get_info(const rp_camera* camera, rp_camera_info* inf
 
 typedef struct rp_hit {
   rp_id id;           /* RP_INVALID_ID on a miss */
-  uint32_t primitive; /* triangle index within the mesh; 0 for spheres and boxes */
+  uint32_t primitive; /* triangle index within the mesh, point or segment index within points or
+                         lines; 0 for spheres and boxes */
   uint32_t flags;     /* RP_HIT_* */
   float distance;     /* along the unit ray from its origin; INFINITY on a miss */
   float position[3];  /* world-space hit point */
@@ -585,7 +586,8 @@ RP_API rp_result rp_pick_ids(rp_scene scene, const rp_camera* camera, const floa
 
 /* Click-through: the max_hits nearest distinct objects along each click's ray, nearest first, at
    hits[i * max_hits + j]. One entry per object id, at its nearest hit on that ray (two faces of one
-   mesh, or two parts of one instance, are one entry; a sphere or box is met where the ray enters
+   mesh, or two parts of one instance, are one entry; a point or line is met, and ordered, at
+   t - radius (see "Points and lines"); a sphere or box is met where the ray enters
    it, or where it leaves when the ray starts inside). Objects at the same distance are ordered by
    id; an object's entry is its nearest triangle by rp_pick's tie rule. Unused slots are misses (flagged RP_HIT_INVALID_INPUT for an invalid click). The hits are
    those rp_pick would report for each object alone; determinism as rp_pick. Errors: as rp_pick,
@@ -676,7 +678,8 @@ typedef struct rp_prototype_s* rp_prototype; /* geometry defined once, placed ma
    RP_ERROR_INVALID_ARGUMENT). Members are added like a scene's objects (same checks, same errors,
    same atomicity, data copied); their ids are not used for picking: a hit on an instance reports
    the instance's id in rp_hit.id and the member's index in the order added (counting every kind,
-   from 0) in rp_hit.part; rp_hit.primitive is the triangle index within a mesh member. */
+   from 0) in rp_hit.part; rp_hit.primitive is the triangle index within a mesh member, the point
+   or segment index within points or lines. */
 RP_API rp_result rp_prototype_create(rp_context context, rp_prototype* out);
 RP_API rp_result rp_prototype_add_spheres(rp_prototype prototype, const rp_sphere* spheres, size_t count);
 RP_API rp_result rp_prototype_add_aabbs(rp_prototype prototype, const rp_aabb* aabbs, size_t count);
@@ -755,8 +758,8 @@ RP_API rp_result rp_scene_bounds_d(rp_scene scene, rp_id id, double min[3], doub
 
 /* All of these take effect at the next rp_scene_commit. An unknown id is
    RP_ERROR_INVALID_OPERATION; a batch update is atomic like adds: on any error nothing changes.
-   rp_scene_set_transform: instances, glTF nodes and meshes; the transform replaces the object's
-   world-from-local transform (a mesh's vertices count as local; a glTF node's children follow it
+   rp_scene_set_transform: instances, glTF nodes, meshes, points and lines; the transform replaces
+   the object's world-from-local transform (a mesh's vertices count as local; a glTF node's children follow it
    when its file was loaded with RP_GLTF_CHILDREN_FOLLOW, and a node that has a parent keeps its
    new place relative to it). Spheres and boxes are moved with the update calls instead
    (RP_ERROR_INVALID_OPERATION). Same rules for the matrix as rp_scene_add_instance. */
@@ -814,7 +817,7 @@ RP_API rp_result rp_scene_bounds(rp_scene scene, rp_id id, float min[3], float m
 /* What a scene holds now, committed or not, and what its commits did. Written with the size the
    caller passes, like rp_stats: it may grow at its end. */
 typedef struct rp_scene_info {
-  size_t spheres, aabbs, obbs, meshes;
+  size_t spheres, aabbs, obbs, meshes; /* meshes: of triangles (points and lines are counted below) */
   size_t instances;        /* placed with rp_scene_add_instance */
   size_t gltf_nodes;       /* glTF nodes with a mesh (instances of it, not counted above) */
   size_t gltf_empty_nodes; /* glTF nodes without one */

@@ -21,6 +21,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <type_traits>
 
 namespace rp {
@@ -221,6 +222,17 @@ void pick_surfaces(Context& context, const Snapshot* snapshot, const Camera& cam
   }
 }
 
+// The clicks' indices by screen tile, for the points and lines pass.
+std::vector<uint32_t> tile_order(const Camera& camera, const float* xy, size_t count) {
+  const ScreenTiles tiles(camera.viewport());
+  std::vector<uint64_t> keyed(count);
+  for (size_t i = 0; i < count; ++i) keyed[i] = uint64_t(tiles.tile(xy[2 * i], xy[2 * i + 1])) << 32 | i;
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<uint32_t> order(count);
+  for (size_t i = 0; i < count; ++i) order[i] = static_cast<uint32_t>(keyed[i]);
+  return order;
+}
+
 WidthSource camera_widths(const Camera& camera) { return WidthSource{true, PixelWidth::of_camera(camera), 0.0, 0.0}; }
 WidthSource cone_widths(const QueryOptions& options) {
   return WidthSource{false, PixelWidth{}, options.pixel_width, options.pixel_spread};
@@ -280,7 +292,10 @@ void pick(const Scene& scene, const Camera& camera, const float* xy, size_t coun
     }
     pick_surfaces(context, snapshot, camera, xy, count, hits, options);
     const ClickRays clicks{camera, xy, options.limit, snapshot->origin_limit};
-    pick_wires(context, *snapshot, clicks, camera_widths(camera), count, hits, options);
+    const bool sort = count > kSmallBatch && count <= std::numeric_limits<uint32_t>::max();
+    const std::vector<uint32_t> order = sort ? tile_order(camera, xy, count) : std::vector<uint32_t>{};
+    pick_wires(context, *snapshot, clicks, camera_widths(camera), count, hits, options,
+               order.empty() ? nullptr : order.data());
     copy_ids(hits, count, out);
   } else {
     pick_surfaces(context, snapshot, camera, xy, count, out, options);

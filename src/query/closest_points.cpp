@@ -203,7 +203,7 @@ void closest_points(const Scene& scene, const float* points, size_t count, float
   auto run = [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) {
       if (!snapshot)
-        write_miss(hits[i], std::isfinite(points[3 * i] + points[3 * i + 1] + points[3 * i + 2]) ? 0u : RP_HIT_INVALID_INPUT);
+        write_miss(hits[i], traceable_origin(&points[3 * i]) ? 0u : RP_HIT_INVALID_INPUT);
       else
         closest_one(*snapshot, &points[3 * i], max_distance, first_radius, options, hits[i]);
     }

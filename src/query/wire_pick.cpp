@@ -177,6 +177,63 @@ inline bool box_reached(const TreeRay& r, const float lo[3], const float hi[3], 
   return t0 <= t1 && least_key <= best_key;
 }
 
+// A quick test in float, in the tree's space, that passes every point or segment the exact test
+// in double could meet (and some it will not): the gap to the ray's line against the radius,
+// stretched to local units, with margins far above float's rounding.
+struct FloatCone {
+  float o[3], d[3], inverse_dd, base, slope[3], stretch;
+  FloatCone() = default;
+  FloatCone(const TreeRay& r, double stretch_) : stretch(float(stretch_ * (1.0 + 1e-4))) {
+    double dd = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      o[k] = float(r.o[k]);
+      d[k] = float(r.d[k]);
+      slope[k] = float(r.slope[k]);
+      dd += r.d[k] * r.d[k];
+    }
+    inverse_dd = float(1.0 / dd);
+    base = float(r.base);
+  }
+  float radius_at(const float* x, float world_radius, float pixel_radius) const {
+    const float width = base + slope[0] * x[0] + slope[1] * x[1] + slope[2] * x[2];
+    return (world_radius + pixel_radius * (width > 0.0f ? width : 0.0f)) * stretch;
+  }
+  // The squared gap to the ray's line of v (from the origin), and v's squared length.
+  void gap(const float v[3], float& gap2, float& vv) const {
+    const float vd = v[0] * d[0] + v[1] * d[1] + v[2] * d[2];
+    vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+    gap2 = vv - vd * vd * inverse_dd;
+  }
+  static bool within(float gap2, float radius, float scale2) {
+    return gap2 <= radius * radius * 1.001f + 1e-5f * scale2 + 1e-30f;
+  }
+  bool may_meet_point(const float* x, float world_radius, float pixel_radius) const {
+    const float v[3] = {x[0] - o[0], x[1] - o[1], x[2] - o[2]};
+    float gap2, vv;
+    gap(v, gap2, vv);
+    return within(gap2, radius_at(x, world_radius, pixel_radius), vv);
+  }
+  bool may_meet_segment(const float* a, const float* b, float world_radius, float pixel_radius) const {
+    // The gaps of a + s (b - a) are those of p0 + s pe, each vector less its part along d.
+    float p0[3], pe[3];
+    const float v0[3] = {a[0] - o[0], a[1] - o[1], a[2] - o[2]}, e[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const float v0d = (v0[0] * d[0] + v0[1] * d[1] + v0[2] * d[2]) * inverse_dd;
+    const float ed = (e[0] * d[0] + e[1] * d[1] + e[2] * d[2]) * inverse_dd;
+    for (int k = 0; k < 3; ++k) {
+      p0[k] = v0[k] - v0d * d[k];
+      pe[k] = e[k] - ed * d[k];
+    }
+    const float pp = pe[0] * pe[0] + pe[1] * pe[1] + pe[2] * pe[2];
+    float s = pp > 0.0f ? -(p0[0] * pe[0] + p0[1] * pe[1] + p0[2] * pe[2]) / pp : 0.0f;
+    s = s < 0.0f ? 0.0f : s > 1.0f ? 1.0f : s;
+    float gap2 = 0.0f;
+    for (int k = 0; k < 3; ++k) gap2 += (p0[k] + s * pe[k]) * (p0[k] + s * pe[k]);
+    const float ra = radius_at(a, world_radius, pixel_radius), rb = radius_at(b, world_radius, pixel_radius);
+    const float scale2 = v0[0] * v0[0] + v0[1] * v0[1] + v0[2] * v0[2] + e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
+    return within(gap2, ra > rb ? ra : rb, scale2);
+  }
+};
+
 // A node waiting on a traversal's stack, with the least key it could give.
 struct Pending {
   uint32_t node;
@@ -221,11 +278,8 @@ inline void to_world(const glm::dmat4& m, const float* x, double out[3]) {
   for (int k = 0; k < 3; ++k) out[k] = m[0][k] * x[0] + m[1][k] * x[1] + m[2][k] * x[2] + m[3][k];
 }
 
-template <class Keep>
-void traverse_placement(const WirePlacement& placement, const WorldRay& world, const QueryOptions& options,
-                        Keep& keep) {
-  const WireSet& set = *placement.blas->wires;
-  const BlasContents& contents = placement.blas->contents;
+// The world ray in a placement's tree space: the same t, and the pixel width of local points.
+TreeRay local_ray(const WirePlacement& placement, const WorldRay& world) {
   const glm::dmat4& to_local = placement.local_from_world;
   const glm::dmat4& to_world_m = placement.world_from_local;
   TreeRay r;
@@ -243,10 +297,56 @@ void traverse_placement(const WirePlacement& placement, const WorldRay& world, c
     for (int j = 0; j < 3; ++j) r.slope[k] += to_world_m[k][j] * world.width.slope[j];
   }
   r.finish();
+  return r;
+}
+
+// A leaf's points or segments for one ray: a quick test in float, then the exact one in double.
+template <class Keep>
+void leaf_items(const WirePlacement& placement, const BoxNode& node, const WorldRay& world, const FloatCone& cone,
+                const QueryOptions& options, Keep& keep) {
+  const WireSet& set = *placement.blas->wires;
+  const BlasContents& contents = placement.blas->contents;
+  const glm::dmat4& to_world_m = placement.world_from_local;
+  for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+    const uint32_t item = set.tree.items[i];
+    const size_t e = set.entries.size() == 1 ? 0 : set.entry_of(item);
+    const uint32_t primitive = item - set.first[e];
+    const MeshEntry& entry = contents.meshes[set.entries[e]];
+    if (placement.world_geometry && !wanted(options, entry.id, entry.mask)) continue;
+    const MeshData& m = *entry.data;
+    WireHit h;
+    bool met;
+    if (m.kind == MeshKind::points) {
+      if (!cone.may_meet_point(&m.vertices[3 * size_t(primitive)], m.world_radius, m.pixel_radius)) continue;
+      to_world(to_world_m, &m.vertices[3 * size_t(primitive)], h.position);
+      met = point_met(world, h.position, m.world_radius, m.pixel_radius, h.t, h.key);
+    } else {
+      const float* a_local = &m.vertices[3 * size_t(m.indices[2 * size_t(primitive)])];
+      const float* b_local = &m.vertices[3 * size_t(m.indices[2 * size_t(primitive) + 1])];
+      if (!cone.may_meet_segment(a_local, b_local, m.world_radius, m.pixel_radius)) continue;
+      double a[3], b[3];
+      to_world(to_world_m, a_local, a);
+      to_world(to_world_m, b_local, b);
+      met = segment_met(world, a, b, m.world_radius, m.pixel_radius, h.t, h.key, h.position);
+    }
+    if (!met) continue;
+    h.id = placement.world_geometry ? entry.id : placement.id;
+    h.part = placement.world_geometry ? primitive : static_cast<uint32_t>(entry.id);
+    h.primitive = primitive;
+    keep.offer(h);
+  }
+}
+
+template <class Keep>
+void traverse_placement(const WirePlacement& placement, const WorldRay& world, const QueryOptions& options,
+                        Keep& keep) {
+  const WireSet& set = *placement.blas->wires;
+  const TreeRay r = local_ray(placement, world);
   const double max_world = set.max_world_radius, max_pixel = set.max_pixel_radius, stretch = placement.stretch;
   const std::vector<BoxNode>& nodes = set.tree.nodes;
   double least;
   if (!box_reached(r, nodes[0].lo, nodes[0].hi, max_world, max_pixel, stretch, keep.limit(), least)) return;
+  const FloatCone cone(r, stretch);
   Pending stack[96];
   int top = 0;
   stack[top++] = Pending{0, least};
@@ -269,36 +369,103 @@ void traverse_placement(const WirePlacement& placement, const WorldRay& world, c
       }
       continue;
     }
-    for (uint32_t i = node.first; i < node.first + node.count; ++i) {
-      const uint32_t item = set.tree.items[i];
-      const size_t e = set.entries.size() == 1 ? 0 : set.entry_of(item);
-      const uint32_t primitive = item - set.first[e];
-      const MeshEntry& entry = contents.meshes[set.entries[e]];
-      if (placement.world_geometry && !wanted(options, entry.id, entry.mask)) continue;
-      const MeshData& m = *entry.data;
-      WireHit h;
-      bool met;
-      if (m.kind == MeshKind::points) {
-        to_world(to_world_m, &m.vertices[3 * size_t(primitive)], h.position);
-        met = point_met(world, h.position, m.world_radius, m.pixel_radius, h.t, h.key);
-      } else {
-        double a[3], b[3];
-        to_world(to_world_m, &m.vertices[3 * size_t(m.indices[2 * size_t(primitive)])], a);
-        to_world(to_world_m, &m.vertices[3 * size_t(m.indices[2 * size_t(primitive) + 1])], b);
-        met = segment_met(world, a, b, m.world_radius, m.pixel_radius, h.t, h.key, h.position);
+    leaf_items(placement, node, world, cone, options, keep);
+  }
+}
+
+// Up to 16 neighbouring rays through one placement's tree at once: each node is tested for every
+// lane in one pass (in float, with margins that keep it conservative), and a leaf's items are
+// tested exactly for the lanes that reach it. Every lane gets what traverse_placement would give
+// it alone: all that culling ever drops is what cannot beat a lane's best.
+constexpr int kWireLanes = 16;
+struct LanePacket {
+  alignas(64) float o[3][kWireLanes], inverse[3][kWireLanes], tnear[kWireLanes], tfar[kWireLanes];
+  alignas(64) float base[kWireLanes], slope[3][kWireLanes], best[kWireLanes];
+};
+
+void traverse_packet(const WirePlacement& placement, const WorldRay* world, int lanes, const QueryOptions& options,
+                     Nearest* keep) {
+  const WireSet& set = *placement.blas->wires;
+  const std::vector<BoxNode>& nodes = set.tree.nodes;
+  const float max_world = set.max_world_radius, max_pixel = set.max_pixel_radius;
+  const float stretch = float(placement.stretch * (1.0 + 1e-4));
+  LanePacket p;
+  TreeRay local[kWireLanes];
+  for (int j = 0; j < kWireLanes; ++j) {
+    const bool live = j < lanes;
+    if (live) local[j] = local_ray(placement, world[j]);
+    for (int k = 0; k < 3; ++k) {
+      p.o[k][j] = live ? float(local[j].o[k]) : 0.0f;
+      // A direction square to an axis: a huge inverse, which the box's bounds turn into +-inf.
+      const double d = live ? local[j].d[k] : 1.0;
+      p.inverse[k][j] = float(1.0 / (d == 0.0 ? 1e-30 : d));
+      p.slope[k][j] = live ? float(local[j].slope[k]) : 0.0f;
+    }
+    p.tnear[j] = live ? float(local[j].tnear) : 1.0f;
+    p.tfar[j] = live ? float(local[j].tfar) : 0.0f;  // an empty range: never reaches a node
+    p.base[j] = live ? float(local[j].base) : 0.0f;
+    p.best[j] = live ? float(keep[j].limit()) : -INFINITY;
+  }
+  FloatCone cones[kWireLanes] = {};
+  for (int j = 0; j < lanes; ++j) cones[j] = FloatCone(local[j], placement.stretch);
+  uint32_t stack[96];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const BoxNode& node = nodes[stack[--top]];
+    // Which lanes reach the box: a lane loop the compiler vectorises.
+    alignas(64) int reach[kWireLanes];
+    const float lo[3] = {node.lo[0], node.lo[1], node.lo[2]}, hi[3] = {node.hi[0], node.hi[1], node.hi[2]};
+    for (int j = 0; j < kWireLanes; ++j) {
+      float width = p.base[j];
+      for (int k = 0; k < 3; ++k) {
+        const float a = p.slope[k][j] * lo[k], b = p.slope[k][j] * hi[k];
+        width += a > b ? a : b;
       }
-      if (!met) continue;
-      h.id = placement.world_geometry ? entry.id : placement.id;
-      h.part = placement.world_geometry ? primitive : static_cast<uint32_t>(entry.id);
-      h.primitive = primitive;
-      keep.offer(h);
+      width = width * 1.0001f + 1e-30f;
+      const float radius = max_world + max_pixel * (width > 0.0f ? width : 0.0f);
+      float t0 = p.tnear[j], t1 = p.tfar[j];
+      for (int k = 0; k < 3; ++k) {
+        // Float's rounding, covered with room to spare: a margin of the coordinates' size.
+        const float margin = 1e-5f * (std::fabs(lo[k]) + std::fabs(hi[k]) + std::fabs(p.o[k][j])) + 1e-30f;
+        const float grow = radius * stretch + margin;
+        float ta = (lo[k] - grow - p.o[k][j]) * p.inverse[k][j], tb = (hi[k] + grow - p.o[k][j]) * p.inverse[k][j];
+        const float near_k = ta < tb ? ta : tb, far_k = ta < tb ? tb : ta;
+        t0 = near_k > t0 ? near_k : t0;
+        t1 = far_k < t1 ? far_k : t1;
+      }
+      const float slack = 1e-5f * (std::fabs(t0) + std::fabs(t1)) + 1e-30f;
+      reach[j] = (t0 <= t1 + slack) & (t0 - radius <= p.best[j] + slack + 1e-5f * std::fabs(p.best[j]));
+    }
+    int any = 0;
+    for (int j = 0; j < kWireLanes; ++j) any |= reach[j];
+    if (!any) continue;
+    if (node.count == 0) {
+      // The child nearer the first reaching lane's origin on top.
+      int first = 0;
+      while (!reach[first]) ++first;
+      const BoxNode &a = nodes[node.first], &b = nodes[node.first + 1];
+      double da = 0.0, db = 0.0;
+      for (int k = 0; k < 3; ++k) {
+        const double ca = 0.5 * (double(a.lo[k]) + a.hi[k]) - local[first].o[k];
+        const double cb = 0.5 * (double(b.lo[k]) + b.hi[k]) - local[first].o[k];
+        da += ca * ca;
+        db += cb * cb;
+      }
+      stack[top++] = da <= db ? node.first + 1 : node.first;
+      stack[top++] = da <= db ? node.first : node.first + 1;
+      continue;
+    }
+    for (int j = 0; j < lanes; ++j) {
+      if (!reach[j]) continue;
+      leaf_items(placement, node, world[j], cones[j], options, keep[j]);
+      p.best[j] = float(keep[j].limit());
+      if (double(p.best[j]) < keep[j].limit()) p.best[j] = std::nextafter(p.best[j], INFINITY);  // never below it
     }
   }
 }
 
-template <class Keep>
-void traverse(const Snapshot& snapshot, const Ray& ray, const PixelWidth& width, const QueryOptions& options,
-              Keep& keep) {
+WorldRay world_ray(const Ray& ray, const PixelWidth& width) {
   WorldRay world;
   for (int k = 0; k < 3; ++k) {
     world.o[k] = ray.origin[k];
@@ -307,6 +474,13 @@ void traverse(const Snapshot& snapshot, const Ray& ray, const PixelWidth& width,
   world.tnear = ray.tnear;
   world.tfar = ray.tfar;
   world.width = width;
+  return world;
+}
+
+template <class Keep>
+void traverse(const Snapshot& snapshot, const Ray& ray, const PixelWidth& width, const QueryOptions& options,
+              Keep& keep) {
+  const WorldRay world = world_ray(ray, width);
   if (snapshot.wire_placements.size() == 1) {
     const WirePlacement& only = snapshot.wire_placements[0];
     if (only.world_geometry || wanted(options, only.id, only.mask)) traverse_placement(only, world, options, keep);
@@ -512,9 +686,36 @@ void for_queries(Context& context, size_t count, const Body& body) {
 
 template <class Rays>
 void pick_wires(Context& context, const Snapshot& snapshot, const Rays& rays, const WidthSource& widths, size_t count,
-                rp_hit* hits, const QueryOptions& options) {
+                rp_hit* hits, const QueryOptions& options, const uint32_t* order) {
+  if (order && snapshot.wire_placements.size() == 1) {
+    // Neighbouring queries through the one tree, in packets.
+    const WirePlacement& only = snapshot.wire_placements[0];
+    if (!only.world_geometry && !wanted(options, only.id, only.mask)) return;
+    for_queries(context, count, [&](size_t begin, size_t end) {
+      for (size_t first = begin; first < end; first += kWireLanes) {
+        WorldRay world[kWireLanes];
+        Ray ray[kWireLanes];
+        size_t index[kWireLanes];
+        Nearest keep[kWireLanes];
+        int lanes = 0;
+        for (size_t j = first; j < std::min(end, first + kWireLanes); ++j) {
+          const size_t i = order[j];
+          if (rays.make(i, ray[lanes]) != RayStatus::ok) continue;
+          world[lanes] = world_ray(ray[lanes], widths.of(ray[lanes]));
+          keep[lanes].best_key = hits[i].id == RP_INVALID_ID ? INFINITY : double(hits[i].distance);
+          index[lanes++] = i;
+        }
+        if (lanes == 0) continue;
+        traverse_packet(only, world, lanes, options, keep);
+        for (int j = 0; j < lanes; ++j)
+          if (keep[j].found) write_wire_hit(keep[j].hit, ray[j], hits[index[j]]);
+      }
+    });
+    return;
+  }
   for_queries(context, count, [&](size_t begin, size_t end) {
-    for (size_t i = begin; i < end; ++i) {
+    for (size_t j = begin; j < end; ++j) {
+      const size_t i = order ? order[j] : j;
       Ray ray;
       if (rays.make(i, ray) != RayStatus::ok) continue;
       rp_hit& hit = hits[i];
@@ -525,9 +726,9 @@ void pick_wires(Context& context, const Snapshot& snapshot, const Rays& rays, co
   });
 }
 template void pick_wires(Context&, const Snapshot&, const ClickRays&, const WidthSource&, size_t, rp_hit*,
-                         const QueryOptions&);
+                         const QueryOptions&, const uint32_t*);
 template void pick_wires(Context&, const Snapshot&, const WorldRays&, const WidthSource&, size_t, rp_hit*,
-                         const QueryOptions&);
+                         const QueryOptions&, const uint32_t*);
 
 template <class Rays>
 void all_wires_into(Context& context, const Snapshot& snapshot, const Rays& rays, const WidthSource& widths,

@@ -57,10 +57,11 @@ struct WidthSource {
 };
 
 // For every query whose ray `rays` makes (ClickRays or WorldRays), a point or line that wins
-// over hits[i] replaces it. In parallel on the context's threads for large batches.
+// over hits[i] replaces it. In parallel on the context's threads for large batches, in `order`
+// when given (neighbouring queries together walk the same nodes).
 template <class Rays>
 void pick_wires(Context& context, const Snapshot& snapshot, const Rays& rays, const WidthSource& widths, size_t count,
-                rp_hit* hits, const QueryOptions& options);
+                rp_hit* hits, const QueryOptions& options, const uint32_t* order = nullptr);
 // The same for rp_pick_all: the max_hits entries of each query merged with the objects of
 // points and lines its ray meets, by where each is met.
 template <class Rays>
