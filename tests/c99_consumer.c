@@ -135,6 +135,27 @@ int main(void) {
       check(rp_scene_stats(own, &stats, sizeof stats) == RP_OK && stats.origin[0] == 1e7, "the committed origin");
     }
     rp_scene_destroy(own);
+    /* Issue 25's (0.6): a point within 4 pixels, and the nearest surface. */
+    {
+      rp_scene dots = NULL;
+      const float at[3] = {0.05f, 0, -10};
+      const float near_dot[3] = {0.05f, 2, -10};
+      rp_points points = {0};
+      rp_hit closest;
+      points.positions = at;
+      points.count = 1;
+      points.pixel_radius = 4;
+      points.id = 31;
+      check(rp_scene_create(caller, &dots) == RP_OK && rp_scene_add_points(dots, &points) == RP_OK &&
+                rp_scene_commit(dots) == RP_OK,
+            "rp_scene_add_points");
+      check(rp_pick(dots, &camera, xy, 1, hits, NULL) == RP_OK && hits[0].id == 31 && hits[0].primitive == 0,
+            "a point picked within its pixel radius");
+      check(rp_closest_points(dots, near_dot, 1, INFINITY, &closest, NULL) == RP_OK && closest.id == 31 &&
+                fabsf(closest.distance - 2.0f) < 1e-6f,
+            "rp_closest_points");
+      rp_scene_destroy(dots);
+    }
     rp_context_destroy(caller);
   }
   printf("c99 consumer: %s (raypick %u, %s)\n", failures ? "FAILED" : "ok", (unsigned)rp_version(),

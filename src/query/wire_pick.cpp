@@ -1,5 +1,7 @@
 #include "query/wire_pick.hpp"
 
+#include "core/target_clones.hpp"
+
 #include <tbb/blocked_range.h>
 
 #include <algorithm>
@@ -381,7 +383,84 @@ constexpr int kWireLanes = 16;
 struct LanePacket {
   alignas(64) float o[3][kWireLanes], inverse[3][kWireLanes], tnear[kWireLanes], tfar[kWireLanes];
   alignas(64) float base[kWireLanes], slope[3][kWireLanes], best[kWireLanes];
+  alignas(64) float d[3][kWireLanes], inverse_dd[kWireLanes];  // for FloatCone's tests, lane by lane
+  float cone_stretch;
 };
+
+// FloatCone's quick tests of one point or segment for every lane that reaches its leaf (pass[j]
+// 1 where the exact test must look); lane loops the compiler vectorises.
+RAYPICK_TARGET_CLONES bool lanes_near_point(const LanePacket& p, const float* x, float world_radius,
+                                            float pixel_radius, const int* reach, int* pass) {
+  int any = 0;
+  for (int j = 0; j < kWireLanes; ++j) {
+    const float v0 = x[0] - p.o[0][j], v1 = x[1] - p.o[1][j], v2 = x[2] - p.o[2][j];
+    const float vd = v0 * p.d[0][j] + v1 * p.d[1][j] + v2 * p.d[2][j];
+    const float vv = v0 * v0 + v1 * v1 + v2 * v2;
+    const float gap2 = vv - vd * vd * p.inverse_dd[j];
+    const float width = p.base[j] + p.slope[0][j] * x[0] + p.slope[1][j] * x[1] + p.slope[2][j] * x[2];
+    const float radius = (world_radius + pixel_radius * (width > 0.0f ? width : 0.0f)) * p.cone_stretch;
+    pass[j] = reach[j] & (gap2 <= radius * radius * 1.001f + 1e-5f * vv + 1e-30f);
+    any |= pass[j];
+  }
+  return any != 0;
+}
+
+RAYPICK_TARGET_CLONES bool lanes_near_segment(const LanePacket& p, const float* a, const float* b, float world_radius,
+                                              float pixel_radius, const int* reach, int* pass) {
+  const float e0 = b[0] - a[0], e1 = b[1] - a[1], e2 = b[2] - a[2];
+  int any = 0;
+  for (int j = 0; j < kWireLanes; ++j) {
+    const float v0 = a[0] - p.o[0][j], v1 = a[1] - p.o[1][j], v2 = a[2] - p.o[2][j];
+    const float v0d = (v0 * p.d[0][j] + v1 * p.d[1][j] + v2 * p.d[2][j]) * p.inverse_dd[j];
+    const float ed = (e0 * p.d[0][j] + e1 * p.d[1][j] + e2 * p.d[2][j]) * p.inverse_dd[j];
+    const float p0 = v0 - v0d * p.d[0][j], p1 = v1 - v0d * p.d[1][j], p2 = v2 - v0d * p.d[2][j];
+    const float q0 = e0 - ed * p.d[0][j], q1 = e1 - ed * p.d[1][j], q2 = e2 - ed * p.d[2][j];
+    const float qq = q0 * q0 + q1 * q1 + q2 * q2;
+    float s = qq > 0.0f ? -(p0 * q0 + p1 * q1 + p2 * q2) / (qq > 0.0f ? qq : 1.0f) : 0.0f;
+    s = s < 0.0f ? 0.0f : s > 1.0f ? 1.0f : s;
+    const float g0 = p0 + s * q0, g1 = p1 + s * q1, g2 = p2 + s * q2;
+    const float gap2 = g0 * g0 + g1 * g1 + g2 * g2;
+    const float wa = p.base[j] + p.slope[0][j] * a[0] + p.slope[1][j] * a[1] + p.slope[2][j] * a[2];
+    const float wb = p.base[j] + p.slope[0][j] * b[0] + p.slope[1][j] * b[1] + p.slope[2][j] * b[2];
+    const float width = wa > wb ? wa : wb;
+    const float radius = (world_radius + pixel_radius * (width > 0.0f ? width : 0.0f)) * p.cone_stretch;
+    const float scale2 = v0 * v0 + v1 * v1 + v2 * v2 + e0 * e0 + e1 * e1 + e2 * e2;
+    pass[j] = reach[j] & (gap2 <= radius * radius * 1.001f + 1e-5f * scale2 + 1e-30f);
+    any |= pass[j];
+  }
+  return any != 0;
+}
+
+// Which lanes reach the node's box (reach[j] 1), and whether any does: a lane loop the compiler
+// vectorises, for the widest instruction set the CPU has.
+RAYPICK_TARGET_CLONES bool reaching_lanes(const LanePacket& p, const BoxNode& node, float max_world, float max_pixel,
+                                          float stretch, int* reach) {
+  const float lo[3] = {node.lo[0], node.lo[1], node.lo[2]}, hi[3] = {node.hi[0], node.hi[1], node.hi[2]};
+  for (int j = 0; j < kWireLanes; ++j) {
+    float width = p.base[j];
+    for (int k = 0; k < 3; ++k) {
+      const float a = p.slope[k][j] * lo[k], b = p.slope[k][j] * hi[k];
+      width += a > b ? a : b;
+    }
+    width = width * 1.0001f + 1e-30f;
+    const float radius = max_world + max_pixel * (width > 0.0f ? width : 0.0f);
+    float t0 = p.tnear[j], t1 = p.tfar[j];
+    for (int k = 0; k < 3; ++k) {
+      // Float's rounding, covered with room to spare: a margin of the coordinates' size.
+      const float margin = 1e-5f * (std::fabs(lo[k]) + std::fabs(hi[k]) + std::fabs(p.o[k][j])) + 1e-30f;
+      const float grow = radius * stretch + margin;
+      const float ta = (lo[k] - grow - p.o[k][j]) * p.inverse[k][j], tb = (hi[k] + grow - p.o[k][j]) * p.inverse[k][j];
+      const float near_k = ta < tb ? ta : tb, far_k = ta < tb ? tb : ta;
+      t0 = near_k > t0 ? near_k : t0;
+      t1 = far_k < t1 ? far_k : t1;
+    }
+    const float slack = 1e-5f * (std::fabs(t0) + std::fabs(t1)) + 1e-30f;
+    reach[j] = (t0 <= t1 + slack) & (t0 - radius <= p.best[j] + slack + 1e-5f * std::fabs(p.best[j]));
+  }
+  int any = 0;
+  for (int j = 0; j < kWireLanes; ++j) any |= reach[j];
+  return any != 0;
+}
 
 void traverse_packet(const WirePlacement& placement, const WorldRay* world, int lanes, const QueryOptions& options,
                      Nearest* keep) {
@@ -405,41 +484,22 @@ void traverse_packet(const WirePlacement& placement, const WorldRay* world, int 
     p.tfar[j] = live ? float(local[j].tfar) : 0.0f;  // an empty range: never reaches a node
     p.base[j] = live ? float(local[j].base) : 0.0f;
     p.best[j] = live ? float(keep[j].limit()) : -INFINITY;
+    double dd = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      p.d[k][j] = live ? float(local[j].d[k]) : 1.0f;
+      dd += double(p.d[k][j]) * p.d[k][j];
+    }
+    p.inverse_dd[j] = float(1.0 / dd);
   }
-  FloatCone cones[kWireLanes] = {};
-  for (int j = 0; j < lanes; ++j) cones[j] = FloatCone(local[j], placement.stretch);
+  p.cone_stretch = float(placement.stretch * (1.0 + 1e-4));
+  const BlasContents& contents = placement.blas->contents;
   uint32_t stack[96];
   int top = 0;
   stack[top++] = 0;
   while (top > 0) {
     const BoxNode& node = nodes[stack[--top]];
-    // Which lanes reach the box: a lane loop the compiler vectorises.
     alignas(64) int reach[kWireLanes];
-    const float lo[3] = {node.lo[0], node.lo[1], node.lo[2]}, hi[3] = {node.hi[0], node.hi[1], node.hi[2]};
-    for (int j = 0; j < kWireLanes; ++j) {
-      float width = p.base[j];
-      for (int k = 0; k < 3; ++k) {
-        const float a = p.slope[k][j] * lo[k], b = p.slope[k][j] * hi[k];
-        width += a > b ? a : b;
-      }
-      width = width * 1.0001f + 1e-30f;
-      const float radius = max_world + max_pixel * (width > 0.0f ? width : 0.0f);
-      float t0 = p.tnear[j], t1 = p.tfar[j];
-      for (int k = 0; k < 3; ++k) {
-        // Float's rounding, covered with room to spare: a margin of the coordinates' size.
-        const float margin = 1e-5f * (std::fabs(lo[k]) + std::fabs(hi[k]) + std::fabs(p.o[k][j])) + 1e-30f;
-        const float grow = radius * stretch + margin;
-        float ta = (lo[k] - grow - p.o[k][j]) * p.inverse[k][j], tb = (hi[k] + grow - p.o[k][j]) * p.inverse[k][j];
-        const float near_k = ta < tb ? ta : tb, far_k = ta < tb ? tb : ta;
-        t0 = near_k > t0 ? near_k : t0;
-        t1 = far_k < t1 ? far_k : t1;
-      }
-      const float slack = 1e-5f * (std::fabs(t0) + std::fabs(t1)) + 1e-30f;
-      reach[j] = (t0 <= t1 + slack) & (t0 - radius <= p.best[j] + slack + 1e-5f * std::fabs(p.best[j]));
-    }
-    int any = 0;
-    for (int j = 0; j < kWireLanes; ++j) any |= reach[j];
-    if (!any) continue;
+    if (!reaching_lanes(p, node, max_world, max_pixel, stretch, reach)) continue;
     if (node.count == 0) {
       // The child nearer the first reaching lane's origin on top.
       int first = 0;
@@ -456,11 +516,43 @@ void traverse_packet(const WirePlacement& placement, const WorldRay* world, int 
       stack[top++] = da <= db ? node.first : node.first + 1;
       continue;
     }
-    for (int j = 0; j < lanes; ++j) {
-      if (!reach[j]) continue;
-      leaf_items(placement, node, world[j], cones[j], options, keep[j]);
-      p.best[j] = float(keep[j].limit());
-      if (double(p.best[j]) < keep[j].limit()) p.best[j] = std::nextafter(p.best[j], INFINITY);  // never below it
+    // Each item once for all the lanes: its entry and filter, the quick test lane by lane, and the
+    // exact one, in world space, for the lanes that pass.
+    for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+      const uint32_t item = set.tree.items[i];
+      const size_t e = set.entries.size() == 1 ? 0 : set.entry_of(item);
+      const uint32_t primitive = item - set.first[e];
+      const MeshEntry& entry = contents.meshes[set.entries[e]];
+      if (placement.world_geometry && !wanted(options, entry.id, entry.mask)) continue;
+      const MeshData& m = *entry.data;
+      alignas(64) int pass[kWireLanes];
+      const bool points = m.kind == MeshKind::points;
+      const float* a_local = &m.vertices[3 * size_t(points ? primitive : m.indices[2 * size_t(primitive)])];
+      const float* b_local = points ? a_local : &m.vertices[3 * size_t(m.indices[2 * size_t(primitive) + 1])];
+      if (points ? !lanes_near_point(p, a_local, m.world_radius, m.pixel_radius, reach, pass)
+                 : !lanes_near_segment(p, a_local, b_local, m.world_radius, m.pixel_radius, reach, pass))
+        continue;
+      double a[3], b[3];
+      to_world(placement.world_from_local, a_local, a);
+      if (!points) to_world(placement.world_from_local, b_local, b);
+      for (int j = 0; j < lanes; ++j) {
+        if (!pass[j]) continue;
+        WireHit h;
+        bool met;
+        if (points) {
+          for (int k = 0; k < 3; ++k) h.position[k] = a[k];
+          met = point_met(world[j], h.position, m.world_radius, m.pixel_radius, h.t, h.key);
+        } else {
+          met = segment_met(world[j], a, b, m.world_radius, m.pixel_radius, h.t, h.key, h.position);
+        }
+        if (!met) continue;
+        h.id = placement.world_geometry ? entry.id : placement.id;
+        h.part = placement.world_geometry ? primitive : static_cast<uint32_t>(entry.id);
+        h.primitive = primitive;
+        keep[j].offer(h);
+        p.best[j] = float(keep[j].limit());
+        if (double(p.best[j]) < keep[j].limit()) p.best[j] = std::nextafter(p.best[j], INFINITY);  // never below it
+      }
     }
   }
 }
