@@ -442,7 +442,13 @@ typedef struct rp_camera {
 /* Pixel coordinates are continuous: x = viewport[0] is the viewport's left edge and
    x = viewport[0] + viewport[2] its right edge; by default y = viewport[1] is its top edge and y grows
    downward; with RP_CAMERA_Y_UP, y = viewport[1] is its bottom edge and y grows upward. No half-pixel
-   offset is added: the center of pixel (i, j) is (i + 0.5, j + 0.5). */
+   offset is added: the center of pixel (i, j) is (i + 0.5, j + 0.5). Integer mouse positions, as
+   Irrlicht, SDL, Qt and most GUI toolkits give them, are the corners of pixels: pass x + 0.5f and
+   y + 0.5f to pick the pixel under the cursor.
+   Either handedness of eye space works with no flag: the camera looks along -z of the view's eye
+   space for a right-handed projection (OpenGL, glTF, GLM's default) and along +z for a
+   left-handed one (Direct3D, Irrlicht, Unity, GLM's ...LH): a perspective camera looks where its
+   projection's clip w grows, an orthographic one from its near plane toward its far plane. */
 #define RP_CAMERA_DEPTH_ZERO_TO_ONE 1u /* clip depth is [0,1] (D3D, Vulkan, reversed-Z) rather than [-1,1] */
 #define RP_CAMERA_Y_UP                                        \
   2u /* pixel y grows upward from the viewport's bottom edge; \
@@ -466,21 +472,30 @@ typedef struct rp_ray {
    Embree traces a ray from; rp_pick flags such a click RP_HIT_INVALID_INPUT.
    Near is the depth end (clip depth -1 or 0) or the far one (1), whichever unprojects closer to the
    eye (the center of projection of a perspective camera); on an exact tie (an orthographic camera
-   with near = -far), the smaller depth. Flags other than RP_CAMERA_* are RP_ERROR_INVALID_ARGUMENT. */
+   with near = -far), the smaller depth. Flags other than RP_CAMERA_* are RP_ERROR_INVALID_ARGUMENT.
+   So is a perspective projection that maps any clip depth of its range (the near plane, the far one
+   or the middle) behind the eye: that is a [0, 1] projection passed without
+   RP_CAMERA_DEPTH_ZERO_TO_ONE (a reversed-Z one puts depth -1 there), and the message names the
+   flag. (A plain, not reversed, [0, 1] projection passed without the
+   flag cannot be told from a [-1, 1] one whose near plane is nearer: it is accepted, and shows in
+   rp_camera_info as a near distance about half the one it was made with.) */
 RP_API rp_result rp_camera_ray(const rp_camera* camera, float x, float y, rp_ray* out);
 
-/* What raypick derived from a camera's matrices, for an engine to assert on: a perspectiveZO
-   projection passed without RP_CAMERA_DEPTH_ZERO_TO_ONE shows as a near distance half the one it
-   was made with, a transposed projection as orthographic or reversed where it should not be. */
+/* What raypick derived from a camera's matrices, for an engine to assert on (the same values for a
+   right-handed camera and its left-handed mirror): a perspectiveZO projection passed without
+   RP_CAMERA_DEPTH_ZERO_TO_ONE shows as a near distance half the one it was made with, a transposed
+   projection as orthographic or reversed where it should not be. */
 typedef struct rp_camera_info {
-  float near_distance;   /* from the eye to the near plane along the view axis, in world units
+  float near_distance;   /* from the eye to the near plane along forward, in world units: the near
+                            value the projection was made with, > 0 for every perspective camera
                             (negative when an orthographic near plane lies behind the eye) */
   float far_distance;    /* the same to the far plane; INFINITY for an infinite far plane */
   uint32_t orthographic; /* 1: parallel rays (the projection's last row is 0 0 0 w) */
   uint32_t reversed_z;   /* 1: the near plane is at clip depth 1 */
   uint32_t infinite_far; /* 1: the far plane is at infinity */
   float eye[3];          /* the eye in world space (for an orthographic camera, the view's origin) */
-  float forward[3];      /* the unit view direction in world space */
+  float forward[3];      /* the unit direction the camera looks, in world space (the view's -z for
+                            a right-handed projection, +z for a left-handed one) */
 } rp_camera_info;
 /* Errors: as rp_camera_ray's for the camera (a non-affine view included); NULL camera or info:
    RP_ERROR_INVALID_ARGUMENT, *info then untouched. */
@@ -555,6 +570,11 @@ typedef struct rp_query {
    orthographic one; INFINITY for a miss. Errors: NULL camera, hit or distance, or an invalid
    camera: RP_ERROR_INVALID_ARGUMENT. */
 RP_API rp_result rp_camera_eye_distance(const rp_camera* camera, const rp_hit* hit, float* distance);
+/* Appended in 0.7. The same for a batch: distances[i] is rp_camera_eye_distance's answer for
+   hits[i], bit for bit; the camera is checked once. Errors: NULL camera, or hits or distances NULL
+   with count > 0, or an invalid camera: RP_ERROR_INVALID_ARGUMENT, distances then untouched. */
+RP_API rp_result rp_camera_eye_distances(const rp_camera* camera, const rp_hit* hits, size_t count,
+                                         float* distances);
 
 /* Nearest hit for each of `count` clicks; xy holds 2*count floats (x0, y0, x1, y1, ...) in the camera's
    pixel coordinates; hits[i] answers click i, along rp_camera_ray's ray for it: distance is measured

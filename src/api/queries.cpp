@@ -107,6 +107,23 @@ rp_result rp_camera_eye_distance(const rp_camera* camera, const rp_hit* hit, flo
   });
 }
 
+rp_result rp_camera_eye_distances(const rp_camera* camera, const rp_hit* hits, size_t count, float* distances) {
+  return guarded(__func__, [&] {
+    require(camera, "camera");
+    if (count > 0) {
+      require(hits, "hits");
+      require(distances, "distances");
+    }
+    const rp::Camera checked_camera(*camera);
+    for (size_t i = 0; i < count; ++i) {
+      const rp_hit& hit = hits[i];
+      const double point[3] = {hit.position[0], hit.position[1], hit.position[2]};
+      distances[i] =
+          hit.id == RP_INVALID_ID ? float(INFINITY) : static_cast<float>(checked_camera.distance_from_eye(point));
+    }
+  });
+}
+
 rp_result rp_camera_ray(const rp_camera* camera, float x, float y, rp_ray* out) {
   return guarded(__func__, [&] {
     require(camera, "camera");

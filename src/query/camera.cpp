@@ -97,31 +97,71 @@ Camera::Camera(const rp_camera& camera) {
     fail(RP_ERROR_INVALID_ARGUMENT, "camera.projection * camera.view is too close to singular to invert");
   for (int i = 0; i < 4; ++i) viewport_[i] = camera.viewport[i];
 
-  // Which depth end is near comes from the matrix, so reversed-Z needs no flag.
+  // Which way the camera looks, in eye space, comes from the projection alone, so that right- and
+  // left-handed eye spaces (OpenGL's -z, Direct3D's and Irrlicht's +z) both work: a perspective
+  // camera sees where clip w grows (w > 0 in front of it); an orthographic one from its near plane
+  // toward its far one.
   const double low = (camera.flags & RP_CAMERA_DEPTH_ZERO_TO_ONE) ? 0.0 : -1.0, high = 1.0;
-  const double low_distance = eye_distance(projection_inverse, low);
-  const double high_distance = eye_distance(projection_inverse, high);
-  const bool high_is_near = high_distance < low_distance * (1.0 - 1e-9);
-  const double near_depth = high_is_near ? high : low, far_depth = high_is_near ? low : high;
   const double mid_depth = 0.5 * (low + high);
+  const bool orthographic =
+      camera.projection[3] == 0.0f && camera.projection[7] == 0.0f && camera.projection[11] == 0.0f;
+  auto eye_point = [&](double depth, bool& at_infinity) {
+    const glm::dvec4 p = projection_inverse * glm::dvec4(0.0, 0.0, depth, 1.0);
+    at_infinity = std::fabs(p.w) <= 1e-12 * (std::fabs(p.x) + std::fabs(p.y) + std::fabs(p.z));
+    return at_infinity ? glm::dvec3(p) : glm::dvec3(p) / p.w;
+  };
+  bool low_infinite = false, high_infinite = false, mid_infinite = false;
+  const glm::dvec3 low_point = eye_point(low, low_infinite), high_point = eye_point(high, high_infinite);
+  const glm::dvec3 mid_point = eye_point(mid_depth, mid_infinite);
+  glm::dvec3 axis;  // unit, in eye space
+  double low_along, high_along;  // each depth end's signed distance along the axis (eye units)
+  bool high_is_near;
+  if (orthographic) {
+    // Which depth end is near comes from the matrix, so reversed-Z needs no flag.
+    high_is_near = eye_distance(projection_inverse, high) < eye_distance(projection_inverse, low) * (1.0 - 1e-9);
+    const glm::dvec3 toward_far = high_is_near ? low_point - high_point : high_point - low_point;
+    axis = glm::length(toward_far) > 0.0 ? glm::normalize(toward_far) : glm::dvec3(0, 0, -1);
+    low_along = glm::dot(low_point, axis);
+    high_along = glm::dot(high_point, axis);
+  } else {
+    const glm::dvec3 w_row(camera.projection[3], camera.projection[7], camera.projection[11]);
+    axis = glm::normalize(w_row);
+    auto along = [&](const glm::dvec3& point, bool infinite) { return infinite ? double(INFINITY) : glm::dot(point, axis); };
+    low_along = along(low_point, low_infinite);
+    high_along = along(high_point, high_infinite);
+    const double mid_along = along(mid_point, mid_infinite);
+    // A depth range mapped behind the eye is a projection read with the wrong clip-depth
+    // convention: a [0, 1] reversed-Z one passed without the flag puts clip depth -1 there.
+    const double depths[3] = {low, mid_depth, high}, alongs[3] = {low_along, mid_along, high_along};
+    for (int i = 0; i < 3; ++i) {
+      if (alongs[i] > 0.0) continue;
+      const bool zero_to_one = (camera.flags & RP_CAMERA_DEPTH_ZERO_TO_ONE) != 0;
+      char depth[16];
+      std::snprintf(depth, sizeof depth, "%g", depths[i]);
+      fail(RP_ERROR_INVALID_ARGUMENT,
+           std::string("camera.projection puts clip depth ") + depth + " at " + show(float(alongs[i])) +
+               " along its view axis, behind the eye; " +
+               (zero_to_one ? "RP_CAMERA_DEPTH_ZERO_TO_ONE is set: is the projection's clip depth [-1, 1] (OpenGL)?"
+                            : "a projection whose clip depth is [0, 1] (Direct3D, Vulkan, reversed-Z) needs "
+                              "RP_CAMERA_DEPTH_ZERO_TO_ONE in camera.flags"));
+    }
+    high_is_near = high_along < low_along * (1.0 - 1e-9);
+  }
+  const double near_depth = high_is_near ? high : low, far_depth = high_is_near ? low : high;
 
   // What the engine can assert on: the eye, the view axis, the planes' distances along it.
   const glm::dvec4 eye = view_inverse * glm::dvec4(0, 0, 0, 1);
-  const glm::dvec3 forward = glm::normalize(glm::dvec3(view_inverse * glm::dvec4(0, 0, -1, 0)));
-  const double world_per_eye_unit = glm::length(glm::dvec3(view_inverse[2]));
-  auto axis_distance = [&](double depth) {
-    const glm::dvec4 p = projection_inverse * glm::dvec4(0.0, 0.0, depth, 1.0);
-    if (std::fabs(p.w) <= 1e-12 * (std::fabs(p.x) + std::fabs(p.y) + std::fabs(p.z))) return double(INFINITY);
-    return -p.z / p.w * world_per_eye_unit;
-  };
+  const glm::dvec3 forward_unscaled = glm::dvec3(view_inverse * glm::dvec4(axis, 0.0));
+  const glm::dvec3 forward = glm::normalize(forward_unscaled);
+  const double world_per_eye_unit = glm::length(forward_unscaled);
   for (int k = 0; k < 3; ++k) {
     info_.eye[k] = eye[k] / eye.w;
     info_.forward[k] = forward[k];
   }
-  info_.orthographic = camera.projection[3] == 0.0f && camera.projection[7] == 0.0f && camera.projection[11] == 0.0f;
+  info_.orthographic = orthographic;
   info_.reversed_z = high_is_near;
-  info_.near_distance = axis_distance(near_depth);
-  info_.far_distance = axis_distance(far_depth);
+  info_.near_distance = (high_is_near ? high_along : low_along) * world_per_eye_unit;
+  info_.far_distance = (high_is_near ? low_along : high_along) * world_per_eye_unit;
   info_.infinite_far = std::isinf(info_.far_distance);
   if (info_.infinite_far) info_.far_distance = INFINITY;
 
