@@ -1,5 +1,5 @@
 project('raypick', 'cpp', 'c',
-  version: '0.6.0',
+  version: '0.7.0',
   license: 'MIT',
   meson_version: '>=1.0',
   default_options: [
@@ -11,8 +11,9 @@ project('raypick', 'cpp', 'c',
   ])
 
 # Bumped as raypick.h's ABI rules say (1: rp_query grew in 0.2; 2: rp_context_desc, rp_gltf_desc and
-# rp_gltf_info grew in 0.3; 3: rp_query, rp_gltf_desc and rp_gltf_node grew in 0.4).
-soversion = '4'
+# rp_gltf_info grew in 0.3; 3: rp_query, rp_gltf_desc and rp_gltf_node grew in 0.4; 4: rp_query and
+# rp_scene_info grew in 0.6; 5: rp_mesh grew in 0.7).
+soversion = '5'
 
 embree_dep = dependency('embree', version: '>=3.13', method: 'cmake', modules: ['embree'])
 tbb_dep = dependency('tbb')

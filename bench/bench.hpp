@@ -85,6 +85,7 @@ class Bench {
   void threading_modes();
   void mesh_updates();
   void prefab_placements(const std::string& path);
+  void engine_meshes();
 
   rp_scene build(rp_context context, const SceneData& data);
 

@@ -1,6 +1,7 @@
 // What an engine's frame asks of raypick: its own threads (the three rp_threading modes against
-// TBB's pool), deforming meshes (new vertices against remove and re-add) and glTF prefabs (a
-// second placement of a file against the first).
+// TBB's pool), its meshes where it keeps them (RP_MESH_SHARED and 16-bit indices against copies),
+// deforming meshes (new vertices against remove and re-add) and glTF prefabs (a second placement
+// of a file against the first).
 #include "bench.hpp"
 
 #include "../tests/engine_jobs.hpp"
@@ -8,6 +9,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <thread>
 
 namespace bench {
@@ -82,7 +84,7 @@ void Bench::mesh_updates() {
     const std::vector<rp_sphere> spheres = make_spheres(10000, 22, 1);
     check(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), "adding spheres");
     const rp_mesh mesh = {grid.vertices.data(), grid.vertices.size() / 3, 0,
-                          grid.indices.data(),  grid.indices.size() / 3,  mesh_id};
+                          grid.indices.data(),  grid.indices.size() / 3,  mesh_id, nullptr, 0};
     check(rp_scene_add_mesh(scene, &mesh), "adding the mesh");
     const std::vector<glm::mat4> placements = random_placements(100, 23);
     for (size_t i = 0; i < placements.size(); ++i)
@@ -109,7 +111,7 @@ void Bench::mesh_updates() {
     if (frame >= 2) update_ms.push_back(1e3 * seconds_since(start));  // the first frames rebuild once
     start = Clock::now();
     check(rp_scene_remove(readded, mesh_id), "removing the mesh");
-    const rp_mesh mesh = {moved.data(), moved.size() / 3, 0, grid.indices.data(), grid.indices.size() / 3, mesh_id};
+    const rp_mesh mesh = {moved.data(), moved.size() / 3, 0, grid.indices.data(), grid.indices.size() / 3, mesh_id, nullptr, 0};
     check(rp_scene_add_mesh(readded, &mesh), "re-adding the mesh");
     check(rp_scene_commit(readded), "committing");
     readd_ms.push_back(1e3 * seconds_since(start));
@@ -126,6 +128,105 @@ void Bench::mesh_updates() {
   rp_scene_destroy(updated);
   rp_scene_destroy(readded);
   rp_prototype_destroy(prototype);
+}
+
+// The engine's meshes read in place against copies: the terrain (packed, 32-bit), and 16 tiles
+// laid out as Irrlicht holds them (36-byte S3DVertex, 16-bit indices), which an integrator used
+// to widen and pack into a copy of its own before raypick copied it again. Context memory of the
+// committed scene, add + commit time and picks; three rounds, medians.
+void Bench::engine_meshes() {
+  progress_.step("engine meshes: RP_MESH_SHARED and 16-bit indices against copies");
+  struct Layout {
+    std::vector<float> vertices;  // stride floats per vertex, then one float of padding
+    size_t stride = 3, vertex_count = 0;
+    std::vector<uint32_t> indices32;
+    std::vector<uint16_t> indices16;
+  };
+  auto lay_out = [](const Grid& grid, size_t stride, bool narrow) {
+    Layout l;
+    l.stride = stride;
+    l.vertex_count = grid.vertices.size() / 3;
+    l.vertices.reserve(l.vertex_count * stride + 1);
+    for (size_t v = 0; v < l.vertex_count; ++v) {
+      l.vertices.insert(l.vertices.end(), &grid.vertices[3 * v], &grid.vertices[3 * v] + 3);
+      l.vertices.resize(l.vertices.size() + stride - 3, 0.5f);  // normal, colour, uv
+    }
+    l.vertices.push_back(0.0f);
+    if (narrow)
+      l.indices16.assign(grid.indices.begin(), grid.indices.end());
+    else
+      l.indices32 = grid.indices;
+    return l;
+  };
+  const Grid terrain = make_terrain(settings_.terrain_grid);
+  std::vector<Layout> tiles_irrlicht, tiles_packed;
+  for (int t = 0; t < 16; ++t) {
+    Grid tile = make_grid(255, 60, 4, uint64_t(t));  // 65,025 vertices: the most 16 bits index
+    for (size_t v = 0; v < tile.vertices.size(); v += 3) {
+      tile.vertices[v] += 125.0f * float(t % 4) - 187.5f;
+      tile.vertices[v + 2] += 125.0f * float(t / 4) - 187.5f;
+    }
+    tiles_irrlicht.push_back(lay_out(tile, 9, true));
+    tiles_packed.push_back(lay_out(tile, 3, false));
+  }
+  struct Variant {
+    const char* label;
+    const std::vector<Layout>* meshes;
+    uint32_t flags;
+    std::vector<double> mib, commit_ms, mclicks;
+  };
+  std::vector<Layout> terrain_packed;
+  terrain_packed.push_back(lay_out(terrain, 3, false));
+  Variant variants[] = {{"terrain, copied", &terrain_packed, 0, {}, {}, {}},
+                        {"terrain, RP_MESH_SHARED", &terrain_packed, RP_MESH_SHARED, {}, {}, {}},
+                        {"16 tiles, packed 32-bit copy", &tiles_packed, 0, {}, {}, {}},
+                        {"16 tiles, Irrlicht layout, 16-bit, RP_MESH_SHARED", &tiles_irrlicht, RP_MESH_SHARED, {}, {}, {}}};
+  const rp_camera tiles_camera = [&] {
+    rp_camera c = camera_;
+    const glm::mat4 view = glm::lookAt(glm::vec3(0, 180, 260), glm::vec3(0), glm::vec3(0, 1, 0));
+    std::memcpy(c.view, &view[0][0], sizeof c.view);
+    return c;
+  }();
+  for (int round = 0; round < 3; ++round)
+    for (Variant& variant : variants) {
+      const bool tiles = variant.meshes != &terrain_packed;
+      size_t before = 0, after = 0;
+      check(rp_context_memory_usage(context_, &before), "reading memory");
+      rp_scene scene;
+      check(rp_scene_create(context_, &scene), "creating a scene");
+      const Clock::time_point start = Clock::now();
+      rp_id id = 1;
+      for (const Layout& l : *variant.meshes) {
+        const bool narrow = !l.indices16.empty();
+        const rp_mesh mesh = {l.vertices.data(),
+                              l.vertex_count,
+                              l.stride * sizeof(float),
+                              narrow ? nullptr : l.indices32.data(),
+                              (narrow ? l.indices16.size() : l.indices32.size()) / 3,
+                              id++,
+                              narrow ? l.indices16.data() : nullptr,
+                              variant.flags};
+        check(rp_scene_add_mesh(scene, &mesh), "adding a mesh");
+      }
+      check(rp_scene_commit(scene), "committing");
+      variant.commit_ms.push_back(1e3 * seconds_since(start));
+      check(rp_context_memory_usage(context_, &after), "reading memory");
+      variant.mib.push_back(double(after - before) / (1024 * 1024));
+      const Clock::time_point picked = Clock::now();
+      check(rp_pick(scene, tiles ? &tiles_camera : &camera_, clicks_[0].data(), settings_.clicks, hits_.data(), nullptr),
+            "picking");
+      variant.mclicks.push_back(double(settings_.clicks) / seconds_since(picked) / 1e6);
+      rp_scene_destroy(scene);
+    }
+  for (int pair = 0; pair < 2; ++pair) {
+    const Variant &copy = variants[2 * pair], &shared = variants[2 * pair + 1];
+    report_.figures.push_back({std::string("context memory, ") + shared.label, median(shared.mib), "MiB", copy.label,
+                               median(copy.mib)});
+    report_.figures.push_back({std::string("add + commit, ") + shared.label, median(shared.commit_ms), "ms", copy.label,
+                               median(copy.commit_ms)});
+    report_.figures.push_back({std::string("rp_pick, uniform clicks, ") + shared.label, median(shared.mclicks),
+                               "Mclk/s", copy.label, median(copy.mclicks)});
+  }
 }
 
 // One glTF file (the terrain) placed as a prefab twice: the second load shares the first's

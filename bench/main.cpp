@@ -168,6 +168,7 @@ void Bench::run() {
   instancing_memory();
   gltf_loading();
   threading_modes();
+  engine_meshes();
   mesh_updates();
   std::fprintf(stderr, "\r\033[K");
 

@@ -66,7 +66,7 @@ void add_to(const SceneData& data, rp_context context, rp_scene scene) {
   for (const MeshObject& object : data.meshes) {
     const Grid& g = object.grid;
     const rp_mesh mesh = {g.vertices.data(), g.vertices.size() / 3, 0,
-                          g.indices.data(),  g.indices.size() / 3,  object.id};
+                          g.indices.data(),  g.indices.size() / 3,  object.id, nullptr, 0};
     check(rp_scene_add_mesh(scene, &mesh), "adding a mesh");
   }
   const InstancedMesh& instances = data.instances;
@@ -80,7 +80,7 @@ rp_prototype make_prototype(rp_context context, const Grid& grid) {
   rp_prototype prototype;
   check(rp_prototype_create(context, &prototype), "creating a prototype");
   const rp_mesh mesh = {grid.vertices.data(), grid.vertices.size() / 3, 0,
-                        grid.indices.data(),  grid.indices.size() / 3,  0};
+                        grid.indices.data(),  grid.indices.size() / 3,  0, nullptr, 0};
   check(rp_prototype_add_mesh(prototype, &mesh), "adding the prototype's mesh");
   check(rp_prototype_commit(prototype), "committing the prototype");
   return prototype;

@@ -84,7 +84,7 @@ void Bench::wires() {
     check(rp_scene_create(context_, &terrain), "creating a scene");
     const Grid grid = make_terrain(s.terrain_grid);
     const rp_mesh mesh = {grid.vertices.data(), grid.vertices.size() / 3, 0, grid.indices.data(),
-                          grid.indices.size() / 3, 1};
+                          grid.indices.size() / 3, 1, nullptr, 0};
     check(rp_scene_add_mesh(terrain, &mesh), "adding the terrain");
     check(rp_scene_commit(terrain), "committing");
     size_t before = 0, after = 0;

@@ -33,7 +33,7 @@ class BadInput : public ::testing::Test {
     const rp_obb obb = {{3, 0, -10}, {1, 1, 1}, {0, 0, 0.38268343f, 0.92387953f}, 3};
     const float vertices[] = {-5, -3, -12, 5, -3, -12, 0, 3, -12};
     const uint32_t indices[] = {0, 1, 2};
-    const rp_mesh mesh = {vertices, 3, 0, indices, 1, 4};
+    const rp_mesh mesh = {vertices, 3, 0, indices, 1, 4, nullptr, 0};
     ASSERT_EQ(rp_scene_add_spheres(scene, &sphere, 1), RP_OK);
     ASSERT_EQ(rp_scene_add_aabbs(scene, &aabb, 1), RP_OK);
     ASSERT_EQ(rp_scene_add_obbs(scene, &obb, 1), RP_OK);
@@ -163,7 +163,7 @@ TEST_F(BadInput, BoxValues) {
 TEST_F(BadInput, MeshValues) {
   float vertices[] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 5, 5, 5};
   uint32_t indices[] = {0, 1, 2, 0, 2, 4};
-  rp_mesh mesh = {vertices, 4, 0, indices, 2, 100};
+  rp_mesh mesh = {vertices, 4, 0, indices, 2, 100, nullptr, 0};
   expect_error(rp_scene_add_mesh(scene, &mesh), RP_ERROR_INVALID_ARGUMENT,
                "mesh.indices[5] (triangle 1) is 4 but vertex_count is 4");
   indices[5] = 1;  // vertex 3 is now unreferenced, but it must still be finite
@@ -205,7 +205,7 @@ TEST_F(BadInput, Ids) {
   expect_error(rp_scene_add_aabbs(scene, &aabb, 1), RP_ERROR_INVALID_OPERATION, "aabbs[0].id 1 (0x1) is already used");
   const float vertices[] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
   const uint32_t indices[] = {0, 1, 2};
-  const rp_mesh mesh = {vertices, 3, 0, indices, 1, 2};
+  const rp_mesh mesh = {vertices, 3, 0, indices, 1, 2, nullptr, 0};
   expect_error(rp_scene_add_mesh(scene, &mesh), RP_ERROR_INVALID_OPERATION, "mesh.id 2 (0x2) is already used");
   // Ids added but not yet committed count too.
   const rp_sphere pending = {{0, 0, 50}, 1, 500};
@@ -386,7 +386,7 @@ TEST_F(BadInput, GeometryBeyondEmbreesRangeIsRefused) {
                "obbs[0] reaches -1.881e+18 on axis 2");
   const float vertices[] = {0, 0, -1, 1, 0, -1, 0, 1, -5e18f};
   const uint32_t indices[] = {0, 1, 2};
-  const rp_mesh far_mesh = {vertices, 3, 0, indices, 1, 53};
+  const rp_mesh far_mesh = {vertices, 3, 0, indices, 1, 53, nullptr, 0};
   expect_error(rp_scene_add_mesh(scene, &far_mesh), RP_ERROR_INVALID_ARGUMENT, "mesh.vertices[2] reaches -5e+18");
   expect_error(rp_scene_add_mesh(scene, &far_mesh), RP_ERROR_INVALID_ARGUMENT, "on axis 2" + beyond);
   const rp_sphere moved = {{-3, 0, -2e18f}, 1, 1};  // sphere 1 of the scene
@@ -616,7 +616,7 @@ TEST_F(BadInput, HitFieldsAreFiniteAtEveryScale) {
       const float w = float(width), d = float(-distance);
       const float vertices[] = {-w, -w, d, w, -w, d, 0, w, d};
       const uint32_t indices[] = {0, 1, 2};
-      const rp_mesh mesh = {vertices, 3, 0, indices, 1, 7};
+      const rp_mesh mesh = {vertices, 3, 0, indices, 1, 7, nullptr, 0};
       ASSERT_EQ(rp_scene_add_mesh(far, &mesh), RP_OK) << rp_last_error();
       ASSERT_EQ(rp_scene_commit(far), RP_OK);
       EXPECT_EQ(intersect_one(far, {0, 0, 0}, {0, 0, 1}).id, RP_INVALID_ID);
@@ -635,7 +635,7 @@ TEST_F(BadInput, HitFieldsAreFiniteAtEveryScale) {
   }
   const float vertices[] = {-1e10f, 0, -5, 1e10f, 0, -5, 0, 1, -5};
   const uint32_t indices[] = {0, 1, 2};
-  const rp_mesh wide = {vertices, 3, 0, indices, 1, 70};
+  const rp_mesh wide = {vertices, 3, 0, indices, 1, 70, nullptr, 0};
   expect_error(rp_scene_add_mesh(scene, &wide), RP_ERROR_INVALID_ARGUMENT,
                "mesh triangle 0 spans 2e+10 along x; a triangle may span at most 1e9");
   expect_unchanged();
@@ -730,7 +730,7 @@ TEST(Placements, BlasesWhoseShapesAllLieAtOnePointBuild) {
   const rp_aabb point = {{0, 0, -5}, {0, 0, -5}, 2};
   const float vertices[] = {0, 0, -5, 0, 0, -5, 0, 0, -5};
   const uint32_t indices[] = {0, 1, 2};
-  const rp_mesh collapsed = {vertices, 3, 0, indices, 1, 3};
+  const rp_mesh collapsed = {vertices, 3, 0, indices, 1, 3, nullptr, 0};
   ASSERT_EQ(rp_scene_add_spheres(scene, &tiny, 1), RP_OK);
   ASSERT_EQ(rp_scene_add_aabbs(scene, &point, 1), RP_OK);
   ASSERT_EQ(rp_scene_add_mesh(scene, &collapsed), RP_OK);

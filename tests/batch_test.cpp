@@ -30,7 +30,7 @@ void fill_scene(rp_scene scene, uint64_t seed, rp_id first_id, size_t count) {
   // A ground mesh so that every kind is traced.
   const float vertices[] = {-100, -40, 0, 100, -40, 0, -100, -40, -200, 100, -40, -200};
   const uint32_t indices[] = {0, 1, 2, 1, 3, 2};
-  const rp_mesh ground = {vertices, 4, 0, indices, 2, first_id + 3 * count};
+  const rp_mesh ground = {vertices, 4, 0, indices, 2, first_id + 3 * count, nullptr, 0};
   ASSERT_EQ(rp_scene_add_mesh(scene, &ground), RP_OK);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
 }

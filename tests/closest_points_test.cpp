@@ -48,7 +48,7 @@ TEST(ClosestPoints, HandWorkedEveryKind) {
   ASSERT_EQ(rp_scene_add_tapered_cylinders(scene, &cone, 1), RP_OK);
   const std::vector<glm::vec3> tri = {{60, 0, 0}, {64, 0, 0}, {60, 4, 0}};
   const uint32_t corners[3] = {0, 1, 2};
-  const rp_mesh mesh = {&tri[0].x, 3, 0, corners, 1, 7};
+  const rp_mesh mesh = {&tri[0].x, 3, 0, corners, 1, 7, nullptr, 0};
   ASSERT_EQ(rp_scene_add_mesh(scene, &mesh), RP_OK);
   const std::vector<glm::vec3> dots = {{70, 0, 0}, {72, 0, 0}};
   const rp_points points = {&dots[0].x, 2, 0, 3, 0.5f, 8};
@@ -224,7 +224,7 @@ TEST(ClosestPoints, DifferentialAgainstBruteForce) {
         const uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
         tris.insert(tris.end(), {a, c, b, b, c, d});
       }
-    const rp_mesh terrain = {&grid[0].x, grid.size(), 0, tris.data(), tris.size() / 3, 1};
+    const rp_mesh terrain = {&grid[0].x, grid.size(), 0, tris.data(), tris.size() / 3, 1, nullptr, 0};
     ASSERT_EQ(rp_scene_add_mesh(scene, &terrain), RP_OK);
     // Every triangle, each skipped only when its box is farther than the best found so far.
     std::vector<dvec3> tri_lo, tri_hi;
@@ -343,7 +343,7 @@ TEST(ClosestPoints, DifferentialAgainstBruteForce) {
     Prototype prototype(context);
     const std::vector<glm::vec3> tet = {{0, 0, 0}, {1.5f, 0, 0}, {0, 1.5f, 0}, {0, 0, 1.5f}};
     static const uint32_t faces[12] = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3};
-    const rp_mesh tet_mesh = {&tet[0].x, 4, 0, faces, 4, 0};
+    const rp_mesh tet_mesh = {&tet[0].x, 4, 0, faces, 4, 0, nullptr, 0};
     const rp_sphere ball = {{0, 0, -1}, 0.5f, 0};
     ASSERT_EQ(rp_prototype_add_mesh(prototype, &tet_mesh), RP_OK);
     ASSERT_EQ(rp_prototype_add_spheres(prototype, &ball, 1), RP_OK);
@@ -416,7 +416,7 @@ TEST(ClosestPoints, NonUniformInstancesAreExactForTrianglesPointsAndLines) {
   Prototype prototype(context);
   const std::vector<glm::vec3> v = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0.5f}, {-1, 1, 0}};
   const uint32_t quad[6] = {0, 1, 2, 0, 2, 3};
-  const rp_mesh mesh = {&v[0].x, 4, 0, quad, 2, 0};
+  const rp_mesh mesh = {&v[0].x, 4, 0, quad, 2, 0, nullptr, 0};
   const rp_points points = {&v[0].x, 4, 0, 1, 0, 0};
   const rp_lines lines = {&v[0].x, 4, 0, nullptr, 0, 1, 1, 0, 0};
   const rp_sphere ball = {{0, 0, 3}, 1, 0};
@@ -432,7 +432,7 @@ TEST(ClosestPoints, NonUniformInstancesAreExactForTrianglesPointsAndLines) {
   ASSERT_EQ(rp_scene_add_instance(placed, prototype, glm::value_ptr(m), 1), RP_OK);
   std::vector<glm::vec3> w;
   for (const glm::vec3& p : v) w.push_back(glm::vec3(m * glm::vec4(p, 1)));
-  const rp_mesh flat_mesh = {&w[0].x, 4, 0, quad, 2, 10};
+  const rp_mesh flat_mesh = {&w[0].x, 4, 0, quad, 2, 10, nullptr, 0};
   const rp_points flat_points = {&w[0].x, 4, 0, 1, 0, 11};
   const rp_lines flat_lines = {&w[0].x, 4, 0, nullptr, 0, 1, 1, 0, 12};
   ASSERT_EQ(rp_scene_add_mesh(flat, &flat_mesh), RP_OK);

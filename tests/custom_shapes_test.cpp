@@ -80,7 +80,7 @@ struct Heightfield {
         const uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
         indices.insert(indices.end(), {a, b, d, a, d, c});
       }
-    return rp_mesh{vertices.data(), vertices.size() / 3, 0, indices.data(), indices.size() / 3, id};
+    return rp_mesh{vertices.data(), vertices.size() / 3, 0, indices.data(), indices.size() / 3, id, nullptr, 0};
   }
 };
 
@@ -256,7 +256,7 @@ TEST(CustomShapes, ConvexHullsAgreeWithTheirMeshes) {
   std::vector<float> vertices;
   std::vector<uint32_t> indices;
   hulls.triangles(vertices, indices);
-  const rp_mesh mesh = {vertices.data(), vertices.size() / 3, 0, indices.data(), indices.size() / 3, 1};
+  const rp_mesh mesh = {vertices.data(), vertices.size() / 3, 0, indices.data(), indices.size() / 3, 1, nullptr, 0};
   Context context;
   glm::mat4 m = glm::translate(glm::mat4(1), glm::vec3(3, 1, -2));
   m = glm::rotate(m, 0.9f, glm::normalize(glm::vec3(1, 1, 0)));

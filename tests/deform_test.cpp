@@ -21,7 +21,7 @@ const std::vector<uint32_t> kSquare = {0, 1, 2, 0, 2, 3};
 
 void add_square(rp_scene scene, rp_id id, float depth) {
   const std::vector<float> v = square_at(depth);
-  const rp_mesh mesh = {v.data(), 4, 0, kSquare.data(), 2, id};
+  const rp_mesh mesh = {v.data(), 4, 0, kSquare.data(), 2, id, nullptr, 0};
   ASSERT_EQ(rp_scene_add_mesh(scene, &mesh), RP_OK) << rp_last_error();
 }
 
@@ -126,7 +126,7 @@ TEST(DeformingMeshes, RefittedHitsAreTheHitsOfTheSameMeshBuiltFresh) {
   rptest::Context context;
   rptest::Scene deformed(context);
   std::vector<float> v = wave(n, 0);
-  const rp_mesh first = {v.data(), v.size() / 3, 0, triangles.data(), triangles.size() / 3, 1};
+  const rp_mesh first = {v.data(), v.size() / 3, 0, triangles.data(), triangles.size() / 3, 1, nullptr, 0};
   ASSERT_EQ(rp_scene_add_mesh(deformed, &first), RP_OK);
   ASSERT_EQ(rp_scene_commit(deformed), RP_OK);
   std::mt19937 rng(4);
@@ -138,7 +138,7 @@ TEST(DeformingMeshes, RefittedHitsAreTheHitsOfTheSameMeshBuiltFresh) {
     ASSERT_EQ(rp_scene_update_mesh_vertices(deformed, 1, v.data(), v.size() / 3, 0), RP_OK) << rp_last_error();
     ASSERT_EQ(rp_scene_commit(deformed), RP_OK);
     rptest::Scene fresh(context);
-    const rp_mesh again = {v.data(), v.size() / 3, 0, triangles.data(), triangles.size() / 3, 1};
+    const rp_mesh again = {v.data(), v.size() / 3, 0, triangles.data(), triangles.size() / 3, 1, nullptr, 0};
     ASSERT_EQ(rp_scene_add_mesh(fresh, &again), RP_OK);
     ASSERT_EQ(rp_scene_commit(fresh), RP_OK);
     for (rp_ray& ray : rays) ray = {{u(rng), u(rng), 0}, {u(rng) * 0.02f, u(rng) * 0.02f, -1}, 0, INFINITY};
@@ -169,7 +169,7 @@ TEST(DeformingMeshes, PicksDuringCommitsSeeOneWholeStateEach) {
     return v;
   };
   std::vector<float> v = flat(1);
-  const rp_mesh mesh = {v.data(), v.size() / 3, 0, triangles.data(), triangles.size() / 3, 5};
+  const rp_mesh mesh = {v.data(), v.size() / 3, 0, triangles.data(), triangles.size() / 3, 5, nullptr, 0};
   ASSERT_EQ(rp_scene_add_mesh(scene, &mesh), RP_OK);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   std::atomic<bool> stop{false};
@@ -217,7 +217,7 @@ TEST(DeformingMeshes, UpdatesAndCommitsKeepMemoryFlat) {
   const int n = 40;
   const std::vector<uint32_t> triangles = grid_triangles(n);
   std::vector<float> v = wave(n, 0);
-  const rp_mesh mesh = {v.data(), v.size() / 3, 0, triangles.data(), triangles.size() / 3, 1};
+  const rp_mesh mesh = {v.data(), v.size() / 3, 0, triangles.data(), triangles.size() / 3, 1, nullptr, 0};
   ASSERT_EQ(rp_scene_add_mesh(scene, &mesh), RP_OK);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   size_t after_first = 0, now = 0;
@@ -294,7 +294,7 @@ TEST(DeformingMeshes, ADisabledMeshRefitsWithoutTouchingTheTopLevelQueriesTrace)
   const int n = 20;
   const std::vector<uint32_t> triangles = grid_triangles(n);
   std::vector<float> v = wave(n, 0);
-  const rp_mesh mesh = {v.data(), v.size() / 3, 0, triangles.data(), triangles.size() / 3, 7};
+  const rp_mesh mesh = {v.data(), v.size() / 3, 0, triangles.data(), triangles.size() / 3, 7, nullptr, 0};
   ASSERT_EQ(rp_scene_add_mesh(scene, &mesh), RP_OK);
   ASSERT_EQ(rp_scene_update_mesh_vertices(scene, 7, v.data(), v.size() / 3, 0), RP_OK);  // deforming
   ASSERT_EQ(rp_scene_set_enabled(scene, 7, 0), RP_OK);

@@ -453,7 +453,7 @@ TEST(GltfWritten, MatchesTheFlattenedGeometry) {
           vertices.insert(vertices.end(), {float(w.x), float(w.y), float(w.z)});
           indices.push_back(uint32_t(indices.size()));
         }
-        const rp_mesh m = {vertices.data(), vertices.size() / 3, 0, indices.data(), indices.size() / 3, node * 100 + p};
+        const rp_mesh m = {vertices.data(), vertices.size() / 3, 0, indices.data(), indices.size() / 3, node * 100 + p, nullptr, 0};
         ASSERT_EQ(rp_scene_add_mesh(flat, &m), RP_OK);
       }
     }

@@ -393,7 +393,7 @@ TEST(Mesh, BarycentricsPrimitiveAndBothSides) {
   Scene scene(context);
   const float vertices[] = {0, 0, -5, 2, 0, -5, 0, 2, -5, 10, 0, -5, 12, 0, -5, 10, 2, -5};
   const uint32_t indices[] = {0, 1, 2, 3, 4, 5};
-  const rp_mesh mesh = {vertices, 6, 0, indices, 2, 77};
+  const rp_mesh mesh = {vertices, 6, 0, indices, 2, 77, nullptr, 0};
   ASSERT_EQ(rp_scene_add_mesh(scene, &mesh), RP_OK);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   const rp_hit hit = intersect_one(scene, {0.5f, 0.25f, 0}, {0, 0, -1});
@@ -420,9 +420,9 @@ TEST(Mesh, StrideAndEmptyMesh) {
   // xyz plus a colour per vertex: stride 24 bytes.
   const float vertices[] = {-1, -1, -3, 9, 9, 9, 1, -1, -3, 9, 9, 9, 0, 1, -3, 9, 9, 9};
   const uint32_t indices[] = {0, 1, 2};
-  const rp_mesh mesh = {vertices, 3, 24, indices, 1, 1};
+  const rp_mesh mesh = {vertices, 3, 24, indices, 1, 1, nullptr, 0};
   ASSERT_EQ(rp_scene_add_mesh(scene, &mesh), RP_OK);
-  const rp_mesh empty = {nullptr, 0, 0, nullptr, 0, 2};
+  const rp_mesh empty = {nullptr, 0, 0, nullptr, 0, 2, nullptr, 0};
   ASSERT_EQ(rp_scene_add_mesh(scene, &empty), RP_OK);
   EXPECT_EQ(rp_scene_add_mesh(scene, &empty), RP_ERROR_INVALID_OPERATION);  // the empty mesh took id 2
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);

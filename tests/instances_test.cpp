@@ -59,7 +59,7 @@ TEST(Instances, MeshPartsAndPrimitivesUnderShear) {
   const rp_sphere unused = {{0, 0, 50}, 1, 0};  // member 0
   const float vertices[] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
   const uint32_t indices[] = {0, 1, 2, 0, 1, 3};         // triangle 0 in z = 0, triangle 1 in y = 0
-  const rp_mesh mesh = {vertices, 4, 0, indices, 2, 1};  // member 1
+  const rp_mesh mesh = {vertices, 4, 0, indices, 2, 1, nullptr, 0};  // member 1
   ASSERT_EQ(rp_prototype_add_spheres(proto, &unused, 1), RP_OK);
   ASSERT_EQ(rp_prototype_add_mesh(proto, &mesh), RP_OK);
   ASSERT_EQ(rp_prototype_commit(proto), RP_OK);
@@ -160,7 +160,7 @@ TEST(Changes, EnableDisableRemoveAndBadUpdates) {
   ASSERT_EQ(rp_scene_add_spheres(scene, spheres, 2), RP_OK);
   const float vertices[] = {-5, -5, -20, 5, -5, -20, 0, 5, -20};
   const uint32_t indices[] = {0, 1, 2};
-  const rp_mesh wall = {vertices, 3, 0, indices, 1, 3};
+  const rp_mesh wall = {vertices, 3, 0, indices, 1, 3, nullptr, 0};
   ASSERT_EQ(rp_scene_add_mesh(scene, &wall), RP_OK);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   EXPECT_EQ(intersect_one(scene, {0, 0, 0}, {0, 0, -1}).id, 1u);
@@ -281,7 +281,7 @@ TEST(Instances, MatchTheFlattenedScene) {
   ASSERT_EQ(rp_prototype_add_spheres(proto, m.spheres.data(), m.spheres.size()), RP_OK);
   ASSERT_EQ(rp_prototype_add_aabbs(proto, m.aabbs.data(), m.aabbs.size()), RP_OK);
   ASSERT_EQ(rp_prototype_add_obbs(proto, m.obbs.data(), m.obbs.size()), RP_OK);
-  const rp_mesh mesh = {m.vertices.data(), m.vertices.size() / 3, 0, m.indices.data(), m.indices.size() / 3, 0};
+  const rp_mesh mesh = {m.vertices.data(), m.vertices.size() / 3, 0, m.indices.data(), m.indices.size() / 3, 0, nullptr, 0};
   ASSERT_EQ(rp_prototype_add_mesh(proto, &mesh), RP_OK);
   ASSERT_EQ(rp_prototype_commit(proto), RP_OK);
   const int instances = 120;
@@ -319,7 +319,7 @@ TEST(Instances, MatchTheFlattenedScene) {
       const glm::vec3 p = pose.apply(vec(&m.vertices[v]));
       vertices.insert(vertices.end(), {p.x, p.y, p.z});
     }
-    const rp_mesh world = {vertices.data(), vertices.size() / 3, 0, m.indices.data(), m.indices.size() / 3, base + 18};
+    const rp_mesh world = {vertices.data(), vertices.size() / 3, 0, m.indices.data(), m.indices.size() / 3, base + 18, nullptr, 0};
     ASSERT_EQ(rp_scene_add_spheres(flat, spheres.data(), spheres.size()), RP_OK);
     ASSERT_EQ(rp_scene_add_obbs(flat, obbs.data(), obbs.size()), RP_OK);
     ASSERT_EQ(rp_scene_add_mesh(flat, &world), RP_OK);
@@ -373,7 +373,7 @@ TEST(Changes, MatchASceneRebuiltFromScratch) {
   Prototype proto(context);
   const Members m = random_members(rng);
   ASSERT_EQ(rp_prototype_add_spheres(proto, m.spheres.data(), m.spheres.size()), RP_OK);
-  const rp_mesh mesh = {m.vertices.data(), m.vertices.size() / 3, 0, m.indices.data(), m.indices.size() / 3, 0};
+  const rp_mesh mesh = {m.vertices.data(), m.vertices.size() / 3, 0, m.indices.data(), m.indices.size() / 3, 0, nullptr, 0};
   ASSERT_EQ(rp_prototype_add_mesh(proto, &mesh), RP_OK);
   ASSERT_EQ(rp_prototype_commit(proto), RP_OK);
 
@@ -399,7 +399,7 @@ TEST(Changes, MatchASceneRebuiltFromScratch) {
     ASSERT_EQ(rp_scene_add_spheres(scene, s.data(), s.size()), RP_OK);
     ASSERT_EQ(rp_scene_add_aabbs(scene, b.data(), b.size()), RP_OK);
     for (auto& kv : mesh_pose) {
-      const rp_mesh w = {m.vertices.data(), m.vertices.size() / 3, 0, m.indices.data(), m.indices.size() / 3, kv.first};
+      const rp_mesh w = {m.vertices.data(), m.vertices.size() / 3, 0, m.indices.data(), m.indices.size() / 3, kv.first, nullptr, 0};
       ASSERT_EQ(rp_scene_add_mesh(scene, &w), RP_OK);
       if (kv.second != glm::mat4(1)) {
         ASSERT_EQ(rp_scene_set_transform(scene, kv.first, floats(kv.second).data()), RP_OK);

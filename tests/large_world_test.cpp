@@ -71,7 +71,7 @@ struct Prototypes {
     EXPECT_EQ(rp_prototype_add_aabbs(box, &b, 1), RP_OK);
     std::vector<float> v;
     for (const dvec3& p : octahedron_vertices()) v.insert(v.end(), {float(p.x), float(p.y), float(p.z)});
-    const rp_mesh m = {v.data(), 6, 0, kOctahedronIndices.data(), 8, 0};
+    const rp_mesh m = {v.data(), 6, 0, kOctahedronIndices.data(), 8, 0, nullptr, 0};
     EXPECT_EQ(rp_prototype_add_mesh(octahedron, &m), RP_OK);
     for (rp_prototype p : {sphere.handle, box.handle, octahedron.handle}) EXPECT_EQ(rp_prototype_commit(p), RP_OK);
   }

@@ -175,7 +175,7 @@ TEST(Memory, AddRemoveCommitCyclesLeaveResidentMemoryFlat) {
   const float vertices[] = {-1, -1, -5, 1, -1, -5, 0, 1, -5};
   const uint32_t indices[] = {0, 1, 2};
   auto cycle = [&](int k) {
-    const rp_mesh mesh = {vertices, 3, 0, indices, 1, rp_id(5)};
+    const rp_mesh mesh = {vertices, 3, 0, indices, 1, rp_id(5), nullptr, 0};
     ASSERT_EQ(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), RP_OK);
     ASSERT_EQ(rp_scene_add_mesh(scene, &mesh), RP_OK);
     ASSERT_EQ(rp_scene_commit(scene), RP_OK);
@@ -313,7 +313,7 @@ TEST(Memory, ACommitRefusedForMemoryPublishesNoneOfItsRefits) {
       const std::vector<rp_sphere> start = spheres_at(-10);
       EXPECT_EQ(rp_scene_add_spheres(scene, start.data(), start.size()), RP_OK);
       const std::vector<float> v = {-1, 10, -10, 1, 10, -10, 1, 12, -10, -1, 12, -10};
-      const rp_mesh mesh = {v.data(), 4, 0, square.data(), 2, kMesh};
+      const rp_mesh mesh = {v.data(), 4, 0, square.data(), 2, kMesh, nullptr, 0};
       EXPECT_EQ(rp_scene_add_mesh(scene, &mesh), RP_OK);
       EXPECT_EQ(rp_scene_commit(scene), RP_OK) << rp_last_error();
       for (float z : {-20.0f, -10.0f}) {

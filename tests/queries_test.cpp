@@ -19,7 +19,7 @@ struct Quad {
       : vertices{-half, -half, z0, half, -half, z0, half, half, z0, -half, half, z0}, indices{0, 1, 2, 0, 2, 3} {
     if (flipped) std::swap(indices[1], indices[2]), std::swap(indices[4], indices[5]);
   }
-  rp_mesh mesh(rp_id id) const { return rp_mesh{vertices, 4, 0, indices, 2, id}; }
+  rp_mesh mesh(rp_id id) const { return rp_mesh{vertices, 4, 0, indices, 2, id, nullptr, 0}; }
 };
 
 // A closed cube mesh around center with half size h, outward faces counter-clockwise.
@@ -32,7 +32,7 @@ struct Cube {
     const uint32_t faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
     for (const auto& f : faces) indices.insert(indices.end(), {f[0], f[1], f[2], f[0], f[2], f[3]});
   }
-  rp_mesh mesh(rp_id id) const { return rp_mesh{vertices.data(), 8, 0, indices.data(), 12, id}; }
+  rp_mesh mesh(rp_id id) const { return rp_mesh{vertices.data(), 8, 0, indices.data(), 12, id, nullptr, 0}; }
 };
 
 // Down the -z axis from z = 5: a sphere (1), an AABB (2), a cube mesh (3), an instance of a
@@ -605,10 +605,10 @@ TEST(Queries, TiesAtExactlyTheSameDistanceGoToTheSmallerIdThenPrimitive) {
     t.insert(t.end(), {3 * i, 3 * i + 1, 3 * i + 2});
   }
   for (rp_id id : {9, 4}) {  // two objects, the larger id added first
-    const rp_mesh mesh = {v.data(), 15, 0, t.data(), 5, id};
+    const rp_mesh mesh = {v.data(), 15, 0, t.data(), 5, id, nullptr, 0};
     ASSERT_EQ(rp_scene_add_mesh(scene, &mesh), RP_OK);
   }
-  const rp_mesh part = {v.data(), 15, 0, t.data(), 5, 70};
+  const rp_mesh part = {v.data(), 15, 0, t.data(), 5, 70, nullptr, 0};
   ASSERT_EQ(rp_prototype_add_mesh(prototype, &part), RP_OK);
   ASSERT_EQ(rp_prototype_commit(prototype), RP_OK);
   const float beside[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 10, 0, 0, 1};

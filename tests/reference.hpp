@@ -798,7 +798,7 @@ void add_scenery(const Scenery& s, Target target, AddSpheres add_spheres, AddAab
         << rp_last_error();
   }
   for (const Scenery::Mesh& m : s.meshes) {
-    const rp_mesh mesh = {m.vertices.data(), m.vertices.size() / 3, 0, m.indices.data(), m.indices.size() / 3, m.id};
+    const rp_mesh mesh = {m.vertices.data(), m.vertices.size() / 3, 0, m.indices.data(), m.indices.size() / 3, m.id, nullptr, 0};
     EXPECT_EQ(add_mesh(target, &mesh), RP_OK) << rp_last_error();
   }
   EXPECT_EQ(commit(target), RP_OK);

@@ -49,7 +49,7 @@ TEST(SceneInfo, ContainsAndBoundsOfEveryKind) {
   // A mesh with an unused far vertex: bounds follow the triangles.
   const float vertices[] = {0, 0, 0, 1, 0, 0, 0, 2, 0, 100, 100, 100};
   const uint32_t triangle[] = {0, 1, 2};
-  const rp_mesh mesh = {vertices, 4, 0, triangle, 1, 4};
+  const rp_mesh mesh = {vertices, 4, 0, triangle, 1, 4, nullptr, 0};
   ASSERT_EQ(rp_scene_add_mesh(scene, &mesh), RP_OK);
   for (rp_id id : {1, 2, 3, 4}) EXPECT_EQ(rp_scene_contains(scene, id), 1) << "before any commit";
   EXPECT_EQ(rp_scene_contains(scene, 5), 0);
@@ -82,7 +82,7 @@ TEST(SceneInfo, ContainsAndBoundsOfEveryKind) {
   EXPECT_EQ(rp_scene_bounds(nullptr, 1, min, max), RP_ERROR_INVALID_ARGUMENT);
 
   // Nothing to hit: an empty mesh.
-  const rp_mesh empty = {nullptr, 0, 0, nullptr, 0, 8};
+  const rp_mesh empty = {nullptr, 0, 0, nullptr, 0, 8, nullptr, 0};
   ASSERT_EQ(rp_scene_add_mesh(scene, &empty), RP_OK);
   const Box none = bounds_of(scene, 8);
   EXPECT_EQ(none.min[0], INFINITY);
@@ -104,7 +104,7 @@ TEST(SceneInfo, StatsCountKindsAndSayWhatTheLastCommitDid) {
   ASSERT_EQ(rp_scene_add_aabbs(scene, &aabb, 1), RP_OK);
   const float vertices[] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
   const uint32_t triangle[] = {0, 1, 2};
-  const rp_mesh mesh = {vertices, 3, 0, triangle, 1, 200};
+  const rp_mesh mesh = {vertices, 3, 0, triangle, 1, 200, nullptr, 0};
   ASSERT_EQ(rp_scene_add_mesh(scene, &mesh), RP_OK);
   ASSERT_EQ(rp_scene_stats(scene, &info, sizeof info), RP_OK);
   EXPECT_EQ(info.spheres, 50u);

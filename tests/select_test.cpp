@@ -53,7 +53,7 @@ TEST(SelectRect, ExactShapesNotTheirBounds) {
   const float tx = float(-corner), ty = float(corner);
   const float tri[9] = {tx + 0.05f, ty + 0.3f, -10, tx - 0.3f, ty - 0.05f, -10, tx - 0.3f, ty + 0.3f, -10};
   const uint32_t indices[3] = {0, 1, 2};
-  const rp_mesh triangle = {tri, 3, 0, indices, 1, 8};
+  const rp_mesh triangle = {tri, 3, 0, indices, 1, 8, nullptr, 0};
   const rp_aabb triangle_bounds = {{tx - 0.3f, ty - 0.05f, -10}, {tx + 0.05f, ty + 0.3f, -10}, 9};
   ASSERT_EQ(rp_scene_add_spheres(scene, spheres, 6), RP_OK);
   ASSERT_EQ(rp_scene_add_aabbs(scene, &bounds, 1), RP_OK);
@@ -68,7 +68,7 @@ TEST(SelectRect, ExactShapesNotTheirBounds) {
   EXPECT_EQ(select(scene, camera, rect, RP_SELECT_VISIBLE), (std::vector<rp_id>{2, 3, 7}));
   // One corner of the triangle moved 0.1 inside: now it touches.
   const float tri2[9] = {tx + 0.1f, ty - 0.1f, -10, tx - 0.3f, ty - 0.05f, -10, tx - 0.3f, ty + 0.3f, -10};
-  const rp_mesh triangle2 = {tri2, 3, 0, indices, 1, 10};
+  const rp_mesh triangle2 = {tri2, 3, 0, indices, 1, 10, nullptr, 0};
   ASSERT_EQ(rp_scene_add_mesh(scene, &triangle2), RP_OK);
   ASSERT_EQ(rp_scene_commit(scene), RP_OK);
   EXPECT_EQ(select(scene, camera, rect, RP_SELECT_TOUCHING), (std::vector<rp_id>{2, 3, 7, 9, 10}));
@@ -312,7 +312,7 @@ TEST(SelectRect, EachModeAgreesWithTheClipSpaceReference) {
     const rp_aabb box_part = {{-2, -1, -1}, {0, 1, 2}, 0};
     const float tri[9] = {0, 2, 0, 2, 3, 0, 0, 3, 1};
     const uint32_t tri_indices[3] = {0, 1, 2};
-    const rp_mesh tri_part = {tri, 3, 0, tri_indices, 1, 0};
+    const rp_mesh tri_part = {tri, 3, 0, tri_indices, 1, 0, nullptr, 0};
     ASSERT_EQ(rp_prototype_add_spheres(prototype, &ball_part, 1), RP_OK);
     ASSERT_EQ(rp_prototype_add_aabbs(prototype, &box_part, 1), RP_OK);
     ASSERT_EQ(rp_prototype_add_mesh(prototype, &tri_part), RP_OK);

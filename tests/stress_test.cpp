@@ -121,7 +121,7 @@ TEST(Stress, PicksWhileEverythingChangesSeeOneCommittedState) {
   ASSERT_EQ(rp_prototype_create(context, &square), RP_OK);
   const float vertices[] = {-0.5f, -0.5f, 0, 0.5f, -0.5f, 0, 0.5f, 0.5f, 0, -0.5f, 0.5f, 0};
   const uint32_t indices[] = {0, 1, 2, 0, 2, 3};
-  const rp_mesh mesh = {vertices, 4, 0, indices, 2, 0};
+  const rp_mesh mesh = {vertices, 4, 0, indices, 2, 0, nullptr, 0};
   ASSERT_EQ(rp_prototype_add_mesh(square, &mesh), RP_OK);
   ASSERT_EQ(rp_prototype_commit(square), RP_OK);
   advance(scene, square, 0);

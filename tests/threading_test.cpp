@@ -56,7 +56,7 @@ void fill_scene(rp_context context, rp_scene scene, rp_prototype prototype) {
       const uint32_t a = uint32_t(j * (n + 1) + i), b = a + 1, c = a + uint32_t(n + 1), d = c + 1;
       indices.insert(indices.end(), {a, c, b, b, c, d});
     }
-  const rp_mesh mesh = {vertices.data(), vertices.size() / 3, 0, indices.data(), indices.size() / 3, 10000};
+  const rp_mesh mesh = {vertices.data(), vertices.size() / 3, 0, indices.data(), indices.size() / 3, 10000, nullptr, 0};
   ASSERT_EQ(rp_scene_add_mesh(scene, &mesh), RP_OK) << rp_last_error();
   const rp_sphere member = {{0, 0, 0}, 1.5f, 0};
   ASSERT_EQ(rp_prototype_add_spheres(prototype, &member, 1), RP_OK);

@@ -67,7 +67,7 @@ void add_shapes(Target target, const json& section, rp_result (*spheres)(Target,
     const std::vector<float> vertices = floats_of(x["vertices"]);
     const std::vector<uint32_t> triangles = x["triangles"].get<std::vector<uint32_t>>();
     const rp_mesh m = {vertices.data(),  vertices.size() / 3,  0,
-                       triangles.data(), triangles.size() / 3, x["id"].get<rp_id>()};
+                       triangles.data(), triangles.size() / 3, x["id"].get<rp_id>(), nullptr, 0};
     ASSERT_EQ(mesh(target, &m), RP_OK) << rp_last_error();
   }
 }

@@ -530,7 +530,7 @@ TEST(Wires, DifferentialAgainstBruteForce) {
         const float g = 60;
         const std::vector<glm::vec3> ground = {{-g, -10, -g}, {g, -10, -g}, {g, -10, g}, {-g, -10, g}};
         const uint32_t quad[6] = {0, 2, 1, 0, 3, 2};
-        const rp_mesh mesh = {&ground[0].x, 4, 0, quad, 2, 1};
+        const rp_mesh mesh = {&ground[0].x, 4, 0, quad, 2, 1, nullptr, 0};
         ASSERT_EQ(rp_scene_add_mesh(scene, &mesh), RP_OK);
         rp_id next_id = 10;
         for (int object = 0; object < 6; ++object) {

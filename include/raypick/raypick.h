@@ -65,7 +65,7 @@ extern "C" {
 /* ---- Version ------------------------------------------------------------------------------ */
 
 #define RAYPICK_VERSION_MAJOR 0
-#define RAYPICK_VERSION_MINOR 6
+#define RAYPICK_VERSION_MINOR 7
 #define RAYPICK_VERSION_PATCH 0
 
 /* The version of the library actually linked: MAJOR*10000 + MINOR*100 + PATCH. Compare it with
@@ -290,12 +290,31 @@ typedef struct rp_mesh {
   const uint32_t* indices; /* 3 per triangle */
   size_t triangle_count;
   rp_id id;
+  /* Appended in 0.7 (soversion 5). */
+  const uint16_t* indices16; /* instead of indices (which must then be NULL): 3 16-bit indices per
+                                triangle, as Irrlicht, OpenSceneGraph and glTF hold them; widened
+                                inside raypick (Embree's triangles take 32-bit indices only) */
+  uint32_t flags;            /* RP_MESH_* */
 } rp_mesh;
+/* rp_mesh.flags: raypick reads the caller's vertices (and 32-bit indices) where they are, through
+   Embree's shared buffers, instead of copying them: the mesh costs its acceleration structure
+   alone. Lifetime rule: the arrays must stay valid and unchanged for as long as raypick may read
+   them, which is until the mesh is removed (or given new vertices, which copies them) and a commit
+   of its scene has returned after that, with no query still running that began before that
+   commit; or until its scene is destroyed. A prototype's shared mesh is read until the prototype is
+   destroyed and every scene that placed it has committed the instances' removal (or is destroyed).
+   vertices must be 4-byte aligned, and with a vertex_stride of 12 (or 0) the 4 bytes after the
+   last vertex must be readable (Embree reads every vertex with one 16-byte load); a larger stride
+   needs nothing more. The checks of an add (finite, in range, indices < vertex_count) are made
+   once, at the add: values changed afterwards are undefined behaviour. rp_scene_update_mesh_vertices
+   copies the new vertices, and the mesh is an owned one from then on. 16-bit indices are widened
+   into a copy even here. */
+#define RP_MESH_SHARED 1u
 
 /* Adding objects.
    Each add is atomic: on any error nothing of that call is added, and ids of a failed add stay free.
-   Data is copied; the caller's arrays may be freed when the call returns. Every value must be
-   finite, unreferenced vertices included. Ids are unique across all object kinds in a scene,
+   Data is copied (unless a mesh says RP_MESH_SHARED); the caller's arrays may be freed when the
+   call returns. Every value must be finite, unreferenced vertices included. Ids are unique across all object kinds in a scene,
    counting objects added but not yet committed. count 0 is RP_OK and does nothing (the pointer may
    then be NULL); a mesh with 0 triangles is RP_OK and takes its id. Added objects are seen by
    queries from the next rp_scene_commit on.
@@ -317,7 +336,7 @@ RP_API rp_result rp_scene_add_cylinders(rp_scene scene, const rp_cylinder* cylin
 RP_API rp_result rp_scene_add_tapered_capsules(rp_scene scene, const rp_tapered_capsule* capsules, size_t count);
 RP_API rp_result rp_scene_add_tapered_cylinders(rp_scene scene, const rp_tapered_cylinder* cylinders, size_t count);
 /* Triangles are two-sided. vertices must hold vertex_count vertices at vertex_stride bytes apart
-   (the last one needs only 12 bytes); indices holds 3 * triangle_count values. */
+   (the last one needs only 12 bytes, but see RP_MESH_SHARED); indices holds 3 * triangle_count values. */
 RP_API rp_result rp_scene_add_mesh(rp_scene scene, const rp_mesh* mesh);
 
 /* ---- Points and lines, picked within a radius in pixels ----------------------------------- */

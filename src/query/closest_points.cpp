@@ -78,7 +78,7 @@ bool offer_primitive(RTCPointQueryFunctionArguments* args) {
       const MeshData& m = *c.meshes[geometry - kFirstMeshGeometry].data;
       glm::dvec3 corner[3];
       for (int k = 0; k < 3; ++k) {
-        const float* p = &m.vertices[3 * size_t(m.indices[3 * size_t(primitive) + k])];
+        const float* p = m.vertex(m.triangle(primitive)[k]);
         corner[k] = glm::dvec3(p[0], p[1], p[2]);
         if (to_world) corner[k] = transformed(*to_world, corner[k]);
       }

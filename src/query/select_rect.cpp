@@ -172,7 +172,7 @@ struct Selector {
     if (frustum.box_inside(c)) return true;
     if (!frustum.box_touches(c)) return false;
     auto vertex = [&m](uint32_t index) {
-      const float* v = &m.vertices[3 * size_t(index)];
+      const float* v = m.vertex(index);
       return glm::dvec3(v[0], v[1], v[2]);
     };
     if (m.kind == MeshKind::points) {  // a point is inside or not: its radius does not count
@@ -189,7 +189,7 @@ struct Selector {
       return enclosed;
     }
     for (size_t t = 0; t < m.triangle_count; ++t) {
-      const uint32_t* tri = &m.indices[3 * t];
+      const uint32_t* tri = m.triangle(t);
       if (enclosed) {
         for (int k = 0; k < 3; ++k)
           if (!frustum.contains(vertex(tri[k]))) return false;

@@ -222,7 +222,9 @@ bool can_refit_mesh(const Blas& blas, const MeshData& next) {
   const MeshData& live = *blas.contents.meshes[0].data;
   const bool traced = live.triangle_count > 0 && !live.collapsed;
   const bool traced_next = next.triangle_count > 0 && !next.collapsed;
-  return traced && traced_next && live.vertex_count == next.vertex_count && live.indices == next.indices;
+  // A shared mesh's vertices are the caller's: never written here.
+  return traced && traced_next && !live.shared() && !next.shared() && live.vertex_count == next.vertex_count &&
+         same_triangles(live, next);
 }
 
 bool refit_mesh(Blas& blas, const MeshData& next) {

@@ -21,6 +21,19 @@ enum class MeshKind : uint8_t { triangles, points, lines };
 struct MeshData {
   std::vector<float> vertices;    // xyz per vertex, plus 4 bytes of padding Embree may read past the end
   std::vector<uint32_t> indices;  // 3 per triangle, 2 per segment, none for points
+  // RP_MESH_SHARED: the caller's vertices (at shared_stride bytes) and 32-bit indices, read in
+  // place; the vectors above then hold nothing, or the widened 16-bit indices.
+  const float* shared_vertices = nullptr;
+  size_t shared_stride = 0;
+  const uint32_t* shared_indices = nullptr;
+  bool shared() const { return shared_vertices != nullptr; }
+  const float* vertex(size_t v) const {
+    return shared_vertices ? reinterpret_cast<const float*>(reinterpret_cast<const unsigned char*>(shared_vertices) +
+                                                            v * shared_stride)
+                           : &vertices[3 * v];
+  }
+  const uint32_t* index_data() const { return shared_indices ? shared_indices : indices.data(); }
+  const uint32_t* triangle(size_t t) const { return index_data() + 3 * t; }
   size_t vertex_count = 0;
   size_t triangle_count = 0;  // 0 for points and lines
   MeshKind kind = MeshKind::triangles;
@@ -35,10 +48,17 @@ struct MeshData {
   bool collapsed = false;
 };
 
-// The bytes MeshData keeps for these counts.
+// The bytes MeshData keeps for these counts (a shared mesh keeps what it copies: none, or its
+// widened 16-bit indices).
 inline size_t mesh_bytes(size_t vertex_count, size_t triangle_count) {
   return (3 * vertex_count + 1) * sizeof(float) + 3 * triangle_count * sizeof(uint32_t);
 }
+inline size_t shared_mesh_bytes(size_t triangle_count, bool widened_indices) {
+  return widened_indices ? 3 * triangle_count * sizeof(uint32_t) : 0;
+}
+
+// Whether two meshes have the same triangles, index for index.
+bool same_triangles(const MeshData& a, const MeshData& b);
 
 // Sets data's bounds from its vertices; throws rp::Error (RP_ERROR_INVALID_ARGUMENT) when one
 // lies beyond Embree's range, naming it "<vertices>[12]".

@@ -95,8 +95,11 @@ void add_bounds(Bounds& bounds, const CustomPrim& custom, const glm::dmat4& tran
 
 void add_bounds(Bounds& bounds, const MeshData& mesh, const glm::dmat4& transform) {
   if (!mesh.is_wire()) {
-    for (uint32_t v : mesh.indices)
-      bounds.add(placed(transform, mesh.vertices[3 * v], mesh.vertices[3 * v + 1], mesh.vertices[3 * v + 2]));
+    const uint32_t* indices = mesh.index_data();
+    for (size_t i = 0; i < 3 * mesh.triangle_count; ++i) {
+      const float* v = mesh.vertex(indices[i]);
+      bounds.add(placed(transform, v[0], v[1], v[2]));
+    }
     return;
   }
   // Points and lines: what they reach in world units, which no placement scales.

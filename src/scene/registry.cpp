@@ -365,7 +365,8 @@ void Scene::update_mesh_vertices(rp_id id, const float* vertices, size_t vertex_
                                         show(static_cast<unsigned long long>(now.vertex_count)) +
                                         " vertices; its triangles stay, so the count must too");
   // Checked as an add checks them, against the mesh's own triangles.
-  const rp_mesh next_mesh = {vertices, vertex_count, vertex_stride, now.indices.data(), now.triangle_count, id};
+  // Copied, even for a shared mesh: the caller's new positions may be anywhere.
+  const rp_mesh next_mesh = {vertices, vertex_count, vertex_stride, now.index_data(), now.triangle_count, id, nullptr, 0};
   auto next = std::make_shared<MeshData>(make_mesh_data(next_mesh, context_->budget()));
   require_placed_in_range(
       next->lo, next->hi, relative_to(origin_, item.placed ? item.transform : glm::dmat4(1.0)),

@@ -17,6 +17,8 @@
 // shapes whose callbacks give bad boxes, throw, or answer NaN and out-of-range hits. Version 5
 // (kVersion5) adds points and lines (adds and updates, with hostile positions, indices and radii),
 // picks and world rays with a pixel cone, and rp_closest_points with hostile points and limits.
+// Version 6 (kVersion6) adds meshes as engines hold them: 16-bit indices, and RP_MESH_SHARED
+// arrays (kept for the run's life, as the lifetime rule asks).
 // Inputs that do not start with a version byte decode as before, so the saved regressions replay
 // as they were found.
 #include <raypick/raypick.h>
@@ -27,6 +29,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <deque>
 #include <limits>
 #include <map>
 #include <set>
@@ -63,6 +66,7 @@ constexpr uint8_t kVersion2 = 0xB2;
 constexpr uint8_t kVersion3 = 0xB3;
 constexpr uint8_t kVersion4 = 0xB4;
 constexpr uint8_t kVersion5 = 0xB5;
+constexpr uint8_t kVersion6 = 0xB6;
 constexpr float kInf = std::numeric_limits<float>::infinity();
 const float kNaN = std::numeric_limits<float>::quiet_NaN();
 // Coordinates: ordinary, large, a denormal, and invalid ones (non-finite, beyond 1.844e18).
@@ -463,8 +467,22 @@ class Run {
               c = vertices[3 * indices[3 * t + 2] + k];
         valid = valid && double(std::fmax(a, std::fmax(b, c))) - double(std::fmin(a, std::fmin(b, c))) <= 1e9;
       }
-    const rp_mesh mesh = {vertices.empty() ? nullptr : vertices.data(), vertex_count, 0,
-                          indices.empty() ? nullptr : indices.data(),   triangles,    pick_id(in)};
+    rp_mesh mesh = {vertices.empty() ? nullptr : vertices.data(), vertex_count, 0,
+                    indices.empty() ? nullptr : indices.data(),   triangles,    pick_id(in), nullptr, 0};
+    // Version 6: the same mesh with 16-bit indices, or shared (its arrays padded for Embree's
+    // 16-byte loads and kept until the run ends, after the scene).
+    const uint32_t layout = version_ >= 6 ? uint32_t(in.below(3)) : 0u;
+    if (layout == 1) {
+      std::vector<uint16_t>& narrow = kept_narrow_.emplace_back(indices.begin(), indices.end());
+      mesh.indices = nullptr;
+      mesh.indices16 = narrow.empty() ? nullptr : narrow.data();
+    } else if (layout == 2) {
+      std::vector<float>& kept = kept_vertices_.emplace_back(vertices);
+      kept.push_back(0.0f);
+      mesh.vertices = vertices.empty() ? nullptr : kept.data();
+      mesh.indices = indices.empty() ? nullptr : kept_indices_.emplace_back(indices).data();
+      mesh.flags = RP_MESH_SHARED;
+    }
     const rp_result wanted = valid ? ids_result({mesh.id}) : RP_ERROR_INVALID_ARGUMENT;
     expect(rp_scene_add_mesh(scene_, &mesh), wanted, "rp_scene_add_mesh");
     if (wanted == RP_OK) {
@@ -1013,6 +1031,10 @@ class Run {
 
   int version_;
   CustomEngine engines_[2];  // outlive the scene, which calls them
+  // Shared meshes' arrays and 16-bit indices, which outlive the scene (std::deque keeps them put).
+  std::deque<std::vector<float>> kept_vertices_;
+  std::deque<std::vector<uint32_t>> kept_indices_;
+  std::deque<std::vector<uint16_t>> kept_narrow_;
   rp_scene scene_ = nullptr;
   rp_prototype prototype_ = nullptr, uncommitted_ = nullptr;
   Model model_;
@@ -1032,7 +1054,8 @@ rp_context shared_context() {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const int version = size && data[0] == kVersion5   ? 5
+  const int version = size && data[0] == kVersion6   ? 6
+                      : size && data[0] == kVersion5 ? 5
                       : size && data[0] == kVersion4 ? 4
                       : size && data[0] == kVersion3 ? 3
                       : size && data[0] == kVersion2 ? 2

@@ -46,6 +46,20 @@ def test_sphere_box_mesh_and_obb_straight_ahead(context, camera):
     assert hit["id"] == 4 and hit["distance"] == pytest.approx(13.0, abs=1e-5)
 
 
+def test_mesh_with_16_bit_triangles_picks_as_with_32_bit(context, camera):
+    vertices = np.array([[-1, -1, -20], [1, -1, -20], [0, 1, -20], [0, 0, -30]], dtype=np.float32)
+    picks = []
+    for dtype in (np.uint32, np.uint16):
+        scene = context.scene()
+        scene.add_mesh(vertices, np.array([[3, 3, 3], [0, 1, 2]], dtype=dtype), 3)
+        scene.commit()
+        picks.append(scene.pick(camera, clicks(50, 50, 49, 48, 10, 10)))
+    assert picks[0].tobytes() == picks[1].tobytes()
+    assert (picks[1][0]["id"], picks[1][0]["primitive"]) == (3, 1)
+    with pytest.raises(raypick.InvalidArgumentError, match=r"mesh.indices16\[3\] \(triangle 1\) is 9 but vertex_count is 4"):
+        context.scene().add_mesh(vertices, np.array([[0, 1, 2], [9, 1, 2]], dtype=np.uint16), 4)
+
+
 def test_capsules_and_cylinders(context, camera):
     # Both along y through (0, 0, z), radius 1: hit across the axis at z + 1 (the ray runs down -z).
     scene = context.scene()

@@ -38,7 +38,7 @@ from .scene import (
     Scene,
 )
 
-__version__ = "0.6.0"
+__version__ = "0.7.0"
 
 _linked = _lib.rp_version()
 if _linked // 100 != 6:  # 0.6.x: the structs above are 0.6's

@@ -65,6 +65,8 @@ class Mesh(ctypes.Structure):
         ("indices", ctypes.c_void_p),
         ("triangle_count", ctypes.c_size_t),
         ("id", rp_id),
+        ("indices16", ctypes.c_void_p),
+        ("flags", ctypes.c_uint32),
     ]
 
 

@@ -186,11 +186,13 @@ class _Geometry(_Handle):
         check(type(self)._add_tapered_cylinders(self.handle, packed.ctypes.data, len(packed)))
 
     def add_mesh(self, vertices, triangles, id):
-        """vertices (V, 3) float32 and triangles (T, 3) uint32, both C-contiguous; read in place."""
+        """vertices (V, 3) float32 and triangles (T, 3) uint32 or uint16, both C-contiguous; copied."""
         vertices = arrays.exact("vertices", vertices, np.float32, (3,))
-        triangles = arrays.exact("triangles", triangles, np.uint32, (3,))
-        mesh = _native.Mesh(vertices.ctypes.data, vertices.shape[0], 12, triangles.ctypes.data, triangles.shape[0],
-                            _id("id", id))
+        narrow = isinstance(triangles, np.ndarray) and triangles.dtype == np.uint16
+        triangles = arrays.exact("triangles", triangles, np.uint16 if narrow else np.uint32, (3,))
+        wide, short = (None, triangles.ctypes.data) if narrow else (triangles.ctypes.data, None)
+        mesh = _native.Mesh(vertices.ctypes.data, vertices.shape[0], 12, wide, triangles.shape[0], _id("id", id),
+                            short, 0)
         check(type(self)._add_mesh(self.handle, ctypes.byref(mesh)))
 
     def add_points(self, positions, id, pixel_radius=0.0, world_radius=0.0):
