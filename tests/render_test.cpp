@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <cstring>
 #include <set>
 
 using namespace rptest;
@@ -22,8 +23,9 @@ namespace {
 // The camera's placement: at (0, 6, 14), turned down toward the origin.
 const float kCameraPitch = -std::atan2(6.0f, 14.0f);
 
-// Writes the demo scene; returns its node count with a mesh (each an object).
-int write_demo(const std::string& path, bool with_camera = true) {
+// Writes the demo scene; returns its node count with a mesh (each an object). textured: its
+// meshes share a material with a PNG texture, as most real files have.
+int write_demo(const std::string& path, bool with_camera = true, bool textured = false) {
   using nlohmann::json;
   std::string buffer;
   json accessors = json::array(), views = json::array(), meshes = json::array();
@@ -48,8 +50,9 @@ int write_demo(const std::string& path, bool with_camera = true) {
     views.push_back({{"buffer", 0}, {"byteOffset", iat}, {"byteLength", idx.size() * 2}});
     accessors.push_back(
         {{"bufferView", views.size() - 1}, {"componentType", 5123}, {"count", idx.size()}, {"type", "SCALAR"}});
-    meshes.push_back(
-        {{"primitives", {{{"attributes", {{"POSITION", accessors.size() - 2}}}, {"indices", accessors.size() - 1}}}}});
+    json primitive = {{"attributes", {{"POSITION", accessors.size() - 2}}}, {"indices", accessors.size() - 1}};
+    if (textured) primitive["material"] = 0;
+    meshes.push_back({{"primitives", {primitive}}});
   };
   add_mesh({-10, 0, -10, 10, 0, -10, 10, 0, 10, -10, 0, 10}, {0, 2, 1, 0, 3, 2});  // ground, facing up
   std::vector<float> cube;
@@ -86,7 +89,15 @@ int write_demo(const std::string& path, bool with_camera = true) {
       {"accessors", accessors},
       {"bufferViews", views},
       {"buffers", {{{"byteLength", buffer.size()}, {"uri", data_uri(buffer)}}}}};
-  write_file(path, file.dump());
+  json written = file;
+  if (textured) {
+    written["materials"] = {{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}};
+    written["textures"] = {{{"source", 0}}};
+    written["images"] = {{{"uri",
+                           "data:image/png;base64,iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mP8z8BQDwAEhQ"
+                           "GAhKmMIQAAAABJRU5ErkJggg=="}}};
+  }
+  write_file(path, written.dump());
   return 10;
 }
 
@@ -158,6 +169,33 @@ TEST(RaypickRender, IdImageMatchesRpPickThroughTheFilesCamera) {
                 .find(" distinct objects visible"),
             std::string::npos);
   EXPECT_EQ(status, 0);
+  // A file with textures: the tool reads its cameras as the library reads the file, images
+  // undecoded, and frames the bounds the library loaded: the same images as without textures.
+  const std::string textured = (dir / "render-demo-textured.gltf").string();
+  const std::string textured_uncamera = (dir / "render-demo-textured-no-camera.gltf").string();
+  write_demo(textured, true, true);
+  write_demo(textured_uncamera, false, true);
+  const std::string plain_png = (dir / "plain.png").string(), textured_png = (dir / "textured.png").string();
+  const struct {
+    std::string plain, textured, options;
+  } pairs[] = {{scene_path, textured, " --camera 0 --size 160x90"},
+               {uncamera, textured_uncamera, " --size 160x90"}};
+  for (const auto& pair : pairs) {
+    const std::string plain_out = run(pair.plain + " --output " + plain_png + pair.options, status);
+    ASSERT_EQ(status, 0) << plain_out;
+    const std::string textured_out = run(pair.textured + " --output " + textured_png + pair.options, status);
+    ASSERT_EQ(status, 0) << textured_out;
+    EXPECT_NE(textured_out.find("\n" + std::to_string(objects) + " distinct objects visible\n"), std::string::npos)
+        << textured_out;
+    int pw = 0, ph = 0, pc = 0, tw = 0, th = 0, tc = 0;
+    stbi_uc* plain_image = stbi_load(plain_png.c_str(), &pw, &ph, &pc, 3);
+    stbi_uc* textured_image = stbi_load(textured_png.c_str(), &tw, &th, &tc, 3);
+    ASSERT_TRUE(plain_image && textured_image);
+    ASSERT_EQ(pw * ph, tw * th);
+    EXPECT_EQ(std::memcmp(plain_image, textured_image, size_t(pw) * size_t(ph) * 3), 0) << pair.textured;
+    stbi_image_free(plain_image);
+    stbi_image_free(textured_image);
+  }
   // Bad arguments and files: a message and a failing status.
   EXPECT_NE(run(scene_path, status).find("--output are required"), std::string::npos);
   EXPECT_NE(status, 0);

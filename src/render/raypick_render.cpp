@@ -5,8 +5,8 @@
 //                  [--camera N | --eye x,y,z --target x,y,z] [--fov DEG]
 //
 // The camera is the file's glTF camera N (default 0) where the file has one, else a view framing
-// the scene's bounds (or --eye/--target). Only raypick's public API, tinygltf for the file's
-// cameras and bounds, stb_image_write for the PNGs.
+// the scene's bounds (or --eye/--target). Only raypick's public API (the scene and its bounds),
+// tinygltf for the file's cameras, stb_image_write for the PNGs.
 #include "gltf/tinygltf_config.hpp"
 
 #include <raypick/raypick.h>
@@ -82,37 +82,26 @@ std::vector<glm::dmat4> world_matrices(const tinygltf::Model& model) {
   return world;
 }
 
-// The box around every mesh node's POSITION bounds (which glTF requires), in world space.
-bool scene_bounds(const tinygltf::Model& model, const std::vector<glm::dmat4>& world, glm::dvec3& lo, glm::dvec3& hi) {
+// The box around everything the library loaded (compressed geometry included), from its
+// nodes' ids: base_id 0 + node index; nodes the scene does not reach leave gaps.
+bool scene_bounds(rp_scene scene, size_t node_count, glm::dvec3& lo, glm::dvec3& hi) {
   lo = glm::dvec3(INFINITY);
   hi = glm::dvec3(-INFINITY);
-  for (size_t n = 0; n < model.nodes.size(); ++n) {
-    const int mesh = model.nodes[n].mesh;
-    if (mesh < 0 || size_t(mesh) >= model.meshes.size()) continue;
-    for (const tinygltf::Primitive& p : model.meshes[size_t(mesh)].primitives) {
-      const auto it = p.attributes.find("POSITION");
-      if (it == p.attributes.end() || it->second < 0 || size_t(it->second) >= model.accessors.size()) continue;
-      const tinygltf::Accessor& a = model.accessors[size_t(it->second)];
-      if (a.minValues.size() != 3 || a.maxValues.size() != 3) continue;
-      // KHR_mesh_quantization's normalised integers: min and max are in the integer's range.
-      double scale = 1.0;
-      if (a.normalized)
-        scale = a.componentType == TINYGLTF_COMPONENT_TYPE_BYTE             ? 1.0 / 127
-                : a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE  ? 1.0 / 255
-                : a.componentType == TINYGLTF_COMPONENT_TYPE_SHORT          ? 1.0 / 32767
-                : a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 1.0 / 65535
-                                                                            : 1.0;
-      for (int c = 0; c < 8; ++c) {
-        const glm::dvec4 corner(scale * (c & 1 ? a.maxValues[0] : a.minValues[0]),
-                                scale * (c & 2 ? a.maxValues[1] : a.minValues[1]),
-                                scale * (c & 4 ? a.maxValues[2] : a.minValues[2]), 1.0);
-        const glm::dvec3 p3(world[n] * corner);
-        lo = glm::min(lo, p3);
-        hi = glm::max(hi, p3);
-      }
-    }
+  size_t found = 0;
+  for (rp_id id = 0; found < node_count && id != RP_INVALID_ID; ++id) {
+    if (!rp_scene_contains(scene, id)) continue;
+    ++found;
+    float min[3], max[3];
+    if (rp_scene_bounds(scene, id, min, max) != RP_OK || !(min[0] <= max[0])) continue;
+    lo = glm::min(lo, glm::dvec3(min[0], min[1], min[2]));
+    hi = glm::max(hi, glm::dvec3(max[0], max[1], max[2]));
   }
   return lo.x <= hi.x;
+}
+
+// Images are not decoded: only the cameras are read here, as the library reads the file.
+bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
+  return true;
 }
 
 // A stable colour per id: the id's bits mixed into a hue, bright and saturated.
@@ -180,14 +169,28 @@ int main(int argc, char** argv) {
     return 1;
   }
 
-  // The file again, for its cameras and bounds (raypick has checked it already).
+  // The file again, for its cameras (raypick has checked and loaded it already), read with the
+  // library's image policy; a file tinygltf alone cannot read (compressed geometry without
+  // fallback data) is framed by its bounds unless a camera was asked for.
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(skip_image, nullptr);
   std::string error, warning;
   const bool binary = o.scene.size() > 4 && o.scene.compare(o.scene.size() - 4, 4, ".glb") == 0;
   if (!(binary ? loader.LoadBinaryFromFile(&model, &error, &warning, o.scene)
-               : loader.LoadASCIIFromFile(&model, &error, &warning, o.scene)))
+               : loader.LoadASCIIFromFile(&model, &error, &warning, o.scene))) {
     model = tinygltf::Model();
+    while (!error.empty() && error.back() == '\n') error.pop_back();
+    if (o.camera >= 0) {
+      std::fprintf(stderr, "raypick-render: cannot read the cameras of %s: %s\n", o.scene.c_str(), error.c_str());
+      rp_scene_destroy(scene);
+      rp_context_destroy(context);
+      return 1;
+    }
+    if (!o.eye_given)
+      std::fprintf(stderr, "raypick-render: cannot read the cameras of %s (%s); framing its bounds\n",
+                   o.scene.c_str(), error.c_str());
+  }
   const std::vector<glm::dmat4> world = world_matrices(model);
   const float aspect = float(o.width) / float(o.height);
   glm::mat4 view, projection;
@@ -220,8 +223,7 @@ int main(int argc, char** argv) {
     }
   } else {
     glm::dvec3 lo, hi;
-    // No bounds when tinygltf alone cannot read the file (compressed without fallback data).
-    if (!scene_bounds(model, world, lo, hi)) lo = glm::dvec3(-1), hi = glm::dvec3(1);
+    if (!scene_bounds(scene, info.node_count, lo, hi)) lo = glm::dvec3(-1), hi = glm::dvec3(1);  // nothing to hit
     const glm::vec3 centre((lo + hi) * 0.5);
     const float radius = std::max(float(glm::length(hi - lo)) * 0.5f, 1e-3f);
     const float fov = glm::radians(o.fov);
