@@ -18,17 +18,21 @@ soversion = '5'
 embree_dep = dependency('embree', version: '>=3.13', method: 'cmake', modules: ['embree'])
 tbb_dep = dependency('tbb')
 glm_dep = dependency('glm')
-# tinygltf is compiled into raypick (header-only, without its image code); it reads JSON with
-# nlohmann-json. Both come from Debian's packages.
-json_dep = dependency('nlohmann_json')
 cpp = meson.get_compiler('cpp')
-if not cpp.has_header('tiny_gltf.h', dependencies: json_dep)
-  error('tiny_gltf.h not found: install libtinygltf-dev')
-endif
 thread_dep = dependency('threads')
+# tinygltf is compiled into raypick (header-only, without its image code); it reads JSON with
+# nlohmann-json. Both come from Debian's packages. -Dgltf=disabled leaves them out, and with them
+# the compressed-geometry decoders.
+with_gltf = not get_option('gltf').disabled()
+json_dep = dependency('nlohmann_json', required: get_option('gltf'))
+if with_gltf and not cpp.has_header('tiny_gltf.h', dependencies: json_dep)
+  error('tiny_gltf.h not found: install libtinygltf-dev, or configure with -Dgltf=disabled')
+endif
 # Compressed glTF geometry: EXT_meshopt_compression and KHR_draco_mesh_compression.
-meshopt_dep = dependency('meshoptimizer', method: 'cmake', modules: ['meshoptimizer::meshoptimizer'])
-draco_dep = dependency('draco')
+with_meshopt = with_gltf and not get_option('meshopt').disabled()
+with_draco = with_gltf and not get_option('draco').disabled()
+meshopt_dep = with_meshopt ? dependency('meshoptimizer', method: 'cmake', modules: ['meshoptimizer::meshoptimizer']) : []
+draco_dep = with_draco ? dependency('draco') : []
 
 inc = include_directories('include')
 # The library's own includes name the part first: "core/error.hpp" (src/README.md).
@@ -41,17 +45,6 @@ raypick_sources = files(
   'src/core/error.cpp',
   'src/core/memory_budget.cpp',
   'src/core/stats.cpp',
-  'src/gltf/accessors.cpp',
-  'src/gltf/cache.cpp',
-  'src/gltf/colliders.cpp',
-  'src/gltf/compression.cpp',
-  'src/gltf/draco.cpp',
-  'src/gltf/file.cpp',
-  'src/gltf/hull.cpp',
-  'src/gltf/loader.cpp',
-  'src/gltf/meshopt.cpp',
-  'src/gltf/nodes.cpp',
-  'src/gltf/schema.cpp',
   'src/query/batch.cpp',
   'src/query/camera.cpp',
   'src/query/closest_points.cpp',
@@ -85,17 +78,55 @@ raypick_sources = files(
   'src/shapes/user_geometry.cpp',
 )
 
+gltf_sources = files(
+  'src/gltf/accessors.cpp',
+  'src/gltf/cache.cpp',
+  'src/gltf/colliders.cpp',
+  'src/gltf/compression.cpp',
+  'src/gltf/file.cpp',
+  'src/gltf/hull.cpp',
+  'src/gltf/loader.cpp',
+  'src/gltf/nodes.cpp',
+  'src/gltf/schema.cpp',
+)
+if with_gltf
+  raypick_sources += gltf_sources
+  raypick_sources += files(with_meshopt ? 'src/gltf/meshopt.cpp' : 'src/gltf/without_meshopt.cpp')
+  raypick_sources += files(with_draco ? 'src/gltf/draco.cpp' : 'src/gltf/without_draco.cpp')
+else
+  raypick_sources += files('src/gltf/without_gltf.cpp')
+endif
+
+# tests, bench and tool ('auto': only when raypick is not someone's subproject). All three read
+# glTF files, so a build without glTF has none of them.
+wanted = {}
+foreach extra : ['tests', 'bench', 'tool']
+  asked = get_option(extra) == 'true'
+  if asked and not with_gltf
+    error('-D' + extra + '=true needs glTF: configure without -Dgltf=disabled, or with -D' + extra + '=false')
+  endif
+  wanted += {extra: with_gltf and (asked or (get_option(extra) == 'auto' and not meson.is_subproject()))}
+endforeach
+# The tests run raypick-render, built for them even when it is not installed.
+build_tool = wanted['tool'] or wanted['tests']
+
 raypick_deps = [embree_dep, tbb_dep, glm_dep, json_dep, thread_dep, meshopt_dep, draco_dep]
 
 # tinygltf's implementation, uninstrumented even in sanitizer builds (see src/gltf/tinygltf.cpp).
-tinygltf_impl = static_library('raypick_tinygltf', 'src/gltf/tinygltf.cpp',
-  include_directories: src_inc,
-  dependencies: json_dep,
-  cpp_args: ['-fno-sanitize=all'],
-  gnu_symbol_visibility: 'hidden',
-  override_options: ['warning_level=0'],
-  pic: true,
-  install: false)
+tinygltf_impl = []
+if with_gltf
+  tinygltf_impl = static_library('raypick_tinygltf', 'src/gltf/tinygltf.cpp',
+    include_directories: src_inc,
+    dependencies: json_dep,
+    cpp_args: ['-fno-sanitize=all'],
+    gnu_symbol_visibility: 'hidden',
+    override_options: ['warning_level=0'],
+    pic: true,
+    install: false)
+endif
+
+# -Dportable=true: none of src/core/compiler.hpp's compiler-specific code (the tests read it too).
+portable_args = get_option('portable') ? ['-DRAYPICK_PORTABLE'] : []
 
 # Everything but the export rules: the shared library links it whole, and the fuzzers link it
 # statically to be instrumented with it.
@@ -106,8 +137,9 @@ raypick_core = static_library('raypick_core', raypick_sources,
   # No fused multiply-adds: every code path and every ISA clone rounds alike (bit-identical hits).
   # errno and the floating-point exception flags are never read, so sqrt may vectorise and a
   # conditional conversion may be if-converted (else GCC leaves the camera's lane loop scalar).
-  cpp_args: ['-ffp-contract=off', '-fno-math-errno', '-fno-trapping-math'] +
+  cpp_args: cpp.get_supported_arguments(['-ffp-contract=off', '-fno-math-errno', '-fno-trapping-math']) +
     (get_option('target_clones') ? [] : ['-DRAYPICK_NO_TARGET_CLONES']) +
+    portable_args +
     (get_option('static') ? ['-DRAYPICK_STATIC'] : []),
   gnu_symbol_visibility: 'hidden',
   pic: true,
@@ -143,10 +175,12 @@ elif get_option('static')
     subdirs: [])
   raypick_dep = declare_dependency(link_with: raypick_lib, include_directories: inc,
     compile_args: ['-DRAYPICK_STATIC'])
-  raypick_render = executable('raypick-render', 'src/render/raypick_render.cpp',
-    dependencies: [raypick_dep, glm_dep, json_dep],
-    include_directories: src_inc,
-    link_with: tinygltf_impl)
+  if build_tool
+    raypick_render = executable('raypick-render', 'src/render/raypick_render.cpp',
+      dependencies: [raypick_dep, glm_dep, json_dep],
+      include_directories: src_inc,
+      link_with: tinygltf_impl)
+  endif
 else
   raypick_lib = shared_library('raypick', kwargs: raypick_lib_kwargs, version: meson.project_version(),
     soversion: soversion)
@@ -176,12 +210,16 @@ else
 
   raypick_dep = declare_dependency(link_with: raypick_lib, include_directories: inc)
 
-  # An ID image of a glTF scene from rp_pick at every pixel centre (src/render).
-  raypick_render = executable('raypick-render', 'src/render/raypick_render.cpp',
-    dependencies: [raypick_dep, glm_dep, json_dep],
-    include_directories: src_inc,
-    link_with: tinygltf_impl,
-    install: true)
+  # An ID image of a glTF scene from rp_pick at every pixel centre (src/render). Installed programs
+  # find the library in the prefix they were installed to, wherever that is.
+  if build_tool
+    raypick_render = executable('raypick-render', 'src/render/raypick_render.cpp',
+      dependencies: [raypick_dep, glm_dep, json_dep],
+      include_directories: src_inc,
+      link_with: tinygltf_impl,
+      install_rpath: get_option('prefix') / get_option('libdir'),
+      install: wanted['tool'])
+  endif
 endif
 meson.override_dependency('raypick', raypick_dep)
 
@@ -191,10 +229,10 @@ gltfpack = find_program('gltfpack', required: false)
 gltfpack_path = gltfpack.found() ? gltfpack.full_path() : 'gltfpack-not-found'
 gltf_transform_path = meson.project_source_root() / 'build' / 'node' / 'node_modules' / '.bin' / 'gltf-transform'
 
-if get_option('tests')
+if wanted['tests']
   subdir('tests')
 endif
-if get_option('bench')
+if wanted['bench']
   subdir('bench')
 endif
 if get_option('fuzz')

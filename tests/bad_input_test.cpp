@@ -768,7 +768,11 @@ TEST(ContextQueries, InfoAndStats) {
   EXPECT_EQ(info.thread_count, 1u);
   EXPECT_EQ(info.memory_limit, 0u);
   const std::string isa = info.isa;
+#ifdef RAYPICK_PORTABLE
+  EXPECT_EQ(isa, "unknown");  // a portable build cannot ask the CPU
+#else
   EXPECT_TRUE(isa == "sse2" || isa == "sse4.2" || isa == "avx" || isa == "avx2" || isa == "avx512") << isa;
+#endif
   EXPECT_EQ(rp_context_get_info(nullptr, &info), RP_ERROR_INVALID_ARGUMENT);
   EXPECT_EQ(rp_context_get_info(context, nullptr), RP_ERROR_INVALID_ARGUMENT);
   EXPECT_THAT(rp_last_error(), HasSubstr("info is NULL"));

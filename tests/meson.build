@@ -13,6 +13,17 @@ tests_tinygltf = static_library('tests_tinygltf', '../src/gltf/tinygltf.cpp',
 make_vectors = executable('make_vectors', 'vectors/make_vectors.cpp',
   dependencies: [raypick_dep, dependency('gtest', main: false), glm_dep, json_dep])
 
+# Without meshoptimizer or Draco in the library, its refusals are tested instead of its decoding;
+# the tests write their compressed files with both encoders either way.
+tests_meshopt_dep = with_meshopt ? meshopt_dep : dependency('meshoptimizer', method: 'cmake',
+  modules: ['meshoptimizer::meshoptimizer'])
+tests_draco_dep = with_draco ? draco_dep : dependency('draco')
+compressed_tests = files('compression_unavailable_test.cpp')
+if with_meshopt and with_draco
+  compressed_tests += files('compressed_gltf_test.cpp', 'compressed_tools_test.cpp')
+endif
+without_compression_args = (with_meshopt ? [] : ['-DRAYPICK_WITHOUT_MESHOPT']) + (with_draco ? [] : ['-DRAYPICK_WITHOUT_DRACO'])
+
 unit_tests = executable('raypick_tests',
   'hand_worked_test.cpp',
   'bad_input_test.cpp',
@@ -30,8 +41,7 @@ unit_tests = executable('raypick_tests',
   'render_test.cpp',
   'compressed_gltf.cpp',
   'test_files.cpp',
-  'compressed_gltf_test.cpp',
-  'compressed_tools_test.cpp',
+  compressed_tests,
   'vectors_test.cpp',
   'threading_test.cpp',
   'deform_test.cpp',
@@ -55,7 +65,7 @@ unit_tests = executable('raypick_tests',
              '-DRAYPICK_GLTFPACK="' + gltfpack_path + '"',
              '-DRAYPICK_GLTF_TRANSFORM="' + gltf_transform_path + '"',
              '-DRAYPICK_VECTORS_DIR="' + (meson.current_source_dir() / 'vectors') + '"',
-             '-DRAYPICK_MAKE_VECTORS="' + make_vectors.full_path() + '"'])
+             '-DRAYPICK_MAKE_VECTORS="' + make_vectors.full_path() + '"'] + portable_args + without_compression_args)
 
 # `meson test` runs the suites tests/run runs: unit (the GoogleTest suite, and the cross-ISA
 # comparison, which forces each Embree path itself), c99, symbols and bench-smoke. tests/run adds

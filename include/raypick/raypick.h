@@ -29,7 +29,10 @@
  * thread only, or the engine's job system) is rp_context_desc.threading.
  *
  * Platforms: Linux on x86-64, built with GCC or Clang (the library uses ifunc-based function
- * clones, a GNU version script and x86 CPU checks). There is no Windows build.
+ * clones, a GNU version script and x86 CPU checks). Everything compiler-specific sits behind one
+ * header of macros with portable fallbacks (src/core/compiler.hpp); meson -Dportable=true uses
+ * none of it, and tests/run builds and tests that with Clang, so that a Windows, macOS or ARM64
+ * port starts from code that builds. There is no Windows build yet.
  *
  * ABI rules. The soversion (libraypick.so.N, set in meson.build) goes up whenever a program built
  * against an earlier header of the same soversion could misbehave with this library:
@@ -173,7 +176,8 @@ RP_API rp_result rp_context_memory_usage(rp_context context, size_t* bytes);
 typedef struct rp_context_info {
   uint32_t thread_count; /* threads batches and commits run on, the calling thread's included */
   const char* isa;       /* Embree's instruction-set path: "sse2", "sse4.2", "avx", "avx2" or "avx512";
-                            valid while the context lives */
+                            "unknown" from a portable build (meson -Dportable=true), which cannot
+                            ask the CPU, unless embree_config names one; valid while the context lives */
   size_t memory_limit;   /* rp_context_desc.memory_limit; 0 = none */
 } rp_context_info;
 

@@ -1,5 +1,7 @@
 #include "core/context.hpp"
 
+#include "core/compiler.hpp"
+
 #include "core/error.hpp"
 
 #include <algorithm>
@@ -46,18 +48,6 @@ unsigned resolve_thread_count(uint32_t requested) {
   if (requested) return requested;
   unsigned hardware = std::thread::hardware_concurrency();
   return hardware ? hardware : 1;
-}
-
-// The widest instruction set this CPU has of those Embree is built for.
-const char* widest_isa_of_this_cpu() {
-  __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512cd") && __builtin_cpu_supports("avx512dq") &&
-      __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl"))
-    return "avx512";
-  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") && __builtin_cpu_supports("bmi2")) return "avx2";
-  if (__builtin_cpu_supports("avx")) return "avx";
-  if (__builtin_cpu_supports("sse4.2")) return "sse4.2";
-  return "sse2";
 }
 
 int isa_rank(const std::string& isa) {

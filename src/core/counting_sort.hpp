@@ -2,6 +2,8 @@
 // tile and of world rays by cell.
 #pragma once
 
+#include "core/compiler.hpp"
+
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -69,8 +71,8 @@ void counting_sort(const ForEachBlock& for_each_block, size_t blocks, size_t n, 
       // The counter a little ahead, and the destination further ahead from its counter as it
       // stands now (the same or the next cache line).
       if (i + 32 < end) {
-        __builtin_prefetch(&next[key[i + 16]], 1);
-        __builtin_prefetch(destination_local(next[key[i + 32]]), 1);
+        RP_PREFETCH_FOR_WRITE(&next[key[i + 16]]);
+        RP_PREFETCH_FOR_WRITE(destination_local(next[key[i + 32]]));
       }
       const uint32_t at = next[key[i]]++;
       rank[i] = at;

@@ -8,6 +8,7 @@
 // World rays that no sort would make coherent are traced one by one, in parallel blocks.
 #include "query/batch.hpp"
 
+#include "core/compiler.hpp"
 #include "core/counting_sort.hpp"
 #include "query/embree_rays.hpp"
 #include "query/near_pick.hpp"
@@ -133,8 +134,8 @@ void unsort(Context& context, const Out* sorted_hits, const uint8_t* sorted_outc
         const uint32_t ahead = rank[i + kGatherAhead];
         if (outcome[ahead] == kHit) {  // both lines it may span
           const char* line = reinterpret_cast<const char*>(sorted + ahead);
-          __builtin_prefetch(line);
-          __builtin_prefetch(line + sizeof(Out) - 1);
+          RP_PREFETCH(line);
+          RP_PREFETCH(line + sizeof(Out) - 1);
         }
       }
       const uint32_t at = rank[i];

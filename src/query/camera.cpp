@@ -1,7 +1,7 @@
 #include "query/camera.hpp"
 
 #include "core/error.hpp"
-#include "core/target_clones.hpp"
+#include "core/compiler.hpp"
 
 #include <glm/gtc/type_ptr.hpp>
 #include <glm/matrix.hpp>
@@ -194,7 +194,7 @@ struct PixelRay {
   bool good;
 };
 
-__attribute__((always_inline)) inline PixelRay unproject(const Camera::Maps& m, double x, double y) {
+RP_ALWAYS_INLINE PixelRay unproject(const Camera::Maps& m, double x, double y) {
   const double hx = x * m.per_x[0] + y * m.per_y[0], hy = x * m.per_x[1] + y * m.per_y[1];
   const double hz = x * m.per_x[2] + y * m.per_y[2], hw = x * m.per_x[3] + y * m.per_y[3];
   const double near_w = hw + m.at_near[3], mid_w = hw + m.at_mid[3], far_w = hw + m.at_far[3];

@@ -1,6 +1,7 @@
 // Conversions between raypick's rays and hits and Embree's RTCRayHit and RTCRayHit16.
 #pragma once
 
+#include "core/compiler.hpp"
 #include "core/ray.hpp"
 #include "scene/scene.hpp"
 
@@ -32,7 +33,7 @@ inline void to_embree(const Ray& ray, RTCRayHit& rh) {
 }
 
 // Lane `lane` of a packet: its ray, and no hit yet.
-__attribute__((always_inline)) inline void set_lane(RTCRayHit16& rh, size_t lane, const float origin[3],
+RP_ALWAYS_INLINE void set_lane(RTCRayHit16& rh, size_t lane, const float origin[3],
                                                     const float direction[3], float tnear, float tfar) {
   rh.ray.org_x[lane] = origin[0];
   rh.ray.org_y[lane] = origin[1];

@@ -3,6 +3,7 @@
 #include "query/embree_rays.hpp"
 #include "query/filters.hpp"
 #include "query/ray_sort.hpp"
+#include "core/compiler.hpp"
 
 #include <algorithm>
 
@@ -39,7 +40,7 @@ void prefetch_for_writing(const Out* out, size_t n) {
   constexpr uintptr_t kLine = 64;
   const uintptr_t first = reinterpret_cast<uintptr_t>(out) & ~(kLine - 1);
   const uintptr_t last = reinterpret_cast<uintptr_t>(out + n) - 1;
-  for (uintptr_t line = first; line <= last; line += kLine) __builtin_prefetch(reinterpret_cast<const void*>(line), 1);
+  for (uintptr_t line = first; line <= last; line += kLine) RP_PREFETCH_FOR_WRITE(reinterpret_cast<const void*>(line));
 }
 
 }  // namespace

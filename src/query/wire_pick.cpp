@@ -1,6 +1,6 @@
 #include "query/wire_pick.hpp"
 
-#include "core/target_clones.hpp"
+#include "core/compiler.hpp"
 
 #include <tbb/blocked_range.h>
 

@@ -4,7 +4,7 @@
 #include "shapes/user_geometry.hpp"
 
 #include "core/handover.hpp"
-#include "core/target_clones.hpp"
+#include "core/compiler.hpp"
 
 #include "core/validate.hpp"
 

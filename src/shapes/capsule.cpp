@@ -4,6 +4,7 @@
 #include "shapes/segment.hpp"
 #include "shapes/shapes.hpp"
 
+#include "core/compiler.hpp"
 #include "core/handover.hpp"
 
 namespace rp {
@@ -32,7 +33,7 @@ void capsule_bounds(const RTCBoundsFunctionArguments* args) {
   hand_over(build_token());
 }
 
-__attribute__((always_inline)) inline bool capsule_hit(const CapsulePrim& c, const LaneRay& r, bool early_out,
+RP_ALWAYS_INLINE bool capsule_hit(const CapsulePrim& c, const LaneRay& r, bool early_out,
                                                        LaneHit& hit) {
   const AxisRay ray(c.a, c.b, r);
   if (ray.hh == 0.0f) return sphere_lane_hit(SpherePrim{{c.a[0], c.a[1], c.a[2]}, c.radius}, r, early_out, hit);

@@ -3,6 +3,7 @@
 #include "shapes/segment.hpp"
 #include "shapes/shapes.hpp"
 
+#include "core/compiler.hpp"
 #include "core/handover.hpp"
 
 namespace rp {
@@ -29,7 +30,7 @@ void cylinder_bounds(const RTCBoundsFunctionArguments* args) {
   hand_over(build_token());
 }
 
-__attribute__((always_inline)) inline bool cylinder_hit(const CylinderPrim& c, const LaneRay& r, bool early_out,
+RP_ALWAYS_INLINE bool cylinder_hit(const CylinderPrim& c, const LaneRay& r, bool early_out,
                                                         LaneHit& hit) {
   const AxisRay ray(c.a, c.b, r);
   const float reach = std::sqrt(ray.hh) + c.radius;
@@ -38,7 +39,7 @@ __attribute__((always_inline)) inline bool cylinder_hit(const CylinderPrim& c, c
   bool parallel_inside;
   const bool crosses = ray.body(c.radius, mid, half, q, e, parallel_inside);
   if (!ray.slab(slab0, slab1)) return false;
-  float body0 = -__builtin_inff(), body1 = __builtin_inff();
+  float body0 = -INFINITY, body1 = INFINITY;
   if (crosses) {
     body0 = mid - half;
     body1 = mid + half;

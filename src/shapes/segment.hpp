@@ -5,6 +5,7 @@
 #include "shapes/user_geometry.hpp"
 
 #include "core/validate.hpp"
+#include "core/compiler.hpp"
 
 #include <algorithm>
 #include <cfloat>
@@ -88,7 +89,7 @@ struct AxisRay {
   float h[3], hh;  // half axis and its squared length
   float p[3], d[3], dd, t0;
 
-  __attribute__((always_inline)) AxisRay(const float a[3], const float b[3], const LaneRay& r) {
+  RP_ALWAYS_INLINE AxisRay(const float a[3], const float b[3], const LaneRay& r) {
     float f[3];
     for (int k = 0; k < 3; ++k) {
       h[k] = 0.5f * b[k] - 0.5f * a[k];
@@ -108,7 +109,7 @@ struct AxisRay {
   // within the radius all along). On success, q is the foot of the perpendicular from the line to
   // the ray (relative to the axis) and e the part of d across the axis: the outward normal at s is
   // q + (s - mid) e, a sum of small terms (no cancellation near the surface).
-  __attribute__((always_inline)) bool body(float radius, float& mid, float& half, float q[3], float e[3],
+  RP_ALWAYS_INLINE bool body(float radius, float& mid, float& half, float q[3], float e[3],
                                            bool& parallel_inside) const {
     const float ph = dot(p, h) / hh, dh = dot(d, h) / hh;
     float pp[3];
@@ -129,11 +130,11 @@ struct AxisRay {
 
   // Where the ray lies between the planes through a and b across the axis, as [s0, s1]; false
   // when never. Parallel to them, it lies between for every s or for none.
-  __attribute__((always_inline)) bool slab(float& s0, float& s1) const {
+  RP_ALWAYS_INLINE bool slab(float& s0, float& s1) const {
     const float ph = dot(p, h), dh = dot(d, h);
     if (dh == 0.0f) {
-      s0 = -__builtin_inff();
-      s1 = __builtin_inff();
+      s0 = -INFINITY;
+      s1 = INFINITY;
       return std::fabs(ph) <= hh;
     }
     const float x = (-hh - ph) / dh, y = (hh - ph) / dh;
@@ -145,7 +146,7 @@ struct AxisRay {
   // Where the ray lies inside the cone frustum of radius c + k y (y = -1 at a, 1 at b) between the
   // planes y = y0 and y = y1, where that radius is >= 0: [s0, s1], with the outward normals at
   // both ends (of the side, or of the end plane crossed there, of any length). False if nowhere.
-  __attribute__((always_inline)) bool frustum(float c, float k, float y0, float y1, float& s0, float& s1, float n0[3],
+  RP_ALWAYS_INLINE bool frustum(float c, float k, float y0, float y1, float& s0, float& s1, float n0[3],
                                               float n1[3]) const {
     const float ph = dot(p, h) / hh, dh = dot(d, h) / hh;
     float pp[3], e[3];
@@ -158,7 +159,7 @@ struct AxisRay {
     const float lp = std::sqrt(dot(pp, pp)), le = std::sqrt(dot(e, e));
     const float A = (le - std::fabs(c1)) * (le + std::fabs(c1)), B = dot(pp, e) - c0 * c1, C = (lp - c0) * (lp + c0);
     // The end planes.
-    float e0 = -__builtin_inff(), e1 = __builtin_inff();
+    float e0 = -INFINITY, e1 = INFINITY;
     // Which plane a plane-bound end lies on: the ray enters by y0's (and leaves by y1's) when y
     // grows along it; from_plane0 / from_plane1: the entry / exit plane is y0's.
     bool from_plane0 = false, from_plane1 = false;
@@ -173,7 +174,7 @@ struct AxisRay {
     }
     // Inside the (double) cone: g(s) = A s^2 + 2 B s + C <= 0; within the planes the radius is >= 0,
     // so the mirrored nappe falls outside them.
-    float lo[2] = {-__builtin_inff(), 0.0f}, hi[2] = {__builtin_inff(), -1.0f};  // up to two pieces
+    float lo[2] = {-INFINITY, 0.0f}, hi[2] = {INFINITY, -1.0f};  // up to two pieces
     const float disc = B * B - A * C;
     if (A == 0.0f) {
       if (B > 0.0f)
@@ -191,10 +192,10 @@ struct AxisRay {
       if (A > 0.0f) {
         lo[0] = first, hi[0] = second;
       } else {
-        hi[0] = first, lo[1] = second, hi[1] = __builtin_inff();
+        hi[0] = first, lo[1] = second, hi[1] = INFINITY;
       }
     }
-    s0 = __builtin_inff(), s1 = -__builtin_inff();
+    s0 = INFINITY, s1 = -INFINITY;
     bool enter_plane = false, leave_plane = false;
     for (int piece = 0; piece < 2; ++piece) {
       const float a0 = lo[piece] > e0 ? lo[piece] : e0, a1 = hi[piece] < e1 ? hi[piece] : e1;
@@ -226,7 +227,7 @@ struct AxisRay {
   // Where the ray lies within the sphere of `radius` at m + side * h (side -1 or 1), as
   // [mid - half, mid + half], with the perpendicular foot q from its centre: the outward normal at
   // s is q + (s - mid) d.
-  __attribute__((always_inline)) bool sphere(float side, float radius, float& mid, float& half, float q[3]) const {
+  RP_ALWAYS_INLINE bool sphere(float side, float radius, float& mid, float& half, float q[3]) const {
     float g[3];
     for (int k = 0; k < 3; ++k) g[k] = p[k] - side * h[k];
     mid = -dot(g, d) / dd;
@@ -241,7 +242,7 @@ struct AxisRay {
 // The interval of a convex union of pieces, each given as [s0, s1] with the outward normals at
 // its ends: the first entry and the last exit, and their normals.
 struct ConvexUnion {
-  float enter = __builtin_inff(), leave = -__builtin_inff(), n_enter[3] = {0, 0, 0}, n_leave[3] = {0, 0, 0};
+  float enter = INFINITY, leave = -INFINITY, n_enter[3] = {0, 0, 0}, n_leave[3] = {0, 0, 0};
   void take(float s0, float s1, const float n0[3], const float n1[3]) {
     if (s0 < enter) {
       enter = s0;
@@ -263,7 +264,7 @@ struct ConvexUnion {
 // The hit of a ray that lies inside a convex shape for s in [enter, leave] (t = t0 + s): the entry
 // when it is in [tnear, tfar], else the exit (from inside); n_enter and n_leave are the outward
 // normals there, of any length. Returns false when neither is in range.
-__attribute__((always_inline)) inline bool convex_hit(const AxisRay& ray, const LaneRay& r, float enter, float leave,
+RP_ALWAYS_INLINE bool convex_hit(const AxisRay& ray, const LaneRay& r, float enter, float leave,
                                                       const float n_enter[3], const float n_leave[3], LaneHit& hit) {
   const float t_enter = ray.t0 + enter, t_leave = ray.t0 + leave;
   const bool first = (t_enter >= r.tnear) & (t_enter <= r.tfar), second = (t_leave >= r.tnear) & (t_leave <= r.tfar);

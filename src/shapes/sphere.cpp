@@ -2,6 +2,7 @@
 #include "shapes/shapes.hpp"
 #include "shapes/user_geometry.hpp"
 
+#include "core/compiler.hpp"
 #include "core/handover.hpp"
 
 #include "core/validate.hpp"
@@ -44,7 +45,7 @@ void sphere_bounds(const RTCBoundsFunctionArguments* args) {
 // cancels catastrophically for small spheres far away), and the two roots from q = -(b + sign(b)
 // sqrt(disc)) so that neither is a difference of nearly equal numbers. A lane test as
 // intersect_lanes wants it.
-__attribute__((always_inline)) inline bool sphere_hit(const SpherePrim& s, const LaneRay& r, bool early_out,
+RP_ALWAYS_INLINE bool sphere_hit(const SpherePrim& s, const LaneRay& r, bool early_out,
                                                       LaneHit& hit) {
   const float dx = r.direction[0], dy = r.direction[1], dz = r.direction[2];
   const float fx = r.origin[0] - s.center[0], fy = r.origin[1] - s.center[1], fz = r.origin[2] - s.center[2];

@@ -4,6 +4,7 @@
 #include "shapes/segment.hpp"
 #include "shapes/shapes.hpp"
 
+#include "core/compiler.hpp"
 #include "core/handover.hpp"
 
 namespace rp {
@@ -54,7 +55,7 @@ void tapered_cylinder_bounds(const RTCBoundsFunctionArguments* args) {
   hand_over(build_token());
 }
 
-__attribute__((always_inline)) inline bool tapered_capsule_hit(const TaperedCapsulePrim& c, const LaneRay& r,
+RP_ALWAYS_INLINE bool tapered_capsule_hit(const TaperedCapsulePrim& c, const LaneRay& r,
                                                                bool early_out, LaneHit& hit) {
   const AxisRay ray(c.a, c.b, r);
   const float ra = c.radius_a, rb = c.radius_b;
@@ -84,7 +85,7 @@ __attribute__((always_inline)) inline bool tapered_capsule_hit(const TaperedCaps
   return convex_hit(ray, r, hull.enter, hull.leave, hull.n_enter, hull.n_leave, hit);
 }
 
-__attribute__((always_inline)) inline bool tapered_cylinder_hit(const TaperedCylinderPrim& c, const LaneRay& r,
+RP_ALWAYS_INLINE bool tapered_cylinder_hit(const TaperedCylinderPrim& c, const LaneRay& r,
                                                                 bool early_out, LaneHit& hit) {
   const AxisRay ray(c.a, c.b, r);
   const float ra = c.radius_a, rb = c.radius_b;

@@ -3,8 +3,11 @@
 
 #include "shapes/traversal.hpp"
 
+#include "core/compiler.hpp"
+
 #include <embree3/rtcore.h>
 
+#include <cmath>
 #include <string>
 
 namespace rp {
@@ -46,7 +49,7 @@ struct LaneHit {
 // second pass (few lanes hit any one primitive). The arithmetic is the same either way, so a ray
 // gets the same bits alone or in a packet.
 template <bool kVectorPackets, bool kChecked, class Test>
-__attribute__((always_inline)) inline void lanes(const RTCIntersectFunctionNArguments* args, const Test& test) {
+RP_ALWAYS_INLINE void lanes(const RTCIntersectFunctionNArguments* args, const Test& test) {
   constexpr unsigned kBlock = 16;  // Embree's widest packet; N is 1, 4, 8 or 16
   RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
   RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, args->N);
@@ -105,12 +108,12 @@ __attribute__((always_inline)) inline void lanes(const RTCIntersectFunctionNArgu
 // A query that filters or collects takes this copy of the loop, out of line, so that the plain one
 // stays a leaf function (no call, no saved registers) for every other query.
 template <bool kVectorPackets, class Test>
-__attribute__((noinline)) void checked_lanes(const RTCIntersectFunctionNArguments* args, const Test& test) {
+RP_NOINLINE void checked_lanes(const RTCIntersectFunctionNArguments* args, const Test& test) {
   lanes<kVectorPackets, true>(args, test);
 }
 
 template <bool kVectorPackets, class Test>
-__attribute__((always_inline)) inline void intersect_lanes(const RTCIntersectFunctionNArguments* args,
+RP_ALWAYS_INLINE void intersect_lanes(const RTCIntersectFunctionNArguments* args,
                                                            const Test& test) {
   if (traversal_of(args->context).keep_shape_hit) return checked_lanes<kVectorPackets>(args, test);
   lanes<kVectorPackets, false>(args, test);
@@ -119,13 +122,13 @@ __attribute__((always_inline)) inline void intersect_lanes(const RTCIntersectFun
 // Slab test of a ray against the box [lo, hi] (one flat axis allowed), a lane test as
 // intersect_lanes wants it. On a hit in [tnear, tfar] returns true with t and the axis (0..2) of
 // the face hit; a ray starting inside hits the far side (from_inside).
-__attribute__((always_inline)) inline bool slab_hit(const float o[3], const float d[3], const float lo[3],
+RP_ALWAYS_INLINE bool slab_hit(const float o[3], const float d[3], const float lo[3],
                                                     const float hi[3], float tnear, float tfar, bool early_out,
                                                     float& t, int& axis, bool& from_inside) {
-  float enter = -__builtin_inff(), leave = __builtin_inff();
+  float enter = -INFINITY, leave = INFINITY;
   int enter_axis = 0, leave_axis = 0;
   bool outside = false;
-#pragma GCC unroll 3  // unrolled, the lane loop around it vectorises
+RP_UNROLL_3  // unrolled, the lane loop around it vectorises
   for (int k = 0; k < 3; ++k) {
     // Parallel to this slab: inside it for every t (no bound from this axis), or never.
     const bool parallel = d[k] == 0.0f;
