@@ -390,6 +390,12 @@ TEST(Wires, BadInputChangesNothing) {
   lines.indices = indices;
   lines.index_count = 2;
   expect_refused(rp_scene_add_lines(scene, &lines), RP_ERROR_INVALID_ARGUMENT, "lines.indices[1] is 3");
+  // Also an index no segment uses: a strip of one entry (the API fuzzer's finding).
+  const uint32_t lone[1] = {3};
+  lines.strip = 1;
+  lines.indices = lone;
+  lines.index_count = 1;
+  expect_refused(rp_scene_add_lines(scene, &lines), RP_ERROR_INVALID_ARGUMENT, "lines.indices[0] is 3");
   rp_scene_info info = {};
   ASSERT_EQ(rp_scene_stats(scene, &info, sizeof info), RP_OK);
   EXPECT_EQ(info.points + info.lines, 0u) << "nothing was added";

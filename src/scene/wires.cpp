@@ -102,14 +102,12 @@ MeshData make_lines_data(const rp_lines& lines, const std::shared_ptr<MemoryBudg
   data.world_radius = lines.world_radius;
   data.charge = MemoryCharge(budget, wire_bytes(lines.vertex_count, segments), "the lines");
   copy_positions(data, lines.positions, lines.vertex_count, lines.stride, "lines");
-  auto entry = [&](size_t i) -> uint32_t {
-    if (!lines.indices) return static_cast<uint32_t>(i);
-    const uint32_t v = lines.indices[i];
-    if (v >= lines.vertex_count)
-      fail(RP_ERROR_INVALID_ARGUMENT, "lines.indices[" + std::to_string(i) + "] is " + std::to_string(v) +
+  // Every index is checked, also one no segment uses (a strip of one entry has none).
+  for (size_t i = 0; lines.indices && i < lines.index_count; ++i)
+    if (lines.indices[i] >= lines.vertex_count)
+      fail(RP_ERROR_INVALID_ARGUMENT, "lines.indices[" + std::to_string(i) + "] is " + std::to_string(lines.indices[i]) +
                                           " but vertex_count is " + count_text(lines.vertex_count));
-    return v;
-  };
+  auto entry = [&](size_t i) -> uint32_t { return lines.indices ? lines.indices[i] : static_cast<uint32_t>(i); };
   data.indices.resize(2 * segments);
   for (size_t s = 0; s < segments; ++s) {
     const size_t a = lines.strip ? s : 2 * s;
