@@ -2,7 +2,8 @@
 # is missing. Nothing is installed by hand anywhere else.
 raypick_packages="build-essential meson ninja-build pkg-config cmake libembree-dev libtbb-dev libglm-dev
   libtinygltf-dev nlohmann-json3-dev libmeshoptimizer-dev libdraco-dev libstb-dev libgtest-dev libgmock-dev
-  binutils gnuplot-nox clang libclang-rt-14-dev valgrind python3-venv gltfpack nodejs"
+  binutils gnuplot-nox clang libclang-rt-14-dev valgrind python3-venv gltfpack nodejs
+  libopenscenegraph-dev"
 
 raypick_install_deps() { raypick_install_packages $raypick_packages; }
 

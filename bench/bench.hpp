@@ -86,6 +86,8 @@ class Bench {
   void mesh_updates();
   void prefab_placements(const std::string& path);
   void engine_meshes();
+  // osg.cpp, built when OpenSceneGraph's package is found
+  void osg_picking();
 
   rp_scene build(rp_context context, const SceneData& data);
 

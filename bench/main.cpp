@@ -120,8 +120,13 @@ void Bench::run() {
   // series), two latency runs, two rp_intersect scenes, the ten of queries.cpp, and the four
   // parts of commits.cpp, engine.cpp's, shapes.cpp's six and wires.cpp's three.
   const Settings& s = settings_;
+#ifdef RAYPICK_BENCH_OSG
+  const int osg_steps = 1;
+#else
+  const int osg_steps = 0;
+#endif
   const size_t builds = 4 + s.scaling.size(), rows = 5 * 3 + s.scaling.size() - 1;
-  progress_.total = int(builds + rows + 2 + 2 + 4 + 10 + 3 + 5 + 1 + 3);
+  progress_.total = int(builds + rows + 2 + 2 + 4 + 10 + 3 + 5 + 1 + 3 + 1 + osg_steps);
   auto label = [&](const char* kind, size_t n) {
     return std::string(kind) + " " + (options_.quick ? std::to_string(n) : std::to_string(n / 1000) + "k");
   };
@@ -170,6 +175,9 @@ void Bench::run() {
   threading_modes();
   engine_meshes();
   mesh_updates();
+#ifdef RAYPICK_BENCH_OSG
+  osg_picking();
+#endif
   std::fprintf(stderr, "\r\033[K");
 
   struct rusage usage;

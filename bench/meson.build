@@ -1,6 +1,12 @@
 # The benchmark links the installed-style shared library and uses only raypick.h; the naive
 # baseline builds its own Embree scene.
+# OpenSceneGraph's picking against raypick's adapter, when OSG's package is found.
+bench_osg_dep = dependency('openscenegraph-osgUtil', required: false)
+bench_osg_sources = bench_osg_dep.found() ? files('osg.cpp') : []
+bench_osg_deps = bench_osg_dep.found() ? [bench_osg_dep, dependency('openscenegraph-osg')] : []
+
 raypick_bench = executable('raypick_bench',
+  bench_osg_sources,
   'main.cpp',
   'alloc_counter.cpp',
   'commits.cpp',
@@ -13,9 +19,11 @@ raypick_bench = executable('raypick_bench',
   'shapes.cpp',
   'wires.cpp',
   'world_rays.cpp',
-  dependencies: [raypick_dep, embree_dep, glm_dep],
+  dependencies: [raypick_dep, embree_dep, glm_dep] + bench_osg_deps,
+  include_directories: src_inc,
   # The compressors of the compressed-glTF load rows (bench/run installs both).
-  cpp_args: ['-DRAYPICK_GLTFPACK="' + gltfpack_path + '"', '-DRAYPICK_GLTF_TRANSFORM="' + gltf_transform_path + '"'])
+  cpp_args: ['-DRAYPICK_GLTFPACK="' + gltfpack_path + '"', '-DRAYPICK_GLTF_TRANSFORM="' + gltf_transform_path + '"'] +
+    (bench_osg_dep.found() ? ['-DRAYPICK_BENCH_OSG'] : []))
 
 test('bench-smoke', raypick_bench, args: ['--quick', '--out', meson.current_build_dir() / 'bench-quick'],
   suite: 'bench-smoke', timeout: 900, is_parallel: false)

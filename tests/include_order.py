@@ -18,8 +18,8 @@ import tempfile
 # one, so neither includes the other.
 RANKS = {"api": 0, "query": 1, "gltf": 1, "scene": 2, "shapes": 3, "core": 4}
 # Programs built on the public API, with what else each may include: raypick-render reads glTF
-# cameras with the tinygltf the library is built with.
-TOOLS = {"render": {"gltf/tinygltf_config.hpp"}}
+# cameras with the tinygltf the library is built with; the engine adapters (adapters/) use raypick.h alone.
+TOOLS = {"render": {"gltf/tinygltf_config.hpp"}, "adapters": set()}
 # Folders of src/ that hold no C++.
 OTHER = {"python", "cmake"}
 SOURCE = (".cpp", ".hpp", ".h", ".c")

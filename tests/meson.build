@@ -80,6 +80,16 @@ threads_tests = executable('threads_tests', 'threads_started_test.cpp',
   dependencies: [raypick_dep, gtest_dep, glm_dep, thread_dep])
 test('threads', threads_tests, suite: 'threads', timeout: 600, is_parallel: false)
 
+# The engine adapters (src/adapters), each built and tested against its engine's own picking when
+# the engine's development package is found (tests/run installs them).
+osg_dep = dependency('openscenegraph-osgUtil', required: false)
+if osg_dep.found()
+  osg_adapter_tests = executable('osg_adapter_tests', 'adapters/osg_adapter_test.cpp',
+    dependencies: [raypick_dep, gtest_dep, osg_dep, dependency('openscenegraph-osg')],
+    include_directories: src_inc)
+  test('osg-adapter', osg_adapter_tests, suite: 'adapters', timeout: 1800, is_parallel: false)
+endif
+
 # A C99 program using only the header, strictly compiled.
 c99_consumer = executable('c99_consumer', 'c99_consumer.c',
   dependencies: raypick_dep,
