@@ -88,6 +88,8 @@ class Bench {
   void engine_meshes();
   // osg.cpp, built when OpenSceneGraph's package is found
   void osg_picking();
+  // irrlicht.cpp, built when Irrlicht's package is found
+  void irrlicht_picking();
 
   rp_scene build(rp_context context, const SceneData& data);
 

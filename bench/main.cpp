@@ -120,13 +120,15 @@ void Bench::run() {
   // series), two latency runs, two rp_intersect scenes, the ten of queries.cpp, and the four
   // parts of commits.cpp, engine.cpp's, shapes.cpp's six and wires.cpp's three.
   const Settings& s = settings_;
+  int engine_steps = 0;  // the engines' rows, where their packages were found
 #ifdef RAYPICK_BENCH_OSG
-  const int osg_steps = 1;
-#else
-  const int osg_steps = 0;
+  ++engine_steps;
+#endif
+#ifdef RAYPICK_BENCH_IRRLICHT
+  ++engine_steps;
 #endif
   const size_t builds = 4 + s.scaling.size(), rows = 5 * 3 + s.scaling.size() - 1;
-  progress_.total = int(builds + rows + 2 + 2 + 4 + 10 + 3 + 5 + 1 + 3 + 1 + osg_steps);
+  progress_.total = int(builds + rows + 2 + 2 + 4 + 10 + 3 + 5 + 1 + 3 + 1 + engine_steps);
   auto label = [&](const char* kind, size_t n) {
     return std::string(kind) + " " + (options_.quick ? std::to_string(n) : std::to_string(n / 1000) + "k");
   };
@@ -177,6 +179,9 @@ void Bench::run() {
   mesh_updates();
 #ifdef RAYPICK_BENCH_OSG
   osg_picking();
+#endif
+#ifdef RAYPICK_BENCH_IRRLICHT
+  irrlicht_picking();
 #endif
   std::fprintf(stderr, "\r\033[K");
 

@@ -4,6 +4,13 @@
 bench_osg_dep = dependency('openscenegraph-osgUtil', required: false)
 bench_osg_sources = bench_osg_dep.found() ? files('osg.cpp') : []
 bench_osg_deps = bench_osg_dep.found() ? [bench_osg_dep, dependency('openscenegraph-osg')] : []
+# And Irrlicht's collision manager against its adapter.
+bench_irrlicht_dep = cpp.find_library('Irrlicht', required: false)
+bench_irrlicht = bench_irrlicht_dep.found() and cpp.has_header('irrlicht/irrlicht.h')
+if bench_irrlicht
+  bench_osg_sources += files('irrlicht.cpp')
+  bench_osg_deps += bench_irrlicht_dep
+endif
 
 raypick_bench = executable('raypick_bench',
   bench_osg_sources,
@@ -23,7 +30,7 @@ raypick_bench = executable('raypick_bench',
   include_directories: src_inc,
   # The compressors of the compressed-glTF load rows (bench/run installs both).
   cpp_args: ['-DRAYPICK_GLTFPACK="' + gltfpack_path + '"', '-DRAYPICK_GLTF_TRANSFORM="' + gltf_transform_path + '"'] +
-    (bench_osg_dep.found() ? ['-DRAYPICK_BENCH_OSG'] : []))
+    (bench_osg_dep.found() ? ['-DRAYPICK_BENCH_OSG'] : []) + (bench_irrlicht ? ['-DRAYPICK_BENCH_IRRLICHT'] : []))
 
 test('bench-smoke', raypick_bench, args: ['--quick', '--out', meson.current_build_dir() / 'bench-quick'],
   suite: 'bench-smoke', timeout: 900, is_parallel: false)

@@ -89,6 +89,13 @@ if osg_dep.found()
     include_directories: src_inc)
   test('osg-adapter', osg_adapter_tests, suite: 'adapters', timeout: 1800, is_parallel: false)
 endif
+irrlicht_dep = cpp.find_library('Irrlicht', required: false)
+if irrlicht_dep.found() and cpp.has_header('irrlicht/irrlicht.h')
+  irrlicht_adapter_tests = executable('irrlicht_adapter_tests', 'adapters/irrlicht_adapter_test.cpp',
+    dependencies: [raypick_dep, gtest_dep, irrlicht_dep],
+    include_directories: src_inc)
+  test('irrlicht-adapter', irrlicht_adapter_tests, suite: 'adapters', timeout: 1800, is_parallel: false)
+endif
 
 # A C99 program using only the header, strictly compiled.
 c99_consumer = executable('c99_consumer', 'c99_consumer.c',
