@@ -41,5 +41,5 @@ from .scene import (
 __version__ = "0.7.0"
 
 _linked = _lib.rp_version()
-if _linked // 100 != 6:  # 0.6.x: the structs above are 0.6's
+if _linked // 100 != 7:  # 0.7.x: the structs above are 0.7's
     raise ImportError(f"raypick {__version__} found libraypick {_linked // 10000}.{_linked // 100 % 100}.{_linked % 100}")
