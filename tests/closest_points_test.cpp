@@ -460,3 +460,45 @@ TEST(ClosestPoints, NonUniformInstancesAreExactForTrianglesPointsAndLines) {
   }
   EXPECT_GT(compared, 1000u);
 }
+
+// Triangles with no area (corners on a line, or on one point), which engines' meshes hold: the
+// nearest point of their edges, finite, where the general formula divides by zero (the API
+// fuzzer's finding: NaN distances that passed every limit).
+TEST(ClosestPoints, TrianglesWithoutAreaGiveTheNearestPointOfTheirEdges) {
+  Context context;
+  Scene scene(context);
+  const float vertices[] = {0, 0, 0, 1, 0, 0, 2, 0, 0, 5, 5, 5, 40, 40, 40, 41, 40, 40, 40, 41, 40};
+  const uint32_t triangles[] = {0, 1, 2, 0, 2, 1, 3, 3, 3, 4, 5, 6};
+  const rp_mesh mesh = {vertices, 7, 0, triangles, 4, 9, nullptr, 0};
+  ASSERT_EQ(rp_scene_add_mesh(scene, &mesh), RP_OK) << rp_last_error();
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  const rp_hit on_line = closest_one(scene, {1, 1, 0}, 3.0f);
+  ASSERT_EQ(on_line.id, 9u);
+  EXPECT_FLOAT_EQ(on_line.distance, 1.0f);
+  EXPECT_FLOAT_EQ(on_line.position[0], 1.0f);
+  EXPECT_FLOAT_EQ(on_line.position[1], 0.0f);
+  const rp_hit beyond_end = closest_one(scene, {-3, 4, 0}, 10.0f);
+  ASSERT_EQ(beyond_end.id, 9u);
+  EXPECT_FLOAT_EQ(beyond_end.distance, 5.0f);
+  const rp_hit on_point = closest_one(scene, {5, 5, 7}, 3.0f);
+  ASSERT_EQ(on_point.id, 9u);
+  EXPECT_FLOAT_EQ(on_point.distance, 2.0f);
+  EXPECT_EQ(on_point.primitive, 2u);
+  // Far away with a small limit: a miss, not a NaN hit.
+  EXPECT_EQ(closest_one(scene, {20, 20, 1e6f}, 10.0f).id, RP_INVALID_ID);
+  std::mt19937 random(3);
+  std::uniform_real_distribution<float> near(-3.0f, 8.0f);
+  for (int i = 0; i < 2000; ++i) {
+    const glm::vec3 p(near(random), near(random), near(random));
+    const rp_hit h = closest_one(scene, p, 100.0f);
+    ASSERT_EQ(h.id, 9u);
+    for (float f : {h.distance, h.position[0], h.position[1], h.position[2], h.normal[0], h.normal[1], h.normal[2]})
+      ASSERT_TRUE(std::isfinite(f)) << i;
+    // The nearest of the segment 0-2 on x and the point (5, 5, 5), in double.
+    const double along = std::clamp(double(p.x), 0.0, 2.0);
+    const double to_line = std::sqrt((p.x - along) * (p.x - along) + double(p.y) * p.y + double(p.z) * p.z);
+    const double to_point = glm::length(glm::dvec3(p) - glm::dvec3(5, 5, 5));
+    const double to_far = glm::length(glm::dvec3(p) - glm::dvec3(40, 40, 40));
+    EXPECT_NEAR(h.distance, std::min({to_line, to_point, to_far}), 1e-5 * std::max(1.0, to_line)) << i;
+  }
+}

@@ -92,7 +92,7 @@ bool offer_primitive(RTCPointQueryFunctionArguments* args) {
     }
   }
   const double distance = glm::length(n.point - s.q);
-  if (distance > s.best) return false;
+  if (!(distance <= s.best)) return false;  // a NaN distance is never the nearest
   if (s.found && distance == s.best &&
       (id > s.id || (id == s.id && (geometry > s.geometry || (geometry == s.geometry && primitive >= s.primitive)))))
     return false;

@@ -211,6 +211,23 @@ double nearest_on_segment(const glm::dvec3& q, const glm::dvec3& a, const glm::d
   return ee > 0.0 ? std::clamp(glm::dot(q - a, e) / ee, 0.0, 1.0) : 0.0;
 }
 
+namespace {
+
+// The nearest point of a triangle's three edges: for one with no area (its corners on a line, or
+// on one point), where the regions of the general case would divide by zero.
+glm::dvec3 nearest_on_edges(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c,
+                            double& u, double& v) {
+  const double t_ab = nearest_on_segment(p, a, b), t_ac = nearest_on_segment(p, a, c),
+               t_bc = nearest_on_segment(p, b, c);
+  const glm::dvec3 on_ab = a + t_ab * (b - a), on_ac = a + t_ac * (c - a), on_bc = b + t_bc * (c - b);
+  const double d_ab = glm::length(p - on_ab), d_ac = glm::length(p - on_ac), d_bc = glm::length(p - on_bc);
+  if (d_ab <= d_ac && d_ab <= d_bc) return u = t_ab, v = 0, on_ab;
+  if (d_ac <= d_bc) return u = 0, v = t_ac, on_ac;
+  return u = 1 - t_bc, v = t_bc, on_bc;
+}
+
+}  // namespace
+
 glm::dvec3 nearest_on_triangle(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c,
                                double& u, double& v) {
   const glm::dvec3 ab = b - a, ac = c - a, ap = p - a;
@@ -221,6 +238,7 @@ glm::dvec3 nearest_on_triangle(const glm::dvec3& p, const glm::dvec3& a, const g
   if (d3 >= 0 && d4 <= d3) return u = 1, v = 0, b;
   const double vc = d1 * d4 - d3 * d2;
   if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    if (!(d1 - d3 > 0)) return nearest_on_edges(p, a, b, c, u, v);
     const double s = d1 / (d1 - d3);
     return u = s, v = 0, a + s * ab;
   }
@@ -229,14 +247,17 @@ glm::dvec3 nearest_on_triangle(const glm::dvec3& p, const glm::dvec3& a, const g
   if (d6 >= 0 && d5 <= d6) return u = 0, v = 1, c;
   const double vb = d5 * d2 - d1 * d6;
   if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    if (!(d2 - d6 > 0)) return nearest_on_edges(p, a, b, c, u, v);
     const double s = d2 / (d2 - d6);
     return u = 0, v = s, a + s * ac;
   }
   const double va = d3 * d6 - d5 * d4;
   if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    if (!((d4 - d3) + (d5 - d6) > 0)) return nearest_on_edges(p, a, b, c, u, v);
     const double s = (d4 - d3) / ((d4 - d3) + (d5 - d6));
     return u = 1 - s, v = s, b + s * (c - b);
   }
+  if (!(va + vb + vc > 0)) return nearest_on_edges(p, a, b, c, u, v);
   const double denominator = 1.0 / (va + vb + vc);
   v = vb * denominator;
   const double w = vc * denominator;

@@ -649,7 +649,8 @@ class Run {
     rp_scene_info info;
     if (rp_scene_stats(scene_, &info, sizeof info) != RP_OK) mismatch("rp_scene_stats failed");
     const size_t counted = info.spheres + info.aabbs + info.obbs + info.meshes + info.instances + info.capsules +
-                           info.cylinders + info.custom + info.tapered_capsules + info.tapered_cylinders;
+                           info.cylinders + info.custom + info.tapered_capsules + info.tapered_cylinders +
+                           info.points + info.lines;  // meshes counts triangle meshes only
     if (counted != model_.objects.size()) mismatch("rp_scene_stats counts other objects than the model");
   }
   void update_spheres(Bytes& in) {
@@ -858,6 +859,11 @@ class Run {
         model_.committed_masks[id] = object.mask;
       }
   }
+  // Points or lines, or an object removed since the last commit, whose kind the model forgot.
+  bool maybe_wire(rp_id id) const {
+    const auto it = model_.objects.find(id);
+    return it == model_.objects.end() || it->second.kind == Kind::points || it->second.kind == Kind::lines;
+  }
   // An id a query with this mask may answer: enabled at the last commit, and on a shared layer.
   bool answerable(rp_id id, uint32_t mask) const {
     if (!model_.committed_enabled.count(id)) return false;
@@ -955,7 +961,10 @@ class Run {
       const rp_hit* row = &all[i * kMaxHits];
       for (size_t j = 1; j < kMaxHits; ++j) {
         if (row[j].id == RP_INVALID_ID) continue;
-        if (row[j - 1].id == RP_INVALID_ID || row[j - 1].distance > row[j].distance)
+        // Points and lines are ordered where they are met, t - radius, not at the distance
+        // they report (raypick.h): only entries of other kinds are compared by distance.
+        if (row[j - 1].id == RP_INVALID_ID ||
+            (!maybe_wire(row[j - 1].id) && !maybe_wire(row[j].id) && row[j - 1].distance > row[j].distance))
           mismatch("rp_pick_all's entries are not nearest first");
         for (size_t k = 0; k < j; ++k)
           if (row[k].id == row[j].id) mismatch("rp_pick_all listed an object twice");
