@@ -318,8 +318,8 @@ typedef struct rp_mesh {
 /* Adding objects.
    Each add is atomic: on any error nothing of that call is added, and ids of a failed add stay free.
    Data is copied (unless a mesh says RP_MESH_SHARED); the caller's arrays may be freed when the
-   call returns. Every value must be finite, unreferenced vertices included. Ids are unique across all object kinds in a scene,
-   counting objects added but not yet committed. count 0 is RP_OK and does nothing (the pointer may
+   call returns. Every value must be finite, unreferenced vertices included. Ids are unique across
+   all object kinds in a scene, counting objects added but not yet committed. count 0 is RP_OK and does nothing (the pointer may
    then be NULL); a mesh with 0 triangles is RP_OK and takes its id. Added objects are seen by
    queries from the next rp_scene_commit on.
    Errors: RP_ERROR_INVALID_ARGUMENT for a NULL scene or array, a non-finite value, a radius <= 0,
@@ -340,7 +340,8 @@ RP_API rp_result rp_scene_add_cylinders(rp_scene scene, const rp_cylinder* cylin
 RP_API rp_result rp_scene_add_tapered_capsules(rp_scene scene, const rp_tapered_capsule* capsules, size_t count);
 RP_API rp_result rp_scene_add_tapered_cylinders(rp_scene scene, const rp_tapered_cylinder* cylinders, size_t count);
 /* Triangles are two-sided. vertices must hold vertex_count vertices at vertex_stride bytes apart
-   (the last one needs only 12 bytes, but see RP_MESH_SHARED); indices holds 3 * triangle_count values. */
+   (the last one needs only 12 bytes, but see RP_MESH_SHARED); indices holds 3 * triangle_count
+   values (or indices16, appended in 0.7). */
 RP_API rp_result rp_scene_add_mesh(rp_scene scene, const rp_mesh* mesh);
 
 /* ---- Points and lines, picked within a radius in pixels ----------------------------------- */
@@ -499,9 +500,9 @@ typedef struct rp_ray {
    So is a perspective projection that maps any clip depth of its range (the near plane, the far one
    or the middle) behind the eye: that is a [0, 1] projection passed without
    RP_CAMERA_DEPTH_ZERO_TO_ONE (a reversed-Z one puts depth -1 there), and the message names the
-   flag. (A plain, not reversed, [0, 1] projection passed without the
-   flag cannot be told from a [-1, 1] one whose near plane is nearer: it is accepted, and shows in
-   rp_camera_info as a near distance about half the one it was made with.) */
+   flag. (A plain, not reversed, [0, 1] projection passed without the flag cannot be told from a
+   [-1, 1] one whose near plane is nearer: it is accepted, and shows in rp_camera_info as a near
+   distance about half the one it was made with.) */
 RP_API rp_result rp_camera_ray(const rp_camera* camera, float x, float y, rp_ray* out);
 
 /* What raypick derived from a camera's matrices, for an engine to assert on (the same values for a
@@ -985,9 +986,11 @@ typedef struct rp_gltf_info {
    implement (EXT_mesh_gpu_instancing, ...): RP_ERROR_UNSUPPORTED, checked before
    anything else in the file; a node id that is taken or would reach RP_INVALID_ID:
    RP_ERROR_INVALID_OPERATION; unknown flags, or a root_transform that rp_scene_add_instance would
-   refuse: RP_ERROR_INVALID_ARGUMENT. on_node must not throw (C++) or longjmp out; it may call any
-   raypick function. The message names the file
-   and what is wrong in it. info may be NULL; it is written only on RP_OK. */
+   refuse: RP_ERROR_INVALID_ARGUMENT; a library built without glTF (meson -Dgltf=disabled), or a
+   file whose geometry needs meshoptimizer or Draco from one built without it (-Dmeshopt=disabled,
+   -Ddraco=disabled): RP_ERROR_UNSUPPORTED, the message naming the option. on_node must not throw
+   (C++) or longjmp out; it may call any raypick function. The message names the file and what is
+   wrong in it. info may be NULL; it is written only on RP_OK. */
 RP_API rp_result rp_scene_add_gltf(rp_scene scene, const char* path, const rp_gltf_desc* desc /* NULL = defaults */,
                                    rp_gltf_info* info /* may be NULL */);
 /* The same from a file already in memory (either format); data is read during the call only. */
