@@ -38,6 +38,27 @@ inline uint64_t json_index(const nlohmann::json& value, uint64_t max) {
 bool prepared_for_tinygltf(nlohmann::json root, const unsigned char* bytes, size_t size, bool binary,
                            std::vector<unsigned char>& rewritten);
 
+// Calls visit(view index) for every buffer view that mesh `mesh`'s POSITION and index accessors
+// read, sparse ones included (a view may come more than once; an accessor out of range is the
+// accessor reader's to name).
+template <class Visit>
+void for_each_geometry_view(const tinygltf::Model& model, size_t mesh, Visit visit) {
+  const auto accessor_views = [&](int index) {
+    if (index < 0 || size_t(index) >= model.accessors.size()) return;
+    const tinygltf::Accessor& accessor = model.accessors[size_t(index)];
+    visit(accessor.bufferView);
+    if (accessor.sparse.isSparse) {
+      visit(accessor.sparse.indices.bufferView);
+      visit(accessor.sparse.values.bufferView);
+    }
+  };
+  for (const tinygltf::Primitive& primitive : model.meshes[mesh].primitives) {
+    const auto position = primitive.attributes.find("POSITION");
+    if (position != primitive.attributes.end()) accessor_views(position->second);
+    accessor_views(primitive.indices);
+  }
+}
+
 // Decodes, into new buffers, the EXT_meshopt_compression views that mesh `mesh`'s POSITION and
 // index accessors read (sparse ones included); each view is decoded once. charges receives what
 // the decoded buffers hold. Corrupt or inconsistent streams are RP_ERROR_PARSE.

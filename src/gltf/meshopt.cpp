@@ -100,20 +100,7 @@ void decode_view(tinygltf::Model& model, const GltfFile& file, int view_index, s
 
 void decode_meshopt_views(tinygltf::Model& model, const GltfFile& file, size_t mesh,
                           std::vector<MemoryCharge>& charges) {
-  const auto decode_accessor = [&](int index) {
-    if (index < 0 || size_t(index) >= model.accessors.size()) return;  // the accessor reader names it
-    const tinygltf::Accessor& accessor = model.accessors[size_t(index)];
-    decode_view(model, file, accessor.bufferView, charges);
-    if (accessor.sparse.isSparse) {
-      decode_view(model, file, accessor.sparse.indices.bufferView, charges);
-      decode_view(model, file, accessor.sparse.values.bufferView, charges);
-    }
-  };
-  for (const tinygltf::Primitive& primitive : model.meshes[mesh].primitives) {
-    const auto position = primitive.attributes.find("POSITION");
-    if (position != primitive.attributes.end()) decode_accessor(position->second);
-    decode_accessor(primitive.indices);
-  }
+  for_each_geometry_view(model, mesh, [&](int view) { decode_view(model, file, view, charges); });
 }
 
 }  // namespace rp

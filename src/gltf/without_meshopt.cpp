@@ -5,28 +5,14 @@
 namespace rp {
 
 void decode_meshopt_views(tinygltf::Model& model, const GltfFile& file, size_t mesh, std::vector<MemoryCharge>&) {
-  const auto refuse_compressed = [&](int view) {
+  for_each_geometry_view(model, mesh, [&](int view) {
     if (view < 0 || size_t(view) >= model.bufferViews.size()) return;  // the accessor reader names it
     if (!extension_object(model.bufferViews[size_t(view)].extensions_json_string, "EXT_meshopt_compression").is_object())
       return;
     file.fail(RP_ERROR_UNSUPPORTED, "bufferViews[" + std::to_string(view) +
                                         "] is EXT_meshopt_compression, and this raypick was built without "
                                         "meshoptimizer (meson -Dmeshopt=disabled); build it with -Dmeshopt=enabled");
-  };
-  const auto check_accessor = [&](int index) {
-    if (index < 0 || size_t(index) >= model.accessors.size()) return;
-    const tinygltf::Accessor& accessor = model.accessors[size_t(index)];
-    refuse_compressed(accessor.bufferView);
-    if (accessor.sparse.isSparse) {
-      refuse_compressed(accessor.sparse.indices.bufferView);
-      refuse_compressed(accessor.sparse.values.bufferView);
-    }
-  };
-  for (const tinygltf::Primitive& primitive : model.meshes[mesh].primitives) {
-    const auto position = primitive.attributes.find("POSITION");
-    if (position != primitive.attributes.end()) check_accessor(position->second);
-    check_accessor(primitive.indices);
-  }
+  });
 }
 
 }  // namespace rp

@@ -311,20 +311,18 @@ void leaf_items(const WirePlacement& placement, const BoxNode& node, const World
   const glm::dmat4& to_world_m = placement.world_from_local;
   for (uint32_t i = node.first; i < node.first + node.count; ++i) {
     const uint32_t item = set.tree.items[i];
-    const size_t e = set.entries.size() == 1 ? 0 : set.entry_of(item);
-    const uint32_t primitive = item - set.first[e];
+    const auto [e, primitive] = set.locate(item);
     const MeshEntry& entry = contents.meshes[set.entries[e]];
     if (placement.world_geometry && !wanted(options, entry.id, entry.mask)) continue;
     const MeshData& m = *entry.data;
     WireHit h;
     bool met;
     if (m.kind == MeshKind::points) {
-      if (!cone.may_meet_point(&m.vertices[3 * size_t(primitive)], m.world_radius, m.pixel_radius)) continue;
-      to_world(to_world_m, &m.vertices[3 * size_t(primitive)], h.position);
+      if (!cone.may_meet_point(m.wire_end(primitive, 0), m.world_radius, m.pixel_radius)) continue;
+      to_world(to_world_m, m.wire_end(primitive, 0), h.position);
       met = point_met(world, h.position, m.world_radius, m.pixel_radius, h.t, h.key);
     } else {
-      const float* a_local = &m.vertices[3 * size_t(m.indices[2 * size_t(primitive)])];
-      const float* b_local = &m.vertices[3 * size_t(m.indices[2 * size_t(primitive) + 1])];
+      const float *a_local = m.wire_end(primitive, 0), *b_local = m.wire_end(primitive, 1);
       if (!cone.may_meet_segment(a_local, b_local, m.world_radius, m.pixel_radius)) continue;
       double a[3], b[3];
       to_world(to_world_m, a_local, a);
@@ -520,15 +518,13 @@ void traverse_packet(const WirePlacement& placement, const WorldRay* world, int 
     // exact one, in world space, for the lanes that pass.
     for (uint32_t i = node.first; i < node.first + node.count; ++i) {
       const uint32_t item = set.tree.items[i];
-      const size_t e = set.entries.size() == 1 ? 0 : set.entry_of(item);
-      const uint32_t primitive = item - set.first[e];
+      const auto [e, primitive] = set.locate(item);
       const MeshEntry& entry = contents.meshes[set.entries[e]];
       if (placement.world_geometry && !wanted(options, entry.id, entry.mask)) continue;
       const MeshData& m = *entry.data;
       alignas(64) int pass[kWireLanes];
       const bool points = m.kind == MeshKind::points;
-      const float* a_local = &m.vertices[3 * size_t(points ? primitive : m.indices[2 * size_t(primitive)])];
-      const float* b_local = points ? a_local : &m.vertices[3 * size_t(m.indices[2 * size_t(primitive) + 1])];
+      const float *a_local = m.wire_end(primitive, 0), *b_local = m.wire_end(primitive, 1);
       if (points ? !lanes_near_point(p, a_local, m.world_radius, m.pixel_radius, reach, pass)
                  : !lanes_near_segment(p, a_local, b_local, m.world_radius, m.pixel_radius, reach, pass))
         continue;
@@ -664,18 +660,17 @@ void nearest_point_in(const WirePlacement& placement, const double q[3], const Q
     }
     for (uint32_t i = node.first; i < node.first + node.count; ++i) {
       const uint32_t item = set.tree.items[i];
-      const size_t e = set.entries.size() == 1 ? 0 : set.entry_of(item);
-      const uint32_t primitive = item - set.first[e];
+      const auto [e, primitive] = set.locate(item);
       const MeshEntry& entry = contents.meshes[set.entries[e]];
       if (placement.world_geometry && !wanted(options, entry.id, entry.mask)) continue;
       const MeshData& m = *entry.data;
       WireHit h;
       if (m.kind == MeshKind::points) {
-        to_world(placement.world_from_local, &m.vertices[3 * size_t(primitive)], h.position);
+        to_world(placement.world_from_local, m.wire_end(primitive, 0), h.position);
       } else {
         double a[3], b[3], e3[3], ee = 0.0, along = 0.0;
-        to_world(placement.world_from_local, &m.vertices[3 * size_t(m.indices[2 * size_t(primitive)])], a);
-        to_world(placement.world_from_local, &m.vertices[3 * size_t(m.indices[2 * size_t(primitive) + 1])], b);
+        to_world(placement.world_from_local, m.wire_end(primitive, 0), a);
+        to_world(placement.world_from_local, m.wire_end(primitive, 1), b);
         for (int k = 0; k < 3; ++k) {
           e3[k] = b[k] - a[k];
           ee += e3[k] * e3[k];

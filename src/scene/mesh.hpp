@@ -40,6 +40,10 @@ struct MeshData {
   size_t wire_count = 0;  // points (one per vertex) or segments
   float pixel_radius = 0.0f, world_radius = 0.0f;
   bool is_wire() const { return kind != MeshKind::triangles; }
+  // A point's position (both ends), or a segment's end 0 or 1, in local space.
+  const float* wire_end(size_t primitive, int end) const {
+    return &vertices[3 * size_t(kind == MeshKind::points ? primitive : indices[2 * primitive + size_t(end)])];
+  }
   // Of every vertex, referenced or not (lo > hi without vertices): for checking placements.
   float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   MemoryCharge charge;  // for the vertices and indices, while anything holds this mesh

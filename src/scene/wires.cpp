@@ -207,8 +207,7 @@ std::unique_ptr<WireSet> build_wire_set(Context& context, const std::vector<Mesh
     set->max_pixel_radius = std::max(set->max_pixel_radius, m.pixel_radius);
     set->max_world_radius = std::max(set->max_world_radius, m.world_radius);
     for (size_t p = 0; p < m.wire_count; ++p, ++at) {
-      const float* a = &m.vertices[3 * (m.kind == MeshKind::points ? p : m.indices[2 * p])];
-      const float* b = m.kind == MeshKind::points ? a : &m.vertices[3 * size_t(m.indices[2 * p + 1])];
+      const float *a = m.wire_end(p, 0), *b = m.wire_end(p, 1);
       for (int k = 0; k < 3; ++k) {
         lo[3 * at + k] = std::min(a[k], b[k]);
         hi[3 * at + k] = std::max(a[k], b[k]);

@@ -57,6 +57,15 @@ struct WireSet {
   MemoryCharge charge;  // for the tree
   // The entry position (into entries) of an item.
   size_t entry_of(uint32_t item) const;
+  // An item's entry position and its primitive index within that entry's mesh.
+  struct Located {
+    size_t entry;
+    uint32_t primitive;
+  };
+  Located locate(uint32_t item) const {
+    const size_t e = entries.size() == 1 ? 0 : entry_of(item);
+    return Located{e, item - first[e]};
+  }
 };
 
 struct MeshEntry;

@@ -7,6 +7,7 @@
 // rp_intersect on Irrlicht's own ray. sync() must follow moved, hidden, removed and added nodes.
 #include "adapters/irrlicht/raypick_irrlicht.hpp"
 #include "adapters/irrlicht_world.hpp"
+#include "support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -19,12 +20,6 @@ using namespace irr;
 namespace {
 
 using raypick_irrlicht_test::World;
-
-struct Context {
-  rp_context handle = nullptr;
-  Context() { EXPECT_EQ(rp_context_create(nullptr, &handle), RP_OK); }
-  ~Context() { rp_context_destroy(handle); }
-};
 
 struct Tally {
   size_t clicks = 0, agree = 0, irrlicht_ray_differs = 0, failed = 0;
@@ -89,7 +84,7 @@ void report(const char* what, const Tally& t) {
 
 TEST(IrrlichtAdapter, PicksAsIrrlichtWhereverItsRayIsThePixels) {
   World world;
-  Context context;
+  rptest::Context context;
   raypick_irrlicht::Scene picking(context.handle, world.smgr->getRootSceneNode());
   EXPECT_EQ(picking.node_count(), 1801u);
   EXPECT_EQ(picking.prototype_count(), 302u);  // the terrain, the shared cube, 300 spheres
@@ -112,7 +107,7 @@ TEST(IrrlichtAdapter, PicksAsIrrlichtWhereverItsRayIsThePixels) {
 
 TEST(IrrlichtAdapter, SyncFollowsMovedHiddenRemovedAndAddedNodes) {
   World world;
-  Context context;
+  rptest::Context context;
   raypick_irrlicht::Scene picking(context.handle, world.smgr->getRootSceneNode());
   ASSERT_EQ(picking.commit(), RP_OK);
   for (int k = 0; k < 40; ++k) world.cubes[size_t(k)]->setPosition(world.cubes[size_t(k)]->getPosition() + core::vector3df(3, 1, -2));

@@ -6,6 +6,7 @@
 // inside an IntersectionVisitor; and after nodes move and go, sync() must follow.
 #include "adapters/osg/raypick_osg.hpp"
 #include "adapters/osg_world.hpp"
+#include "support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -100,17 +101,11 @@ void report(const char* what, const Tally& t) {
               what, t.clicks, t.definite, t.hits, t.agree, t.failed, t.worst_point);
 }
 
-struct Context {
-  rp_context handle = nullptr;
-  Context() { EXPECT_EQ(rp_context_create(nullptr, &handle), RP_OK); }
-  ~Context() { rp_context_destroy(handle); }
-};
-
 }  // namespace
 
 TEST(OsgAdapter, PicksAsLineSegmentIntersectorOnEveryDefiniteClick) {
   World world;
-  Context context;
+  rptest::Context context;
   raypick_osg::Scene picking(context.handle);
   EXPECT_EQ(picking.add(world.root), 402u);  // the terrain, 400 placements, the Geode's box
   EXPECT_EQ(picking.prototype_count(), 4u);   // shared drawables built once
@@ -124,7 +119,7 @@ TEST(OsgAdapter, PicksAsLineSegmentIntersectorOnEveryDefiniteClick) {
 
 TEST(OsgAdapter, TheIntersectorAnswersInsideAnIntersectionVisitorAsOsgDoes) {
   World world;
-  Context context;
+  rptest::Context context;
   raypick_osg::Scene picking(context.handle);
   picking.add(world.root);
   ASSERT_EQ(picking.commit(), RP_OK);
@@ -155,7 +150,7 @@ TEST(OsgAdapter, TheIntersectorAnswersInsideAnIntersectionVisitorAsOsgDoes) {
 
 TEST(OsgAdapter, SyncFollowsMovedAndRemovedNodes) {
   World world;
-  Context context;
+  rptest::Context context;
   raypick_osg::Scene picking(context.handle);
   picking.add(world.root);
   ASSERT_EQ(picking.commit(), RP_OK);
