@@ -33,6 +33,7 @@ double resident_mib();
 struct Options {
   bool quick = false;
   std::string out = "bench-report";
+  std::string only;  // one part of the run, or all of them
 };
 
 struct Settings {
@@ -69,6 +70,7 @@ class Bench {
   void allocations(rp_scene scene);
   // world_rays.cpp
   void world_rays();
+  void world_rays_against_clicks();
   // queries.cpp: issue 13's calls against their naive equivalents
   void query_rows();
   // shapes.cpp: capsules, cylinders and custom shapes against spheres of the same layout

@@ -120,6 +120,7 @@ void Bench::run() {
   // series), two latency runs, two rp_intersect scenes, the ten of queries.cpp, and the four
   // parts of commits.cpp, engine.cpp's, shapes.cpp's six and wires.cpp's three.
   const Settings& s = settings_;
+  const auto wants = [this](const char* part) { return options_.only.empty() || options_.only == part; };
   int engine_steps = 0;  // the engines' rows, where their packages were found
 #ifdef RAYPICK_BENCH_OSG
   ++engine_steps;
@@ -133,55 +134,63 @@ void Bench::run() {
     return std::string(kind) + " " + (options_.quick ? std::to_string(n) : std::to_string(n / 1000) + "k");
   };
 
-  {
-    SceneData terrain;
-    terrain.meshes.push_back({make_terrain(s.terrain_grid), 1});
-    scene_rows(label("terrain", terrain.primitives()), terrain, true, false);
+  if (wants("scenes")) {
+    {
+      SceneData terrain;
+      terrain.meshes.push_back({make_terrain(s.terrain_grid), 1});
+      scene_rows(label("terrain", terrain.primitives()), terrain, true, false);
+    }
+    for (size_t n : s.scaling) {
+      SceneData spheres;
+      spheres.spheres = make_spheres(n, 7, 1);
+      scene_rows(label("spheres", n), spheres, n == s.shapes, true);
+    }
+    {
+      SceneData boxes;
+      boxes.aabbs = make_aabbs(s.shapes / 2, 8, 1);
+      boxes.obbs = make_obbs(s.shapes - s.shapes / 2, 9, 1 + s.shapes / 2);
+      scene_rows(label("boxes", s.shapes), boxes, true, false);
+    }
+    {
+      const size_t n = s.mixed_spheres;
+      SceneData mixed;
+      mixed.meshes.push_back({make_terrain(s.mixed_grid), 0});
+      mixed.spheres = make_spheres(n, 10, 1);
+      mixed.aabbs = make_aabbs(n / 2, 11, 1 + n);
+      mixed.obbs = make_obbs(n / 2, 12, 1 + n + n / 2);
+      scene_rows("mixed", mixed, true, false);
+    }
+    {
+      // Instancing: one small mesh placed many times (1,000 x ~1,000 triangles in the full run).
+      const size_t count = options_.quick ? 50 : 1000;
+      SceneData instanced;
+      instanced.instances.grid = make_grid(options_.quick ? 8 : 23, 8, 2, 3);
+      instanced.instances.transforms = random_placements(count, 13);
+      scene_rows(std::to_string(count) + " instances", instanced, true, false);
+    }
   }
-  for (size_t n : s.scaling) {
-    SceneData spheres;
-    spheres.spheres = make_spheres(n, 7, 1);
-    scene_rows(label("spheres", n), spheres, n == s.shapes, true);
+  if (wants("world-rays")) world_rays();
+  if (wants("queries")) query_rows();
+  if (wants("shapes")) {
+    shape_kinds();
+    gltf_colliders();
   }
-  {
-    SceneData boxes;
-    boxes.aabbs = make_aabbs(s.shapes / 2, 8, 1);
-    boxes.obbs = make_obbs(s.shapes - s.shapes / 2, 9, 1 + s.shapes / 2);
-    scene_rows(label("boxes", s.shapes), boxes, true, false);
+  if (wants("wires")) wires();
+  if (wants("commits")) {
+    moving_spheres();
+    instancing_memory();
+    gltf_loading();
   }
-  {
-    const size_t n = s.mixed_spheres;
-    SceneData mixed;
-    mixed.meshes.push_back({make_terrain(s.mixed_grid), 0});
-    mixed.spheres = make_spheres(n, 10, 1);
-    mixed.aabbs = make_aabbs(n / 2, 11, 1 + n);
-    mixed.obbs = make_obbs(n / 2, 12, 1 + n + n / 2);
-    scene_rows("mixed", mixed, true, false);
+  if (wants("engine")) {
+    threading_modes();
+    engine_meshes();
+    mesh_updates();
   }
-  {
-    // Instancing: one small mesh placed many times (1,000 x ~1,000 triangles in the full run).
-    const size_t count = options_.quick ? 50 : 1000;
-    SceneData instanced;
-    instanced.instances.grid = make_grid(options_.quick ? 8 : 23, 8, 2, 3);
-    instanced.instances.transforms = random_placements(count, 13);
-    scene_rows(std::to_string(count) + " instances", instanced, true, false);
-  }
-  world_rays();
-  query_rows();
-  shape_kinds();
-  gltf_colliders();
-  wires();
-  moving_spheres();
-  instancing_memory();
-  gltf_loading();
-  threading_modes();
-  engine_meshes();
-  mesh_updates();
 #ifdef RAYPICK_BENCH_OSG
-  osg_picking();
+  if (wants("engines")) osg_picking();
 #endif
 #ifdef RAYPICK_BENCH_IRRLICHT
-  irrlicht_picking();
+  if (wants("engines")) irrlicht_picking();
 #endif
   std::fprintf(stderr, "\r\033[K");
 
@@ -205,11 +214,20 @@ int main(int argc, char** argv) {
       options.quick = true;
     } else if (!std::strcmp(argv[i], "--out") && i + 1 < argc) {
       options.out = argv[++i];
+    } else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) {
+      options.only = argv[++i];
+      const std::string parts = " scenes world-rays queries shapes wires commits engine engines ";
+      if (parts.find(" " + options.only + " ") == std::string::npos) {
+        std::fprintf(stderr, "%s: no part named '%s' (parts:%s)\n", argv[0], options.only.c_str(), parts.c_str());
+        return 2;
+      }
     } else {
       std::printf(
-          "usage: %s [--quick] [--out DIR]\n"
+          "usage: %s [--quick] [--out DIR] [--only PART]\n"
           "  --quick    small scenes and batches: a smoke run that checks the benchmark still works\n"
-          "  --out DIR  where report.json and the charts go (default: bench-report)\n",
+          "  --out DIR  where report.json and the charts go (default: bench-report)\n"
+          "  --only PART  one part of the run: scenes, world-rays, queries, shapes, wires, commits,\n"
+          "             engine or engines (OpenSceneGraph, Irrlicht)\n",
           argv[0]);
       return std::strcmp(argv[i], "--help") ? 2 : 0;
     }

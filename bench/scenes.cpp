@@ -191,6 +191,21 @@ rp_camera camera_from(float eye_x, float eye_y, float eye_z) {
   return c;
 }
 
+rp_camera camera_from_above() {
+  const glm::mat4 view = glm::lookAt(glm::vec3(0, 400, 0), glm::vec3(0, 0, 0), glm::vec3(0, 0, -1));
+  const float half_height = 500.0f * kHeight / kWidth;
+  const glm::mat4 projection = glm::ortho(-500.0f, 500.0f, -half_height, half_height, 1.0f, 1000.0f);
+  rp_camera c;
+  std::memcpy(c.view, glm::value_ptr(view), sizeof c.view);
+  std::memcpy(c.projection, glm::value_ptr(projection), sizeof c.projection);
+  c.viewport[0] = 0;
+  c.viewport[1] = 0;
+  c.viewport[2] = kWidth;
+  c.viewport[3] = kHeight;
+  c.flags = 0;
+  return c;
+}
+
 const char* name(Distribution d) {
   switch (d) {
     case Distribution::uniform: return "uniform";

@@ -60,6 +60,7 @@ std::vector<glm::mat4> random_placements(size_t count, uint64_t seed);
 // another eye at the middle of the scene.
 rp_camera camera();
 rp_camera camera_from(float eye_x, float eye_y, float eye_z);
+rp_camera camera_from_above();  // orthographic, straight down over the 1000 x 1000 square around the origin
 
 enum class Distribution { uniform, clustered, scanline };
 const char* name(Distribution d);
