@@ -36,16 +36,25 @@ struct OnThreads {
   }
 };
 
+// bulk: the keys are given a block's range at a time (key_of(begin, end, keys)), not one by one.
 template <class ForEachBlock>
 std::vector<Item> sorted(const std::vector<Item>& items, size_t keys, size_t blocks, const ForEachBlock& run,
-                         rp::CountingSortBuffers& buffers) {
+                         rp::CountingSortBuffers& buffers, bool bulk = false) {
   std::vector<Item> out(items.size(), Item{~0u, ~0u});
   Item* const destination = out.data();
   const Item* const source = items.data();
-  rp::counting_sort(
-      run, blocks, items.size(), keys, buffers, [source](size_t i) { return source[i].key; },
-      [source, destination](size_t i, uint32_t at) { destination[at] = source[i]; },
-      [destination](uint32_t at) { return &destination[at]; });
+  const auto place = [source, destination](size_t i, uint32_t at) { destination[at] = source[i]; };
+  const auto address = [destination](uint32_t at) { return &destination[at]; };
+  if (bulk)
+    rp::counting_sort(
+        run, blocks, items.size(), keys, buffers,
+        [source](size_t begin, size_t end, uint32_t* key) {
+          for (size_t i = begin; i < end; ++i) key[i - begin] = source[i].key;
+        },
+        place, address);
+  else
+    rp::counting_sort(run, blocks, items.size(), keys, buffers, [source](size_t i) { return source[i].key; }, place,
+                      address);
   return out;
 }
 
@@ -90,6 +99,7 @@ TEST(CountingSort, TheOneStableOrderWhateverTheBlocks) {
         const std::vector<Item> items = random_items(n, keys, n * 131 + keys);
         expect_stable_order(items, sorted(items, keys, blocks, InOrder{}, buffers), buffers);
         expect_stable_order(items, sorted(items, keys, blocks, OnThreads{}, buffers), buffers);
+        expect_stable_order(items, sorted(items, keys, blocks, OnThreads{}, buffers, true), buffers);
       }
 }
 

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 namespace rp {
@@ -26,9 +27,10 @@ inline size_t counting_sort_blocks(unsigned threads, size_t n) {
 
 // Sorts n items (n < 2^32) by key_of(i) < keys. Writes each item's position in key order to
 // buffers.rank (in input order) and calls place(i, at) to copy item i there; destination(at) is
-// that place's address, to prefetch. The input is split into `blocks` contiguous blocks; each
-// counts, then scatters, its own items, run as for_each_block(blocks, body) calling body(b) for
-// every b < blocks (in parallel or not). Stable: the result is the one stable order whatever the
+// that place's address, to prefetch. key_of may instead be key_of(begin, end, keys), writing the
+// keys of items [begin, end) to keys[0, end - begin): a loop that can be vector code. The input
+// is split into `blocks` contiguous blocks; each counts, then scatters, its own items, run as
+// for_each_block(blocks, body) calling body(b) for every b < blocks (in parallel or not). Stable: the result is the one stable order whatever the
 // block count. key_of, place and destination are copied into each block's work, so they should
 // hold values, not references (read through references, they were reloaded for every item).
 template <class ForEachBlock, class KeyOf, class Place, class Destination>
@@ -48,10 +50,16 @@ void counting_sort(const ForEachBlock& for_each_block, size_t blocks, size_t n, 
     const KeyOf key_of_local = key_of;
     uint32_t* const key = key_data;
     uint32_t* const count = start_data + b * keys;
-    for (size_t i = b * block_size, end = std::min(n, i + block_size); i < end; ++i) {
-      const uint32_t k = key_of_local(i);
-      key[i] = k;
-      ++count[k];
+    const size_t begin = b * block_size, end = std::min(n, begin + block_size);
+    if constexpr (std::is_invocable_v<KeyOf, size_t, size_t, uint32_t*>) {
+      if (begin < end) key_of_local(begin, end, key + begin);
+      for (size_t i = begin; i < end; ++i) ++count[key[i]];
+    } else {
+      for (size_t i = begin; i < end; ++i) {
+        const uint32_t k = key_of_local(i);
+        key[i] = k;
+        ++count[k];
+      }
     }
   });
   uint32_t position = 0;

@@ -96,7 +96,8 @@ void sort_rays(Context& context, const RaySortPlan& plan, const rp_ray* rays, si
   scratch.sorted_rays.resize(n);
   rp_ray* sorted = scratch.sorted_rays.data();
   sort_on_context(
-      context, n, plan.key_count(), scratch, [plan, rays](size_t i) { return plan.key(rays[i]); },
+      context, n, plan.key_count(), scratch,
+      [&plan, rays](size_t begin, size_t end, uint32_t* keys) { plan.keys(rays + begin, end - begin, keys); },
       [sorted, rays](size_t i, uint32_t at) { sorted[at] = rays[i]; }, [sorted](uint32_t at) { return &sorted[at]; });
 }
 

@@ -1,5 +1,7 @@
 #include "query/ray_sort.hpp"
 
+#include "core/compiler.hpp"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>
 
@@ -15,20 +17,25 @@ namespace {
 // Directions are binned on the faces of a cube, kDirectionCells to a face's edge: rays from one
 // camera then sort much as their clicks would (about 80 rays to a cell for 1M clicks at 60 degrees).
 constexpr uint32_t kDirectionCells = 256;
-// Origins on a grid of kOriginCells to an axis over the batch's origins, in Morton order.
-constexpr uint32_t kOriginCells = 64;
+// A view's cells hold about as many rays as a 6-pixel screen tile holds of 1M clicks at full HD,
+// and all views together have at most as many cells as a screen has tiles.
+constexpr double kRaysPerCell = 16;
+constexpr double kMaxViewKeys = 1 << 16;
+// A view's sampled rays all lie within 75 degrees of its forward; a wider fan is keyed by direction.
+constexpr float kViewCosine = 0.26f;
 // The coarse grids that a sample of the batch is counted on to judge its coherence.
-constexpr uint32_t kCoarseDirectionCells = 16, kCoarseOriginCells = 16;
+constexpr uint32_t kCoarseDirectionCells = 16;
 constexpr size_t kCoarseDirectionCount = 6 * kCoarseDirectionCells * kCoarseDirectionCells;
 // eye_then_direction: each eye's directions binned finer than the coarse grid and coarser than
 // direction keys (one camera of several has fewer rays; 96 keeps the key space near theirs).
 constexpr uint32_t kEyeDirectionCells = 96;
 constexpr size_t kEyeDirectionCount = 6 * kEyeDirectionCells * kEyeDirectionCells;
 constexpr size_t kSample = 4096;
-// Smaller batches are not sorted: the key space is large (393k direction cells), and below this
-// sorting did not pay (bench/PERFORMANCE.md).
-constexpr size_t kMinSorted = size_t(1) << 18;
-static_assert(kMinSorted >= 2 * kSample, "the sample of pairs is sized for batches this large");
+// Smaller batches are not sorted by view (the sample of pairs is sized for them), nor by direction
+// below kMinSortedByDirection: that key space is large (393k cells), and below it sorting did not
+// pay (bench/PERFORMANCE.md). A view's keys grow with the batch, as a screen's tiles serve clicks.
+constexpr size_t kMinSorted = 2 * kSample;
+constexpr size_t kMinSortedByDirection = size_t(1) << 18;
 
 bool finite3(const float v[3]) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 
@@ -81,8 +88,8 @@ Extent origin_extent(Context& context, const rp_ray* rays, size_t n) {
 }  // namespace
 
 size_t RaySortPlan::key_count() const {
+  if (key_kind == RaySortKey::views) return size_t(view_keys) + 1;
   if (key_kind == RaySortKey::direction) return 6 * kDirectionCells * kDirectionCells;
-  if (key_kind == RaySortKey::origin) return size_t(kOriginCells) * kOriginCells * kOriginCells;
   if (key_kind == RaySortKey::eye_then_direction) return (kMaxEyes + 1) * kEyeDirectionCount;
   return 1;
 }
@@ -95,23 +102,140 @@ unsigned RaySortPlan::eye_of(const float origin[3]) const {
   return eye_count;  // also for NaN
 }
 
-uint32_t RaySortPlan::key(const rp_ray& ray) const {
+uint32_t RaySortPlan::key_by_direction(const rp_ray& ray) const {
   if (key_kind == RaySortKey::direction) return direction_cell(ray.direction, kDirectionCells);
   if (key_kind == RaySortKey::eye_then_direction)
     return eye_of(ray.origin) * uint32_t(kEyeDirectionCount) + direction_cell(ray.direction, kEyeDirectionCells);
-  if (key_kind != RaySortKey::origin) return 0;
-  uint32_t key = 0;
-  for (int k = 0; k < 3; ++k)
-    key |= morton_spread(grid_cell((ray.origin[k] - lo[k]) * cells_per_unit[k], kOriginCells), 6) << k;
-  return key;
+  return 0;
 }
 
-// Coherent enough to sort: a large batch and, with origins close together, many rays to each
-// direction (a coarse cell spans about six degrees; 1M camera rays at 60 degrees put about 12k in
-// each); with origins apart, nearly parallel rays (a sample within four coarse direction cells)
-// and many to each region of origins; or rays from at most kMaxEyes points (several cameras'
-// rays in one batch: every sampled origin within 1% of the batch's extent of one of them) and
-// many to each point and direction. Anything else, random rays above all, is traced in input order.
+namespace {
+
+// The cell of a coordinate already scaled to cells, as grid_cell, without branches.
+inline uint32_t clamped_cell(float value, uint32_t count) {
+  value = value >= 0.0f ? value : 0.0f;  // NaN too
+  return static_cast<uint32_t>(std::min(value, float(count - 1)));
+}
+
+RAYPICK_TARGET_CLONES void perspective_keys(const RayView& view, const rp_ray* rays, size_t count, uint32_t* keys) {
+  const RayView w = view;  // in registers, not reloaded through the reference
+  for (size_t i = 0; i < count; ++i) {
+    const float* d = rays[i].direction;
+    const float depth = d[0] * w.forward[0] + d[1] * w.forward[1] + d[2] * w.forward[2];
+    const float inverse = 1.0f / depth;
+    const float u = (d[0] * w.right[0] + d[1] * w.right[1] + d[2] * w.right[2]) * inverse;
+    const float v = (d[0] * w.up[0] + d[1] * w.up[1] + d[2] * w.up[2]) * inverse;
+    const uint32_t cell = clamped_cell((v - w.v0) * w.rows_per_unit, w.rows) * w.columns +
+                          clamped_cell((u - w.u0) * w.columns_per_unit, w.columns);
+    keys[i] = w.first_key + (depth > 0.0f ? cell : 0u);
+  }
+}
+
+RAYPICK_TARGET_CLONES void parallel_keys(const RayView& view, const rp_ray* rays, size_t count, uint32_t* keys) {
+  const RayView w = view;
+  for (size_t i = 0; i < count; ++i) {
+    const float* o = rays[i].origin;
+    const float u = o[0] * w.right[0] + o[1] * w.right[1] + o[2] * w.right[2];
+    const float v = o[0] * w.up[0] + o[1] * w.up[1] + o[2] * w.up[2];
+    keys[i] = w.first_key + clamped_cell((v - w.v0) * w.rows_per_unit, w.rows) * w.columns +
+              clamped_cell((u - w.u0) * w.columns_per_unit, w.columns);
+  }
+}
+
+}  // namespace
+
+void RaySortPlan::keys(const rp_ray* rays, size_t count, uint32_t* out) const {
+  if (key_kind == RaySortKey::views && view_count == 1) {
+    if (views[0].parallel)
+      parallel_keys(views[0], rays, count, out);
+    else
+      perspective_keys(views[0], rays, count, out);
+    return;
+  }
+  for (size_t i = 0; i < count; ++i) out[i] = key(rays[i]);
+}
+
+namespace {
+
+// Whether a ray of the batch is one plan_ray_sort samples (the sample is every step-th ray).
+bool sampled_ray(const rp_ray& r) { return traceable_origin(r.origin) && finite3(r.direction); }
+
+// The view of the sampled rays that `belongs` accepts, with cells for their share of the batch
+// numbered from first_key; false if their fan is too wide.
+template <class Belongs>
+bool make_view(const rp_ray* rays, size_t n, size_t step, bool parallel, const Belongs& belongs, uint32_t first_key,
+               RayView& view) {
+  double sum[3] = {0, 0, 0};
+  size_t members = 0, sampled = 0;
+  for (size_t i = 0; i < n; i += step) {
+    const rp_ray& r = rays[i];
+    if (!sampled_ray(r)) continue;
+    ++sampled;
+    if (!belongs(r)) continue;
+    const double length = std::sqrt(double(r.direction[0]) * r.direction[0] + double(r.direction[1]) * r.direction[1] +
+                                    double(r.direction[2]) * r.direction[2]);
+    if (!(length > 0.0)) continue;
+    for (int k = 0; k < 3; ++k) sum[k] += r.direction[k] / length;
+    ++members;
+  }
+  const double sum_length = std::sqrt(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]);
+  if (members == 0 || !(sum_length > 0.0)) return false;
+  for (int k = 0; k < 3; ++k) view.forward[k] = float(sum[k] / sum_length);
+  // right: across forward, from the axis least along it; up completes the frame.
+  const float* f = view.forward;
+  const int least = std::fabs(f[0]) <= std::fabs(f[1]) && std::fabs(f[0]) <= std::fabs(f[2]) ? 0
+                    : std::fabs(f[1]) <= std::fabs(f[2])                                    ? 1
+                                                                                            : 2;
+  float axis[3] = {0, 0, 0};
+  axis[least] = 1.0f;
+  float right[3] = {f[1] * axis[2] - f[2] * axis[1], f[2] * axis[0] - f[0] * axis[2], f[0] * axis[1] - f[1] * axis[0]};
+  const float right_length = std::sqrt(RayView::dot3(right, right));
+  for (int k = 0; k < 3; ++k) view.right[k] = right[k] / right_length;
+  const float* r = view.right;
+  view.up[0] = r[1] * f[2] - r[2] * f[1];
+  view.up[1] = r[2] * f[0] - r[0] * f[2];
+  view.up[2] = r[0] * f[1] - r[1] * f[0];
+  view.parallel = parallel;
+
+  float u_lo = INFINITY, u_hi = -INFINITY, v_lo = INFINITY, v_hi = -INFINITY;
+  for (size_t i = 0; i < n; i += step) {
+    const rp_ray& ray = rays[i];
+    if (!sampled_ray(ray) || !belongs(ray)) continue;
+    const float depth = RayView::dot3(ray.direction, f);
+    if (!(depth >= kViewCosine * std::sqrt(RayView::dot3(ray.direction, ray.direction)))) return false;
+    const float* at = parallel ? ray.origin : ray.direction;
+    const float scale = parallel ? 1.0f : 1.0f / depth;
+    const float u = RayView::dot3(at, view.right) * scale, v = RayView::dot3(at, view.up) * scale;
+    u_lo = std::min(u_lo, u), u_hi = std::max(u_hi, u);
+    v_lo = std::min(v_lo, v), v_hi = std::max(v_hi, v);
+  }
+  if (!(u_hi - u_lo < INFINITY) || !(v_hi - v_lo < INFINITY)) return false;
+  const double share = double(members) / double(sampled);
+  const double cells = std::clamp(share * double(n) / kRaysPerCell, 1.0, std::max(1.0, share * kMaxViewKeys));
+  const double width = double(u_hi) - u_lo, height = double(v_hi) - v_lo;
+  double columns = 1;
+  if (width > 0.0 && height > 0.0)
+    columns = std::clamp(std::round(std::sqrt(cells * width / height)), 1.0, cells);
+  else if (width > 0.0)
+    columns = cells;
+  view.columns = uint32_t(columns);
+  view.rows = std::max<uint32_t>(1, uint32_t(cells / columns));
+  view.u0 = u_lo;
+  view.v0 = v_lo;
+  view.columns_per_unit = width > 0.0 ? float(double(view.columns) / width) : 0.0f;
+  view.rows_per_unit = height > 0.0 ? float(double(view.rows) / height) : 0.0f;
+  view.first_key = first_key;
+  return true;
+}
+
+}  // namespace
+
+// Coherent enough to sort: rays from one eye (origins close together), nearly parallel rays (a
+// sample within four coarse direction cells) or rays from at most kMaxEyes points (several
+// cameras' rays in one batch: every sampled origin within 1% of the batch's extent of one of
+// them), each eye's fan within 75 degrees of its mean: sorted by view. Wider fans, in large
+// batches with many rays to each direction (a coarse cell spans about six degrees), by direction.
+// Anything else, random rays above all, is traced in input order.
 RaySortPlan plan_ray_sort(Context& context, const rp_ray* rays, size_t n, float scene_size) {
   RaySortPlan plan;
   if (n < kMinSorted) return plan;
@@ -124,7 +248,6 @@ RaySortPlan plan_ray_sort(Context& context, const rp_ray* rays, size_t n, float 
   plan.eye_radius = 0.01f * widest;
 
   std::bitset<kCoarseDirectionCount> directions;
-  std::bitset<kCoarseOriginCells * kCoarseOriginCells * kCoarseOriginCells> origins;
   // Eye and direction cell together, on the stack (no allocation per batch): with n >= 2 kSample,
   // the sample has at most n / (n / kSample - 1) + 1 <= 2 kSample + 1 rays.
   std::array<uint32_t, 2 * kSample + 1> pairs;
@@ -133,16 +256,9 @@ RaySortPlan plan_ray_sort(Context& context, const rp_ray* rays, size_t n, float 
   const size_t step = std::max<size_t>(1, n / kSample);
   for (size_t i = 0; i < n; i += step) {
     const rp_ray& r = rays[i];
-    if (!traceable_origin(r.origin) || !finite3(r.direction)) continue;
+    if (!sampled_ray(r)) continue;
     const uint32_t direction = direction_cell(r.direction, kCoarseDirectionCells);
     directions.set(direction);
-    uint32_t cell = 0;
-    for (int k = 0; k < 3; ++k) {
-      const float size = extent.hi[k] - extent.lo[k];
-      const float at = size > 0.0f ? (r.origin[k] - extent.lo[k]) / size * float(kCoarseOriginCells) : 0.0f;
-      cell = cell * kCoarseOriginCells + grid_cell(at, kCoarseOriginCells);
-    }
-    origins.set(cell);
     unsigned eye = plan.eye_of(r.origin);
     if (eye == plan.eye_count) {
       if (plan.eye_count == RaySortPlan::kMaxEyes) {
@@ -157,18 +273,33 @@ RaySortPlan plan_ray_sort(Context& context, const rp_ray* rays, size_t n, float 
   std::sort(pairs.begin(), pairs.begin() + sampled);
   const size_t eye_directions = size_t(std::unique(pairs.begin(), pairs.begin() + sampled) - pairs.begin());
   const double direction_cells = double(std::max<size_t>(directions.count(), 1));
-  const double origin_cells = double(std::max<size_t>(origins.count(), 1));
+  const auto any = [](const rp_ray&) { return true; };
+  const auto one_view = [&](bool parallel) {
+    if (!make_view(rays, n, step, parallel, any, 0, plan.views[0])) return false;
+    plan.view_count = 1;
+    plan.view_keys = plan.views[0].columns * plan.views[0].rows;
+    return true;
+  };
+  const bool by_direction = n >= kMinSortedByDirection;
   if (widest <= 0.01f * scene_size || widest == 0.0f) {
-    if (double(n) / direction_cells >= 1000.0) plan.key_kind = RaySortKey::direction;
-  } else if (direction_cells <= 4 && double(n) / origin_cells >= 1024.0) {
-    plan.key_kind = RaySortKey::origin;
-    for (int k = 0; k < 3; ++k) {
-      const float size = extent.hi[k] - extent.lo[k];
-      plan.lo[k] = extent.lo[k];
-      plan.cells_per_unit[k] = size > 0.0f ? float(kOriginCells) / size : 0.0f;
+    if (one_view(false))
+      plan.key_kind = RaySortKey::views;
+    else if (by_direction && double(n) / direction_cells >= 1000.0)
+      plan.key_kind = RaySortKey::direction;
+  } else if (direction_cells <= 4) {
+    if (one_view(true)) plan.key_kind = RaySortKey::views;
+  } else if (few_eyes) {
+    plan.key_kind = RaySortKey::views;
+    for (unsigned eye = 0; eye < plan.eye_count; ++eye) {
+      const auto from_eye = [&plan, eye](const rp_ray& r) { return plan.eye_of(r.origin) == eye; };
+      if (!make_view(rays, n, step, false, from_eye, plan.view_keys, plan.views[eye])) {
+        const bool dense = double(n) / double(std::max<size_t>(eye_directions, 1)) >= 1000.0;
+        plan.key_kind = by_direction && dense ? RaySortKey::eye_then_direction : RaySortKey::none;
+        break;
+      }
+      plan.view_keys += plan.views[eye].columns * plan.views[eye].rows;
     }
-  } else if (few_eyes && double(n) / double(std::max<size_t>(eye_directions, 1)) >= 1000.0) {
-    plan.key_kind = RaySortKey::eye_then_direction;
+    plan.view_count = plan.key_kind == RaySortKey::views ? plan.eye_count : 0;
   }
   return plan;
 }
