@@ -144,6 +144,8 @@ def main():
         ratio = baseline / value
         rows.append({"name": name, "mrays_per_s": rate, "seconds": value, "vs_open3d": ratio})
         print(f"  {name:<28} {rate:8.2f} Mray/s   {1e3 * value:8.1f} ms   x{ratio:.2f} Open3D cast_rays")
+    world_vs_clicks = medians["raypick scene.pick"] / medians["raypick scene.intersect"]
+    print(f"  scene.intersect of the clicks' own rays x{world_vs_clicks:.3f} scene.pick of the clicks")
     print(f"  build: raypick add_mesh + commit {1e3 * raypick_build:.0f} ms, Open3D add_triangles + first cast "
           f"{1e3 * o3d_build:.0f} ms")
     print(f"  answers: hit or miss agree on {100 * agree_hit:.3f}% of rays; distances within 1e-3 relative on "
