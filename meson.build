@@ -1,5 +1,5 @@
 project('raypick', 'cpp', 'c',
-  version: '0.7.0',
+  version: '0.8.0',
   license: 'MIT',
   meson_version: '>=1.0',
   default_options: [
@@ -53,6 +53,7 @@ raypick_sources = files(
   'src/query/near_pick.cpp',
   'src/query/options.cpp',
   'src/query/packet_trace.cpp',
+  'src/query/pixel_grid.cpp',
   'src/query/plane_pick.cpp',
   'src/query/wire_pick.cpp',
   'src/query/ray_sort.cpp',

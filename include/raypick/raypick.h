@@ -68,7 +68,7 @@ extern "C" {
 /* ---- Version ------------------------------------------------------------------------------ */
 
 #define RAYPICK_VERSION_MAJOR 0
-#define RAYPICK_VERSION_MINOR 7
+#define RAYPICK_VERSION_MINOR 8
 #define RAYPICK_VERSION_PATCH 0
 
 /* The version of the library actually linked: MAJOR*10000 + MINOR*100 + PATCH. Compare it with
@@ -627,6 +627,19 @@ RP_API rp_result rp_intersect(rp_scene scene, const rp_ray* rays, size_t count, 
    used. Same arguments, rules, errors and determinism as rp_pick; ids must not overlap xy. */
 RP_API rp_result rp_pick_ids(rp_scene scene, const rp_camera* camera, const float* xy, size_t count, rp_id* ids,
                              const rp_query* query /* NULL = defaults */);
+
+/* Appended in 0.8. Every pixel centre of a rectangle of pixels, as rp_pick answers those clicks:
+   hits[row * columns + column] is rp_pick's hit at (x + column + 0.5, y + row + 0.5), bit for bit,
+   in the camera's pixel coordinates (y grows as its flags say). For ID buffers, hover maps and
+   whole-frame picks: the grid is traced in 4 x 4-pixel packets as it stands, without the sort and
+   un-sort a batch of scattered clicks needs. x and y need not lie in the viewport. Arguments, rules,
+   errors and determinism as rp_pick's; columns * rows may be at most 2^32 (more:
+   RP_ERROR_INVALID_ARGUMENT naming both); either 0 is RP_OK and hits may then be NULL. */
+RP_API rp_result rp_pick_grid(rp_scene scene, const rp_camera* camera, int32_t x, int32_t y, uint32_t columns,
+                              uint32_t rows, rp_hit* hits, const rp_query* query /* NULL = defaults */);
+/* The same, ids only (8 bytes a pixel): an ID buffer. */
+RP_API rp_result rp_pick_grid_ids(rp_scene scene, const rp_camera* camera, int32_t x, int32_t y, uint32_t columns,
+                                  uint32_t rows, rp_id* ids, const rp_query* query /* NULL = defaults */);
 
 /* Click-through: the max_hits nearest distinct objects along each click's ray, nearest first, at
    hits[i * max_hits + j]. One entry per object id, at its nearest hit on that ray (two faces of one

@@ -7,6 +7,7 @@
 #include "query/batch.hpp"
 #include "query/camera.hpp"
 #include "query/closest_points.hpp"
+#include "query/pixel_grid.hpp"
 #include "query/plane_pick.hpp"
 #include "query/rays.hpp"
 #include "query/select_rect.hpp"
@@ -66,6 +67,21 @@ void require_all_hits(const rp_hit* hits, size_t count, size_t max_hits) {
     rp::fail(RP_ERROR_INVALID_ARGUMENT, "count " + std::to_string(count) + " times max_hits " +
                                             std::to_string(max_hits) + " overflows the address space");
   require_array(hits, count * max_hits, sizeof(rp_hit), "hits");
+}
+
+template <class Out>
+void pick_grid_checked(rp_scene scene, const rp_camera* camera, int32_t x, int32_t y, uint32_t columns, uint32_t rows,
+                       Out* out, const rp_query* query, const char* out_name) {
+  require(scene, "scene");
+  require(camera, "camera");
+  const uint64_t count = uint64_t(columns) * rows;
+  if (count > (uint64_t(1) << 32))
+    rp::fail(RP_ERROR_INVALID_ARGUMENT, "columns " + std::to_string(columns) + " x rows " + std::to_string(rows) +
+                                            " is more than 2^32 pixels");
+  require_array(out, static_cast<size_t>(count), sizeof(Out), out_name);
+  const rp::QueryOptions options = options_of(query);
+  const rp::Camera checked_camera(*camera);
+  rp::pick_grid(scene->scene, checked_camera, rp::PixelGrid{double(x), double(y), columns, rows}, out, options);
 }
 
 }  // namespace
@@ -174,6 +190,18 @@ rp_result rp_pick_ids(rp_scene scene, const rp_camera* camera, const float* xy, 
     const rp::Camera checked_camera(*camera);
     rp::pick(scene->scene, checked_camera, xy, count, ids, options);
   });
+}
+
+rp_result rp_pick_grid(rp_scene scene, const rp_camera* camera, int32_t x, int32_t y, uint32_t columns, uint32_t rows,
+                       rp_hit* hits, const rp_query* query) {
+  return guarded(__func__, slot_of(scene),
+                 [&] { pick_grid_checked(scene, camera, x, y, columns, rows, hits, query, "hits"); });
+}
+
+rp_result rp_pick_grid_ids(rp_scene scene, const rp_camera* camera, int32_t x, int32_t y, uint32_t columns,
+                           uint32_t rows, rp_id* ids, const rp_query* query) {
+  return guarded(__func__, slot_of(scene),
+                 [&] { pick_grid_checked(scene, camera, x, y, columns, rows, ids, query, "ids"); });
 }
 
 rp_result rp_intersect(rp_scene scene, const rp_ray* rays, size_t count, rp_hit* hits, const rp_query* query) {

@@ -4,6 +4,7 @@
 #include "core/stats.hpp"
 #include "query/batch.hpp"
 #include "query/frustum.hpp"
+#include "query/pixel_grid.hpp"
 #include "scene/transform.hpp"
 
 #include <glm/geometric.hpp>
@@ -21,7 +22,7 @@ namespace {
 // the frustum's corner rays stay finite and well conditioned in double.
 constexpr double kMaxViewportsBeyond = 1048576.0;
 
-// Pixel centres a VISIBLE rectangle may span, and how many are picked at a time.
+// Pixel centres a VISIBLE rectangle may span, and about how many are picked at a time.
 constexpr double kMaxVisiblePixels = 67108864.0;
 constexpr size_t kVisibleChunk = size_t(1) << 20;
 
@@ -37,19 +38,15 @@ std::vector<rp_id> select_visible(const Scene& scene, const Camera& camera, doub
                                         " pixel centres; RP_SELECT_VISIBLE takes at most 67108864");
   QueryOptions exact = options;  // the pixel centres' own hits, not what lies near them
   exact.pick_radius = 0.0f;
-  const size_t total = static_cast<size_t>(columns * rows), width = static_cast<size_t>(columns);
+  const size_t width = static_cast<size_t>(columns), height = static_cast<size_t>(rows);
+  const size_t rows_per_chunk = std::max<size_t>(1, kVisibleChunk / width);
   std::vector<rp_id> seen, ids;
-  std::vector<float> xy;
-  for (size_t base = 0; base < total; base += kVisibleChunk) {
-    const size_t n = std::min(kVisibleChunk, total - base);
-    xy.resize(2 * n);
-    ids.resize(n);
-    for (size_t k = 0; k < n; ++k) {
-      xy[2 * k] = static_cast<float>(first_i + double((base + k) % width) + 0.5);
-      xy[2 * k + 1] = static_cast<float>(first_j + double((base + k) / width) + 0.5);
-    }
-    pick(scene, camera, xy.data(), n, ids.data(), exact);
-    seen.insert(seen.end(), ids.begin(), ids.end());
+  for (size_t row = 0; row < height; row += rows_per_chunk) {
+    const PixelGrid grid{first_i, first_j + double(row), width, std::min(rows_per_chunk, height - row)};
+    ids.resize(grid.size());
+    pick_grid(scene, camera, grid, ids.data(), exact);
+    // Neighbouring pixels mostly see the same object: runs go first, before the sort.
+    seen.insert(seen.end(), ids.begin(), std::unique(ids.begin(), ids.end()));
     std::sort(seen.begin(), seen.end());
     seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
   }

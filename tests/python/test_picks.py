@@ -412,3 +412,26 @@ def test_large_worlds_double_placements_under_an_origin(context, camera):
         scene.set_origin((0.0, math.nan, 0.0))
     with pytest.raises(ValueError):
         scene.set_origin((1.0, 2.0))
+
+
+def test_pick_grid_is_pick_at_every_pixel_centre(context, camera):
+    scene = context.scene()
+    rng = np.random.default_rng(3)
+    centers = rng.uniform((-8, -8, -30), (8, 8, -10), (400, 3)).astype(np.float32)
+    scene.add_spheres(centers, rng.uniform(0.2, 1.0, 400).astype(np.float32), np.arange(1, 401, dtype=np.uint64))
+    scene.commit()
+    x, y, columns, rows = -3, 10, 90, 70  # past the viewport's left edge, not a multiple of 4
+    cols, rws = np.meshgrid(np.arange(columns), np.arange(rows))
+    xy = np.stack([x + cols.ravel() + 0.5, y + rws.ravel() + 0.5], axis=1).astype(np.float32)
+    expected = scene.pick(camera, xy)
+    grid = scene.pick_grid(camera, x, y, columns, rows)
+    assert grid.shape == (rows, columns)
+    assert grid.tobytes() == expected.tobytes()
+    ids = scene.pick_grid(camera, x, y, columns, rows, ids_only=True)
+    assert ids.dtype == np.uint64 and (ids.ravel() == expected["id"]).all()
+    assert 0 < (ids != raypick.INVALID_ID).sum() < ids.size
+    assert scene.pick_grid(camera, 0, 0, 0, 5).shape == (5, 0)
+    with pytest.raises(ValueError):
+        scene.pick_grid(camera, 0, 0, -1, 5)
+    with pytest.raises(ValueError, match="more than 2\\^32 pixels"):
+        scene.pick_grid(camera, 0, 0, 65536, 65537, ids_only=True)

@@ -38,8 +38,8 @@ from .scene import (
     Scene,
 )
 
-__version__ = "0.7.0"
+__version__ = "0.8.0"
 
 _linked = _lib.rp_version()
-if _linked // 100 != 7:  # 0.7.x: the structs above are 0.7's
+if _linked // 100 != 8:  # 0.8.x: the structs above are 0.8's (0.7's)
     raise ImportError(f"raypick {__version__} found libraypick {_linked // 10000}.{_linked // 100 % 100}.{_linked % 100}")

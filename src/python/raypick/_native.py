@@ -243,6 +243,10 @@ _signatures = {
     "rp_closest_points": (_res, [_p, _p, _size, ctypes.c_float, _p, ctypes.POINTER(Query)]),
     "rp_pick_ids": (_res, [_p, ctypes.POINTER(CameraStruct), _p, _size, _p, ctypes.POINTER(Query)]),
     "rp_pick_all": (_res, [_p, ctypes.POINTER(CameraStruct), _p, _size, _size, _p, ctypes.POINTER(Query)]),
+    "rp_pick_grid": (_res, [_p, ctypes.POINTER(CameraStruct), ctypes.c_int32, ctypes.c_int32, ctypes.c_uint32,
+                            ctypes.c_uint32, _p, ctypes.POINTER(Query)]),
+    "rp_pick_grid_ids": (_res, [_p, ctypes.POINTER(CameraStruct), ctypes.c_int32, ctypes.c_int32, ctypes.c_uint32,
+                                ctypes.c_uint32, _p, ctypes.POINTER(Query)]),
     "rp_intersect_all": (_res, [_p, _p, _size, _size, _p, ctypes.POINTER(Query)]),
     "rp_select_rect": (
         _res,

@@ -476,6 +476,21 @@ class Scene(_Geometry):
                                       ids.ctypes.data, ctypes.byref(q)))
         return ids
 
+    def pick_grid(self, camera, x, y, columns, rows, ids_only=False, max_distance=0.0, **query):
+        """Every pixel centre (x + c + 0.5, y + r + 0.5) of columns x rows pixels, as pick answers
+        them: (rows, columns) HIT_DTYPE, or uint64 ids with ids_only (rp_pick_grid, rp_pick_grid_ids)."""
+        _check_camera(camera)
+        x, y = (_integer(name, v, -(2**31), 2**31 - 1, "fit in int32") for name, v in (("x", x), ("y", y)))
+        columns, rows = (_uint32(name, v) for name, v in (("columns", columns), ("rows", rows)))
+        if columns * rows > 2**32:  # refused before the output is allocated
+            raise ValueError(f"columns {columns} x rows {rows} is more than 2^32 pixels")
+        out = np.empty((rows, columns), dtype=np.uint64 if ids_only else _native.HIT_DTYPE)
+        q, _ignore = _query(max_distance, **query)
+        call = _native.lib.rp_pick_grid_ids if ids_only else _native.lib.rp_pick_grid
+        check(call(self.handle, ctypes.byref(camera._struct), x, y, columns, rows, out.ctypes.data if out.size else None,
+                   ctypes.byref(q)))
+        return out
+
     def pick_all(self, camera, xy, max_hits, max_distance=0.0, **query):
         """The max_hits nearest distinct objects per click: (N, max_hits) HIT_DTYPE, misses last."""
         _check_camera(camera)

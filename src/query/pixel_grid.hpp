@@ -1,0 +1,30 @@
+// A dense grid of clicks: every pixel centre of a rectangle of pixels, answered as rp_pick answers
+// those clicks, for ID buffers, RP_SELECT_VISIBLE and raypick-render.
+#pragma once
+
+#include "query/camera.hpp"
+#include "query/options.hpp"
+#include "scene/scene.hpp"
+
+#include <raypick/raypick.h>
+
+#include <cstddef>
+
+namespace rp {
+
+// The centres (first_column + c + 0.5, first_row + r + 0.5) for c < columns, r < rows.
+struct PixelGrid {
+  double first_column = 0, first_row = 0;
+  size_t columns = 0, rows = 0;
+
+  size_t size() const { return columns * rows; }
+  float x(size_t column) const { return static_cast<float>(first_column + double(column) + 0.5); }
+  float y(size_t row) const { return static_cast<float>(first_row + double(row) + 0.5); }
+};
+
+// out[r * columns + c] = what rp_pick gives at centre (c, r), bit for bit. Inputs are validated by
+// the caller.
+template <class Out>
+void pick_grid(const Scene& scene, const Camera& camera, const PixelGrid& grid, Out* out, const QueryOptions& options);
+
+}  // namespace rp
