@@ -1,4 +1,4 @@
-// raypick-render: an ID image of a glTF scene, made by calling rp_pick at every pixel centre, and
+// raypick-render: an ID image of a glTF scene, made by calling rp_pick_grid over every pixel centre, and
 // optionally a depth image. The visual check a person can run on their own file.
 //
 //   raypick-render SCENE.gltf|.glb --output ids.png [--depth depth.png] [--size WxH]
@@ -248,13 +248,8 @@ int main(int argc, char** argv) {
   camera.flags = 0;
 
   const size_t pixels = size_t(o.width) * size_t(o.height);
-  std::vector<float> xy(2 * pixels);
-  for (size_t p = 0; p < pixels; ++p) {
-    xy[2 * p] = float(p % size_t(o.width)) + 0.5f;
-    xy[2 * p + 1] = float(p / size_t(o.width)) + 0.5f;
-  }
   std::vector<rp_hit> hits(pixels);
-  const rp_result picked = rp_pick(scene, &camera, xy.data(), pixels, hits.data(), nullptr);
+  const rp_result picked = rp_pick_grid(scene, &camera, 0, 0, uint32_t(o.width), uint32_t(o.height), hits.data(), nullptr);
   if (picked != RP_OK) std::fprintf(stderr, "raypick-render: %s\n", rp_last_error());
   rp_scene_destroy(scene);
   rp_context_destroy(context);
@@ -270,7 +265,8 @@ int main(int argc, char** argv) {
     visible.insert(h.id);
     rp_ray ray;
     float facing = 1;
-    if (rp_camera_ray(&camera, xy[2 * p], xy[2 * p + 1], &ray) == RP_OK)  // the normal faces the ray
+    const float x = float(p % size_t(o.width)) + 0.5f, y = float(p / size_t(o.width)) + 0.5f;
+    if (rp_camera_ray(&camera, x, y, &ray) == RP_OK)  // the normal faces the ray
       facing = -(h.normal[0] * ray.direction[0] + h.normal[1] * ray.direction[1] + h.normal[2] * ray.direction[2]);
     const float shade = 0.45f + 0.55f * std::clamp(facing, 0.0f, 1.0f);
     float colour[3];
