@@ -58,6 +58,7 @@ raypick_sources = files(
   'src/query/wire_pick.cpp',
   'src/query/ray_sort.cpp',
   'src/query/select_rect.cpp',
+  'src/query/visible_set.cpp',
   'src/scene/blas.cpp',
   'src/scene/commit.cpp',
   'src/scene/info.cpp',

@@ -554,3 +554,100 @@ TEST(SelectRect, HugeRectanglesSelectWhatTheyCoverOrAreRefused) {
     }
   }
 }
+
+namespace {
+
+// The set of ids rp_pick_grid_ids gives at the rectangle's pixel centres (what VISIBLE must be).
+std::vector<rp_id> grid_set(rp_scene scene, const rp_camera& camera, int32_t x, int32_t y, uint32_t columns,
+                            uint32_t rows, const rp_query* query) {
+  std::vector<rp_id> ids(size_t(columns) * rows);
+  EXPECT_EQ(rp_pick_grid_ids(scene, &camera, x, y, columns, rows, ids.data(), query), RP_OK) << rp_last_error();
+  std::set<rp_id> set(ids.begin(), ids.end());
+  set.erase(RP_INVALID_ID);
+  return std::vector<rp_id>(set.begin(), set.end());
+}
+
+}  // namespace
+
+// VISIBLE skips the blocks of the screen whose objects are all found already, and traces one-
+// object blocks only until they show it: on scenes of few objects per pixel (a ground mesh, a few
+// hundred instances of a bumpy tile, spheres and boxes, a mirrored instance) it must still be
+// exactly the set of ids at the pixel centres, through every camera kind, every option that
+// changes what a pixel sees, and rectangles that end mid-block or reach past the viewport.
+TEST(SelectRect, VisibleSkipsWhatItHasSeenAndStaysExact) {
+  std::mt19937_64 rng(2712);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  Context context;
+  Scene scene(context);
+  Prototype tile(context);
+  std::vector<float> vertices;
+  std::vector<uint32_t> indices;
+  const int n = 12;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) vertices.insert(vertices.end(), {float(i) / n * 4 - 2, unit(rng) * 0.6f, float(j) / n * 4 - 2});
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const uint32_t a = uint32_t(j * (n + 1) + i), b = a + 1, c = a + uint32_t(n + 1), d = c + 1;
+      indices.insert(indices.end(), {a, c, b, b, c, d});
+    }
+  const rp_mesh tile_mesh = {vertices.data(), vertices.size() / 3, 0, indices.data(), indices.size() / 3, 0, nullptr, 0};
+  ASSERT_EQ(rp_prototype_add_mesh(tile, &tile_mesh), RP_OK);
+  ASSERT_EQ(rp_prototype_commit(tile), RP_OK);
+  for (int i = 0; i < 400; ++i) {
+    glm::mat4 m = glm::translate(glm::mat4(1), glm::vec3(unit(rng) * 60 - 30, unit(rng) * 30 - 15, -20 - unit(rng) * 60));
+    m = glm::rotate(m, unit(rng) * 6.28f, glm::normalize(glm::vec3(unit(rng), unit(rng), unit(rng)) + 0.1f));
+    if (i % 7 == 0) m = glm::scale(m, glm::vec3(1, 1, -1));  // mirrored
+    ASSERT_EQ(rp_scene_add_instance(scene, tile, floats(m).data(), 1000 + rp_id(i)), RP_OK);
+  }
+  const float ground[] = {-200, -20, 50, 200, -20, 50, -200, -20, -300, 200, -20, -300};
+  const uint32_t ground_indices[] = {0, 1, 2, 1, 3, 2};
+  const rp_mesh ground_mesh = {ground, 4, 0, ground_indices, 2, 5, nullptr, 0};
+  ASSERT_EQ(rp_scene_add_mesh(scene, &ground_mesh), RP_OK);
+  std::vector<rp_sphere> spheres;
+  for (int i = 0; i < 300; ++i)
+    spheres.push_back(rp_sphere{{unit(rng) * 60 - 30, unit(rng) * 30 - 15, -20 - unit(rng) * 60}, 0.05f + unit(rng), 3000 + rp_id(i)});
+  ASSERT_EQ(rp_scene_add_spheres(scene, spheres.data(), spheres.size()), RP_OK);
+  ASSERT_EQ(rp_scene_set_mask(scene, 3000, 2), RP_OK);
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+
+  const glm::mat4 view = glm::lookAt(glm::vec3(3, 4, 15), glm::vec3(0, -2, -40), glm::vec3(0, 1, 0));
+  const float w = 640, h = 480;
+  std::vector<std::pair<const char*, rp_camera>> cameras = {
+      {"perspective", make_camera(view, glm::perspective(glm::radians(60.0f), w / h, 0.5f, 500.0f), w, h)},
+      {"orthographic", make_camera(view, glm::ortho(-40.0f, 40.0f, -30.0f, 30.0f, 0.5f, 500.0f), w, h)},
+      {"narrow", make_camera(view, glm::perspective(glm::radians(8.0f), w / h, 1.0f, 500.0f), w, h)}};
+  rp_camera reversed = make_camera(view, glm::perspectiveRH_ZO(glm::radians(70.0f), w / h, 500.0f, 0.5f), w, h);
+  reversed.flags = RP_CAMERA_DEPTH_ZERO_TO_ONE | RP_CAMERA_Y_UP;
+  cameras.push_back({"reversed-Z, y up", reversed});
+  rp_query masked = {};
+  masked.mask = ~2u;  // the one sphere on layer 2 is left out
+  rp_query culled = {};
+  culled.flags = RP_QUERY_CULL_BACK_FACES;
+  culled.max_distance = 60.0f;
+  const rp_id ignored[] = {5, 1003, 1004};
+  rp_query ignoring = {};
+  ignoring.ignore = ignored;
+  ignoring.ignore_count = 3;
+  const std::pair<const char*, const rp_query*> queries[] = {
+      {"defaults", nullptr}, {"mask", &masked}, {"culling and a limit", &culled}, {"ignore list", &ignoring}};
+  struct R {
+    float x0, y0, x1, y1;
+  };
+  const R rects[] = {{0, 0, 640, 480}, {-30.2f, 13.7f, 333.3f, 470.1f}, {100, 100, 101, 400}, {600, -50, 700, 40}};
+  size_t compared = 0, nonempty = 0;
+  for (const auto& [camera_name, camera] : cameras)
+    for (const auto& [query_name, query] : queries)
+      for (const R& r : rects) {
+        const float rect[4] = {r.x0, r.y0, r.x1, r.y1};
+        const int32_t i0 = int32_t(std::ceil(r.x0 - 0.5f)), i1 = int32_t(std::floor(r.x1 - 0.5f));
+        const int32_t j0 = int32_t(std::ceil(r.y0 - 0.5f)), j1 = int32_t(std::floor(r.y1 - 0.5f));
+        const std::vector<rp_id> expected =
+            grid_set(scene, camera, i0, j0, uint32_t(i1 - i0 + 1), uint32_t(j1 - j0 + 1), query);
+        EXPECT_EQ(select(scene, camera, rect, RP_SELECT_VISIBLE, query), expected)
+            << camera_name << ", " << query_name << ", rect " << r.x0 << " " << r.y0 << " " << r.x1 << " " << r.y1;
+        ++compared;
+        nonempty += expected.size() > 1;
+      }
+  EXPECT_EQ(compared, 64u);
+  EXPECT_GT(nonempty, 40u) << "too few rectangles see anything";
+}

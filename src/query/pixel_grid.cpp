@@ -36,42 +36,64 @@ void pick_as_clicks(const Scene& scene, const Camera& camera, const PixelGrid& g
   pick(scene, camera, xy.data(), grid.size(), out, options);
 }
 
+}  // namespace
+
+namespace {
+
+// Blocks [begin, end) of the grid's block_columns-wide rows of blocks.
 template <class Out>
-void trace_blocks(Context& context, const Snapshot& snapshot, const Camera& camera, const PixelGrid& grid, Out* out,
-                  const QueryOptions& options) {
-  Stats& stats = context.stats();
-  if (stats.enabled()) stats.count_batch(grid.size());
-  report_origin(options, &snapshot);
-  const size_t block_columns = (grid.columns + kBlock - 1) / kBlock, block_rows = (grid.rows + kBlock - 1) / kBlock;
-  const PhaseTimer timer(stats, Stats::trace);
-  context.parallel_for(
-      tbb::blocked_range<size_t>(0, block_columns * block_rows, kBlocksPerTask),
-      [&](const tbb::blocked_range<size_t>& blocks) {
-        float xy[2 * kPacket];
-        size_t at[kPacket];
-        Out answers[kPacket];
-        uint8_t outcome[kPacket];
-        for (size_t b = blocks.begin(); b < blocks.end(); ++b) {
-          const size_t column0 = (b % block_columns) * kBlock, row0 = (b / block_columns) * kBlock;
-          size_t n = 0;
-          for (size_t row = row0; row < std::min(row0 + kBlock, grid.rows); ++row)
-            for (size_t column = column0; column < std::min(column0 + kBlock, grid.columns); ++column) {
-              xy[2 * n] = grid.x(column);
-              xy[2 * n + 1] = grid.y(row);
-              at[n++] = row * grid.columns + column;
-            }
-          trace_click_packet(snapshot, camera, xy, n, options, answers, outcome);
-          for (size_t lane = 0; lane < n; ++lane) {
-            if (outcome[lane] == kHit)
-              out[at[lane]] = answers[lane];
-            else
-              write_miss(out[at[lane]], outcome[lane] == kInvalid ? RP_HIT_INVALID_INPUT : 0);
-          }
-        }
-      });
+void trace_blocks(const Snapshot& snapshot, const Camera& camera, const PixelGrid& grid, size_t block_columns,
+                  size_t begin, size_t end, Out* out, const QueryOptions& options) {
+  float xy[2 * kPacket];
+  size_t at[kPacket];
+  Out answers[kPacket];
+  uint8_t outcome[kPacket];
+  for (size_t b = begin; b < end; ++b) {
+    const size_t column0 = (b % block_columns) * kBlock, row0 = (b / block_columns) * kBlock;
+    size_t n = 0;
+    for (size_t row = row0; row < std::min(row0 + kBlock, grid.rows); ++row)
+      for (size_t column = column0; column < std::min(column0 + kBlock, grid.columns); ++column) {
+        xy[2 * n] = grid.x(column);
+        xy[2 * n + 1] = grid.y(row);
+        at[n++] = row * grid.columns + column;
+      }
+    trace_click_packet(snapshot, camera, xy, n, options, answers, outcome);
+    for (size_t lane = 0; lane < n; ++lane) {
+      if (outcome[lane] == kHit)
+        out[at[lane]] = answers[lane];
+      else
+        write_miss(out[at[lane]], outcome[lane] == kInvalid ? RP_HIT_INVALID_INPUT : 0);
+    }
+  }
 }
 
+size_t block_columns_of(const PixelGrid& grid) { return (grid.columns + kBlock - 1) / kBlock; }
+size_t blocks_of(const PixelGrid& grid) { return block_columns_of(grid) * ((grid.rows + kBlock - 1) / kBlock); }
+
 }  // namespace
+
+template <class Out>
+void trace_grid(Context& context, const Snapshot& snapshot, const Camera& camera, const PixelGrid& grid, Out* out,
+                const QueryOptions& options) {
+  Stats& stats = context.stats();
+  if (stats.enabled()) stats.count_batch(grid.size());
+  const PhaseTimer timer(stats, Stats::trace);
+  const size_t columns = block_columns_of(grid);
+  context.parallel_for(tbb::blocked_range<size_t>(0, blocks_of(grid), kBlocksPerTask),
+                       [&](const tbb::blocked_range<size_t>& blocks) {
+                         trace_blocks(snapshot, camera, grid, columns, blocks.begin(), blocks.end(), out, options);
+                       });
+}
+
+template <class Out>
+void trace_grid_here(const Snapshot& snapshot, const Camera& camera, const PixelGrid& grid, Out* out,
+                     const QueryOptions& options) {
+  trace_blocks(snapshot, camera, grid, block_columns_of(grid), 0, blocks_of(grid), out, options);
+}
+template void trace_grid_here(const Snapshot&, const Camera&, const PixelGrid&, rp_id*, const QueryOptions&);
+
+template void trace_grid(Context&, const Snapshot&, const Camera&, const PixelGrid&, rp_hit*, const QueryOptions&);
+template void trace_grid(Context&, const Snapshot&, const Camera&, const PixelGrid&, rp_id*, const QueryOptions&);
 
 template <class Out>
 void pick_grid(const Scene& scene, const Camera& camera, const PixelGrid& grid, Out* out, const QueryOptions& options) {
@@ -80,7 +102,8 @@ void pick_grid(const Scene& scene, const Camera& camera, const PixelGrid& grid, 
     const QueryState state = scene.begin_query();
     const Snapshot* snapshot = state.snapshot.get();
     if (snapshot && snapshot->top && !snapshot->has_wires()) {
-      trace_blocks(scene.context(), *snapshot, camera, grid, out, options);
+      report_origin(options, snapshot);
+      trace_grid(scene.context(), *snapshot, camera, grid, out, options);
       return;
     }
   }  // the query's share of the scene is let go before rp_pick's path takes its own

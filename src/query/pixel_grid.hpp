@@ -12,19 +12,31 @@
 
 namespace rp {
 
-// The centres (first_column + c + 0.5, first_row + r + 0.5) for c < columns, r < rows.
+// The centres (first_column + c * step + 0.5, first_row + r * step + 0.5) for c < columns, r < rows:
+// every pixel of a rectangle, or with step > 1 every step-th pixel of every step-th row.
 struct PixelGrid {
   double first_column = 0, first_row = 0;
   size_t columns = 0, rows = 0;
+  double step = 1;
 
   size_t size() const { return columns * rows; }
-  float x(size_t column) const { return static_cast<float>(first_column + double(column) + 0.5); }
-  float y(size_t row) const { return static_cast<float>(first_row + double(row) + 0.5); }
+  float x(size_t column) const { return static_cast<float>(first_column + double(column) * step + 0.5); }
+  float y(size_t row) const { return static_cast<float>(first_row + double(row) * step + 0.5); }
 };
 
 // out[r * columns + c] = what rp_pick gives at centre (c, r), bit for bit. Inputs are validated by
 // the caller.
 template <class Out>
 void pick_grid(const Scene& scene, const Camera& camera, const PixelGrid& grid, Out* out, const QueryOptions& options);
+
+// The same on a snapshot the caller holds, which has surfaces and no points or lines, for a query
+// without a pick radius: the grid's 4 x 4 blocks as packets, on the context's threads.
+template <class Out>
+void trace_grid(Context& context, const Snapshot& snapshot, const Camera& camera, const PixelGrid& grid, Out* out,
+                const QueryOptions& options);
+// The same on the calling thread alone, for work already shared out among threads.
+template <class Out>
+void trace_grid_here(const Snapshot& snapshot, const Camera& camera, const PixelGrid& grid, Out* out,
+                     const QueryOptions& options);
 
 }  // namespace rp

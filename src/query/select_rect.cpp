@@ -5,6 +5,7 @@
 #include "query/batch.hpp"
 #include "query/frustum.hpp"
 #include "query/pixel_grid.hpp"
+#include "query/visible_set.hpp"
 #include "scene/transform.hpp"
 
 #include <glm/geometric.hpp>
@@ -22,9 +23,8 @@ namespace {
 // the frustum's corner rays stay finite and well conditioned in double.
 constexpr double kMaxViewportsBeyond = 1048576.0;
 
-// Pixel centres a VISIBLE rectangle may span, and about how many are picked at a time.
+// Pixel centres a VISIBLE rectangle may span.
 constexpr double kMaxVisiblePixels = 67108864.0;
-constexpr size_t kVisibleChunk = size_t(1) << 20;
 
 std::vector<rp_id> select_visible(const Scene& scene, const Camera& camera, double x0, double y0, double x1, double y1,
                                   const QueryOptions& options) {
@@ -38,58 +38,8 @@ std::vector<rp_id> select_visible(const Scene& scene, const Camera& camera, doub
                                         " pixel centres; RP_SELECT_VISIBLE takes at most 67108864");
   QueryOptions exact = options;  // the pixel centres' own hits, not what lies near them
   exact.pick_radius = 0.0f;
-  const size_t width = static_cast<size_t>(columns), height = static_cast<size_t>(rows);
-  const size_t rows_per_chunk = std::max<size_t>(1, kVisibleChunk / width);
-  std::vector<rp_id> seen, ids;
-  for (size_t row = 0; row < height; row += rows_per_chunk) {
-    const PixelGrid grid{first_i, first_j + double(row), width, std::min(rows_per_chunk, height - row)};
-    ids.resize(grid.size());
-    pick_grid(scene, camera, grid, ids.data(), exact);
-    // Neighbouring pixels mostly see the same object: runs go first, before the sort.
-    seen.insert(seen.end(), ids.begin(), std::unique(ids.begin(), ids.end()));
-    std::sort(seen.begin(), seen.end());
-    seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
-  }
-  if (!seen.empty() && seen.back() == RP_INVALID_ID) seen.pop_back();
-  return seen;
-}
-
-// The rectangle's frustum in world space. Without a far plane (or with one beyond everything)
-// it is cut at a plane parallel to the near one behind the whole scene: that changes nothing
-// it meets.
-bool rect_frustum(const Camera& camera, const Snapshot& snapshot, double x0, double y0, double x1, double y1,
-                  glm::dvec3 corners[8]) {
-  const double xs[4] = {x0, x1, x1, x0}, ys[4] = {y0, y0, y1, y1};
-  glm::dvec3 origin[4], direction[4];
-  double tfar[4];
-  for (int k = 0; k < 4; ++k) {
-    double o[3], d[3];
-    if (!camera.ray_in_double(static_cast<float>(xs[k]), static_cast<float>(ys[k]), o, d, tfar[k])) return false;
-    origin[k] = glm::dvec3(o[0], o[1], o[2]);
-    direction[k] = glm::dvec3(d[0], d[1], d[2]);
-  }
-  glm::dvec3 forward = glm::cross(origin[1] - origin[0], origin[3] - origin[0]);
-  if (glm::dot(forward, direction[0]) < 0.0) forward = -forward;
-  const double length = glm::length(forward);
-  if (!(length > 0.0))
-    forward = direction[0];  // a rectangle too small to span a plane in double
-  else
-    forward /= length;
-  double lo[3], hi[3];
-  snapshot.bounds(lo, hi);
-  double depth = 1.0;  // how far beyond the near plane the scene reaches
-  for (int i = 0; i < 8 && lo[0] <= hi[0]; ++i) {
-    const glm::dvec3 p(i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2]);
-    depth = std::max(depth, 2.0 * glm::dot(p - origin[0], forward) + 1.0);
-  }
-  for (int k = 0; k < 4; ++k) {
-    const double along = glm::dot(direction[k], forward);
-    const double cut = along > 0.0 ? depth / along : INFINITY;
-    corners[k] = origin[k];
-    corners[k + 4] = origin[k] + std::min(tfar[k], cut) * direction[k];
-    if (!std::isfinite(corners[k + 4].x + corners[k + 4].y + corners[k + 4].z)) return false;
-  }
-  return true;
+  return visible_ids(scene, camera,
+                     PixelGrid{first_i, first_j, static_cast<size_t>(columns), static_cast<size_t>(rows)}, exact);
 }
 
 struct Selector {
@@ -270,6 +220,44 @@ glm::dmat4 placement_transform(const Snapshot& snapshot, unsigned index) {
 }
 
 }  // namespace
+
+// The rectangle's frustum in world space. Without a far plane (or with one beyond everything)
+// it is cut at a plane parallel to the near one behind the whole scene: that changes nothing
+// it meets.
+bool rect_frustum(const Camera& camera, const Snapshot& snapshot, double x0, double y0, double x1, double y1,
+                  glm::dvec3 corners[8]) {
+  const double xs[4] = {x0, x1, x1, x0}, ys[4] = {y0, y0, y1, y1};
+  glm::dvec3 origin[4], direction[4];
+  double tfar[4];
+  for (int k = 0; k < 4; ++k) {
+    double o[3], d[3];
+    if (!camera.ray_in_double(static_cast<float>(xs[k]), static_cast<float>(ys[k]), o, d, tfar[k])) return false;
+    origin[k] = glm::dvec3(o[0], o[1], o[2]);
+    direction[k] = glm::dvec3(d[0], d[1], d[2]);
+  }
+  glm::dvec3 forward = glm::cross(origin[1] - origin[0], origin[3] - origin[0]);
+  if (glm::dot(forward, direction[0]) < 0.0) forward = -forward;
+  const double length = glm::length(forward);
+  if (!(length > 0.0))
+    forward = direction[0];  // a rectangle too small to span a plane in double
+  else
+    forward /= length;
+  double lo[3], hi[3];
+  snapshot.bounds(lo, hi);
+  double depth = 1.0;  // how far beyond the near plane the scene reaches
+  for (int i = 0; i < 8 && lo[0] <= hi[0]; ++i) {
+    const glm::dvec3 p(i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2]);
+    depth = std::max(depth, 2.0 * glm::dot(p - origin[0], forward) + 1.0);
+  }
+  for (int k = 0; k < 4; ++k) {
+    const double along = glm::dot(direction[k], forward);
+    const double cut = along > 0.0 ? depth / along : INFINITY;
+    corners[k] = origin[k];
+    corners[k + 4] = origin[k] + std::min(tfar[k], cut) * direction[k];
+    if (!std::isfinite(corners[k + 4].x + corners[k + 4].y + corners[k + 4].z)) return false;
+  }
+  return true;
+}
 
 std::vector<rp_id> select_rect(const Scene& scene, const Camera& camera, const float rect[4], rp_select_mode mode,
                                const QueryOptions& options) {
