@@ -71,6 +71,8 @@ class Bench {
   // world_rays.cpp
   void world_rays();
   void world_rays_against_clicks();
+  // frames.cpp: every pixel centre of a full-HD frame
+  void frames();
   // queries.cpp: issue 13's calls against their naive equivalents
   void query_rows();
   // shapes.cpp: capsules, cylinders and custom shapes against spheres of the same layout

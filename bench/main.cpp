@@ -117,8 +117,9 @@ rp_scene Bench::build(rp_context context, const SceneData& data) {
 void Bench::run() {
   // The steps of the progress line: scenes built (terrain, the sphere series, boxes, mixed,
   // instances), their rows (three distributions on five scenes, uniform only on the rest of the
-  // series), two latency runs, two rp_intersect scenes, the ten of queries.cpp, and the four
-  // parts of commits.cpp, engine.cpp's, shapes.cpp's six and wires.cpp's three.
+  // series), two latency runs, two rp_intersect scenes and two against rp_pick, three whole-frame
+  // scenes, the ten of queries.cpp, and the four parts of commits.cpp, engine.cpp's, shapes.cpp's
+  // six and wires.cpp's three.
   const Settings& s = settings_;
   const auto wants = [this](const char* part) { return options_.only.empty() || options_.only == part; };
   int engine_steps = 0;  // the engines' rows, where their packages were found
@@ -129,7 +130,7 @@ void Bench::run() {
   ++engine_steps;
 #endif
   const size_t builds = 4 + s.scaling.size(), rows = 5 * 3 + s.scaling.size() - 1;
-  progress_.total = int(builds + rows + 2 + 2 + 4 + 10 + 3 + 5 + 1 + 3 + 1 + engine_steps);
+  progress_.total = int(builds + rows + 2 + 2 + 2 + 3 + 4 + 10 + 3 + 5 + 1 + 3 + 1 + engine_steps);
   auto label = [&](const char* kind, size_t n) {
     return std::string(kind) + " " + (options_.quick ? std::to_string(n) : std::to_string(n / 1000) + "k");
   };
@@ -170,6 +171,7 @@ void Bench::run() {
     }
   }
   if (wants("world-rays")) world_rays();
+  if (wants("frames")) frames();
   if (wants("queries")) query_rows();
   if (wants("shapes")) {
     shape_kinds();
@@ -216,7 +218,7 @@ int main(int argc, char** argv) {
       options.out = argv[++i];
     } else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) {
       options.only = argv[++i];
-      const std::string parts = " scenes world-rays queries shapes wires commits engine engines ";
+      const std::string parts = " scenes world-rays frames queries shapes wires commits engine engines ";
       if (parts.find(" " + options.only + " ") == std::string::npos) {
         std::fprintf(stderr, "%s: no part named '%s' (parts:%s)\n", argv[0], options.only.c_str(), parts.c_str());
         return 2;
@@ -226,7 +228,7 @@ int main(int argc, char** argv) {
           "usage: %s [--quick] [--out DIR] [--only PART]\n"
           "  --quick    small scenes and batches: a smoke run that checks the benchmark still works\n"
           "  --out DIR  where report.json and the charts go (default: bench-report)\n"
-          "  --only PART  one part of the run: scenes, world-rays, queries, shapes, wires, commits,\n"
+          "  --only PART  one part of the run: scenes, world-rays, frames, queries, shapes, wires, commits,\n"
           "             engine or engines (OpenSceneGraph, Irrlicht)\n",
           argv[0]);
       return std::strcmp(argv[i], "--help") ? 2 : 0;

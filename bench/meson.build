@@ -26,6 +26,7 @@ raypick_bench = executable('raypick_bench',
   'shapes.cpp',
   'wires.cpp',
   'world_rays.cpp',
+  'frames.cpp',
   dependencies: [raypick_dep, embree_dep, glm_dep] + bench_osg_deps,
   include_directories: src_inc,
   # The compressors of the compressed-glTF load rows (bench/run installs both).

@@ -24,7 +24,7 @@ namespace {
 
 // Blocks with several new objects are cut down to tiles of this side before they are traced whole.
 constexpr size_t kTile = 32;
-// A block with one new object is traced this many pixels at a time until a pixel sees it.
+// A block with one new object is traced this many pixels first, then twice as many, until a pixel sees it.
 constexpr size_t kProbePixels = 4096;
 // With more objects than this per pixel the boxes would cost more than they save: every pixel is traced.
 constexpr double kMaxObjectsPerPixel = 1.0 / 64;
@@ -163,11 +163,11 @@ class Search {
     return out;
   }
 
-  // Traces the grid a part at a time: whole, or until a part's pixels see `one`.
+  // Traces the grid whole, or a part at a time (each twice the last) until a part's pixels see `one`.
   void probe(const PixelGrid& grid, bool until_one, rp_id one) {
     std::vector<rp_id> ids;
-    const size_t step = until_one ? std::max<size_t>(1, kProbePixels / grid.columns) : grid.rows;
-    for (size_t row = 0; row < grid.rows; row += step) {
+    size_t step = until_one ? std::max<size_t>(1, kProbePixels / grid.columns) : grid.rows;
+    for (size_t row = 0; row < grid.rows; row += step, step *= 2) {
       const PixelGrid part{grid.first_column, grid.first_row + double(row), grid.columns,
                            std::min(step, grid.rows - row)};
       ids.resize(part.size());
