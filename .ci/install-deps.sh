@@ -3,7 +3,7 @@
 raypick_packages="build-essential meson ninja-build pkg-config cmake libembree-dev libtbb-dev libglm-dev
   libtinygltf-dev nlohmann-json3-dev libmeshoptimizer-dev libdraco-dev libstb-dev libgtest-dev libgmock-dev
   binutils gnuplot-nox clang libclang-rt-14-dev valgrind python3-venv gltfpack nodejs
-  libopenscenegraph-dev libirrlicht-dev"
+  libopenscenegraph-dev libirrlicht-dev libbullet-dev"
 
 raypick_install_deps() { raypick_install_packages $raypick_packages; }
 

@@ -94,6 +94,8 @@ class Bench {
   void osg_picking();
   // irrlicht.cpp, built when Irrlicht's package is found
   void irrlicht_picking();
+  // bullet.cpp, built when Bullet's package is found
+  void bullet_rays();
 
   rp_scene build(rp_context context, const SceneData& data);
 

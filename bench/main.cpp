@@ -129,6 +129,9 @@ void Bench::run() {
 #ifdef RAYPICK_BENCH_IRRLICHT
   ++engine_steps;
 #endif
+#ifdef RAYPICK_BENCH_BULLET
+  engine_steps += 2;
+#endif
   const size_t builds = 4 + s.scaling.size(), rows = 5 * 3 + s.scaling.size() - 1;
   progress_.total = int(builds + rows + 2 + 2 + 2 + 3 + 4 + 10 + 3 + 5 + 1 + 3 + 1 + engine_steps);
   auto label = [&](const char* kind, size_t n) {
@@ -194,6 +197,9 @@ void Bench::run() {
 #ifdef RAYPICK_BENCH_IRRLICHT
   if (wants("engines")) irrlicht_picking();
 #endif
+#ifdef RAYPICK_BENCH_BULLET
+  if (wants("peers")) bullet_rays();
+#endif
   std::fprintf(stderr, "\r\033[K");
 
   struct rusage usage;
@@ -218,7 +224,7 @@ int main(int argc, char** argv) {
       options.out = argv[++i];
     } else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) {
       options.only = argv[++i];
-      const std::string parts = " scenes world-rays frames queries shapes wires commits engine engines ";
+      const std::string parts = " scenes world-rays frames queries shapes wires commits engine engines peers ";
       if (parts.find(" " + options.only + " ") == std::string::npos) {
         std::fprintf(stderr, "%s: no part named '%s' (parts:%s)\n", argv[0], options.only.c_str(), parts.c_str());
         return 2;
@@ -229,7 +235,7 @@ int main(int argc, char** argv) {
           "  --quick    small scenes and batches: a smoke run that checks the benchmark still works\n"
           "  --out DIR  where report.json and the charts go (default: bench-report)\n"
           "  --only PART  one part of the run: scenes, world-rays, frames, queries, shapes, wires, commits,\n"
-          "             engine or engines (OpenSceneGraph, Irrlicht)\n",
+          "             engine, engines (OpenSceneGraph, Irrlicht) or peers (Bullet)\n",
           argv[0]);
       return std::strcmp(argv[i], "--help") ? 2 : 0;
     }

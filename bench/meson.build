@@ -11,6 +11,12 @@ if bench_irrlicht
   bench_osg_sources += files('irrlicht.cpp')
   bench_osg_deps += bench_irrlicht_dep
 endif
+# And Bullet's rayTest, when its package is found.
+bench_bullet_dep = dependency('bullet', required: false)
+if bench_bullet_dep.found()
+  bench_osg_sources += files('bullet.cpp')
+  bench_osg_deps += bench_bullet_dep
+endif
 
 raypick_bench = executable('raypick_bench',
   bench_osg_sources,
@@ -31,7 +37,8 @@ raypick_bench = executable('raypick_bench',
   include_directories: src_inc,
   # The compressors of the compressed-glTF load rows (bench/run installs both).
   cpp_args: ['-DRAYPICK_GLTFPACK="' + gltfpack_path + '"', '-DRAYPICK_GLTF_TRANSFORM="' + gltf_transform_path + '"'] +
-    (bench_osg_dep.found() ? ['-DRAYPICK_BENCH_OSG'] : []) + (bench_irrlicht ? ['-DRAYPICK_BENCH_IRRLICHT'] : []))
+    (bench_osg_dep.found() ? ['-DRAYPICK_BENCH_OSG'] : []) + (bench_irrlicht ? ['-DRAYPICK_BENCH_IRRLICHT'] : []) +
+    (bench_bullet_dep.found() ? ['-DRAYPICK_BENCH_BULLET'] : []))
 
 test('bench-smoke', raypick_bench, args: ['--quick', '--out', meson.current_build_dir() / 'bench-quick'],
   suite: 'bench-smoke', timeout: 900, is_parallel: false)
