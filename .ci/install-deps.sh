@@ -39,3 +39,17 @@ raypick_install_node_tools() {
   echo "installing @gltf-transform/cli with npm" >&2
   npm install --prefix "$root/build/node" --no-audit --no-fund --loglevel=error @gltf-transform/cli@4.5.1 >&2
 }
+
+# three.js and three-mesh-bvh for the benchmark's peer rows (bench/threejs.cpp), in a folder of
+# their own; prints that folder's node_modules.
+raypick_install_bench_node_packages() {
+  local root=$1 prefix="$1/build/node-bench"
+  if [ ! -d "$prefix/node_modules/three-mesh-bvh" ]; then
+    raypick_install_node_tools "$root" >/dev/null || return 1  # npm itself
+    mkdir -p "$prefix"
+    echo "installing three and three-mesh-bvh with npm" >&2
+    npm install --prefix "$prefix" --no-audit --no-fund --loglevel=error three@0.187.0 three-mesh-bvh@0.10.0 >&2 ||
+      return 1
+  fi
+  echo "$prefix/node_modules"
+}

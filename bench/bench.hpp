@@ -96,6 +96,8 @@ class Bench {
   void irrlicht_picking();
   // bullet.cpp, built when Bullet's package is found
   void bullet_rays();
+  // threejs.cpp: three.js with three-mesh-bvh under node, where bench/run installed them
+  void threejs_rays();
 
   rp_scene build(rp_context context, const SceneData& data);
 

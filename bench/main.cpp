@@ -133,7 +133,7 @@ void Bench::run() {
   engine_steps += 2;
 #endif
   const size_t builds = 4 + s.scaling.size(), rows = 5 * 3 + s.scaling.size() - 1;
-  progress_.total = int(builds + rows + 2 + 2 + 2 + 3 + 4 + 10 + 3 + 5 + 1 + 3 + 1 + engine_steps);
+  progress_.total = int(builds + rows + 2 + 2 + 2 + 3 + 4 + 10 + 3 + 5 + 1 + 3 + 1 + 1 + engine_steps);
   auto label = [&](const char* kind, size_t n) {
     return std::string(kind) + " " + (options_.quick ? std::to_string(n) : std::to_string(n / 1000) + "k");
   };
@@ -200,6 +200,7 @@ void Bench::run() {
 #ifdef RAYPICK_BENCH_BULLET
   if (wants("peers")) bullet_rays();
 #endif
+  if (wants("peers")) threejs_rays();
   std::fprintf(stderr, "\r\033[K");
 
   struct rusage usage;
@@ -235,7 +236,7 @@ int main(int argc, char** argv) {
           "  --quick    small scenes and batches: a smoke run that checks the benchmark still works\n"
           "  --out DIR  where report.json and the charts go (default: bench-report)\n"
           "  --only PART  one part of the run: scenes, world-rays, frames, queries, shapes, wires, commits,\n"
-          "             engine, engines (OpenSceneGraph, Irrlicht) or peers (Bullet)\n",
+          "             engine, engines (OpenSceneGraph, Irrlicht) or peers (Bullet, three.js)\n",
           argv[0]);
       return std::strcmp(argv[i], "--help") ? 2 : 0;
     }

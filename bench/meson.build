@@ -33,10 +33,12 @@ raypick_bench = executable('raypick_bench',
   'wires.cpp',
   'world_rays.cpp',
   'frames.cpp',
+  'threejs.cpp',
   dependencies: [raypick_dep, embree_dep, glm_dep] + bench_osg_deps,
   include_directories: src_inc,
   # The compressors of the compressed-glTF load rows (bench/run installs both).
-  cpp_args: ['-DRAYPICK_GLTFPACK="' + gltfpack_path + '"', '-DRAYPICK_GLTF_TRANSFORM="' + gltf_transform_path + '"'] +
+  cpp_args: ['-DRAYPICK_GLTFPACK="' + gltfpack_path + '"', '-DRAYPICK_GLTF_TRANSFORM="' + gltf_transform_path + '"',
+             '-DRAYPICK_BENCH_DIR="' + meson.current_source_dir() + '"'] +
     (bench_osg_dep.found() ? ['-DRAYPICK_BENCH_OSG'] : []) + (bench_irrlicht ? ['-DRAYPICK_BENCH_IRRLICHT'] : []) +
     (bench_bullet_dep.found() ? ['-DRAYPICK_BENCH_BULLET'] : []))
 
