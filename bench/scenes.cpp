@@ -177,9 +177,9 @@ std::vector<rp_obb> make_obbs(size_t count, uint64_t seed, rp_id first_id) {
 
 rp_camera camera() { return camera_from(0, 450, 650); }
 
-rp_camera camera_from(float eye_x, float eye_y, float eye_z) {
-  const glm::mat4 view = glm::lookAt(glm::vec3(eye_x, eye_y, eye_z), glm::vec3(0, 0, -50), glm::vec3(0, 1, 0));
-  const glm::mat4 projection = glm::perspective(glm::radians(60.0f), kWidth / kHeight, 0.5f, 5000.0f);
+namespace {
+
+rp_camera full_hd(const glm::mat4& view, const glm::mat4& projection) {
   rp_camera c;
   std::memcpy(c.view, glm::value_ptr(view), sizeof c.view);
   std::memcpy(c.projection, glm::value_ptr(projection), sizeof c.projection);
@@ -191,19 +191,17 @@ rp_camera camera_from(float eye_x, float eye_y, float eye_z) {
   return c;
 }
 
+}  // namespace
+
+rp_camera camera_from(float eye_x, float eye_y, float eye_z) {
+  return full_hd(glm::lookAt(glm::vec3(eye_x, eye_y, eye_z), glm::vec3(0, 0, -50), glm::vec3(0, 1, 0)),
+                 glm::perspective(glm::radians(60.0f), kWidth / kHeight, 0.5f, 5000.0f));
+}
+
 rp_camera camera_from_above() {
-  const glm::mat4 view = glm::lookAt(glm::vec3(0, 400, 0), glm::vec3(0, 0, 0), glm::vec3(0, 0, -1));
   const float half_height = 500.0f * kHeight / kWidth;
-  const glm::mat4 projection = glm::ortho(-500.0f, 500.0f, -half_height, half_height, 1.0f, 1000.0f);
-  rp_camera c;
-  std::memcpy(c.view, glm::value_ptr(view), sizeof c.view);
-  std::memcpy(c.projection, glm::value_ptr(projection), sizeof c.projection);
-  c.viewport[0] = 0;
-  c.viewport[1] = 0;
-  c.viewport[2] = kWidth;
-  c.viewport[3] = kHeight;
-  c.flags = 0;
-  return c;
+  return full_hd(glm::lookAt(glm::vec3(0, 400, 0), glm::vec3(0, 0, 0), glm::vec3(0, 0, -1)),
+                 glm::ortho(-500.0f, 500.0f, -half_height, half_height, 1.0f, 1000.0f));
 }
 
 const char* name(Distribution d) {
