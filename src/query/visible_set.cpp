@@ -1,7 +1,9 @@
-// The screen is cut, quadrant by quadrant, into blocks that carry the objects whose boxes reach
-// into their frusta. A block whose objects are all in the set already is not traced: whatever its
-// pixels see is known. A block with one object not yet in the set is traced a few rows at a time
-// until a pixel sees it. Blocks with several are cut further, down to tiles that are traced whole.
+// Every eighth pixel of every eighth row is traced first: real centres, so what they see is in the
+// set. Then the screen is cut, quadrant by quadrant, into blocks that carry the objects whose
+// boxes reach into their frusta. A block whose objects are all in the set already is not traced:
+// whatever its pixels see is known. A block with one object not yet in the set is traced a few
+// rows at a time until a pixel sees it. Blocks with several are cut further, down to tiles that
+// are traced whole.
 // Exact: a pixel's object is always among its block's, as the boxes are widened past the float
 // rounding of rays, instance transforms and Embree's tests, and every pixel not traced sees an
 // object already in the set or nothing.
@@ -31,6 +33,7 @@ constexpr double kMaxObjectsPerPixel = 1.0 / 64;
 // Boxes grow by this much of their coordinates' magnitude (and the eye's): far beyond float rounding.
 constexpr double kSlack = 1e-5;
 constexpr size_t kChunk = size_t(1) << 20;  // pixels traced at a time where nothing is culled
+// The seeds' spacing: most of what is visible for a sixty-fourth of the rays.
 constexpr size_t kSeedStep = 8;
 // Tiles traced together, on the context's threads.
 constexpr size_t kTilesPerFlush = 64;
@@ -111,8 +114,7 @@ class Search {
         eye_magnitude_(eye_magnitude) {}
 
   std::vector<rp_id> run(const PixelGrid& grid) {
-    // Every kSeedStep-th pixel of every kSeedStep-th row first: most of what is visible, for a
-    // sixty-fourth of the rays, so that most blocks are skipped from the start.
+    // The seeds first, so that most blocks are skipped from the start.
     const PixelGrid seeds{grid.first_column, grid.first_row, (grid.columns + kSeedStep - 1) / kSeedStep,
                           (grid.rows + kSeedStep - 1) / kSeedStep, double(kSeedStep)};
     std::vector<rp_id> ids(seeds.size());
