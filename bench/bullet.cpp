@@ -45,6 +45,13 @@ struct BulletWorld {
     world.updateAabbs();
   }
 
+  // The world lets go of its objects before they are freed (its destructor reads them).
+  ~BulletWorld() {
+    for (const auto& object : objects) world.removeCollisionObject(object.get());
+  }
+  BulletWorld(const BulletWorld&) = delete;
+  BulletWorld& operator=(const BulletWorld&) = delete;
+
   void add(std::unique_ptr<btCollisionShape> shape, const btVector3& at, rp_id id) {
     auto object = std::make_unique<btCollisionObject>();
     object->setCollisionShape(shape.get());

@@ -220,7 +220,7 @@ class Search {
   void flush() {
     std::vector<Tile*> left;
     for (Tile& t : tiles_) {
-      rp_id first;
+      rp_id first = RP_INVALID_ID;
       if (unseen(t.objects, first) > 0) left.push_back(&t);
     }
     context_.parallel_for(tbb::blocked_range<size_t>(0, left.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
