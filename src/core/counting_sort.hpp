@@ -30,9 +30,10 @@ inline size_t counting_sort_blocks(unsigned threads, size_t n) {
 // that place's address, to prefetch. key_of may instead be key_of(begin, end, keys), writing the
 // keys of items [begin, end) to keys[0, end - begin): a loop that can be vector code. The input
 // is split into `blocks` contiguous blocks; each counts, then scatters, its own items, run as
-// for_each_block(blocks, body) calling body(b) for every b < blocks (in parallel or not). Stable: the result is the one stable order whatever the
-// block count. key_of, place and destination are copied into each block's work, so they should
-// hold values, not references (read through references, they were reloaded for every item).
+// for_each_block(blocks, body) calling body(b) for every b < blocks (in parallel or not).
+// Stable: the result is the one stable order whatever the block count. key_of, place and
+// destination are copied into each block's work, so they should hold values, not references
+// (read through references, they were reloaded for every item; a bulk key_of reads them once).
 template <class ForEachBlock, class KeyOf, class Place, class Destination>
 void counting_sort(const ForEachBlock& for_each_block, size_t blocks, size_t n, size_t keys,
                    CountingSortBuffers& buffers, const KeyOf& key_of, const Place& place,
