@@ -650,4 +650,11 @@ TEST(SelectRect, VisibleSkipsWhatItHasSeenAndStaysExact) {
       }
   EXPECT_EQ(compared, 64u);
   EXPECT_GT(nonempty, 40u) << "too few rectangles see anything";
+  // rp_query.traced_origin is written on this path too (the scene's origin is 0).
+  double traced[3] = {7, 7, 7};
+  rp_query reporting = {};
+  reporting.traced_origin = traced;
+  const float whole[4] = {0, 0, 640, 480};
+  EXPECT_FALSE(select(scene, cameras[0].second, whole, RP_SELECT_VISIBLE, &reporting).empty());
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(traced[k], 0.0) << k;
 }

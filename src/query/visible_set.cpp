@@ -9,6 +9,7 @@
 // object already in the set or nothing.
 #include "query/visible_set.hpp"
 
+#include "query/batch.hpp"
 #include "query/frustum.hpp"
 #include "query/select_rect.hpp"
 #include "scene/object_bounds.hpp"
@@ -273,6 +274,7 @@ std::vector<rp_id> visible_ids(const Scene& scene, const Camera& camera, const P
   {
     const QueryState state = scene.begin_query();
     const Snapshot* snapshot = state.snapshot.get();
+    report_origin(options, snapshot);
     if (!snapshot || !snapshot->top) return seen;
     // Points and lines reach by pixels, not boxes; under a moved origin the boxes' space is not the rays'.
     if (!snapshot->has_wires() && snapshot->origin == glm::dvec3(0.0) && !(options.pick_radius > 0.0f)) {
