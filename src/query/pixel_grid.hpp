@@ -20,6 +20,10 @@ struct PixelGrid {
   double step = 1;
 
   size_t size() const { return columns * rows; }
+  // Rows [row, row + count) of this grid, as a grid of their own.
+  PixelGrid rows_from(size_t row, size_t count) const {
+    return PixelGrid{first_column, first_row + double(row) * step, columns, count, step};
+  }
   float x(size_t column) const { return static_cast<float>(first_column + double(column) * step + 0.5); }
   float y(size_t row) const { return static_cast<float>(first_row + double(row) * step + 0.5); }
 };

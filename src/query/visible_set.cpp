@@ -42,6 +42,7 @@ constexpr size_t kTilesPerFlush = 64;
 struct Candidate {
   rp_id id;
   double lo[3], hi[3];
+  double slack;  // how much wider the box is taken to be on every side
 };
 
 bool wanted(const QueryOptions& options, rp_id id, uint32_t mask) {
@@ -49,16 +50,27 @@ bool wanted(const QueryOptions& options, rp_id id, uint32_t mask) {
   return options.ignore.empty() || !options.ignore.contains(id);
 }
 
-void add(std::vector<Candidate>& out, rp_id id, const Bounds& b) {
-  if (!(b.lo[0] <= b.hi[0])) return;  // nothing traced
-  Candidate c{id, {}, {}};
-  for (int k = 0; k < 3; ++k) c.lo[k] = b.lo[k], c.hi[k] = b.hi[k];
-  out.push_back(c);
+AabbPrim box_of(const float lo[3], const float hi[3]) {
+  AabbPrim box;
+  for (int k = 0; k < 3; ++k) box.min[k] = lo[k], box.max[k] = hi[k];
+  return box;
 }
 
-// Every object a pick could report, with its box in traced (world) space.
-std::vector<Candidate> candidates(const Snapshot& snapshot, const QueryOptions& options) {
+// Every object a pick could report, with its box in traced (world) space, widened by kSlack of the
+// largest coordinate magnitude of the box and the eye's.
+std::vector<Candidate> candidates(const Snapshot& snapshot, const QueryOptions& options, double eye_magnitude) {
   std::vector<Candidate> out;
+  const auto add = [&out, eye_magnitude](rp_id id, const Bounds& b) {
+    if (!(b.lo[0] <= b.hi[0])) return;  // nothing traced
+    Candidate c{id, {}, {}, 0.0};
+    double magnitude = eye_magnitude;
+    for (int k = 0; k < 3; ++k) {
+      c.lo[k] = b.lo[k], c.hi[k] = b.hi[k];
+      magnitude = std::max({magnitude, std::fabs(b.lo[k]), std::fabs(b.hi[k])});
+    }
+    c.slack = kSlack * magnitude;
+    out.push_back(c);
+  };
   const glm::dmat4 identity(1.0);
   if (snapshot.world) {
     const BlasContents& c = snapshot.world->contents;
@@ -67,7 +79,7 @@ std::vector<Candidate> candidates(const Snapshot& snapshot, const QueryOptions& 
         if (!wanted(options, set.ids[i], set.masks.empty() ? kAllLayers : set.masks[i])) continue;
         Bounds b;
         add_bounds(b, set.prims[i], identity);
-        add(out, set.ids[i], b);
+        add(set.ids[i], b);
       }
     };
     each(c.spheres), each(c.aabbs), each(c.obbs), each(c.capsules), each(c.cylinders), each(c.tapered_capsules),
@@ -75,9 +87,8 @@ std::vector<Candidate> candidates(const Snapshot& snapshot, const QueryOptions& 
     for (const MeshEntry& m : c.meshes) {
       if (!wanted(options, m.id, m.mask)) continue;
       Bounds b;  // the mesh's own box, kept as its vertices change
-      b.add(glm::dvec3(m.data->lo[0], m.data->lo[1], m.data->lo[2]));
-      b.add(glm::dvec3(m.data->hi[0], m.data->hi[1], m.data->hi[2]));
-      add(out, m.id, b);
+      add_bounds(b, box_of(m.data->lo, m.data->hi), identity);
+      add(m.id, b);
     }
   }
   for (const Placement& p : snapshot.placements) {
@@ -86,19 +97,36 @@ std::vector<Candidate> candidates(const Snapshot& snapshot, const QueryOptions& 
     p.blas->bounds(lo, hi);
     if (!(lo[0] <= hi[0])) continue;
     Bounds b;
-    for (int i = 0; i < 8; ++i)
-      b.add(glm::dvec3(p.traced * glm::dvec4(i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2], 1.0)));
-    add(out, p.id, b);
+    add_bounds(b, box_of(lo, hi), p.traced);
+    add(p.id, b);
   }
   return out;
 }
 
+// Adds ids, in any order, to an ascending set of them.
+void add_to_set(std::vector<rp_id>& set, std::vector<rp_id>& ids) {
+  // Neighbouring pixels mostly see the same object: runs go first, before the sort.
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  std::vector<rp_id> merged;
+  merged.reserve(set.size() + ids.size());
+  std::set_union(set.begin(), set.end(), ids.begin(), ids.end(), std::back_inserter(merged));
+  set.swap(merged);
+}
+
+// The set of what pixels saw, misses left out.
+std::vector<rp_id> without_miss(std::vector<rp_id> set) {
+  if (!set.empty() && set.back() == RP_INVALID_ID) set.pop_back();
+  return set;
+}
+
 // Whether the widened box may reach into the frustum: outside only when wholly behind one plane.
-bool may_touch(const glm::dvec4 planes[6], const Candidate& c, double slack) {
+bool may_touch(const glm::dvec4 planes[6], const Candidate& c) {
   for (int f = 0; f < 6; ++f) {
     const glm::dvec4& p = planes[f];
     double far_side = p.w;
-    for (int k = 0; k < 3; ++k) far_side += p[k] * (p[k] >= 0.0 ? c.hi[k] + slack : c.lo[k] - slack);
+    for (int k = 0; k < 3; ++k) far_side += p[k] * (p[k] >= 0.0 ? c.hi[k] + c.slack : c.lo[k] - c.slack);
     if (far_side < 0.0) return false;
   }
   return true;
@@ -110,25 +138,19 @@ bool may_touch(const glm::dvec4 planes[6], const Candidate& c, double slack) {
 class Search {
  public:
   Search(Context& context, const Snapshot& snapshot, const Camera& camera, const QueryOptions& options,
-         std::vector<Candidate> objects, double eye_magnitude)
-      : context_(context), snapshot_(snapshot), camera_(camera), options_(options), objects_(std::move(objects)),
-        eye_magnitude_(eye_magnitude) {}
+         std::vector<Candidate> objects)
+      : context_(context), snapshot_(snapshot), camera_(camera), options_(options), objects_(std::move(objects)) {}
 
   std::vector<rp_id> run(const PixelGrid& grid) {
     // The seeds first, so that most blocks are skipped from the start.
-    const PixelGrid seeds{grid.first_column, grid.first_row, (grid.columns + kSeedStep - 1) / kSeedStep,
-                          (grid.rows + kSeedStep - 1) / kSeedStep, double(kSeedStep)};
-    std::vector<rp_id> ids(seeds.size());
-    trace_grid(context_, snapshot_, camera_, seeds, ids.data(), options_);
-    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-    mark_seen(ids);
+    probe(PixelGrid{grid.first_column, grid.first_row, (grid.columns + kSeedStep - 1) / kSeedStep,
+                    (grid.rows + kSeedStep - 1) / kSeedStep, double(kSeedStep)},
+          false, RP_INVALID_ID);
     std::vector<uint32_t> all(objects_.size());
     for (uint32_t i = 0; i < all.size(); ++i) all[i] = i;
     block(grid, all);
     flush();
-    ids = seen_;
-    if (!ids.empty() && ids.back() == RP_INVALID_ID) ids.pop_back();
-    return ids;
+    return without_miss(std::move(seen_));
   }
 
  private:
@@ -139,14 +161,6 @@ class Search {
   };
 
   bool is_seen(rp_id id) const { return std::binary_search(seen_.begin(), seen_.end(), id); }
-  void mark_seen(std::vector<rp_id>& ids) {
-    std::sort(ids.begin(), ids.end());
-    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-    std::vector<rp_id> merged;
-    merged.reserve(seen_.size() + ids.size());
-    std::set_union(seen_.begin(), seen_.end(), ids.begin(), ids.end(), std::back_inserter(merged));
-    seen_.swap(merged);
-  }
 
   // The objects of `parent` whose boxes may reach into the frustum of the grid's pixels (half a
   // pixel beyond its outer centres on every side).
@@ -157,12 +171,8 @@ class Search {
     std::vector<uint32_t> out;
     if (!ok) return out;
     const Polytope frustum(corners);
-    for (uint32_t i : parent) {
-      const Candidate& c = objects_[i];
-      double magnitude = eye_magnitude_;
-      for (int k = 0; k < 3; ++k) magnitude = std::max({magnitude, std::fabs(c.lo[k]), std::fabs(c.hi[k])});
-      if (may_touch(frustum.planes(), c, kSlack * magnitude)) out.push_back(i);
-    }
+    for (uint32_t i : parent)
+      if (may_touch(frustum.planes(), objects_[i])) out.push_back(i);
     return out;
   }
 
@@ -171,14 +181,12 @@ class Search {
     std::vector<rp_id> ids;
     size_t step = until_one ? std::max<size_t>(1, kProbePixels / grid.columns) : grid.rows;
     for (size_t row = 0; row < grid.rows; row += step, step *= 2) {
-      const PixelGrid part{grid.first_column, grid.first_row + double(row), grid.columns,
-                           std::min(step, grid.rows - row)};
+      const PixelGrid part = grid.rows_from(row, std::min(step, grid.rows - row));
       ids.resize(part.size());
       trace_grid(context_, snapshot_, camera_, part, ids.data(), options_);
-      ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-      const bool found = std::find(ids.begin(), ids.end(), one) != ids.end();
-      mark_seen(ids);
-      if (until_one && found) return;
+      const bool found = until_one && std::find(ids.begin(), ids.end(), one) != ids.end();
+      add_to_set(seen_, ids);
+      if (found) return;
     }
   }
 
@@ -235,7 +243,7 @@ class Search {
     });
     std::vector<rp_id> ids;
     for (Tile* t : left) ids.insert(ids.end(), t->ids.begin(), t->ids.end());
-    mark_seen(ids);
+    add_to_set(seen_, ids);
     tiles_.clear();
   }
 
@@ -244,7 +252,6 @@ class Search {
   const Camera& camera_;
   const QueryOptions& options_;
   std::vector<Candidate> objects_;
-  double eye_magnitude_;
   std::vector<rp_id> seen_;  // ascending
   std::vector<Tile> tiles_;
 };
@@ -258,17 +265,12 @@ std::vector<rp_id> visible_ids(const Scene& scene, const Camera& camera, const P
     const size_t rows_per_chunk = std::max<size_t>(1, kChunk / grid.columns);
     std::vector<rp_id> ids;
     for (size_t row = 0; row < grid.rows; row += rows_per_chunk) {
-      const PixelGrid part{grid.first_column, grid.first_row + double(row), grid.columns,
-                           std::min(rows_per_chunk, grid.rows - row)};
+      const PixelGrid part = grid.rows_from(row, std::min(rows_per_chunk, grid.rows - row));
       ids.resize(part.size());
       pick_grid(scene, camera, part, ids.data(), options);
-      // Neighbouring pixels mostly see the same object: runs go first, before the sort.
-      seen.insert(seen.end(), ids.begin(), std::unique(ids.begin(), ids.end()));
-      std::sort(seen.begin(), seen.end());
-      seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+      add_to_set(seen, ids);
     }
-    if (!seen.empty() && seen.back() == RP_INVALID_ID) seen.pop_back();
-    return seen;
+    return without_miss(std::move(seen));
   };
   if (grid.size() == 0) return seen;
   {
@@ -278,15 +280,13 @@ std::vector<rp_id> visible_ids(const Scene& scene, const Camera& camera, const P
     if (!snapshot || !snapshot->top) return seen;
     // Points and lines reach by pixels, not boxes; under a moved origin the boxes' space is not the rays'.
     if (!snapshot->has_wires() && snapshot->origin == glm::dvec3(0.0) && !(options.pick_radius > 0.0f)) {
-      std::vector<Candidate> objects = candidates(*snapshot, options);
-      if (double(objects.size()) <= kMaxObjectsPerPixel * double(grid.size())) {
-        double eye[3], direction[3], tfar;
-        double eye_magnitude = 0.0;
-        if (camera.ray_in_double(grid.x(0), grid.y(0), eye, direction, tfar))
-          for (int k = 0; k < 3; ++k) eye_magnitude = std::max(eye_magnitude, std::fabs(eye[k]));
-        Search search(scene.context(), *snapshot, camera, options, std::move(objects), eye_magnitude);
-        return search.run(grid);
-      }
+      double eye[3], direction[3], tfar;
+      double eye_magnitude = 0.0;
+      if (camera.ray_in_double(grid.x(0), grid.y(0), eye, direction, tfar))
+        for (int k = 0; k < 3; ++k) eye_magnitude = std::max(eye_magnitude, std::fabs(eye[k]));
+      std::vector<Candidate> objects = candidates(*snapshot, options, eye_magnitude);
+      if (double(objects.size()) <= kMaxObjectsPerPixel * double(grid.size()))
+        return Search(scene.context(), *snapshot, camera, options, std::move(objects)).run(grid);
     }
   }  // the query's share of the scene is let go before the general path takes its own
   return every_pixel();
