@@ -111,35 +111,14 @@ uint32_t RaySortPlan::key_by_direction(const rp_ray& ray) const {
 
 namespace {
 
-// The cell of a coordinate already scaled to cells, as grid_cell, without branches.
-inline uint32_t clamped_cell(float value, uint32_t count) {
-  value = value >= 0.0f ? value : 0.0f;  // NaN too
-  return static_cast<uint32_t>(std::min(value, float(count - 1)));
-}
-
 RAYPICK_TARGET_CLONES void perspective_keys(const RayView& view, const rp_ray* rays, size_t count, uint32_t* keys) {
   const RayView w = view;  // in registers, not reloaded through the reference
-  for (size_t i = 0; i < count; ++i) {
-    const float* d = rays[i].direction;
-    const float depth = d[0] * w.forward[0] + d[1] * w.forward[1] + d[2] * w.forward[2];
-    const float inverse = 1.0f / depth;
-    const float u = (d[0] * w.right[0] + d[1] * w.right[1] + d[2] * w.right[2]) * inverse;
-    const float v = (d[0] * w.up[0] + d[1] * w.up[1] + d[2] * w.up[2]) * inverse;
-    const uint32_t cell = clamped_cell((v - w.v0) * w.rows_per_unit, w.rows) * w.columns +
-                          clamped_cell((u - w.u0) * w.columns_per_unit, w.columns);
-    keys[i] = w.first_key + (depth > 0.0f ? cell : 0u);
-  }
+  for (size_t i = 0; i < count; ++i) keys[i] = w.perspective_key(rays[i]);
 }
 
 RAYPICK_TARGET_CLONES void parallel_keys(const RayView& view, const rp_ray* rays, size_t count, uint32_t* keys) {
   const RayView w = view;
-  for (size_t i = 0; i < count; ++i) {
-    const float* o = rays[i].origin;
-    const float u = o[0] * w.right[0] + o[1] * w.right[1] + o[2] * w.right[2];
-    const float v = o[0] * w.up[0] + o[1] * w.up[1] + o[2] * w.up[2];
-    keys[i] = w.first_key + clamped_cell((v - w.v0) * w.rows_per_unit, w.rows) * w.columns +
-              clamped_cell((u - w.u0) * w.columns_per_unit, w.columns);
-  }
+  for (size_t i = 0; i < count; ++i) keys[i] = w.parallel_key(rays[i]);
 }
 
 }  // namespace

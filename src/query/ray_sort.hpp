@@ -29,20 +29,19 @@ struct RayView {
   float u0 = 0, v0 = 0, columns_per_unit = 0, rows_per_unit = 0;
   uint32_t columns = 1, rows = 1, first_key = 0;
 
-  uint32_t key(const rp_ray& ray) const {
-    float u, v;
-    if (parallel) {
-      u = dot3(ray.origin, right);
-      v = dot3(ray.origin, up);
-    } else {
-      const float depth = dot3(ray.direction, forward);
-      if (!(depth > 0.0f)) return first_key;  // behind the view's plane, or not finite
-      const float inverse = 1.0f / depth;
-      u = dot3(ray.direction, right) * inverse;
-      v = dot3(ray.direction, up) * inverse;
-    }
-    return first_key + grid_cell((v - v0) * rows_per_unit, rows) * columns +
-           grid_cell((u - u0) * columns_per_unit, columns);
+  uint32_t key(const rp_ray& ray) const { return parallel ? parallel_key(ray) : perspective_key(ray); }
+  // Both without branches, so that a loop of them is vector code. A ray behind the view's plane,
+  // or not finite, takes the view's first cell.
+  uint32_t perspective_key(const rp_ray& ray) const {
+    const float depth = dot3(ray.direction, forward), inverse = 1.0f / depth;
+    const uint32_t cell = cell_of(dot3(ray.direction, right) * inverse, dot3(ray.direction, up) * inverse);
+    return first_key + (depth > 0.0f ? cell : 0u);
+  }
+  uint32_t parallel_key(const rp_ray& ray) const {
+    return first_key + cell_of(dot3(ray.origin, right), dot3(ray.origin, up));
+  }
+  uint32_t cell_of(float u, float v) const {
+    return grid_cell((v - v0) * rows_per_unit, rows) * columns + grid_cell((u - u0) * columns_per_unit, columns);
   }
   static float dot3(const float a[3], const float b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 };
