@@ -140,11 +140,7 @@ void unsort(Context& context, const Out* sorted_hits, const uint8_t* sorted_outc
         }
       }
       const uint32_t at = rank[i];
-      const uint8_t what = outcome[at];
-      if (what == kHit)
-        hits[i] = sorted[at];
-      else
-        write_miss(hits[i], what == kInvalid ? RP_HIT_INVALID_INPUT : 0);
+      write_outcome(hits[i], outcome[at], sorted[at]);
     }
   });
 }

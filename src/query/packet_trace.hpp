@@ -3,6 +3,7 @@
 #pragma once
 
 #include "query/camera.hpp"
+#include "query/embree_rays.hpp"
 #include "query/options.hpp"
 #include "query/rays.hpp"
 #include "scene/scene.hpp"
@@ -18,6 +19,15 @@ constexpr size_t kPacket = RayPacket::kLanes;
 
 // What became of a sorted query: only hits are written in full before going back to input order.
 enum Outcome : uint8_t { kHit, kMiss, kInvalid };
+
+// A query's answer from its outcome: the hit traced for it, or a miss (flagged for a bad input).
+template <class Out>
+void write_outcome(Out& out, uint8_t outcome, const Out& hit) {
+  if (outcome == kHit)
+    out = hit;
+  else
+    write_miss(out, outcome == kInvalid ? RP_HIT_INVALID_INPUT : 0);
+}
 
 // Queries [begin, end) one at a time with rtcIntersect1, out[j] for query j. snapshot may be
 // null or empty: every query is then a miss.

@@ -4,7 +4,6 @@
 #include "query/pixel_grid.hpp"
 
 #include "query/batch.hpp"
-#include "query/embree_rays.hpp"
 #include "query/packet_trace.hpp"
 
 #include <tbb/blocked_range.h>
@@ -36,10 +35,6 @@ void pick_as_clicks(const Scene& scene, const Camera& camera, const PixelGrid& g
   pick(scene, camera, xy.data(), grid.size(), out, options);
 }
 
-}  // namespace
-
-namespace {
-
 // Blocks [begin, end) of the grid's block_columns-wide rows of blocks.
 template <class Out>
 void trace_blocks(const Snapshot& snapshot, const Camera& camera, const PixelGrid& grid, size_t block_columns,
@@ -58,12 +53,7 @@ void trace_blocks(const Snapshot& snapshot, const Camera& camera, const PixelGri
         at[n++] = row * grid.columns + column;
       }
     trace_click_packet(snapshot, camera, xy, n, options, answers, outcome);
-    for (size_t lane = 0; lane < n; ++lane) {
-      if (outcome[lane] == kHit)
-        out[at[lane]] = answers[lane];
-      else
-        write_miss(out[at[lane]], outcome[lane] == kInvalid ? RP_HIT_INVALID_INPUT : 0);
-    }
+    for (size_t lane = 0; lane < n; ++lane) write_outcome(out[at[lane]], outcome[lane], answers[lane]);
   }
 }
 
