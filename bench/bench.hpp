@@ -50,6 +50,12 @@ struct Progress {
   void step(const std::string& what);
 };
 
+// A scene of the benchmark and the name its rows give it.
+struct NamedScene {
+  std::string name;
+  SceneData data;
+};
+
 class Bench {
  public:
   explicit Bench(const Options& options);
@@ -100,6 +106,12 @@ class Bench {
   void threejs_rays();
 
   rp_scene build(rp_context context, const SceneData& data);
+  // The scenes most rows share: the terrain (object 1), `count` spheres (seed 7), and a ~1,000-
+  // triangle tile placed instance_count() times (smaller in a quick run).
+  SceneData terrain_scene() const;
+  SceneData sphere_scene(size_t count) const;
+  SceneData instance_scene() const;
+  size_t instance_count() const { return options_.quick ? 50 : 1000; }
 
   Options options_;
   Settings settings_;

@@ -98,19 +98,12 @@ void Bench::bullet_rays() {
   std::vector<rp_ray> rays(n);
   for (size_t i = 0; i < n; ++i)
     check(rp_camera_ray(&camera_, clicks_[0][2 * i], clicks_[0][2 * i + 1], &rays[i]), "making a world ray");
-  struct Case {
-    std::string name;
-    SceneData data;
-  };
-  std::vector<Case> cases(2);
-  cases[0].name = "terrain";
-  cases[0].data.meshes.push_back({make_terrain(settings_.terrain_grid), 1});
-  cases[1].name = std::to_string(settings_.shapes) + " spheres";
-  cases[1].data.spheres = make_spheres(settings_.shapes, 7, 1);
+  const NamedScene cases[] = {{"terrain", terrain_scene()},
+                               {std::to_string(settings_.shapes) + " spheres", sphere_scene(settings_.shapes)}};
   std::vector<rp_hit> hits(n), one_thread_hits(n);
   std::vector<rp_id> bullet_ids(n);
   std::vector<float> bullet_distances(n);
-  for (const Case& c : cases) {
+  for (const NamedScene& c : cases) {
     progress_.step("Bullet's rayTest on " + c.name);
     rp_scene scene = build(context_, c.data), one = build(one_thread_, c.data);
     const BulletWorld bullet(c.data);

@@ -14,8 +14,7 @@ namespace bench {
 void Bench::moving_spheres() {
   progress_.step("commit after moving 10% of the spheres");
   const size_t n = settings_.shapes;
-  SceneData data;
-  data.spheres = make_spheres(n, 7, 1);
+  SceneData data = sphere_scene(n);
   std::vector<rp_sphere>& spheres = data.spheres;
   rp_scene scene = build(context_, data);
   std::vector<double> refit, rebuild;

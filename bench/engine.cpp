@@ -37,8 +37,7 @@ void Bench::threading_modes() {
   modes[2].desc.threading = RP_THREADS_TASKS;
   modes[2].desc.run_tasks = rptest::EngineJobs::run_tasks;
   modes[2].desc.run_tasks_user_data = &jobs;
-  SceneData terrain;
-  terrain.meshes.push_back({make_terrain(settings_.terrain_grid), 1});
+  const SceneData terrain = terrain_scene();
   for (Mode& mode : modes) check(rp_context_create(&mode.desc, &mode.context), "creating a context");
   for (int round = 0; round < 3; ++round)
     for (Mode& mode : modes) {

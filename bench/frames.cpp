@@ -32,23 +32,14 @@ void Bench::frames() {
     xy[2 * p] = float(p % width) + 0.5f;
     xy[2 * p + 1] = float(p / width) + 0.5f;
   }
-  struct Case {
-    std::string name;
-    SceneData data;
-  };
-  std::vector<Case> cases(3);
-  cases[0].name = "terrain";
-  cases[0].data.meshes.push_back({make_terrain(settings_.terrain_grid), 1});
-  cases[1].name = "100k spheres";
-  cases[1].data.spheres = make_spheres(settings_.shapes, 7, 1);
-  cases[2].name = "1,000 instances";
-  cases[2].data.instances.grid = make_grid(options_.quick ? 8 : 23, 8, 2, 3);
-  cases[2].data.instances.transforms = random_placements(options_.quick ? 50 : 1000, 13);
+  const NamedScene cases[] = {{"terrain", terrain_scene()},
+                               {std::to_string(settings_.shapes) + " spheres", sphere_scene(settings_.shapes)},
+                               {std::to_string(instance_count()) + " instances", instance_scene()}};
   std::vector<rp_id> ids(pixels), grid_ids(pixels), visible(pixels), old_visible;
   std::vector<rp_hit> hits(pixels), grid_hits(pixels);
   const float rect[4] = {0, 0, float(width), float(height)};
   const std::string frame = std::to_string(width) + " x " + std::to_string(height);
-  for (const Case& c : cases) {
+  for (const NamedScene& c : cases) {
     progress_.step("whole frames on " + c.name);
     rp_scene scene = build(context_, c.data);
     size_t visible_count = 0;

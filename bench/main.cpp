@@ -114,6 +114,25 @@ rp_scene Bench::build(rp_context context, const SceneData& data) {
   return scene;
 }
 
+SceneData Bench::terrain_scene() const {
+  SceneData terrain;
+  terrain.meshes.push_back({make_terrain(settings_.terrain_grid), 1});
+  return terrain;
+}
+
+SceneData Bench::sphere_scene(size_t count) const {
+  SceneData spheres;
+  spheres.spheres = make_spheres(count, 7, 1);
+  return spheres;
+}
+
+SceneData Bench::instance_scene() const {
+  SceneData instanced;
+  instanced.instances.grid = make_grid(options_.quick ? 8 : 23, 8, 2, 3);
+  instanced.instances.transforms = random_placements(instance_count(), 13);
+  return instanced;
+}
+
 void Bench::run() {
   // The steps of the progress line: scenes built (terrain, the sphere series, boxes, mixed,
   // instances), their rows (three distributions on five scenes, uniform only on the rest of the
@@ -140,15 +159,10 @@ void Bench::run() {
 
   if (wants("scenes")) {
     {
-      SceneData terrain;
-      terrain.meshes.push_back({make_terrain(s.terrain_grid), 1});
+      const SceneData terrain = terrain_scene();
       scene_rows(label("terrain", terrain.primitives()), terrain, true, false);
     }
-    for (size_t n : s.scaling) {
-      SceneData spheres;
-      spheres.spheres = make_spheres(n, 7, 1);
-      scene_rows(label("spheres", n), spheres, n == s.shapes, true);
-    }
+    for (size_t n : s.scaling) scene_rows(label("spheres", n), sphere_scene(n), n == s.shapes, true);
     {
       SceneData boxes;
       boxes.aabbs = make_aabbs(s.shapes / 2, 8, 1);
@@ -164,14 +178,8 @@ void Bench::run() {
       mixed.obbs = make_obbs(n / 2, 12, 1 + n + n / 2);
       scene_rows("mixed", mixed, true, false);
     }
-    {
-      // Instancing: one small mesh placed many times (1,000 x ~1,000 triangles in the full run).
-      const size_t count = options_.quick ? 50 : 1000;
-      SceneData instanced;
-      instanced.instances.grid = make_grid(options_.quick ? 8 : 23, 8, 2, 3);
-      instanced.instances.transforms = random_placements(count, 13);
-      scene_rows(std::to_string(count) + " instances", instanced, true, false);
-    }
+    // Instancing: one small mesh placed many times (1,000 x ~1,000 triangles in the full run).
+    scene_rows(std::to_string(instance_count()) + " instances", instance_scene(), true, false);
   }
   if (wants("world-rays")) world_rays();
   if (wants("frames")) frames();

@@ -66,11 +66,8 @@ void Bench::query_rows() {
 
   {  // rp_pick_ids on the instances, where writing 56 bytes a click costs most.
     progress_.step("rp_pick_ids");
-    SceneData instanced;
-    const size_t count = options_.quick ? 50 : 1000;
-    instanced.instances.grid = make_grid(options_.quick ? 8 : 23, 8, 2, 3);
-    instanced.instances.transforms = random_placements(count, 13);
-    rp_scene scene = build(context_, instanced);
+    const size_t count = instance_count();
+    rp_scene scene = build(context_, instance_scene());
     std::vector<rp_id> ids(n);
     const std::vector<double> t = alternate(
         s.batches, {[&] { check(rp_pick_ids(scene, &camera_, xy.data(), n, ids.data(), nullptr), "rp_pick_ids"); },
@@ -116,8 +113,7 @@ void Bench::query_rows() {
   }
 
   {  // Marquees of 200 x 200 px in the middle of the screen.
-    SceneData terrain;
-    terrain.meshes.push_back({make_terrain(s.terrain_grid), 1});
+    SceneData terrain = this->terrain_scene();
     rp_scene terrain_scene = build(context_, terrain);
     const float cx = camera_.viewport[2] / 2, cy = camera_.viewport[3] / 2;
     const float rect[4] = {cx - 100, cy - 100, cx + 100, cy + 100};

@@ -29,24 +29,20 @@ void Bench::world_rays() {
     random_rays[i] = rp_ray{{across(rng), height(rng), across(rng)}, {unit(rng), unit(rng), unit(rng)}, 0, INFINITY};
   }
   struct Case {
-    std::string name;
-    SceneData data;
+    NamedScene scene;
     std::vector<std::pair<std::string, const std::vector<rp_ray>*>> rays;
   };
-  std::vector<Case> cases(2);
-  cases[0].name = "terrain";
-  cases[0].data.meshes.push_back({make_terrain(settings_.terrain_grid), 1});
-  cases[0].rays = {{"the uniform clicks as world rays", &camera_rays},
-                   {"the same clicks from four cameras", &four_cameras},
-                   {"parallel rays from above", &parallel},
-                   {"random rays", &random_rays}};
-  cases[1].name = "spheres";
-  cases[1].data.spheres = make_spheres(settings_.shapes, 7, 1);
-  cases[1].rays = {{"the uniform clicks as world rays", &camera_rays}};
+  const std::vector<Case> cases = {{{"terrain", terrain_scene()},
+                                    {{"the uniform clicks as world rays", &camera_rays},
+                                     {"the same clicks from four cameras", &four_cameras},
+                                     {"parallel rays from above", &parallel},
+                                     {"random rays", &random_rays}}},
+                                   {{"spheres", sphere_scene(settings_.shapes)},
+                                    {{"the uniform clicks as world rays", &camera_rays}}}};
   for (const Case& c : cases) {
-    progress_.step("rp_intersect on " + c.name);
-    rp_scene scene = build(context_, c.data);
-    const NaiveScene naive(c.data);
+    progress_.step("rp_intersect on " + c.scene.name);
+    rp_scene scene = build(context_, c.scene.data);
+    const NaiveScene naive(c.scene.data);
     for (const auto& [what, rays] : c.rays) {
       std::vector<double> ours, theirs;
       for (int b = 0; b < settings_.batches; ++b) {
@@ -57,7 +53,7 @@ void Bench::world_rays() {
         naive.intersect(rays->data(), rays->size(), hits_.data());
         theirs.push_back(double(rays->size()) / seconds_since(start) / 1e6);
       }
-      report_.figures.push_back({"rp_intersect on " + c.name + ", " + what, median(ours), "Mray/s",
+      report_.figures.push_back({"rp_intersect on " + c.scene.name + ", " + what, median(ours), "Mray/s",
                                  "the naive loop over the same rays", median(theirs)});
     }
     rp_scene_destroy(scene);
@@ -77,15 +73,12 @@ void Bench::world_rays_against_clicks() {
       {"four cameras", {camera_from(0, 450, 650), camera_from(650, 450, -50), camera_from(0, 450, -750),
                         camera_from(-650, 450, -50)}},
       {"parallel rays (orthographic, from above)", {camera_from_above()}}};
-  SceneData terrain, spheres;
-  terrain.meshes.push_back({make_terrain(settings_.terrain_grid), 1});
-  spheres.spheres = make_spheres(settings_.shapes, 7, 1);
-  const std::pair<std::string, const SceneData*> scenes[] = {{"terrain", &terrain}, {"spheres", &spheres}};
+  const NamedScene scenes[] = {{"terrain", terrain_scene()}, {"spheres", sphere_scene(settings_.shapes)}};
   std::vector<rp_ray> rays(n);
   std::vector<rp_hit> picked(n);
   for (const auto& [scene_name, data] : scenes) {
     progress_.step("rp_intersect against rp_pick on " + scene_name);
-    rp_scene scene = build(context_, *data);
+    rp_scene scene = build(context_, data);
     for (const Eyes& e : eyes) {
       const size_t share = n / e.cameras.size();
       for (size_t i = 0; i < n; ++i)
