@@ -99,7 +99,7 @@ void Bench::bullet_rays() {
   for (size_t i = 0; i < n; ++i)
     check(rp_camera_ray(&camera_, clicks_[0][2 * i], clicks_[0][2 * i + 1], &rays[i]), "making a world ray");
   const NamedScene cases[] = {{"terrain", terrain_scene()},
-                               {std::to_string(settings_.shapes) + " spheres", sphere_scene(settings_.shapes)}};
+                              {std::to_string(settings_.shapes) + " spheres", sphere_scene(settings_.shapes)}};
   std::vector<rp_hit> hits(n), one_thread_hits(n);
   std::vector<rp_id> bullet_ids(n);
   std::vector<float> bullet_distances(n);
@@ -139,19 +139,20 @@ void Bench::bullet_rays() {
       }
       const double ours_t = distance_to(i, ours_id), their_t = distance_to(i, their_id);
       // An answer is right when its sphere is met (or, for a miss, the other's is not), no farther than the other's.
-      const bool ours_right = ours_id == RP_INVALID_ID ? their_t == INFINITY
-                                                       : ours_t < INFINITY && ours_t <= their_t * (1 + 1e-5);
-      const bool theirs_right = their_id == RP_INVALID_ID ? ours_t == INFINITY
-                                                          : their_t < INFINITY && their_t <= ours_t * (1 + 1e-5);
+      const bool ours_right =
+          ours_id == RP_INVALID_ID ? their_t == INFINITY : ours_t < INFINITY && ours_t <= their_t * (1 + 1e-5);
+      const bool theirs_right =
+          their_id == RP_INVALID_ID ? ours_t == INFINITY : their_t < INFINITY && their_t <= ours_t * (1 + 1e-5);
       bullet_wrong += ours_right && !theirs_right;
       raypick_wrong += theirs_right && !ours_right;
       undecided += ours_right == theirs_right;
     }
-    std::printf("Bullet's rayTest on %s, %zu rays: the same answer on %.3f%% (distances within 1e-3 relative on "
-                "%.3f%% of the %zu both hit); where they differ, a double-precision test finds Bullet wrong on %zu, "
-                "raypick on %zu, %zu undecided\n",
-                c.name.c_str(), n, 100.0 * double(agree) / double(n), 100.0 * double(close) / double(both), both,
-                bullet_wrong, raypick_wrong, undecided);
+    std::printf(
+        "Bullet's rayTest on %s, %zu rays: the same answer on %.3f%% (distances within 1e-3 relative on "
+        "%.3f%% of the %zu both hit); where they differ, a double-precision test finds Bullet wrong on %zu, "
+        "raypick on %zu, %zu undecided\n",
+        c.name.c_str(), n, 100.0 * double(agree) / double(n), 100.0 * double(close) / double(both), both, bullet_wrong,
+        raypick_wrong, undecided);
     if (raypick_wrong > 0 || double(undecided) > 1e-3 * double(n)) {
       std::fprintf(stderr, "bench: raypick's answers against Bullet's on %s are not all explained\n", c.name.c_str());
       std::exit(1);

@@ -33,8 +33,8 @@ void Bench::frames() {
     xy[2 * p + 1] = float(p / width) + 0.5f;
   }
   const NamedScene cases[] = {{"terrain", terrain_scene()},
-                               {std::to_string(settings_.shapes) + " spheres", sphere_scene(settings_.shapes)},
-                               {std::to_string(instance_count()) + " instances", instance_scene()}};
+                              {std::to_string(settings_.shapes) + " spheres", sphere_scene(settings_.shapes)},
+                              {std::to_string(instance_count()) + " instances", instance_scene()}};
   std::vector<rp_id> ids(pixels), grid_ids(pixels), visible(pixels), old_visible;
   std::vector<rp_hit> hits(pixels), grid_hits(pixels);
   const float rect[4] = {0, 0, float(width), float(height)};
@@ -60,13 +60,12 @@ void Bench::frames() {
       if (!old_visible.empty() && old_visible.back() == RP_INVALID_ID) old_visible.pop_back();
     };
     std::vector<double> seconds = alternate(settings_.batches, {select_visible, as_in_0_7});
-    same_or_exit(visible_count == old_visible.size() &&
-                     std::equal(old_visible.begin(), old_visible.end(), visible.begin()),
-                 "RP_SELECT_VISIBLE on " + c.name);
-    report_.figures.push_back({"RP_SELECT_VISIBLE, " + frame + ", " + c.name + " (" +
-                                   std::to_string(visible_count) + " ids)",
-                               1.0 / seconds[0], "frames/s", "0.7's: rp_pick_ids at every centre, then a sort",
-                               1.0 / seconds[1]});
+    same_or_exit(
+        visible_count == old_visible.size() && std::equal(old_visible.begin(), old_visible.end(), visible.begin()),
+        "RP_SELECT_VISIBLE on " + c.name);
+    report_.figures.push_back(
+        {"RP_SELECT_VISIBLE, " + frame + ", " + c.name + " (" + std::to_string(visible_count) + " ids)",
+         1.0 / seconds[0], "frames/s", "0.7's: rp_pick_ids at every centre, then a sort", 1.0 / seconds[1]});
 
     const auto grid_of_ids = [&] {
       check(rp_pick_grid_ids(scene, &camera, 0, 0, uint32_t(width), uint32_t(height), grid_ids.data(), nullptr),
@@ -84,9 +83,7 @@ void Bench::frames() {
       check(rp_pick_grid(scene, &camera, 0, 0, uint32_t(width), uint32_t(height), grid_hits.data(), nullptr),
             "rp_pick_grid");
     };
-    const auto picked = [&] {
-      check(rp_pick(scene, &camera, xy.data(), pixels, hits.data(), nullptr), "rp_pick");
-    };
+    const auto picked = [&] { check(rp_pick(scene, &camera, xy.data(), pixels, hits.data(), nullptr), "rp_pick"); };
     seconds = alternate(settings_.batches, {grid_of_hits, picked});
     same_or_exit(std::memcmp(grid_hits.data(), hits.data(), pixels * sizeof(rp_hit)) == 0, "rp_pick_grid on " + c.name);
     report_.figures.push_back({"rp_pick_grid (raypick-render's trace), " + frame + ", " + c.name, 1.0 / seconds[0],

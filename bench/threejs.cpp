@@ -37,8 +37,9 @@ double json_number(const std::string& line, const std::string& key) {
 void Bench::threejs_rays() {
   const char* modules = std::getenv("RAYPICK_THREEJS_MODULES");
   if (!modules || !std::filesystem::exists(std::string(modules) + "/three-mesh-bvh")) {
-    std::printf("three.js with three-mesh-bvh: skipped (RAYPICK_THREEJS_MODULES names no node_modules with it; "
-                "bench/run installs it)\n");
+    std::printf(
+        "three.js with three-mesh-bvh: skipped (RAYPICK_THREEJS_MODULES names no node_modules with it; "
+        "bench/run installs it)\n");
     return;
   }
   progress_.step("three.js with three-mesh-bvh on the terrain");
@@ -93,10 +94,11 @@ void Bench::threejs_rays() {
     ++both;
     close += std::fabs(hits[i].distance - theirs[i]) <= 1e-3f * (1.0f + hits[i].distance);
   }
-  std::printf("three.js r%.0f with three-mesh-bvh on the terrain, %zu rays: hit or miss agree on %.3f%%, distances "
-              "within 1e-3 relative on %.3f%% of the %zu both hit; its MeshBVH built in %.0f ms\n",
-              json_number(line, "three"), n, 100.0 * double(agree) / double(n), 100.0 * double(close) / double(both),
-              both, build_ms);
+  std::printf(
+      "three.js r%.0f with three-mesh-bvh on the terrain, %zu rays: hit or miss agree on %.3f%%, distances "
+      "within 1e-3 relative on %.3f%% of the %zu both hit; its MeshBVH built in %.0f ms\n",
+      json_number(line, "three"), n, 100.0 * double(agree) / double(n), 100.0 * double(close) / double(both), both,
+      build_ms);
   if (double(agree) < 0.999 * double(n) || double(close) < 0.999 * double(both)) {
     std::fprintf(stderr, "bench: three-mesh-bvh and raypick disagree on the terrain\n");
     std::exit(1);

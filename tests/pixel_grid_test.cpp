@@ -50,7 +50,8 @@ void fill(rp_scene scene, rp_prototype ball, bool with_points) {
 std::vector<float> centres(int32_t x, int32_t y, uint32_t columns, uint32_t rows) {
   std::vector<float> xy;
   for (uint32_t r = 0; r < rows; ++r)
-    for (uint32_t c = 0; c < columns; ++c) xy.insert(xy.end(), {float(double(x) + c + 0.5), float(double(y) + r + 0.5)});
+    for (uint32_t c = 0; c < columns; ++c)
+      xy.insert(xy.end(), {float(double(x) + c + 0.5), float(double(y) + r + 0.5)});
   return xy;
 }
 
@@ -60,8 +61,8 @@ struct Rect {
 };
 
 // Grids that end mid-block, cross the viewport's edges, are one row or column, or are small.
-const Rect kRects[] = {{0, 0, 643, 365}, {-5, 1001, 203, 117}, {1700, -3, 250, 90}, {7, 400, 1, 700},
-                       {300, 300, 900, 1},  {10, 20, 13, 11}};
+const Rect kRects[] = {{0, 0, 643, 365}, {-5, 1001, 203, 117}, {1700, -3, 250, 90},
+                       {7, 400, 1, 700}, {300, 300, 900, 1},   {10, 20, 13, 11}};
 
 // rp_pick's own path is slow with a pick radius: there, the first (largest) grid is left out.
 void expect_same_as_rp_pick(rp_scene scene, const rp_query* query, const char* what, bool largest = true) {

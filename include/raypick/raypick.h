@@ -319,8 +319,8 @@ typedef struct rp_mesh {
    Each add is atomic: on any error nothing of that call is added, and ids of a failed add stay free.
    Data is copied (unless a mesh says RP_MESH_SHARED); the caller's arrays may be freed when the
    call returns. Every value must be finite, unreferenced vertices included. Ids are unique across
-   all object kinds in a scene, counting objects added but not yet committed. count 0 is RP_OK and does nothing (the pointer may
-   then be NULL); a mesh with 0 triangles is RP_OK and takes its id. Added objects are seen by
+   all object kinds in a scene, counting objects added but not yet committed. count 0 is RP_OK and
+   does nothing (the pointer may then be NULL); a mesh with 0 triangles is RP_OK and takes its id. Added objects are seen by
    queries from the next rp_scene_commit on.
    Errors: RP_ERROR_INVALID_ARGUMENT for a NULL scene or array, a non-finite value, a radius <= 0,
    min > max, negative half extents, a zero quaternion, a bad stride or an index >= vertex_count,
@@ -646,8 +646,9 @@ RP_API rp_result rp_pick_grid_ids(rp_scene scene, const rp_camera* camera, int32
    mesh, or two parts of one instance, are one entry; a point or line is met, and ordered, at
    t - radius (see "Points and lines"); a sphere or box is met where the ray enters
    it, or where it leaves when the ray starts inside). Objects at the same distance are ordered by
-   id; an object's entry is its nearest triangle by rp_pick's tie rule. Unused slots are misses (flagged RP_HIT_INVALID_INPUT for an invalid click). The hits are
-   those rp_pick would report for each object alone; determinism as rp_pick. Errors: as rp_pick,
+   id; an object's entry is its nearest triangle by rp_pick's tie rule. Unused slots are misses
+   (flagged RP_HIT_INVALID_INPUT for an invalid click). The hits are those rp_pick would report for
+   each object alone; determinism as rp_pick. Errors: as rp_pick,
    and max_hits 0, or count * max_hits overflowing: RP_ERROR_INVALID_ARGUMENT. */
 RP_API rp_result rp_pick_all(rp_scene scene, const rp_camera* camera, const float* xy, size_t count,
                              size_t max_hits, rp_hit* hits, const rp_query* query /* NULL = defaults */);
