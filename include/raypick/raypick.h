@@ -320,8 +320,8 @@ typedef struct rp_mesh {
    Data is copied (unless a mesh says RP_MESH_SHARED); the caller's arrays may be freed when the
    call returns. Every value must be finite, unreferenced vertices included. Ids are unique across
    all object kinds in a scene, counting objects added but not yet committed. count 0 is RP_OK and
-   does nothing (the pointer may then be NULL); a mesh with 0 triangles is RP_OK and takes its id. Added objects are seen by
-   queries from the next rp_scene_commit on.
+   does nothing (the pointer may then be NULL); a mesh with 0 triangles is RP_OK and takes its id.
+   Added objects are seen by queries from the next rp_scene_commit on.
    Errors: RP_ERROR_INVALID_ARGUMENT for a NULL scene or array, a non-finite value, a radius <= 0,
    min > max, negative half extents, a zero quaternion, a bad stride or an index >= vertex_count,
    a shape or vertex reaching beyond +-1.844e18 in any coordinate (the range Embree traces in), or
