@@ -557,6 +557,7 @@ class Run {
       object.lo[k] = vertex_count ? lo[k] : 0.0f;
       object.hi[k] = vertex_count ? hi[k] : 0.0f;
     }
+    object.vertex_count = vertex_count;
   }
   // rp_closest_points at hostile points and limits: finite hits on enabled objects in the mask.
   void closest(Bytes& in) {
@@ -686,12 +687,18 @@ class Run {
     if (it != model_.objects.end()) it->second.enabled = enabled;
   }
   // Origins near the objects' coordinates (which then all stay in range), non-finite ones, and one
-  // from which every object would lie out of Embree's range (used only while there are objects).
+  // from which every object would lie out of Embree's range (used only while an object has a
+  // coordinate: a mesh, points or lines without vertices lie nowhere, so no origin is too far).
   void set_origin(Bytes& in) {
     const double origins[6][3] = {{0, 0, 0},    {20, -100, 1e6}, {1e6, 1e6, -1e6},
                                   {kNaN, 0, 0}, {0, kInf, 0},    {5e18, 0, 0}};
     size_t k = in.below(6);
-    if (k == 5 && model_.objects.empty()) k = 0;
+    const bool somewhere = std::any_of(model_.objects.begin(), model_.objects.end(), [](const auto& entry) {
+      const Object& o = entry.second;
+      const bool by_vertices = o.kind == Kind::mesh || o.kind == Kind::points || o.kind == Kind::lines;
+      return !by_vertices || o.vertex_count > 0;
+    });
+    if (k == 5 && !somewhere) k = 0;
     const rp_result wanted = k >= 3 ? RP_ERROR_INVALID_ARGUMENT : RP_OK;
     expect(rp_scene_set_origin(scene_, origins[k]), wanted, "rp_scene_set_origin");
     if (wanted == RP_OK) std::memcpy(model_.origin, origins[k], sizeof model_.origin);
