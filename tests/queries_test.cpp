@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <map>
 #include <random>
+#include <set>
 
 using namespace rptest;
 
@@ -642,4 +643,76 @@ TEST(Queries, TiesAtExactlyTheSameDistanceGoToTheSmallerIdThenPrimitive) {
       ASSERT_EQ(rp_intersect(scene, &ray, 1, hits.data(), query), RP_OK);
       EXPECT_TRUE(same_hit_bits(all[0], hits[0])) << "rp_intersect_all's first entry is rp_intersect's hit";
     }
+}
+
+// Coincident shapes: Embree keeps whichever hit it meets last, and may skip a node that starts
+// exactly where the hit kept so far lies, so which of two shapes at exactly the same distance a
+// pick reports may depend on its batch. Every path reports one of the coincident objects, and
+// rp_pick_all both at one distance, the smaller id first; RP_SELECT_VISIBLE holds at least one of
+// each coincident group and nothing else.
+TEST(Queries, CoincidentShapesReportOneOfThemOnEveryPath) {
+  Context context;
+  Scene scene(context);
+  Prototype prototype(context);
+  for (rp_id id : {9, 4}) {  // the larger id added first
+    const rp_sphere sphere = {{0, 0, -5}, 1, id};
+    ASSERT_EQ(rp_scene_add_spheres(scene, &sphere, 1), RP_OK);
+  }
+  for (rp_id id : {3, 8}) {  // the smaller id added first
+    const rp_aabb box = {{2, -1, -6}, {4, 1, -4}, id};
+    ASSERT_EQ(rp_scene_add_aabbs(scene, &box, 1), RP_OK);
+  }
+  commit_sphere_prototype(prototype);
+  const float left[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -3, 0, -5, 1};
+  for (rp_id id : {30, 20}) ASSERT_EQ(rp_scene_add_instance(scene, prototype, left, id), RP_OK);
+  ASSERT_EQ(rp_scene_commit(scene), RP_OK);
+  const std::map<rp_id, rp_id> group_of = {{4, 4}, {9, 4}, {3, 3}, {8, 3}, {20, 20}, {30, 20}};
+
+  const uint32_t width = 160, height = 120;
+  const rp_camera camera = look_at_camera({0, 0, 5}, {0, 0, -5}, float(width), float(height));
+  std::vector<float> xy;
+  for (uint32_t y = 0; y < height; ++y)
+    for (uint32_t x = 0; x < width; ++x) xy.insert(xy.end(), {float(x) + 0.5f, float(y) + 0.5f});
+  const size_t count = xy.size() / 2;
+  rp_query masked = {};
+  masked.mask = 0xFFFFFFFFu;  // a filtering query takes the shapes' checked loop
+  for (const rp_query* query : {static_cast<const rp_query*>(nullptr), static_cast<const rp_query*>(&masked)}) {
+    SCOPED_TRACE(query ? "masked" : "plain");
+    std::vector<rp_hit> batch(count), grid(count), all(2 * count);
+    ASSERT_EQ(rp_pick(scene, &camera, xy.data(), count, batch.data(), query), RP_OK);
+    ASSERT_EQ(rp_pick_grid(scene, &camera, 0, 0, width, height, grid.data(), query), RP_OK);
+    ASSERT_EQ(rp_pick_all(scene, &camera, xy.data(), count, 2, all.data(), query), RP_OK);
+    std::set<rp_id> groups_hit;
+    for (size_t i = 0; i < count; ++i) {
+      const rp_hit* both = &all[2 * i];
+      if (both[0].id == RP_INVALID_ID) {
+        ASSERT_EQ(batch[i].id, RP_INVALID_ID) << "pixel " << i;
+        ASSERT_EQ(grid[i].id, RP_INVALID_ID) << "pixel " << i;
+        continue;
+      }
+      ASSERT_TRUE(group_of.count(both[0].id)) << "pixel " << i;
+      const rp_id group = group_of.at(both[0].id);
+      groups_hit.insert(group);
+      EXPECT_EQ(both[0].id, group) << "pixel " << i << ": the smaller id first";
+      EXPECT_EQ(group_of.at(both[1].id), group) << "pixel " << i;
+      EXPECT_EQ(both[1].distance, both[0].distance) << "pixel " << i;
+      for (const rp_hit& hit : {batch[i], grid[i]}) {
+        ASSERT_TRUE(group_of.count(hit.id)) << "pixel " << i;
+        EXPECT_EQ(group_of.at(hit.id), group) << "pixel " << i;
+        EXPECT_EQ(hit.distance, both[0].distance) << "pixel " << i;
+      }
+    }
+    EXPECT_EQ(groups_hit, std::set<rp_id>({3, 4, 20}));
+    const float rect[4] = {0, 0, float(width), float(height)};
+    rp_id selected[8];
+    size_t selected_count = 0;
+    ASSERT_EQ(rp_select_rect(scene, &camera, rect, RP_SELECT_VISIBLE, query, selected, 8, &selected_count), RP_OK);
+    ASSERT_LE(selected_count, 6u);
+    std::set<rp_id> groups_selected;
+    for (size_t j = 0; j < selected_count; ++j) {
+      ASSERT_TRUE(group_of.count(selected[j])) << "selected id " << selected[j];
+      groups_selected.insert(group_of.at(selected[j]));
+    }
+    EXPECT_EQ(groups_selected, groups_hit);
+  }
 }

@@ -609,7 +609,9 @@ RP_API rp_result rp_camera_eye_distances(const rp_camera* camera, const rp_hit* 
    same committed scene gives bit-identical hits on every run, whatever the thread count or timing.
    Ties: of triangles hit at exactly the same distance (coincident faces), the one on the smaller
    id wins, then the one of the object's meshes added first, then the smaller primitive index:
-   rp_pick_all's order, so its first entry is this hit. xy and hits must not overlap. */
+   rp_pick_all's order, so its first entry is this hit. Of coincident shapes (two spheres alike,
+   two instances placed alike) either may be reported, and which may depend on the batch (Embree
+   may skip a node that starts where the hit kept so far lies). xy and hits must not overlap. */
 RP_API rp_result rp_pick(rp_scene scene, const rp_camera* camera, const float* xy, size_t count, rp_hit* hits,
                          const rp_query* query /* NULL = defaults */);
 
@@ -629,12 +631,13 @@ RP_API rp_result rp_pick_ids(rp_scene scene, const rp_camera* camera, const floa
                              const rp_query* query /* NULL = defaults */);
 
 /* Appended in 0.8. Every pixel centre of a rectangle of pixels, as rp_pick answers those clicks:
-   hits[row * columns + column] is rp_pick's hit at (x + column + 0.5, y + row + 0.5), bit for bit,
-   in the camera's pixel coordinates (y grows as its flags say). For ID buffers, hover maps and
-   whole-frame picks: the grid is traced in 4 x 4-pixel packets as it stands, without the sort and
-   un-sort a batch of scattered clicks needs. x and y need not lie in the viewport. Arguments, rules,
-   errors and determinism as rp_pick's; columns * rows may be at most 2^32 (more:
-   RP_ERROR_INVALID_ARGUMENT naming both); either 0 is RP_OK and hits may then be NULL. */
+   hits[row * columns + column] is rp_pick's hit at (x + column + 0.5, y + row + 0.5), bit for bit
+   (coincident shapes aside: see rp_pick's ties), in the camera's pixel coordinates (y grows as its
+   flags say). For ID buffers, hover maps and whole-frame picks: the grid is traced in 4 x 4-pixel
+   packets as it stands, without the sort and un-sort a batch of scattered clicks needs. x and y
+   need not lie in the viewport. Arguments, rules, errors and determinism as rp_pick's; columns *
+   rows may be at most 2^32 (more: RP_ERROR_INVALID_ARGUMENT naming both); either 0 is RP_OK and
+   hits may then be NULL. */
 RP_API rp_result rp_pick_grid(rp_scene scene, const rp_camera* camera, int32_t x, int32_t y, uint32_t columns,
                               uint32_t rows, rp_hit* hits, const rp_query* query /* NULL = defaults */);
 /* The same, ids only (8 bytes a pixel): an ID buffer. */
@@ -696,7 +699,7 @@ RP_API rp_result rp_closest_points(rp_scene scene, const float* points, size_t c
    - RP_SELECT_ENCLOSED: all of it is inside (every corner of a box, every vertex of a mesh);
    - RP_SELECT_VISIBLE: it is the nearest hit of the ray through at least one pixel centre
      (i + 0.5, j + 0.5) inside the rectangle, as rp_pick finds it (query honoured, pick_radius not
-     used).
+     used). Of coincident objects (at exactly the same distance) it holds at least one.
    An object of no triangles (an empty mesh) is never selected. mask, ignore and enabled are
    honoured, and RP_QUERY_CULL_BACK_FACES by VISIBLE only. A rectangle of zero width or height
    selects nothing. *count is always the total found; at most capacity ids are written, in

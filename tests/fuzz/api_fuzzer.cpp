@@ -823,15 +823,51 @@ class Run {
       seen.clear();
     std::set<rp_id> want(seen.begin(), seen.end());
     want.erase(RP_INVALID_ID);
-    if (count != want.size())
-      mismatch("RP_SELECT_VISIBLE found " + std::to_string(count) + " ids, rp_pick_ids " + std::to_string(want.size()));
-    if (!std::equal(ids.begin(), ids.begin() + long(written), want.begin()))
-      mismatch("RP_SELECT_VISIBLE's ids are not rp_pick_ids' ids");
+    if (count != want.size() || !std::equal(ids.begin(), ids.begin() + long(written), want.begin()))
+      visible_with_ties(camera, rect, query, xy, seen, count, ids, written);
     std::vector<rp_hit> hits(seen.size());
     if (!hits.empty()) {
       expect(rp_pick(scene_, &camera, xy.data(), hits.size(), hits.data(), &query), RP_OK, "rp_pick");
       check_hits(hits, query.mask);
     }
+  }
+  // Coincident objects (the same surface, at exactly the same distance) tie, and which of them a
+  // pick reports may depend on the batch it is traced in: Embree skips a node that starts where
+  // the hit kept so far lies. So where VISIBLE and one batch of rp_pick_ids differ, VISIBLE must
+  // still hold, at every pixel that hits, one of the objects nearest there, and only such objects.
+  void visible_with_ties(const rp_camera& camera, const float rect[4], const rp_query& query,
+                         const std::vector<float>& xy, const std::vector<rp_id>& seen, size_t count,
+                         const std::vector<rp_id>& ids, size_t written) {
+    std::vector<rp_id> visible(count + 1);  // never empty, so data() is never null
+    size_t again = 0;
+    expect(rp_select_rect(scene_, &camera, rect, RP_SELECT_VISIBLE, &query, visible.data(), count, &again), RP_OK,
+           "rp_select_rect");
+    if (again != count || !std::equal(ids.begin(), ids.begin() + long(written), visible.begin()))
+      mismatch("RP_SELECT_VISIBLE answered the same rectangle twice differently");
+    visible.resize(count);
+    const std::set<rp_id> shown(visible.begin(), visible.end());
+    constexpr size_t kMaxHits = 18;  // every id pick_id gives
+    std::vector<rp_hit> all(seen.size() * kMaxHits);
+    expect(rp_pick_all(scene_, &camera, xy.data(), seen.size(), kMaxHits, all.data(), &query), RP_OK, "rp_pick_all");
+    std::set<rp_id> nearest_somewhere;
+    for (size_t i = 0; i < seen.size(); ++i) {
+      const rp_hit* at = &all[i * kMaxHits];
+      if (seen[i] == RP_INVALID_ID) continue;
+      bool one_shown = false, pick_among = false;
+      for (size_t j = 0; j < kMaxHits && at[j].id != RP_INVALID_ID && at[j].distance == at[0].distance; ++j) {
+        nearest_somewhere.insert(at[j].id);
+        one_shown = one_shown || shown.count(at[j].id);
+        pick_among = pick_among || at[j].id == seen[i];
+      }
+      if (!pick_among)
+        mismatch("RP_SELECT_VISIBLE and rp_pick_ids differ, and rp_pick_ids' id " + std::to_string(seen[i]) +
+                 " is not among rp_pick_all's nearest at its pixel");
+      if (!one_shown)
+        mismatch("RP_SELECT_VISIBLE holds none of the objects nearest at pixel " + std::to_string(i));
+    }
+    for (rp_id id : shown)
+      if (!nearest_somewhere.count(id))
+        mismatch("RP_SELECT_VISIBLE holds id " + std::to_string(id) + ", which no pixel has nearest");
   }
   // Whether the first n values of a rectangle lie within 1048576 viewports (64 px) of the 64 px
   // viewport, beyond which rp_select_rect refuses it.
