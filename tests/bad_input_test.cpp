@@ -1,5 +1,6 @@
 // Every kind of bad input gets the contract's error and a message naming what was wrong, and
 // changes nothing: the scene answers exactly as before, and the ids of a failed add stay free.
+#include "c_callers.h"
 #include "support.hpp"
 
 #include <gmock/gmock.h>
@@ -890,11 +891,9 @@ TEST_F(BadInput, QueryFieldsAndTheNewCalls) {
   const float nan_rect[4] = {300, kNaN, 500, 400};
   expect_error(rp_select_rect(scene, &camera, nan_rect, RP_SELECT_TOUCHING, nullptr, ids, 2, &count),
                RP_ERROR_INVALID_ARGUMENT, "rect[1] is nan");
-  // A mode of 7 as a C caller passes it (an int): in C++, an rp_select_mode holding 7 is undefined.
-  using SelectWithIntMode =
-      rp_result (*)(rp_scene, const rp_camera*, const float*, int, const rp_query*, rp_id*, size_t, size_t*);
-  const auto select_int = reinterpret_cast<SelectWithIntMode>(&rp_select_rect);
-  expect_error(select_int(scene, &camera, rect, 7, nullptr, ids, 2, &count), RP_ERROR_INVALID_ARGUMENT, "mode is 7");
+  // A mode of 7 as a C caller passes it: in C++, an rp_select_mode holding 7 is undefined.
+  expect_error(c_select_rect(scene, &camera, rect, 7, nullptr, ids, 2, &count), RP_ERROR_INVALID_ARGUMENT,
+               "mode is 7");
   expect_error(rp_select_rect(scene, &bad_camera, rect, RP_SELECT_TOUCHING, nullptr, ids, 2, &count),
                RP_ERROR_INVALID_ARGUMENT, "viewport");
   expect_error(rp_select_rect(scene, &camera, rect, RP_SELECT_ENCLOSED, &flags, ids, 2, &count),

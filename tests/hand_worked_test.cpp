@@ -1,5 +1,6 @@
 // Cases worked out by hand: the ray-picking tutorial's examples and one per camera convention,
 // shape kind and edge case, each with its exact expected values.
+#include "c_callers.h"
 #include "support.hpp"
 
 #include <glm/ext/matrix_clip_space.hpp>
@@ -466,7 +467,7 @@ TEST(Api, VersionAndResultStrings) {
   EXPECT_EQ(rp_version(), RAYPICK_VERSION_MAJOR * 10000u + RAYPICK_VERSION_MINOR * 100u + RAYPICK_VERSION_PATCH);
   EXPECT_STREQ(rp_result_string(RP_OK), "ok");
   EXPECT_STREQ(rp_result_string(RP_ERROR_INVALID_ARGUMENT), "invalid argument");
-  EXPECT_STREQ(rp_result_string(static_cast<rp_result>(1234)), "unknown result");
+  EXPECT_STREQ(c_result_string(1234), "unknown result");  // as a C caller may pass it
   EXPECT_NE(rp_last_error(), nullptr);
 }
 

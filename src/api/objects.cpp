@@ -28,7 +28,10 @@ uint32_t rp_version(void) {
 }
 
 const char* rp_result_string(rp_result result) {
-  switch (result) {
+  // A C caller may pass any int, and C++ may not load an enum outside its range: read it as an int.
+  std::underlying_type_t<rp_result> value;
+  std::memcpy(&value, &result, sizeof value);
+  switch (value) {
     case RP_OK: return "ok";
     case RP_ERROR_INVALID_ARGUMENT: return "invalid argument";
     case RP_ERROR_INVALID_OPERATION: return "invalid operation";
