@@ -132,9 +132,10 @@ struct CustomEngine {
 const uint32_t kMasks[] = {0xFFFFFFFFu, 0, 1, 2, 3, 0x80000000u};
 
 struct Object {
+  explicit Object(Kind k = Kind::sphere) : kind(k) {}
   Kind kind;
   bool enabled = true;
-  float lo[3], hi[3];  // bounds of a mesh's vertices, for placements
+  float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // bounds of a mesh's vertices, for placements
   // A mesh's triangles (for new vertices) and the transform it was last placed by (-1: none).
   size_t vertex_count = 0;
   std::vector<uint32_t> indices;
@@ -263,7 +264,7 @@ class Run {
     return RP_OK;
   }
   void added(const std::vector<rp_id>& ids, Kind kind) {
-    for (rp_id id : ids) model_.objects[id] = Object{kind, true, {0, 0, 0}, {0, 0, 0}};
+    for (rp_id id : ids) model_.objects[id] = Object(kind);
   }
 
   rp_sphere sphere(Bytes& in, bool& valid) {
@@ -486,7 +487,7 @@ class Run {
     const rp_result wanted = valid ? ids_result({mesh.id}) : RP_ERROR_INVALID_ARGUMENT;
     expect(rp_scene_add_mesh(scene_, &mesh), wanted, "rp_scene_add_mesh");
     if (wanted == RP_OK) {
-      Object& object = model_.objects[mesh.id] = Object{Kind::mesh, true, {0, 0, 0}, {0, 0, 0}};
+      Object& object = model_.objects[mesh.id] = Object(Kind::mesh);
       for (int k = 0; k < 3; ++k) {
         object.lo[k] = vertex_count ? lo[k] : 0.0f;
         object.hi[k] = vertex_count ? hi[k] : 0.0f;
@@ -552,7 +553,7 @@ class Run {
     }
     expect(got, wanted, update ? "rp_scene_update_points/lines" : "rp_scene_add_points/lines");
     if (wanted != RP_OK) return;
-    Object& object = update ? it->second : (model_.objects[id] = Object{kind, true, {0, 0, 0}, {0, 0, 0}});
+    Object& object = update ? it->second : (model_.objects[id] = Object(kind));
     for (int k = 0; k < 3; ++k) {
       object.lo[k] = vertex_count ? lo[k] : 0.0f;
       object.hi[k] = vertex_count ? hi[k] : 0.0f;

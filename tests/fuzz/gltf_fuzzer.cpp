@@ -29,7 +29,8 @@ void require(bool ok, const char* what) {
 
 rp_context shared_context() {
   static rp_context context = [] {
-    rp_context_desc desc = {1, nullptr, 0};  // one thread: the fuzzer's own is enough
+    rp_context_desc desc = {};
+    desc.thread_count = 1;  // one thread: the fuzzer's own is enough
     rp_context made = nullptr;
     require(rp_context_create(&desc, &made) == RP_OK, "rp_context_create failed");
     return made;
