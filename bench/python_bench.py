@@ -97,12 +97,16 @@ def main():
         o3d_scene.cast_rays(o3d_rays[:1])  # Open3D builds its BVH on the first cast
         o3d_build = time.perf_counter() - start
 
+        packed = np.zeros(args.clicks, dtype=raypick.RAY_DTYPE)  # rp_ray records, read in place
+        packed["origin"], packed["direction"], packed["tmax"] = origins, directions, tmax
         calls = {
             "raypick scene.pick": lambda: scene.pick(camera, xy),
             "raypick scene.intersect": lambda: scene.intersect(origins, directions, tmax=tmax),
+            "raypick intersect(RAY_DTYPE)": lambda: scene.intersect(packed),
             "Open3D cast_rays": lambda: o3d_scene.cast_rays(o3d_rays),
         }
         results = {name: call() for name, call in calls.items()}  # warm-up, and the answers compared below
+        assert results["raypick intersect(RAY_DTYPE)"].tobytes() == results["raypick scene.intersect"].tobytes()
         seconds = {name: [] for name in calls}
         for _ in range(5):
             for name, call in calls.items():
@@ -145,7 +149,9 @@ def main():
         rows.append({"name": name, "mrays_per_s": rate, "seconds": value, "vs_open3d": ratio})
         print(f"  {name:<28} {rate:8.2f} Mray/s   {1e3 * value:8.1f} ms   x{ratio:.2f} Open3D cast_rays")
     world_vs_clicks = medians["raypick scene.pick"] / medians["raypick scene.intersect"]
-    print(f"  scene.intersect of the clicks' own rays x{world_vs_clicks:.3f} scene.pick of the clicks")
+    packed_vs_clicks = medians["raypick scene.pick"] / medians["raypick intersect(RAY_DTYPE)"]
+    print(f"  scene.intersect of the clicks' own rays x{world_vs_clicks:.3f} scene.pick of the clicks; "
+          f"of them packed as RAY_DTYPE x{packed_vs_clicks:.3f}")
     print(f"  build: raypick add_mesh + commit {1e3 * raypick_build:.0f} ms, Open3D add_triangles + first cast "
           f"{1e3 * o3d_build:.0f} ms")
     print(f"  answers: hit or miss agree on {100 * agree_hit:.3f}% of rays; distances within 1e-3 relative on "

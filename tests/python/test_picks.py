@@ -170,6 +170,28 @@ def test_intersect_world_rays_and_their_limits(context):
     assert nan["flags"][0] == raypick.HIT_INVALID_INPUT
 
 
+def test_intersect_takes_rp_ray_records_in_place(context):
+    scene = context.scene()
+    scene.add_spheres(np.array([[0, 0, 0]]), np.array([1.0]), np.array([5]))
+    scene.commit()
+    origins = np.array([[-5, 0, 0], [-5, 0, 0], [-5, 3, 0], [-5, 0, 0]], dtype=np.float32)
+    directions = np.array([[2, 0, 0], [1, 0, 0], [1, 0, 0], [1, 0, 0]], dtype=np.float32)
+    tmax = np.array([np.inf, np.inf, np.inf, 3.5], dtype=np.float32)
+    rays = np.zeros(4, dtype=raypick.RAY_DTYPE)
+    rays["origin"], rays["direction"], rays["tmax"] = origins, directions, tmax
+    packed = scene.intersect(rays)
+    assert packed["id"].tolist() == [5, 5, raypick.INVALID_ID, raypick.INVALID_ID]
+    assert packed.tobytes() == scene.intersect(origins, directions, tmax=tmax).tobytes()
+    everything = scene.intersect_all(rays, None, 2)
+    assert everything.tobytes() == scene.intersect_all(origins, directions, 2, tmax=tmax).tobytes()
+    with pytest.raises(ValueError, match="tmin and tmax are the rays' own"):
+        scene.intersect(rays, tmax=2.0)
+    with pytest.raises(TypeError, match="RAY_DTYPE"):
+        scene.intersect(origins)
+    with pytest.raises(ValueError, match="C-contiguous"):
+        scene.intersect(rays[::2])
+
+
 def test_masks_ignore_lists_culling_and_pick_radius(context, camera):
     scene = context.scene()
     scene.add_spheres(np.array([[0, 0, -5], [0, 0, -10]]), np.array([1.0, 1.0]), np.array([1, 2]))

@@ -502,15 +502,19 @@ class Scene(_Geometry):
                                       max_hits, hits.ctypes.data, ctypes.byref(q)))
         return hits
 
-    def intersect(self, origins, directions, tmin=0.0, tmax=math.inf, max_distance=0.0, **query):
-        """Nearest hit per world ray: origins and directions (N, 3); tmin, tmax scalars or (N,)."""
+    def intersect(self, origins, directions=None, tmin=None, tmax=None, max_distance=0.0, **query):
+        """Nearest hit per world ray: origins and directions (N, 3); tmin, tmax scalars or (N,)
+        (0 and infinity by default). Or the rays alone as an (N,) RAY_DTYPE array (rp_ray), which C
+        reads in place, without the copy that interleaves origins and directions."""
         rays = _rays(origins, directions, tmin, tmax)
         hits = np.empty(rays.shape[0], dtype=_native.HIT_DTYPE)
         q, _ignore = _query(max_distance, **query)
         check(_native.lib.rp_intersect(self.handle, rays.ctypes.data, rays.shape[0], hits.ctypes.data, ctypes.byref(q)))
         return hits
 
-    def intersect_all(self, origins, directions, max_hits, tmin=0.0, tmax=math.inf, max_distance=0.0, **query):
+    def intersect_all(self, origins, directions, max_hits, tmin=None, tmax=None, max_distance=0.0, **query):
+        """The max_hits nearest distinct objects per world ray, nearest first: (N, max_hits); the rays
+        as intersect takes them (directions None for an (N,) RAY_DTYPE array)."""
         rays = _rays(origins, directions, tmin, tmax)
         max_hits = _count("max_hits", max_hits)
         hits = np.empty((rays.shape[0], max_hits), dtype=_native.HIT_DTYPE)
@@ -554,6 +558,15 @@ class Scene(_Geometry):
 
 
 def _rays(origins, directions, tmin, tmax):
+    if directions is None:
+        if tmin is not None or tmax is not None:
+            raise ValueError("tmin and tmax are the rays' own when the rays come as one RAY_DTYPE array")
+        if not isinstance(origins, np.ndarray) or origins.dtype != _native.RAY_DTYPE:
+            got = f"dtype {origins.dtype}" if isinstance(origins, np.ndarray) else type(origins).__name__
+            raise TypeError(f"without directions, the rays must be an (N,) raypick.RAY_DTYPE array, got {got}")
+        return arrays.exact("rays", origins, _native.RAY_DTYPE, ())
+    tmin = 0.0 if tmin is None else tmin
+    tmax = math.inf if tmax is None else tmax
     origins = arrays.values("origins", origins, np.float32, (3,))
     n = origins.shape[0]
     rays = np.empty(n, dtype=_native.RAY_DTYPE)
