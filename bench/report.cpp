@@ -148,6 +148,7 @@ void write_json(const Report& r, const std::string& path) {
 }
 
 bool draw_charts(const Report& r, const std::string& dir) {
+  if (r.rows.empty()) return false;  // a run of other parts (--only) has no scene rows to chart
   if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) {
     std::fprintf(stderr, "bench: gnuplot not found; charts skipped\n");
     return false;
