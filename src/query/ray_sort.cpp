@@ -17,9 +17,10 @@ namespace {
 // Directions are binned on the faces of a cube, kDirectionCells to a face's edge: rays from one
 // camera then sort much as their clicks would (about 80 rays to a cell for 1M clicks at 60 degrees).
 constexpr uint32_t kDirectionCells = 256;
-// A view's cells hold about as many rays as a 6-pixel screen tile holds of 1M clicks at full HD,
-// and all views together have at most as many cells as a screen has tiles.
-constexpr double kRaysPerCell = 16;
+// A view's cells hold about 4 rays, and all views together have at most as many cells as a screen
+// has tiles (so 16 rays a cell for 1M): a smaller batch's cells stay as tight as its clicks' 6-pixel
+// tiles, which do not grow when there are fewer clicks.
+constexpr double kRaysPerCell = 4;
 constexpr double kMaxViewKeys = 1 << 16;
 // A view's sampled rays all lie within 75 degrees of its forward; a wider fan is keyed by direction.
 constexpr float kViewCosine = 0.26f;
