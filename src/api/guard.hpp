@@ -7,10 +7,12 @@
 #include "core/error.hpp"
 
 #include <cstdint>
+#include <cstring>
 #include <exception>
 #include <new>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 namespace rp::api {
@@ -73,6 +75,15 @@ inline void require_array(const void* pointer, size_t count, size_t element_size
     rp::fail(RP_ERROR_INVALID_ARGUMENT, std::string(name) + ": count " + std::to_string(count) + " of " +
                                             std::to_string(element_size) +
                                             "-byte elements overflows the address space");
+}
+
+// An enum argument or field as the integer a C caller stored: C may hold any int there, which C++
+// must not load as the enum.
+template <class Enum>
+long long c_enum_value(const Enum& value) {
+  std::underlying_type_t<Enum> raw;
+  std::memcpy(&raw, &value, sizeof raw);
+  return static_cast<long long>(raw);
 }
 
 }  // namespace rp::api

@@ -14,8 +14,8 @@
 #include <algorithm>
 #include <cstring>
 #include <string>
-#include <type_traits>
 
+using rp::api::c_enum_value;
 using rp::api::guarded;
 using rp::api::require;
 using rp::api::require_array;
@@ -28,10 +28,7 @@ uint32_t rp_version(void) {
 }
 
 const char* rp_result_string(rp_result result) {
-  // A C caller may pass any int, and C++ may not load an enum outside its range: read it as an int.
-  std::underlying_type_t<rp_result> value;
-  std::memcpy(&value, &result, sizeof value);
-  switch (value) {
+  switch (c_enum_value(result)) {
     case RP_OK: return "ok";
     case RP_ERROR_INVALID_ARGUMENT: return "invalid argument";
     case RP_ERROR_INVALID_OPERATION: return "invalid operation";
@@ -54,10 +51,7 @@ rp_result rp_context_create(const rp_context_desc* desc, rp_context* out) {
     const uint32_t threads = desc ? desc->thread_count : 0;
     rp::Threading threading;
     if (desc) {
-      // As an integer: a C caller may store any value in the enum, which C++ must not load as one.
-      std::underlying_type_t<rp_threading> raw;
-      std::memcpy(&raw, &desc->threading, sizeof raw);
-      const long long mode = static_cast<long long>(raw);
+      const long long mode = c_enum_value(desc->threading);
       if (mode < RP_THREADS_POOL || mode > RP_THREADS_TASKS)
         rp::fail(RP_ERROR_INVALID_ARGUMENT, "desc.threading is " + std::to_string(mode) +
                                                 "; it must be RP_THREADS_POOL, RP_THREADS_CALLER or RP_THREADS_TASKS");

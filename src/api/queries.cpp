@@ -16,10 +16,10 @@
 #include <cmath>
 #include <cstring>
 #include <string>
-#include <type_traits>
 
 namespace {
 
+using rp::api::c_enum_value;
 using rp::api::guarded;
 using rp::api::require;
 using rp::api::require_array;
@@ -263,11 +263,9 @@ rp_result rp_select_rect(rp_scene scene, const rp_camera* camera, const float re
     for (int k = 0; k < 4; ++k)
       if (!std::isfinite(rect[k]))
         rp::fail(RP_ERROR_INVALID_ARGUMENT, "rect[" + std::to_string(k) + "] is " + rp::show(rect[k]));
-    // Read as the integer a C caller may have passed: an enum of C++ type holding 7 is undefined.
-    std::underlying_type_t<rp_select_mode> value;
-    std::memcpy(&value, &mode, sizeof value);
+    const long long value = c_enum_value(mode);
     if (value != RP_SELECT_TOUCHING && value != RP_SELECT_ENCLOSED && value != RP_SELECT_VISIBLE)
-      rp::fail(RP_ERROR_INVALID_ARGUMENT, "mode is " + std::to_string(static_cast<long long>(value)) +
+      rp::fail(RP_ERROR_INVALID_ARGUMENT, "mode is " + std::to_string(value) +
                                               "; it must be RP_SELECT_TOUCHING, _ENCLOSED or _VISIBLE");
     const rp::QueryOptions options = options_of(query);
     const rp::Camera checked_camera(*camera);
